@@ -1,0 +1,75 @@
+/* bf.c - error reports and checked allocation (see bf.h). */
+#include "bf.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void bf_err_clear(bf_err *e)
+{
+    e->code = 0;
+    e->msg[0] = '\0';
+}
+
+int bf_fail(bf_err *e, int code, const char *fmt, ...)
+{
+    va_list ap;
+    if (e->code != 0)
+        return e->code;
+    e->code = code ? code : BF_EX_SOFTWARE;
+    va_start(ap, fmt);
+    vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+    va_end(ap);
+    return e->code;
+}
+
+int bf_context(bf_err *e, const char *fmt, ...)
+{
+    char pre[512], old[sizeof e->msg];
+    va_list ap;
+    if (e->code == 0)
+        return 0;
+    va_start(ap, fmt);
+    vsnprintf(pre, sizeof pre, fmt, ap);
+    va_end(ap);
+    memcpy(old, e->msg, sizeof old);
+    size_t np = strlen(pre);
+    if (np >= sizeof e->msg)
+        np = sizeof e->msg - 1;
+    memcpy(e->msg, pre, np);
+    size_t room = sizeof e->msg - 1 - np, no = strlen(old);
+    memcpy(e->msg + np, old, no < room ? no : room);
+    e->msg[np + (no < room ? no : room)] = '\0';
+    return e->code;
+}
+
+static void *oom(size_t n)
+{
+    fprintf(stderr, "bodyflight: out of memory (%zu bytes)\n", n);
+    abort();
+}
+
+void *bf_malloc(size_t n)
+{
+    void *p = malloc(n ? n : 1);
+    return p ? p : oom(n);
+}
+
+void *bf_calloc(size_t n, size_t size)
+{
+    void *p = calloc(n ? n : 1, size ? size : 1);
+    return p ? p : oom(n * size);
+}
+
+void *bf_realloc(void *p, size_t n)
+{
+    void *q = realloc(p, n ? n : 1);
+    return q ? q : oom(n);
+}
+
+char *bf_strdup(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    return memcpy(bf_malloc(n), s, n);
+}

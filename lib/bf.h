@@ -1,0 +1,59 @@
+/*
+ * bf.h - the few things every bodyflight module shares: error reports,
+ * exit codes (design.md, "Command-line conventions"), unit helpers.
+ *
+ * Error convention: a function that can fail returns 0 on success or one of
+ * the BF_EX_* exit codes, and fills the caller's bf_err with a message that
+ * names the file, dataset or config key and what to do.  The first failure
+ * wins: bf_fail on an error that is already set keeps the first message, so
+ * callers may add context with bf_context().
+ */
+#ifndef BF_H
+#define BF_H
+
+#include <stddef.h>
+
+#define BF_VERSION "0.1.0"
+#define BF_NAME "bodyflight"
+#define BF_SCHEMA_VERSION 1
+
+enum bf_exit {
+    BF_OK = 0,
+    BF_EX_USAGE = 64,     /* bad command line or config */
+    BF_EX_DATAERR = 65,   /* bad input data */
+    BF_EX_NOINPUT = 66,   /* missing input file or dataset */
+    BF_EX_SOFTWARE = 70,  /* internal error */
+    BF_EX_CANTCREAT = 73, /* cannot create output */
+    BF_EX_IOERR = 74      /* I/O error */
+};
+
+typedef struct bf_err {
+    int code;        /* 0 while no error */
+    char msg[2048];  /* human-readable, no trailing newline */
+} bf_err;
+
+/* Reset e to "no error". */
+void bf_err_clear(bf_err *e);
+
+/* Record an error (printf-style message) unless one is already recorded.
+ * Returns the code actually stored in e (so `return bf_fail(...)` works). */
+int bf_fail(bf_err *e, int code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* Prefix the recorded message with context, e.g. "session.h5: ".  No-op
+ * when no error is recorded.  Returns e->code. */
+int bf_context(bf_err *e, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+/* Allocation that never returns NULL: aborts with a message on failure
+ * (out of memory is not a recoverable input error here). */
+void *bf_malloc(size_t n);
+void *bf_calloc(size_t n, size_t size);
+void *bf_realloc(void *p, size_t n);
+char *bf_strdup(const char *s);
+
+#define BF_PI 3.14159265358979323846
+#define BF_DEG (BF_PI / 180.0) /* multiply degrees by this to get rad */
+#define BF_LEN(a) (sizeof(a) / sizeof((a)[0]))
+
+#endif

@@ -1,0 +1,105 @@
+/*
+ * cli.h - what every stage executable shares (prefix cli_): the command
+ * line of design.md ("STAGE [options] SESSION.h5" with --config FILE,
+ * --set k=v, --force, --print-config, -q, -v, --help, --version), loading
+ * the config, messages, progress lines, and the stage transaction
+ * (lock, up-to-date check, provenance, atomic commit).
+ *
+ * A stage's main() is:
+ *
+ *     cli_stage st;
+ *     if (cli_start(&st, argc, argv, &spec)) return cli_end(&st);
+ *     cfg_sec *sec = cli_section(&st);           // the stage's section
+ *     ... read settings with cfg_* ...
+ *     if (cli_settings_done(&st)) return cli_end(&st);  // unknown keys,
+ *                                                 // --print-config
+ *     if (cli_open(&st, inputs, n_inputs)) return cli_end(&st);
+ *     if (st.up_to_date) return cli_end(&st);     // says "up to date"
+ *     ... read inputs from st.session, compute, write ...
+ *     cli_commit(&st);
+ *     return cli_end(&st);                        // prints error, frees
+ *
+ * Errors go to st.err; cli_end prints "STAGE: message" on stderr and
+ * returns the exit code (0, 64 usage, 65 data, 66 missing input, 70
+ * internal, 73 cannot create, 74 I/O).
+ */
+#ifndef BF_CLI_H
+#define BF_CLI_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "bf.h"
+#include "config.h"
+#include "session.h"
+
+typedef struct cli_spec {
+    const char *stage;     /* "pca"; also the session group and section */
+    const char *usage;     /* "pca [options] SESSION.h5" */
+    const char *summary;   /* one line for --help */
+    int n_positional;      /* 1 (SESSION) or 2 (RECORDING SESSION) */
+    int creates_session;   /* 1: a missing session file is created */
+} cli_spec;
+
+typedef struct cli_stage {
+    const cli_spec *spec;
+    bf_err err;
+    int done;              /* 1: nothing more to do (help, version,
+                              print-config, up to date) */
+    int up_to_date;
+    int force, quiet, verbose, print_config;
+    const char *config_path;        /* --config, or NULL */
+    const char *positional[2];      /* RECORDING and/or SESSION */
+    const char *session_path;       /* last positional */
+    char *command_line;             /* for the history attribute */
+    cfg_doc *config;                /* the loaded config (or empty) */
+    ss_file *session;               /* open transaction after cli_open */
+    char *config_yaml;              /* canonical YAML of the section */
+    char *extra_hash_text;          /* cli_hash_text() additions */
+    /* inputs recorded for provenance */
+    size_t n_inputs;
+    char **input_names;
+    uint64_t *input_hashes;
+} cli_stage;
+
+/* Parse the command line and load the config (--config file or empty,
+ * then --set overrides).  --help / --version print and set st->done. */
+int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec);
+
+/* The stage's own config section (cfg_sub of the root by stage name). */
+cfg_sec *cli_section(cli_stage *st);
+
+/* Add text (e.g. a subject file's canonical YAML) to what the config hash
+ * covers. */
+void cli_hash_text(cli_stage *st, const char *text);
+
+/* After all settings were read: check unknown keys in the stage section
+ * and in the root (top-level keys must be known stage names or
+ * recording / subject / session / name); build the canonical YAML;
+ * handle --print-config (prints it with docs, sets done). */
+int cli_settings_done(cli_stage *st);
+
+/* Begin the session transaction and hash the named inputs (datasets such
+ * as "/euler/angles", or "file:PATH" for files outside the session); sets
+ * st->up_to_date (never with --force) and says "up to date". */
+int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs);
+
+/* Write provenance and commit atomically; says what was written. */
+int cli_commit(cli_stage *st);
+
+/* Print the error if any, release everything, return the exit code. */
+int cli_end(cli_stage *st);
+
+/* Messages on stderr: info unless -q, verbose only with -v. */
+void cli_info(const cli_stage *st, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+void cli_verbose(const cli_stage *st, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+
+/* Progress line "STAGE: label done/total" rewritten in place when stderr
+ * is a terminal; otherwise at most one line per 10 % (never floods a
+ * log).  Thread-safe when called under the caller's own lock. */
+void cli_progress(const cli_stage *st, const char *label, size_t done,
+                  size_t total);
+
+#endif

@@ -1,0 +1,154 @@
+/*
+ * session.h - the session file (prefix ss_): one HDF5 file per recorded
+ * session, conventions of design.md "The session file".
+ *
+ * A stage works in a transaction:
+ *
+ *     ss_file *s;
+ *     if (ss_begin(path, "pca", SS_CREATE_NO, &s, &e)) ...  // locks, opens
+ *     ss_read_matrix(s, "/euler/angles", ...)                // reads inputs
+ *     ss_write_matrix(s, "/pca/pc", ...)                     // stages output
+ *     ss_provenance(s, &prov, &e)                            // complete = 1
+ *     ss_commit(s, &e)                                       // atomic
+ *     ss_close(s)                                            // always
+ *
+ * Reads see the file as it was when the transaction began.  Writes go to
+ * a new file beside the session (".NAME.h5.XXXXXX"): every top-level group
+ * of the old file except the stage's own is copied into it, then the stage
+ * writes its group afresh, so reruns never grow the file.  ss_commit
+ * flushes, fsyncs and rename(2)s it over the session: a stage that fails,
+ * is killed (even SIGKILL) or fills the disk leaves the old file exactly as
+ * it was.  ss_close without ss_commit discards the new file.
+ *
+ * Locking: ss_begin takes an exclusive flock(2) on the session file (and
+ * re-checks, after locking, that the path still names the locked inode);
+ * a second writer waits up to `wait_s` seconds, then fails with a message
+ * naming the file.  Readers (ss_open_read) take a shared lock.
+ *
+ * Writes are only allowed inside the transaction's own group ("/pca/...").
+ * Every numeric dataset gets a `units` attribute.  Object timestamps are
+ * not stored, so identical content gives identical bytes.
+ */
+#ifndef BF_SESSION_H
+#define BF_SESSION_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "bf.h"
+
+typedef struct ss_file ss_file;
+
+enum ss_create { SS_CREATE_NO = 0, SS_CREATE_YES = 1 };
+
+/* Open an existing session read-only (shared lock).  Returns 0 or
+ * BF_EX_NOINPUT (missing), BF_EX_DATAERR (not HDF5, or incompatible
+ * schema_version), BF_EX_IOERR. */
+int ss_open_read(const char *path, ss_file **out, bf_err *e);
+
+/* Begin a write transaction for `stage` (its group is "/<stage>").
+ * With SS_CREATE_YES a missing session is created (root attributes
+ * schema_version, software, created); otherwise a missing file is
+ * BF_EX_NOINPUT.  wait_s: seconds to wait for the lock (0 = fail at once). */
+int ss_begin(const char *path, const char *stage, enum ss_create create,
+             double wait_s, ss_file **out, bf_err *e);
+
+/* Commit the transaction atomically and append one `history` line
+ * ("<UTC time> <stage> <version> <command line>").  After success the
+ * session holds the new content; s stays valid only for ss_close. */
+int ss_commit(ss_file *s, const char *command_line, bf_err *e);
+
+/* Release everything; discards an uncommitted transaction.  NULL ok. */
+void ss_close(ss_file *s);
+
+/* Path the session was opened with. */
+const char *ss_path(const ss_file *s);
+
+/* --- reading (inputs: the file as it was) --------------------------- */
+
+/* 1 if the object (group or dataset) exists, else 0. */
+int ss_exists(ss_file *s, const char *obj);
+
+/* Read a numeric dataset of rank <= 3 as doubles.  dims[0..rank-1] are
+ * filled (unused dims = 1); *data is malloc'd, caller frees.  Errors name
+ * the file and dataset: missing = BF_EX_NOINPUT, wrong rank = DATAERR. */
+int ss_read(ss_file *s, const char *dset, int *rank, size_t dims[3],
+            double **data, bf_err *e);
+
+/* Read a 2-D dataset (rows x cols, row-major).  A 1-D dataset of length n
+ * reads as n x 1.  expect_rows/expect_cols: required size, 0 = any. */
+int ss_read_matrix(ss_file *s, const char *dset, size_t expect_rows,
+                   size_t expect_cols, size_t *rows, size_t *cols,
+                   double **data, bf_err *e);
+
+/* Read a 1-D string dataset: *strs is a malloc'd array of n malloc'd
+ * strings; free with ss_free_strings. */
+int ss_read_strings(ss_file *s, const char *dset, size_t *n, char ***strs,
+                    bf_err *e);
+void ss_free_strings(char **strs, size_t n);
+
+/* Read a string / double attribute of an object ("/" for root). */
+int ss_read_attr_string(ss_file *s, const char *obj, const char *name,
+                        char **value, bf_err *e);
+int ss_read_attr_double(ss_file *s, const char *obj, const char *name,
+                        double *value, bf_err *e);
+
+/* --- writing (inside the transaction's group only) ------------------- */
+
+/* Write a numeric dataset of rank 1..3 (row-major doubles) with a `units`
+ * attribute ("rad", "rad/s", "m", "s", "1", ...).  Intermediate groups are
+ * created.  Large datasets are chunked and deflate-compressed. */
+int ss_write(ss_file *s, const char *dset, int rank, const size_t dims[],
+             const double *data, const char *units, bf_err *e);
+/* Shorthands: 1-D of length n; 2-D rows x cols. */
+int ss_write_vector(ss_file *s, const char *dset, size_t n,
+                    const double *data, const char *units, bf_err *e);
+int ss_write_matrix(ss_file *s, const char *dset, size_t rows, size_t cols,
+                    const double *data, const char *units, bf_err *e);
+/* Write a 1-D variable-length string dataset. */
+int ss_write_strings(ss_file *s, const char *dset, size_t n,
+                     const char *const *strs, bf_err *e);
+/* Write a 1-D integer dataset (counts, indices). */
+int ss_write_ints(ss_file *s, const char *dset, size_t n,
+                  const long long *data, bf_err *e);
+/* Attributes on an object of the transaction's group. */
+int ss_write_attr_string(ss_file *s, const char *obj, const char *name,
+                         const char *value, bf_err *e);
+int ss_write_attr_double(ss_file *s, const char *obj, const char *name,
+                         double value, bf_err *e);
+
+/* Make `scale` (a 1-D dataset of the same group, e.g. /euler/time or
+ * /euler/dof_names) a dimension scale named `label` and attach it to
+ * dimension `dim` of `dset`. */
+int ss_attach_scale(ss_file *s, const char *dset, unsigned dim,
+                    const char *scale, const char *label, bf_err *e);
+
+/* --- provenance and incremental reruns (design.md) ------------------- */
+
+/* 64-bit content hash (xxh3) of a dataset: dtype, shape and data, in the
+ * file as it was.  Missing dataset = BF_EX_NOINPUT. */
+int ss_hash_dataset(ss_file *s, const char *dset, uint64_t *h, bf_err *e);
+/* Hash of a byte string / of a whole file outside the session. */
+uint64_t ss_hash_bytes(const void *p, size_t n);
+int ss_hash_file(const char *path, uint64_t *h, bf_err *e);
+
+/* What a stage records about the run that produced its group. */
+typedef struct ss_prov {
+    const char *program;       /* stage name */
+    const char *version;       /* BF_VERSION */
+    const char *config_yaml;   /* canonical YAML of the section used */
+    size_t n_inputs;
+    const char *const *inputs; /* names: "/euler/angles", "file:<path>" */
+    const uint64_t *input_hashes;
+} ss_prov;
+
+/* 1 if the transaction's group exists with complete = 1, the same
+ * config hash and the same input names and hashes as p; else 0. */
+int ss_up_to_date(ss_file *s, const ss_prov *p);
+
+/* Write provenance attributes on the stage group: program, version,
+ * config (YAML), config_hash, inputs ("name hash" lines), then
+ * complete = 1.  Call it last, before ss_commit. */
+int ss_provenance(ss_file *s, const ss_prov *p, bf_err *e);
+
+#endif

@@ -1,0 +1,135 @@
+/* test_skel.c - skeleton conventions: round trips, mirror, zero frames. */
+#include "harness.h"
+#include "bf.h"
+#include "quat.h"
+#include "skel.h"
+
+/* Deterministic uniform numbers in [-1, 1) (xorshift64*). */
+static double urand(unsigned long long *s)
+{
+    *s ^= *s >> 12, *s ^= *s << 25, *s ^= *s >> 27;
+    return (double)((*s * 2685821657736338717ULL) >> 11) / 4503599627370496.0 - 1.0;
+}
+
+static void test_frames_right_handed(th_state *t)
+{
+    for (int s = 0; s < SK_NSEG; s++) {
+        double C[9], X[3], Y[3], Z[3], XY[3];
+        sk_zero_frame(s, C);
+        for (int i = 0; i < 3; i++)
+            X[i] = C[3 * i], Y[i] = C[3 * i + 1], Z[i] = C[3 * i + 2];
+        qt_cross(X, Y, XY);
+        TH_NEAR(t, qt_dot(XY, Z), 1.0, 1e-15);
+    }
+}
+
+static void test_roundtrip(th_state *t)
+{
+    unsigned long long seed = 0x9E3779B97F4A7C15ULL;
+    double worst = 0;
+    for (int trial = 0; trial < 2000; trial++) {
+        double a[SK_NDOF], b[SK_NDOF], m[SK_NDOF];
+        sk_pose p;
+        for (int k = 0; k < SK_NDOF; k++) /* |theta| < 80 deg, others < 170 */
+            a[k] = urand(&seed) * ((k % 3 == 1) ? 1.4 : 2.95);
+        for (int pass = 0; pass < 2; pass++) {
+            sk_forward(a, 1.0, &p);
+            sk_inverse(p.R, b);
+            for (int k = 0; k < SK_NDOF; k++)
+                if (fabs(a[k] - b[k]) > worst)
+                    worst = fabs(a[k] - b[k]);
+            sk_mirror(a, m);
+            memcpy(a, m, sizeof a);
+        }
+    }
+    TH_CHECK(t, worst < 1e-9);
+}
+
+static void test_mirror_geometry(th_state *t)
+{
+    /* The mirror of a pose is its reflection through the sagittal plane:
+     * joint centres map (x, y, z) -> (-x, y, z) with left and right
+     * swapped. */
+    unsigned long long seed = 42;
+    double a[SK_NDOF], m[SK_NDOF];
+    sk_pose p, q;
+    for (int k = 0; k < SK_NDOF; k++)
+        a[k] = urand(&seed);
+    sk_mirror(a, m);
+    sk_forward(a, 1.0, &p);
+    sk_forward(m, 1.0, &q);
+    static const int partner[SK_NSEG] = {0, 1, 2, 3, 7, 8, 9, 4, 5, 6,
+                                         13, 14, 15, 10, 11, 12};
+    double worst = 0;
+    for (int s = 0; s < SK_NSEG; s++) {
+        const double *x = p.joint[s], *y = q.joint[partner[s]];
+        double d = fabs(x[0] + y[0]) + fabs(x[1] - y[1]) + fabs(x[2] - y[2]);
+        if (d > worst)
+            worst = d;
+    }
+    TH_CHECK(t, worst < 1e-12);
+    sk_mirror(m, m);
+    for (int k = 0; k < SK_NDOF; k++)
+        TH_NEAR(t, m[k], a[k], 0);
+}
+
+static void test_signs(th_state *t)
+{
+    /* model.md 6: positive phi flexes the elbow (forearm swings forward
+     * in the zero pose), negative knee phi flexes the knee (shank
+     * backward), positive lumbar phi extends the trunk (leans back). */
+    double a[SK_NDOF] = {0};
+    sk_pose p;
+    a[3 * SK_R_ELBOW] = 0.5;
+    a[3 * SK_R_KNEE] = -0.5;
+    sk_forward(a, 1.0, &p);
+    /* wrist forward of the elbow, ankle behind the knee, neck behind
+     * the lumbar joint */
+    TH_NEAR(t, p.joint[SK_R_HAND][1] - p.joint[SK_R_FOREARM][1], 0.278 * sin(0.5), 1e-12);
+    TH_NEAR(t, p.joint[SK_R_FOOT][1] - p.joint[SK_R_SHANK][1], -0.449 * sin(0.5), 1e-12);
+    memset(a, 0, sizeof a);
+    a[3 * SK_LUMBAR] = 0.3;
+    sk_forward(a, 1.0, &p);
+    TH_NEAR(t, p.joint[SK_HEAD][1] - p.joint[SK_ABDOMEN][1], -0.473 * sin(0.3), 1e-12);
+}
+
+static void test_names(th_state *t)
+{
+    TH_EQ(t, sk_dof_index("RightElbow.phi"), 12);
+    TH_EQ(t, sk_dof_index("LeftAnkle.psi"), 44);
+    TH_EQ(t, sk_dof_index("nope"), -1);
+    TH_CHECK(t, strcmp(sk_xsens_label(sk_xsens_index(SK_R_FOREARM)), "RightForeArm") == 0);
+    TH_CHECK(t, strcmp(sk_xsens_label(sk_xsens_index(SK_THORAX)), "T8") == 0);
+    TH_CHECK(t, strcmp(sk_xsens_label(sk_xsens_index(SK_ABDOMEN)), "L3") == 0);
+}
+
+static void test_box_symmetric(th_state *t)
+{
+    double a[SK_NDOF], m[SK_NDOF];
+    sk_box_pose(a);
+    sk_mirror(a, m);
+    for (int k = 0; k < SK_NDOF; k++)
+        TH_NEAR(t, m[k], a[k], 1e-15);
+}
+
+static void test_unwrap(th_state *t)
+{
+    double x[400];
+    for (int i = 0; i < 400; i++)
+        x[i] = remainder(0.05 * i, 2 * BF_PI);
+    sk_unwrap(x, 400, 1);
+    TH_NEAR(t, x[399], 0.05 * 399, 1e-12);
+}
+
+int main(void)
+{
+    th_state t = TH_INIT("test_skel");
+    TH_RUN(&t, test_frames_right_handed);
+    TH_RUN(&t, test_roundtrip);
+    TH_RUN(&t, test_mirror_geometry);
+    TH_RUN(&t, test_signs);
+    TH_RUN(&t, test_names);
+    TH_RUN(&t, test_box_symmetric);
+    TH_RUN(&t, test_unwrap);
+    return th_done(&t);
+}
