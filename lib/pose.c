@@ -64,7 +64,8 @@ static const char *src_name(const pose_env *env)
 static int req_double(cfg_sec *s, const char *key, double min, double max,
                       const char *doc, double *out, bf_err *e)
 {
-    if (cfg_kind(s, key) == CFG_ABSENT)
+    enum cfg_kind k = cfg_kind(s, key);
+    if (k == CFG_ABSENT || k == CFG_NULL)
         return fail_key(e, s, NULL, "missing key '%s' (%s)", key, doc);
     return cfg_double(s, key, 0, min, max, doc, out, e);
 }
@@ -72,7 +73,8 @@ static int req_double(cfg_sec *s, const char *key, double min, double max,
 static int req_double_gt(cfg_sec *s, const char *key, double min_excl,
                          double max, const char *doc, double *out, bf_err *e)
 {
-    if (cfg_kind(s, key) == CFG_ABSENT)
+    enum cfg_kind k = cfg_kind(s, key);
+    if (k == CFG_ABSENT || k == CFG_NULL)
         return fail_key(e, s, NULL, "missing key '%s' (%s)", key, doc);
     return cfg_double_gt(s, key, 0, min_excl, max, doc, out, e);
 }
@@ -1626,6 +1628,18 @@ int pose_parse_program(cfg_sec *s, const pose_env *env, pose_program **out,
         return e->code;
     }
     return 0;
+}
+
+pose_program *pose_program_replay(cfg_sec *s, const char *key,
+                                  double lowpass, int order, double start)
+{
+    pose_program *pp = bf_calloc(1, sizeof *pp);
+    pp->replay = 1;
+    pp->rp_lowpass = lowpass;
+    pp->rp_order = order;
+    pp->rp_start = start;
+    where_set(&pp->rp_where, s, key);
+    return pp;
 }
 
 pose_program *pose_program_new(const double neutral[SK_NDOF])

@@ -191,6 +191,12 @@ int pose_program_bind(pose_program *pp, const pose_env *env, bf_err *e);
 int pose_parse_program(cfg_sec *s, const pose_env *env, pose_program **out,
                        bf_err *e);
 
+/* An unbound program replaying the session's joint angles (the YAML form
+ * `recorded: {lowpass, order, start}`); bind errors are located at key
+ * of s (e.g. a run's `recorded: true` flag). */
+pose_program *pose_program_replay(cfg_sec *s, const char *key,
+                                  double lowpass, int order, double start);
+
 /* Build a program in C: neutral + terms added one by one.
  * pose_program_add takes ownership of sg. */
 pose_program *pose_program_new(const double neutral[SK_NDOF]);

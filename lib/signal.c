@@ -448,7 +448,7 @@ double sig_eval(const sig_signal *s, double t)
     case SIG_STEP:
         if (s->rise > 0)
             return s->A * smoothstep((t - s->at) / s->rise);
-        return t >= s->at ? s->A : 0;
+        return t > s->at ? s->A : 0;
     case SIG_RAMP:
         if (t <= s->at)
             return 0;

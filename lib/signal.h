@@ -83,7 +83,8 @@ typedef struct sig_signal sig_signal;
 sig_signal *sig_constant(double value);
 /* A sin(2 pi f t + phase)  (Eq. 4). */
 sig_signal *sig_sine(double amplitude, double freq, double phase);
-/* 0 before `at`, A after; rise > 0 makes the transition a C1 smoothstep
+/* 0 up to and including `at`, A after (so a step at 0 leaves the trimmed
+ * t = 0 pose unchanged); rise > 0 makes the transition a C1 smoothstep
  * (3 s^2 - 2 s^3) over [at, at + rise]. */
 sig_signal *sig_step(double amplitude, double at, double rise);
 /* 0 before `at`, rising linearly to A at at + duration (> 0), then A. */

@@ -178,7 +178,8 @@ static void test_signals(th_state *t)
 
     s = sig_step(0.5, 2.0, 0);
     TH_NEAR(t, sig_eval(s, 1.999), 0.0, 0);
-    TH_NEAR(t, sig_eval(s, 2.0), 0.5, 0);
+    TH_NEAR(t, sig_eval(s, 2.0), 0.0, 0);
+    TH_NEAR(t, sig_eval(s, 2.0 + 1e-12), 0.5, 0);
     sig_free(s);
     s = sig_step(0.5, 2.0, 0.2); /* smooth: half way at the middle */
     TH_NEAR(t, sig_eval(s, 2.1), 0.25, 1e-15);

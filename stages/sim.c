@@ -1,0 +1,616 @@
+/*
+ * sim - fly pose programs in the skydiver simulator (design.md "Pose
+ * programs", model.md 4):
+ *
+ *   sim [options] SESSION.h5
+ *
+ * Runs every simulation named under `sim.runs.<name>` of the config and
+ * writes each under /sim/<name> (datasets listed in schema/sim.yaml): time,
+ * CG position and velocity, attitude, body angular velocity, yaw rate,
+ * heading, fall rate, horizontal position, body angle of attack and
+ * sideslip, optionally segment positions for animation.  A run with
+ * `recorded: true` replays the session's own joint angles (/euler/angles)
+ * and, like any run with `validate: true`, reports the RMS difference
+ * between simulated and measured yaw rate (/euler/yaw_rate), the paper's
+ * validation measure.  Without `sim.runs` the stage does that one run,
+ * named `recorded`.
+ *
+ * Thin: parse (pose.h), read (pose_env), simulate (dyn.h), write.  Runs are
+ * independent and fly in parallel threads; output is written afterwards.
+ */
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "bf.h"
+#include "body.h"
+#include "cli.h"
+#include "config.h"
+#include "dyn.h"
+#include "pose.h"
+#include "quat.h"
+#include "session.h"
+#include "signal.h"
+#include "skel.h"
+
+/* One run: settings, program, and the time series it produced. */
+typedef struct run {
+    const char *name;
+    cfg_sec *sec;
+    pose_program *prog;
+    int recorded, validate, record_segments;
+    double duration, dt, trim, rho;
+    /* results */
+    size_t n;                       /* samples (steps + 1) */
+    double *time, *pos, *vel, *quat, *w_body, *yaw, *heading, *fall;
+    double *horiz, *alpha, *beta;
+    double *seg_pos, *seg_quat, *angles; /* record_segments */
+    double *yaw_meas;               /* validate */
+    double rms, rms_meas, rec_t0;
+    dyn_trim_report trim_rep;
+    bf_err err;
+} run;
+
+typedef struct sim_job {
+    cli_stage *st;
+    const body_model *body;
+    run *runs;
+    size_t n_runs;
+    const sig_curve *yaw_curve;     /* measured yaw rate, or NULL */
+    pthread_mutex_t lock;
+    size_t next;                    /* next run to take */
+    size_t steps_done, steps_total;
+} sim_job;
+
+static void run_free(run *r)
+{
+    pose_program_free(r->prog);
+    free(r->time), free(r->pos), free(r->vel), free(r->quat);
+    free(r->w_body), free(r->yaw), free(r->heading), free(r->fall);
+    free(r->horiz), free(r->alpha), free(r->beta);
+    free(r->seg_pos), free(r->seg_quat), free(r->angles), free(r->yaw_meas);
+}
+
+/* --- settings --------------------------------------------------------- */
+
+/* Settings of one run; def_recorded is the default of its `recorded`
+ * flag (1 only for the implicit run). */
+static int read_run(cfg_sec *rs, int def_recorded, run *r, bf_err *e)
+{
+    r->sec = rs;
+    if (cfg_bool(rs, "recorded", def_recorded,
+                 "replay the session's own joint angles (/euler/angles) "
+                 "and compare the yaw rate with /euler/yaw_rate", &r->recorded,
+                 e) ||
+        cfg_bool(rs, "validate", r->recorded,
+                 "report the RMS difference of simulated and measured yaw "
+                 "rate (/euler/yaw_rate)", &r->validate, e) ||
+        cfg_double(rs, "duration", 0, 0, 86400,
+                   "simulated time after the trim (s); 0 = to the end of the "
+                   "recording for programs replaying recorded data, else 30",
+                   &r->duration, e) ||
+        cfg_double_gt(rs, "dt", 1.0 / 240, 0, 1,
+                      "integration step (s), the Xsens rate by default",
+                      &r->dt, e) ||
+        cfg_double(rs, "trim", 20, 0, 3600,
+                   "seconds the t = 0 pose is held to settle before the run",
+                   &r->trim, e) ||
+        cfg_double(rs, "rho", 0, 0, 10,
+                   "air density override (kg/m^3); 0 = the subject file's",
+                   &r->rho, e) ||
+        cfg_bool(rs, "record_segments", 0,
+                 "also write segment positions, orientations and joint "
+                 "angles (animation)", &r->record_segments, e))
+        return e->code;
+    if (r->recorded) {
+        if (cfg_kind(rs, "program") != CFG_ABSENT)
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: %s.program: a run with recorded: true "
+                           "replays the session's joint angles; remove "
+                           "either the program or the flag",
+                           cfg_where(rs, "program"), cfg_name(rs));
+        r->prog = pose_program_replay(rs, "recorded", 10, 2, 0);
+        return 0;
+    }
+    return pose_program_parse(rs, "program", &r->prog, e);
+}
+
+static int read_settings(cli_stage *st, run **out, size_t *n_out)
+{
+    bf_err *e = &st->err;
+    cfg_sec *s = cli_section(st);
+    cfg_sec *runs = cfg_sub(s, "runs",
+                            "simulations to fly, by name (written under "
+                            "/sim/<name>)");
+    int n = cfg_map_size(runs, e);
+    run *r = NULL;
+    if (n < 0)
+        return e->code;
+    if (n == 0) { /* default: the validation run */
+        r = bf_calloc(1, sizeof *r);
+        r->name = "recorded";
+        *out = r;
+        *n_out = 1;
+        return read_run(cfg_sub(runs, "recorded", NULL), 1, r, e);
+    }
+    r = bf_calloc((size_t)n, sizeof *r);
+    *out = r;
+    *n_out = (size_t)n;
+    for (int i = 0; i < n; i++) {
+        cfg_sec *rs;
+        r[i].name = cfg_map_key(runs, (size_t)i);
+        if (strchr(r[i].name, '/') || r[i].name[0] == '.')
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: %s: run name '%s' may not contain '/' or "
+                           "start with '.'", cfg_where(runs, r[i].name),
+                           cfg_name(runs), r[i].name);
+        if (cfg_map_entry(runs, (size_t)i, &rs, e) ||
+            read_run(rs, 0, &r[i], e))
+            return e->code;
+    }
+    return 0;
+}
+
+/* --- inputs ------------------------------------------------------------ */
+
+/* Add name to the list unless present. */
+static void add_input(const char ***v, size_t *n, const char *name)
+{
+    for (size_t i = 0; i < *n; i++)
+        if (strcmp((*v)[i], name) == 0)
+            return;
+    *v = bf_realloc(*v, (*n + 1) * sizeof **v);
+    (*v)[(*n)++] = name;
+}
+
+/* Which of the session's datasets exist (before the transaction; the
+ * transaction then hashes exactly these). */
+typedef struct probe {
+    int pca, control, angles, yaw;
+} probe;
+
+static void probe_session(const char *path, probe *p)
+{
+    ss_file *s = NULL;
+    bf_err e;
+    bf_err_clear(&e);
+    memset(p, 0, sizeof *p);
+    if (ss_open_read(path, &s, &e))
+        return; /* cli_open reports a missing or bad file */
+    p->pca = ss_exists(s, "/pca/pc") && ss_exists(s, "/pca/neutral_pose");
+    p->control = ss_exists(s, "/pca/control_signals") &&
+                 ss_exists(s, "/pca/time");
+    p->angles = ss_exists(s, "/euler/angles") && ss_exists(s, "/euler/time");
+    p->yaw = ss_exists(s, "/euler/yaw_rate") && ss_exists(s, "/euler/time");
+    ss_close(s);
+}
+
+/* Inputs of all runs: the datasets they need that exist (a missing one is
+ * reported when binding, with the config key that needs it) and the files
+ * they read. */
+static size_t collect_inputs(const run *r, size_t n_runs, const probe *p,
+                             const char ***out)
+{
+    const char **v = NULL;
+    size_t n = 0;
+    for (size_t i = 0; i < n_runs; i++) {
+        const char *names[6];
+        const char *const *files;
+        unsigned needs = pose_program_needs(r[i].prog);
+        size_t k = pose_needs_datasets(needs, p->pca, names);
+        for (size_t j = 0; j < k; j++) {
+            int exists = strncmp(names[j], "/pca/c", 6) == 0 ||
+                                 strcmp(names[j], "/pca/time") == 0
+                             ? p->control
+                         : strncmp(names[j], "/pca/", 5) == 0 ? p->pca
+                                                              : p->angles;
+            if (exists)
+                add_input(&v, &n, names[j]);
+        }
+        if (r[i].validate && p->yaw) {
+            add_input(&v, &n, "/euler/yaw_rate");
+            add_input(&v, &n, "/euler/time");
+        }
+        size_t nf = pose_program_files(r[i].prog, &files);
+        for (size_t j = 0; j < nf; j++)
+            add_input(&v, &n, files[j]);
+    }
+    *out = v;
+    return n;
+}
+
+/* --- simulation ---------------------------------------------------------- */
+
+static void progress(sim_job *job, size_t steps)
+{
+    pthread_mutex_lock(&job->lock);
+    job->steps_done += steps;
+    cli_progress(job->st, "simulated steps", job->steps_done,
+                 job->steps_total);
+    pthread_mutex_unlock(&job->lock);
+}
+
+/* Segment joint centres and orientations in the inertial frame, from the
+ * pose and the state (model.md 2: p is the CG, cg_B the CG in B). */
+static void record_segments(const run *r, size_t k, const body_model *b,
+                            const dyn_out *o)
+{
+    double q[SK_NDOF], R_IB[9];
+    sk_pose sp;
+    pose_eval(r->prog, o->t, q);
+    sk_forward(q, b->scale, &sp);
+    qt_to_R(o->q, R_IB);
+    for (int s = 0; s < SK_NSEG; s++) {
+        double d[3], dI[3], RI[9];
+        for (int i = 0; i < 3; i++)
+            d[i] = sp.joint[s][i] - o->cg_B[i];
+        qt_mat_vec(R_IB, d, dI);
+        for (int i = 0; i < 3; i++)
+            r->seg_pos[(k * SK_NSEG + s) * 3 + i] = o->p[i] + dI[i];
+        qt_mat_mul(R_IB, sp.R[s], RI);
+        qt_from_R(RI, &r->seg_quat[(k * SK_NSEG + s) * 4]);
+    }
+    for (int d = 0; d < SK_NDOF; d++)
+        r->angles[(size_t)d * r->n + k] = q[d];
+}
+
+static void store(run *r, size_t k, const dyn_out *o)
+{
+    r->time[k] = o->t;
+    memcpy(&r->pos[3 * k], o->p, sizeof o->p);
+    memcpy(&r->vel[3 * k], o->v, sizeof o->v);
+    memcpy(&r->quat[4 * k], o->q, sizeof o->q);
+    memcpy(&r->w_body[3 * k], o->w_body, sizeof o->w_body);
+    r->yaw[k] = o->yaw_rate;
+    r->heading[k] = o->heading;
+    r->fall[k] = o->fall_rate;
+    r->horiz[2 * k] = o->p[0];
+    r->horiz[2 * k + 1] = o->p[1];
+    r->alpha[k] = o->alpha;
+    r->beta[k] = o->beta;
+}
+
+static int fly(sim_job *job, run *r)
+{
+    body_model body = *job->body;
+    dyn_sim sim;
+    dyn_out o;
+    bf_err *e = &r->err;
+    size_t chunk = 0;
+    if (r->rho > 0)
+        body.rho = r->rho;
+    size_t steps = (size_t)llround(r->duration / r->dt);
+    r->n = steps + 1;
+    r->time = bf_malloc(r->n * sizeof *r->time);
+    r->pos = bf_malloc(3 * r->n * sizeof *r->pos);
+    r->vel = bf_malloc(3 * r->n * sizeof *r->vel);
+    r->quat = bf_malloc(4 * r->n * sizeof *r->quat);
+    r->w_body = bf_malloc(3 * r->n * sizeof *r->w_body);
+    r->yaw = bf_malloc(r->n * sizeof *r->yaw);
+    r->heading = bf_malloc(r->n * sizeof *r->heading);
+    r->fall = bf_malloc(r->n * sizeof *r->fall);
+    r->horiz = bf_malloc(2 * r->n * sizeof *r->horiz);
+    r->alpha = bf_malloc(r->n * sizeof *r->alpha);
+    r->beta = bf_malloc(r->n * sizeof *r->beta);
+    if (r->record_segments) {
+        r->seg_pos = bf_malloc(r->n * SK_NSEG * 3 * sizeof *r->seg_pos);
+        r->seg_quat = bf_malloc(r->n * SK_NSEG * 4 * sizeof *r->seg_quat);
+        r->angles = bf_malloc(r->n * SK_NDOF * sizeof *r->angles);
+    }
+    dyn_init(&sim, &body, pose_eval_cb, r->prog, r->dt);
+    if (dyn_trim(&sim, r->trim, &r->trim_rep, e))
+        return bf_context(e, "run %s: trim: ", r->name);
+    for (size_t k = 0; k <= steps; k++) {
+        if (k > 0)
+            dyn_step(&sim);
+        dyn_output(&sim, &o);
+        if (!isfinite(o.p[2]) || !isfinite(o.q[0]) || !isfinite(o.yaw_rate))
+            return bf_fail(e, BF_EX_DATAERR,
+                           "%s: run %s: the simulation diverged at t = %.3f "
+                           "s (non-finite state); check the program's "
+                           "amplitudes and dt", cfg_where(r->sec, NULL),
+                           r->name, o.t);
+        store(r, k, &o);
+        if (r->record_segments)
+            record_segments(r, k, &body, &o);
+        if (++chunk == 2400 || k == steps) {
+            progress(job, chunk);
+            chunk = 0;
+        }
+    }
+    return 0;
+}
+
+/* RMS of simulated minus measured yaw rate over the samples inside the
+ * recording (the paper's validation measure). */
+static void validate(run *r, const sig_curve *yc)
+{
+    double se = 0, sm = 0;
+    size_t m = 0;
+    r->yaw_meas = bf_malloc(r->n * sizeof *r->yaw_meas);
+    for (size_t k = 0; k < r->n; k++) {
+        double tt = r->rec_t0 + r->time[k];
+        r->yaw_meas[k] = sig_curve_eval1(yc, 0, tt);
+        if (tt > sig_curve_t1(yc) + 1e-9)
+            r->yaw_meas[k] = NAN; /* beyond the recording */
+        if (isnan(r->yaw_meas[k]))
+            continue;
+        double d = r->yaw[k] - r->yaw_meas[k];
+        se += d * d;
+        sm += r->yaw_meas[k] * r->yaw_meas[k];
+        m++;
+    }
+    r->rms = m ? sqrt(se / (double)m) : NAN;
+    r->rms_meas = m ? sqrt(sm / (double)m) : NAN;
+}
+
+static void *worker(void *arg)
+{
+    sim_job *job = arg;
+    for (;;) {
+        pthread_mutex_lock(&job->lock);
+        size_t i = job->next++;
+        pthread_mutex_unlock(&job->lock);
+        if (i >= job->n_runs)
+            return NULL;
+        run *r = &job->runs[i];
+        if (fly(job, r) == 0 && r->validate)
+            validate(r, job->yaw_curve);
+    }
+}
+
+static int fly_all(sim_job *job)
+{
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    size_t nt = ncpu > 0 ? (size_t)ncpu : 1;
+    if (nt > job->n_runs)
+        nt = job->n_runs;
+    pthread_t *th = bf_calloc(nt, sizeof *th);
+    size_t started = 0;
+    pthread_mutex_init(&job->lock, NULL);
+    for (size_t i = 1; i < nt; i++)
+        if (pthread_create(&th[i], NULL, worker, job) == 0)
+            started = i;
+        else
+            break;
+    worker(job);
+    for (size_t i = 1; i <= started; i++)
+        pthread_join(th[i], NULL);
+    pthread_mutex_destroy(&job->lock);
+    free(th);
+    for (size_t i = 0; i < job->n_runs; i++)
+        if (job->runs[i].err.code)
+            return bf_fail(&job->st->err, job->runs[i].err.code, "%s",
+                           job->runs[i].err.msg);
+    return 0;
+}
+
+/* --- output ------------------------------------------------------------- */
+
+static int write_run(ss_file *s, const run *r, bf_err *e)
+{
+    char g[512], d[600];
+    const size_t n = r->n;
+    struct {
+        const char *name;
+        const double *data;
+        size_t cols;
+        const char *units;
+    } ts[] = {
+        {"position", r->pos, 3, "m"},
+        {"velocity", r->vel, 3, "m/s"},
+        {"quaternion", r->quat, 4, "1"},
+        {"angular_velocity", r->w_body, 3, "rad/s"},
+        {"yaw_rate", r->yaw, 1, "rad/s"},
+        {"heading", r->heading, 1, "rad"},
+        {"fall_rate", r->fall, 1, "m/s"},
+        {"horizontal_position", r->horiz, 2, "m"},
+        {"angle_of_attack", r->alpha, 1, "rad"},
+        {"sideslip", r->beta, 1, "rad"},
+        {"yaw_rate_measured", r->yaw_meas, 1, "rad/s"},
+    };
+    snprintf(g, sizeof g, "/sim/%s", r->name);
+    snprintf(d, sizeof d, "%s/time", g);
+    if (ss_write_vector(s, d, n, r->time, "s", e))
+        return e->code;
+    for (size_t i = 0; i < BF_LEN(ts); i++) {
+        char t[600];
+        if (!ts[i].data)
+            continue;
+        snprintf(d, sizeof d, "%s/%s", g, ts[i].name);
+        snprintf(t, sizeof t, "%s/time", g);
+        if ((ts[i].cols == 1 ? ss_write_vector(s, d, n, ts[i].data,
+                                               ts[i].units, e)
+                             : ss_write_matrix(s, d, n, ts[i].cols,
+                                               ts[i].data, ts[i].units, e)) ||
+            ss_attach_scale(s, d, 0, t, "time", e))
+            return e->code;
+    }
+    if (r->record_segments) {
+        const char *seg[SK_NSEG], *dof[SK_NDOF];
+        char t[600], sn[600], dn[600];
+        size_t dims_p[3] = {n, SK_NSEG, 3}, dims_q[3] = {n, SK_NSEG, 4};
+        for (int k = 0; k < SK_NSEG; k++)
+            seg[k] = sk_segment_name(k);
+        for (int k = 0; k < SK_NDOF; k++)
+            dof[k] = sk_dof_name(k);
+        snprintf(t, sizeof t, "%s/time", g);
+        snprintf(sn, sizeof sn, "%s/segment_names", g);
+        snprintf(dn, sizeof dn, "%s/dof_names", g);
+        if (ss_write_strings(s, sn, SK_NSEG, seg, e) ||
+            ss_write_strings(s, dn, SK_NDOF, dof, e))
+            return e->code;
+        snprintf(d, sizeof d, "%s/segment_position", g);
+        if (ss_write(s, d, 3, dims_p, r->seg_pos, "m", e) ||
+            ss_attach_scale(s, d, 0, t, "time", e) ||
+            ss_attach_scale(s, d, 1, sn, "segment", e))
+            return e->code;
+        snprintf(d, sizeof d, "%s/segment_quaternion", g);
+        if (ss_write(s, d, 3, dims_q, r->seg_quat, "1", e) ||
+            ss_attach_scale(s, d, 0, t, "time", e) ||
+            ss_attach_scale(s, d, 1, sn, "segment", e))
+            return e->code;
+        snprintf(d, sizeof d, "%s/angles", g);
+        if (ss_write_matrix(s, d, SK_NDOF, n, r->angles, "rad", e) ||
+            ss_attach_scale(s, d, 0, dn, "dof", e) ||
+            ss_attach_scale(s, d, 1, t, "time", e))
+            return e->code;
+    }
+    const char *desc = pose_program_description(r->prog);
+    if (ss_write_attr_double(s, g, "dt", r->dt, e) ||
+        ss_write_attr_double(s, g, "duration", r->duration, e) ||
+        ss_write_attr_double(s, g, "trim_seconds", r->trim, e) ||
+        ss_write_attr_double(s, g, "trim_settled", r->trim_rep.settled, e) ||
+        ss_write_attr_double(s, g, "trim_residual_rate",
+                             r->trim_rep.residual_rate, e) ||
+        ss_write_attr_double(s, g, "trim_residual_accel",
+                             r->trim_rep.residual_accel, e) ||
+        ss_write_attr_double(s, g, "trim_fall_rate", r->trim_rep.fall_rate,
+                             e) ||
+        (desc && ss_write_attr_string(s, g, "description", desc, e)))
+        return e->code;
+    double t0, span;
+    if (pose_program_recorded(r->prog, &t0, &span) &&
+        ss_write_attr_double(s, g, "recording_start", t0, e))
+        return e->code;
+    if (r->validate) {
+        snprintf(d, sizeof d, "%s/yaw_rate_rms", g);
+        if (ss_write_vector(s, d, 1, &r->rms, "rad/s", e) ||
+            ss_write_attr_double(s, g, "yaw_rate_rms", r->rms, e) ||
+            ss_write_attr_double(s, g, "yaw_rate_rms_measured", r->rms_meas,
+                                 e))
+            return e->code;
+    }
+    return 0;
+}
+
+/* --- main ---------------------------------------------------------------- */
+
+/* Bind every run's program, settle durations and validation sources. */
+static int prepare(cli_stage *st, run *r, size_t n_runs, sig_curve **yaw)
+{
+    bf_err *e = &st->err;
+    pose_env env;
+    double *yr = NULL, *yt = NULL;
+    int need_yaw = 0;
+    pose_env_init(&env);
+    for (size_t i = 0; i < n_runs; i++)
+        need_yaw |= r[i].validate;
+    if (pose_env_load(st->session, &env, e) ||
+        pose_env_load_angles(st->session, &env, e))
+        goto done;
+    for (size_t i = 0; i < n_runs; i++) {
+        double t0 = 0, span = 0;
+        if (pose_program_bind(r[i].prog, &env, e))
+            goto done;
+        int rec = pose_program_recorded(r[i].prog, &t0, &span);
+        r[i].rec_t0 = t0;
+        if (r[i].duration == 0)
+            r[i].duration = rec ? span : 30;
+        if (r[i].validate && !rec) {
+            /* a synthetic program compared with the recording from its
+             * start */
+            r[i].rec_t0 = env.angle_time ? env.angle_time[0] : 0;
+        }
+    }
+    if (need_yaw) {
+        size_t rows, cols, tr, tc;
+        if (!ss_exists(st->session, "/euler/yaw_rate")) {
+            for (size_t i = 0; i < n_runs; i++)
+                if (r[i].validate) {
+                    bf_fail(e, BF_EX_NOINPUT,
+                            "%s: %s: validating the yaw rate needs "
+                            "/euler/yaw_rate, but %s has none; run the euler "
+                            "stage first", cfg_where(r[i].sec, NULL),
+                            cfg_name(r[i].sec), ss_path(st->session));
+                    goto done;
+                }
+        }
+        if (ss_read_matrix(st->session, "/euler/yaw_rate", 0, 1, &rows,
+                           &cols, &yr, e) ||
+            ss_read_matrix(st->session, "/euler/time", rows, 1, &tr, &tc,
+                           &yt, e) ||
+            sig_curve_new(yt, rows, yr, 1, yaw, e))
+            goto done;
+    }
+done:
+    free(yr);
+    free(yt);
+    pose_env_free(&env);
+    return e->code;
+}
+
+int main(int argc, char **argv)
+{
+    static const cli_spec spec = {
+        "sim", "sim [options] SESSION.h5",
+        "fly pose programs in the skydiver simulator (/sim/<run>)", 1, 0};
+    cli_stage st;
+    cfg_doc *subject = NULL;
+    body_model body;
+    run *runs = NULL;
+    size_t n_runs = 0;
+    const char **inputs = NULL;
+    sig_curve *yaw = NULL;
+    probe pr;
+
+    if (cli_start(&st, argc, argv, &spec) || st.done)
+        goto done;
+    const char *subject_path = NULL;
+    if (cfg_path(cfg_root(st.config), "subject", NULL,
+                 "subject file (configs/subjects/); absent = the default "
+                 "subject", &subject_path, &st.err))
+        goto done;
+    if (subject_path) {
+        if (cfg_load(subject_path, &subject, &st.err) ||
+            body_from_config(cfg_root(subject), &body, &st.err) ||
+            cfg_finish(cfg_root(subject), &st.err))
+            goto done;
+        char *text = cfg_emit(cfg_root(subject), 0);
+        cli_hash_text(&st, text);
+        free(text);
+    } else {
+        body_default(&body);
+    }
+    if (read_settings(&st, &runs, &n_runs) || cli_settings_done(&st) ||
+        st.done)
+        goto done;
+    probe_session(st.session_path, &pr);
+    size_t n_in = collect_inputs(runs, n_runs, &pr, &inputs);
+    if (cli_open(&st, inputs, n_in) || st.up_to_date)
+        goto done;
+    if (prepare(&st, runs, n_runs, &yaw))
+        goto done;
+    sim_job job = {&st, &body, runs, n_runs, yaw, PTHREAD_MUTEX_INITIALIZER,
+                   0, 0, 0};
+    for (size_t i = 0; i < n_runs; i++)
+        job.steps_total += (size_t)llround(runs[i].duration / runs[i].dt) + 1;
+    if (fly_all(&job))
+        goto done;
+    for (size_t i = 0; i < n_runs; i++) {
+        const run *r = &runs[i];
+        if (!r->trim_rep.settled)
+            cli_info(&st, "run %s: the t = 0 pose did not settle in the %g s "
+                     "trim (|w| = %.3g rad/s, |dv/dt| = %.3g m/s^2); written "
+                     "with trim_settled = 0", r->name, r->trim,
+                     r->trim_rep.residual_rate, r->trim_rep.residual_accel);
+        if (r->validate)
+            cli_info(&st, "run %s: yaw rate RMS difference %.4f rad/s "
+                     "(measured RMS %.4f rad/s)", r->name, r->rms,
+                     r->rms_meas);
+        if (write_run(st.session, r, &st.err))
+            goto done;
+    }
+    cli_commit(&st);
+done:
+    for (size_t i = 0; i < n_runs; i++)
+        run_free(&runs[i]);
+    free(runs);
+    free(inputs);
+    sig_curve_free(yaw);
+    cfg_free(subject);
+    return cli_end(&st);
+}
