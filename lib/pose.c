@@ -99,16 +99,20 @@ static int one_form(cfg_sec *node, const char *what, const char *const *forms,
     int found = -1;
     const char *unknown = NULL;
     size_t nforms = 0;
+    char list[512] = "";
     while (forms[nforms])
         nforms++;
+    for (size_t i = 0; i < nforms; i++)
+        snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
+                 i ? ", " : "", forms[i]);
     for (int i = 0; i < n; i++) {
         const char *k = cfg_map_key(node, (size_t)i);
         int f = in_list(k, forms);
         if (f >= 0) {
             if (found >= 0)
                 return fail_key(e, node, k,
-                                "a %s takes one of its forms, got both '%s' "
-                                "and '%s'", what, forms[found], k);
+                                "give only one of %s in a %s; got both '%s' "
+                                "and '%s'", list, what, forms[found], k);
             found = f;
         } else if (!others || in_list(k, others) < 0) {
             if (!unknown)
@@ -116,10 +120,6 @@ static int one_form(cfg_sec *node, const char *what, const char *const *forms,
         }
     }
     if (found < 0) {
-        char list[512] = "";
-        for (size_t i = 0; i < nforms; i++)
-            snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
-                     i ? ", " : "", forms[i]);
         const char *sug = unknown ? cfg_closest(unknown, forms, nforms) : NULL;
         if (unknown && sug)
             return fail_key(e, node, unknown,
@@ -735,7 +735,7 @@ static int bind_vector(const pose_pattern_spec *ps, const pose_env *env,
     case PB_PC:
         if (!env || !env->has_pca)
             return fail_at(e, BF_EX_NOINPUT, &ps->where,
-                           "pc: %d needs the session's principal components "
+                           "PC%d needs the session's principal components "
                            "(/pca/pc), but %s has none; run the pca stage "
                            "first, or use a pattern from a file",
                            ps->pc, src_name(env));
