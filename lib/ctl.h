@@ -1,0 +1,37 @@
+/*
+ * ctl.h - small building blocks of the skydiver's controllers (prefix
+ * ctl_): actuation limits on a pattern angle and its rate (paper Eq. 15),
+ * and first-order-hold command shaping so that a controller updated once
+ * per integration step drives the pose smoothly within the step (the pose
+ * callback of dyn.h must be smooth in t during a step).
+ */
+#ifndef BF_CTL_H
+#define BF_CTL_H
+
+/* Limits on one channel: |alpha| <= angle (rad), |d alpha/dt| <= rate
+ * (rad/s).  INFINITY disables a limit.  Counters say how often each bound
+ * was active. */
+typedef struct ctl_limit {
+    double angle, rate;
+    long n_updates, n_angle_sat, n_rate_sat, n_any_sat;
+} ctl_limit;
+
+void ctl_limit_init(ctl_limit *l, double angle, double rate);
+
+/* The next command: `want` clipped so that it moves from `prev` by at most
+ * rate * dt and stays within +-angle.  Updates the counters. */
+double ctl_limit_apply(ctl_limit *l, double prev, double want, double dt);
+
+/* Fraction of updates (0..1) in which either bound was active. */
+double ctl_limit_saturation(const ctl_limit *l);
+
+/* First-order hold of a channel over one step [t0, t0 + dt]: the value
+ * ramps from a0 to a1.  ctl_hold_eval(h, t) for t in the step (clamped). */
+typedef struct ctl_hold {
+    double t0, dt, a0, a1;
+} ctl_hold;
+
+void ctl_hold_set(ctl_hold *h, double t0, double dt, double a0, double a1);
+double ctl_hold_eval(const ctl_hold *h, double t);
+
+#endif
