@@ -17,7 +17,8 @@ PREFIX  ?= /usr/local
 CC      ?= cc
 PKGS    := hdf5 yaml-0.1 libxml-2.0 lapacke openblas libxxhash
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
-PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
+# hdf5_hl (dimension scales, H5DS) is not in pkg-config hdf5's flags.
+PKG_LIBS   := -lhdf5_hl $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 
 WARN    := -Wall -Wextra -Werror -Wshadow -Wno-unused-parameter
 CSTD    := -std=c11 -D_GNU_SOURCE
