@@ -13,21 +13,41 @@
  *     ss_close(s)                                            // always
  *
  * Reads see the file as it was when the transaction began.  Writes go to
- * a new file beside the session (".NAME.h5.XXXXXX"): every top-level group
+ * a new file beside the session (".NAME.h5.XXXXXX.tmp"): every top-level group
  * of the old file except the stage's own is copied into it, then the stage
  * writes its group afresh, so reruns never grow the file.  ss_commit
  * flushes, fsyncs and rename(2)s it over the session: a stage that fails,
  * is killed (even SIGKILL) or fills the disk leaves the old file exactly as
- * it was.  ss_close without ss_commit discards the new file.
+ * it was.  ss_close without ss_commit discards the new file.  Copied
+ * groups keep their attributes and dimension scales (re-attached in the
+ * new file); a stage may attach scales only within its own group.  A
+ * temp file left by a killed writer is removed by the next writer.
+ * Creating a session is atomic too: the file appears (link(2)) only when
+ * the creating transaction commits; a failed first stage leaves no file.
  *
  * Locking: ss_begin takes an exclusive flock(2) on the session file (and
  * re-checks, after locking, that the path still names the locked inode);
  * a second writer waits up to `wait_s` seconds, then fails with a message
- * naming the file.  Readers (ss_open_read) take a shared lock.
+ * naming the file.  Readers (ss_open_read) take a shared lock.  The locks
+ * are compatible with HDF5's own (h5py, HDFView hold flock(2) while a file
+ * is open): a session open for writing elsewhere is not replaced under it.
+ * HDF5's own locking is off for the handles opened here.
  *
  * Writes are only allowed inside the transaction's own group ("/pca/...").
  * Every numeric dataset gets a `units` attribute.  Object timestamps are
  * not stored, so identical content gives identical bytes.
+ *
+ * Root attributes: schema_version (int), software ("bodyflight 0.1.0"),
+ * created (UTC, "2024-05-01T12:00:00Z"), history (a 1-D array of
+ * variable-length strings, one line per committed stage run, oldest first;
+ * only the last SS_HISTORY_MAX lines are kept so reruns cannot grow the
+ * file without bound).  With SOURCE_DATE_EPOCH set in the environment,
+ * that time is used for `created` and history lines (reproducible files).
+ * String attributes are scalar variable-length UTF-8 strings.
+ *
+ * HDF5's automatic error printing is switched off by ss_open_read and
+ * ss_begin; HDF5 errors come back as bf_err messages naming the file and
+ * dataset.
  */
 #ifndef BF_SESSION_H
 #define BF_SESSION_H
@@ -41,10 +61,17 @@ typedef struct ss_file ss_file;
 
 enum ss_create { SS_CREATE_NO = 0, SS_CREATE_YES = 1 };
 
+#define SS_HISTORY_MAX 500  /* history lines kept (oldest dropped) */
+#define SS_READ_WAIT_S 30.0 /* ss_open_read's wait for a shared lock */
+
 /* Open an existing session read-only (shared lock).  Returns 0 or
  * BF_EX_NOINPUT (missing), BF_EX_DATAERR (not HDF5, or incompatible
  * schema_version), BF_EX_IOERR. */
 int ss_open_read(const char *path, ss_file **out, bf_err *e);
+/* Same, waiting at most wait_s seconds for the shared lock (ss_open_read
+ * waits SS_READ_WAIT_S); a timeout is BF_EX_IOERR naming the file. */
+int ss_open_read_wait(const char *path, double wait_s, ss_file **out,
+                      bf_err *e);
 
 /* Begin a write transaction for `stage` (its group is "/<stage>").
  * With SS_CREATE_YES a missing session is created (root attributes
@@ -87,7 +114,18 @@ int ss_read_strings(ss_file *s, const char *dset, size_t *n, char ***strs,
                     bf_err *e);
 void ss_free_strings(char **strs, size_t n);
 
-/* Read a string / double attribute of an object ("/" for root). */
+/* Read a 1-D integer dataset (as written by ss_write_ints): *data is a
+ * malloc'd array of *n values, caller frees.  A float dataset is DATAERR. */
+int ss_read_ints(ss_file *s, const char *dset, size_t *n, long long **data,
+                 bf_err *e);
+
+/* Names of the top-level groups ("xsens", "euler", ...), sorted; free with
+ * ss_free_strings. */
+int ss_list_groups(ss_file *s, size_t *n, char ***names, bf_err *e);
+
+/* Read a string / double attribute of an object ("/" for root).  A string
+ * array attribute (history) reads as its lines joined by '\n'.  *value is
+ * malloc'd, caller frees.  Missing object or attribute = BF_EX_NOINPUT. */
 int ss_read_attr_string(ss_file *s, const char *obj, const char *name,
                         char **value, bf_err *e);
 int ss_read_attr_double(ss_file *s, const char *obj, const char *name,
@@ -108,10 +146,11 @@ int ss_write_matrix(ss_file *s, const char *dset, size_t rows, size_t cols,
 /* Write a 1-D variable-length string dataset. */
 int ss_write_strings(ss_file *s, const char *dset, size_t n,
                      const char *const *strs, bf_err *e);
-/* Write a 1-D integer dataset (counts, indices). */
+/* Write a 1-D integer dataset (counts, indices), int64, units "1". */
 int ss_write_ints(ss_file *s, const char *dset, size_t n,
                   const long long *data, bf_err *e);
-/* Attributes on an object of the transaction's group. */
+/* Attributes on an object of the transaction's group: the group itself
+ * ("/pca", created if needed) or an object already written. */
 int ss_write_attr_string(ss_file *s, const char *obj, const char *name,
                          const char *value, bf_err *e);
 int ss_write_attr_double(ss_file *s, const char *obj, const char *name,
@@ -142,13 +181,15 @@ typedef struct ss_prov {
     const uint64_t *input_hashes;
 } ss_prov;
 
-/* 1 if the transaction's group exists with complete = 1, the same
- * config hash and the same input names and hashes as p; else 0. */
+/* 1 if the transaction's group exists (in the file as it was) with
+ * complete = 1, the same program, the same config hash and the same input
+ * names and hashes, in the same order, as p; else 0. */
 int ss_up_to_date(ss_file *s, const ss_prov *p);
 
 /* Write provenance attributes on the stage group: program, version,
- * config (YAML), config_hash, inputs ("name hash" lines), then
- * complete = 1.  Call it last, before ss_commit. */
+ * config (YAML), config_hash (16 lowercase hex digits of the xxh3 of
+ * config_yaml), inputs ("name hash" lines joined by '\n', hash as 16 hex
+ * digits), then complete = 1 (int).  Call it last, before ss_commit. */
 int ss_provenance(ss_file *s, const ss_prov *p, bf_err *e);
 
 #endif
