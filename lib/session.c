@@ -1498,14 +1498,15 @@ static int make_groups(ss_file *s, const char *obj, int self, bf_err *e)
 /* Dataset creation properties: no timestamps, no fill; above
  * CHUNK_MIN_BYTES chunked (leading dimension split first, so whole rows
  * stay together) with shuffle + deflate.  Depends on the shape only. */
-static hid_t make_dcpl(int rank, const hsize_t *dims, size_t elsize,
-                       int compress)
+static hid_t make_dcpl(int rank, const hsize_t *dims, hid_t ft, int compress)
 {
     hid_t p = H5Pcreate(H5P_DATASET_CREATE);
+    size_t elsize = H5Tget_size(ft);
     if (p < 0)
         return p;
     H5Pset_obj_track_times(p, 0);
-    H5Pset_fill_time(p, H5D_FILL_TIME_NEVER);
+    if (H5Tis_variable_str(ft) <= 0) /* HDF5 needs fills for VL data */
+        H5Pset_fill_time(p, H5D_FILL_TIME_NEVER);
     size_t total = elsize;
     for (int i = 0; i < rank; i++)
         total *= (size_t)dims[i];
@@ -1557,7 +1558,7 @@ static int write_dset(ss_file *s, const char *dset, hid_t ft, hid_t mt,
     if (rc)
         return rc;
     sp = H5Screate_simple(rank, dims, NULL);
-    dcpl = make_dcpl(rank, dims, H5Tget_size(ft), compress);
+    dcpl = make_dcpl(rank, dims, ft, compress);
     if (sp >= 0 && dcpl >= 0)
         d = H5Dcreate2(s->new_fid, dset, ft, sp, H5P_DEFAULT, dcpl,
                        H5P_DEFAULT);
