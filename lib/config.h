@@ -15,6 +15,15 @@
  * prints the effective tree: the canonical, fully defaulted YAML used for
  * --print-config (with doc comments) and for provenance hashes (without).
  *
+ * Value rules shared by all accessors: an explicit null (`key:`, `key: ~`,
+ * `key: null`) reads as the default; numbers and booleans must be plain
+ * (unquoted) scalars, parsed in the C locale whatever the process locale
+ * (YAML 1.2 core forms: 1, -2.5, 1e-3, .5, .inf, -.inf; integers also 0x1F,
+ * 0o17); booleans are true/false, yes/no, on/off (any of lower, Title or
+ * UPPER case) and nothing else ("1" is not a boolean).  Anchors and aliases
+ * are resolved; merge keys (<<), tags other than !!str and duplicate keys
+ * are errors.
+ *
  * Ownership: everything (sections, strings returned by accessors) belongs
  * to the cfg_doc and lives until cfg_free().  No global state.
  */
@@ -39,8 +48,11 @@ cfg_doc *cfg_new(void);
 void cfg_free(cfg_doc *d);
 
 /* Apply a command-line override "a.b.c=value": value is parsed as a YAML
- * flow node ("0.5", "[1, 2]", "{pc: 1}"), intermediate mappings are
- * created, and messages about it say "--set a.b.c=value". */
+ * flow node ("0.5", "[1, 2]", "{pc: 1}"; empty = null), intermediate
+ * mappings are created, and messages about it say "--set a.b.c=value".
+ * It replaces what the file said.  Relative paths it sets resolve against
+ * the current directory.  Call before reading any section (else
+ * BF_EX_SOFTWARE).  Returns 0 or BF_EX_USAGE. */
 int cfg_set(cfg_doc *d, const char *assignment, bf_err *e);
 
 /* Directory of the file the document came from ("." for strings); used to
@@ -80,11 +92,14 @@ int cfg_bool(cfg_sec *s, const char *key, int def, const char *doc,
 int cfg_string(cfg_sec *s, const char *key, const char *def,
                const char *doc, const char **out, bf_err *e);
 /* A path: relative paths are resolved against the directory of the file
- * that set them (cfg_dir); the effective tree keeps what the user wrote. */
+ * that set them (".": left as written; a default resolves against
+ * cfg_dir); the effective tree keeps what the user wrote.  An empty path
+ * is an error. */
 int cfg_path(cfg_sec *s, const char *key, const char *def, const char *doc,
              const char **out, bf_err *e);
 /* One of `choices` (NULL-terminated); *out = its index.  Wrong value:
- * error listing the choices, with a did-you-mean. */
+ * error listing the choices, with a did-you-mean.  def < 0: the key is
+ * required (absent = error). */
 int cfg_enum(cfg_sec *s, const char *key, const char *const *choices,
              int def, const char *doc, int *out, bf_err *e);
 /* A sequence of numbers (a single scalar reads as a 1-element list).
@@ -96,14 +111,18 @@ int cfg_strings(cfg_sec *s, const char *key, const char *const *def,
                 size_t *n, bf_err *e);
 
 /* Mappings with user-chosen keys (e.g. sim.runs.<name>): number of
- * entries, i-th key, and the i-th value as a section (must be a mapping,
- * else error).  Entries keep file order. */
+ * entries (-1 with e set when s is not a mapping), i-th key (NULL past the
+ * end), and the i-th value as a section (must be a mapping or null, else
+ * error; same cfg_sec as cfg_sub(s, key)).  Entries keep file order.
+ * Keys count as read only through an accessor or cfg_map_entry. */
 int cfg_map_size(cfg_sec *s, bf_err *e);
 const char *cfg_map_key(cfg_sec *s, size_t i);
 int cfg_map_entry(cfg_sec *s, size_t i, cfg_sec **out, bf_err *e);
 
-/* Sequences of mappings or scalars under key: length (0 when absent);
- * i-th element as a section (mapping), or the i-th scalar text. */
+/* Sequences of mappings or scalars under key: length (0 when absent or
+ * null, -1 with e set when not a sequence); i-th element as a section
+ * (a mapping; a null element reads as an empty one), or the i-th scalar
+ * text.  Elements never asked for are emitted as written. */
 int cfg_seq_size(cfg_sec *s, const char *key, bf_err *e);
 int cfg_seq_entry(cfg_sec *s, const char *key, size_t i, cfg_sec **out,
                   bf_err *e);
@@ -116,13 +135,25 @@ int cfg_seq_scalar(cfg_sec *s, const char *key, size_t i, const char **out,
  * checked here (the caller decides). */
 int cfg_finish(cfg_sec *s, bf_err *e);
 
+/* Reject keys of s that are not in `allowed` (n names), with location and
+ * did-you-mean; marks nothing as read (used for the root of a session
+ * config, whose sections belong to different stages). */
+int cfg_check_keys(cfg_sec *s, const char *const *allowed, size_t n,
+                   bf_err *e);
+
 /* Canonical YAML of the effective tree of s, malloc'd (caller frees).
  * with_docs = 1 adds "# doc" comments (for --print-config); 0 gives the
- * text hashed for provenance.  Numbers print with %.17g, round-trippable. */
+ * text hashed for provenance.  Block style, keys in access order, numbers
+ * in the shortest of %.15g/%.16g/%.17g that reads back exactly, lists of
+ * numbers and strings in flow style ([1, 2]), strings quoted when they
+ * would otherwise read as something else.  Loading the text and reading
+ * it with the same accessors emits the same text. */
 char *cfg_emit(cfg_sec *s, int with_docs);
 
-/* Levenshtein-closest of `word` among `cands` (n), or NULL if none is
- * within a third of its length; for did-you-mean messages elsewhere. */
+/* Closest of `word` among `cands` (n) by edit distance (Levenshtein with
+ * adjacent transpositions, case-insensitive), or NULL if none is within
+ * about a third of its length ((len + 1) / 3 edits); ties go to the first
+ * candidate.  For did-you-mean messages elsewhere. */
 const char *cfg_closest(const char *word, const char *const *cands,
                         size_t n);
 
