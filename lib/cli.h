@@ -19,9 +19,19 @@
  *     cli_commit(&st);
  *     return cli_end(&st);                        // prints error, frees
  *
+ * cli_start, cli_settings_done and cli_open return 0 when the stage
+ * should go on and nonzero when it must stop: on an error, and also after
+ * --help, --version, --print-config and "up to date" (st.done = 1, exit
+ * status 0).  In every case `return cli_end(&st)` gives the exit status.
  * Errors go to st.err; cli_end prints "STAGE: message" on stderr and
  * returns the exit code (0, 64 usage, 65 data, 66 missing input, 70
  * internal, 73 cannot create, 74 I/O).
+ *
+ * Command line: options and positionals in any order ("--" ends options);
+ * --config FILE / --config=FILE; --set KEY=VALUE (repeatable, applied in
+ * order after the file, so the last one wins) where KEY is the full dotted
+ * key from the top of the session config, e.g. --set pca.n_components=5.
+ * --print-config needs no positional argument.
  */
 #ifndef BF_CLI_H
 #define BF_CLI_H
@@ -48,6 +58,7 @@ typedef struct cli_stage {
                               print-config, up to date) */
     int up_to_date;
     int force, quiet, verbose, print_config;
+    int stderr_tty;                 /* progress lines rewrite in place */
     const char *config_path;        /* --config, or NULL */
     const char *positional[2];      /* RECORDING and/or SESSION */
     const char *session_path;       /* last positional */
@@ -63,25 +74,31 @@ typedef struct cli_stage {
 } cli_stage;
 
 /* Parse the command line and load the config (--config file or empty,
- * then --set overrides).  --help / --version print and set st->done. */
+ * then --set overrides).  --help / --version print on stdout and set
+ * st->done.  Usage errors are 64 with the usage line in the message. */
 int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec);
 
-/* The stage's own config section (cfg_sub of the root by stage name). */
+/* The stage's own config section (cfg_sub of the root by stage name).
+ * Always valid after cli_start, even when it returned nonzero. */
 cfg_sec *cli_section(cli_stage *st);
 
 /* Add text (e.g. a subject file's canonical YAML) to what the config hash
- * covers. */
+ * covers: config_yaml becomes the section's YAML followed by one
+ * "---"-separated YAML document per text, in call order. */
 void cli_hash_text(cli_stage *st, const char *text);
 
-/* After all settings were read: check unknown keys in the stage section
- * and in the root (top-level keys must be known stage names or
- * recording / subject / session / name); build the canonical YAML;
- * handle --print-config (prints it with docs, sets done). */
+/* After all settings were read: check unknown keys in the root (top-level
+ * keys must be stage names, recording / subject / session / name, plots
+ * or pipeline) and in the stage section; build the canonical YAML;
+ * handle --print-config (prints the section with docs on stdout under a
+ * top-level "STAGE:" key, ready to paste into a session config; sets
+ * done). */
 int cli_settings_done(cli_stage *st);
 
-/* Begin the session transaction and hash the named inputs (datasets such
+/* Begin the session transaction (lock wait 30 s; the session is created
+ * when spec->creates_session) and hash the named inputs (datasets such
  * as "/euler/angles", or "file:PATH" for files outside the session); sets
- * st->up_to_date (never with --force) and says "up to date". */
+ * st->up_to_date and done (never with --force) and says "up to date". */
 int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs);
 
 /* Write provenance and commit atomically; says what was written. */
@@ -96,9 +113,12 @@ void cli_info(const cli_stage *st, const char *fmt, ...)
 void cli_verbose(const cli_stage *st, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
-/* Progress line "STAGE: label done/total" rewritten in place when stderr
- * is a terminal; otherwise at most one line per 10 % (never floods a
- * log).  Thread-safe when called under the caller's own lock. */
+/* Progress line "STAGE: label done/total (P%)" rewritten in place when
+ * stderr is a terminal (only when the percentage changes; a newline at
+ * done == total); otherwise one line each time done crosses a multiple of
+ * 10 % of total (at most 10 lines per task when called for every unit
+ * done).  Nothing with -q.  Thread-safe when called under the caller's
+ * own lock. */
 void cli_progress(const cli_stage *st, const char *label, size_t done,
                   size_t total);
 

@@ -1655,6 +1655,11 @@ int cfg_finish(cfg_sec *s, bf_err *e)
     return 0;
 }
 
+int cfg_was_read(const cfg_sec *s, const char *key)
+{
+    return has_eff(s, key);
+}
+
 int cfg_check_keys(cfg_sec *s, const char *const *allowed, size_t n,
                    bf_err *e)
 {

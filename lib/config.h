@@ -141,6 +141,9 @@ int cfg_finish(cfg_sec *s, bf_err *e);
 int cfg_check_keys(cfg_sec *s, const char *const *allowed, size_t n,
                    bf_err *e);
 
+/* 1 if an accessor (or cfg_sub / cfg_seq_size) asked s for key, else 0. */
+int cfg_was_read(const cfg_sec *s, const char *key);
+
 /* Canonical YAML of the effective tree of s, malloc'd (caller frees).
  * with_docs = 1 adds "# doc" comments (for --print-config); 0 gives the
  * text hashed for provenance.  Block style, keys in access order, numbers
