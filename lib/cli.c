@@ -10,11 +10,13 @@
 
 #define LOCK_WAIT_S 30.0
 
-/* Top-level keys of a session config besides the stage names. */
+/* Top-level keys of a session config: shared keys, every stage's section,
+ * and the sections pipeline.sh reads (synth: recording generator, plots,
+ * pipeline). */
 static const char *const root_keys[] = {
-    "name",     "recording", "subject",    "session", "xsens2h5",
-    "euler",    "pca",       "sim",        "similarity", "dofrank",
-    "freqresp", "track",     "plots",      "pipeline"};
+    "name",     "recording", "subject",  "session",    "xsens2h5",
+    "euler",    "pca",       "sim",      "similarity", "dofrank",
+    "freqresp", "track",     "synth",    "plots",      "pipeline"};
 
 static const char *const long_opts[] = {
     "--config", "--set",  "--force",   "--print-config",

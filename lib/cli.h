@@ -88,8 +88,8 @@ cfg_sec *cli_section(cli_stage *st);
 void cli_hash_text(cli_stage *st, const char *text);
 
 /* After all settings were read: check unknown keys in the root (top-level
- * keys must be stage names, recording / subject / session / name, plots
- * or pipeline) and in the stage section; build the canonical YAML;
+ * keys must be stage names, recording / subject / session / name, synth,
+ * plots or pipeline) and in the stage section; build the canonical YAML;
  * handle --print-config (prints the section with docs on stdout under a
  * top-level "STAGE:" key, ready to paste into a session config; sets
  * done). */

@@ -262,7 +262,7 @@ static void test_settings(th_state *t)
     write_file(cfg, "name: a\nrecording: r\nsubject: s\nsession: x\n"
                     "xsens2h5: {}\neuler: {}\npca: {}\nsim: {}\n"
                     "similarity: {}\ndofrank: {}\nfreqresp: {}\ntrack: {}\n"
-                    "plots: {}\npipeline: {}\n");
+                    "synth: {}\nplots: {}\npipeline: {}\n");
     r = run(&use_spec, "--config", cfg, "--print-config", NULL);
     TH_EQ(t, r->code, 0);
 }
