@@ -4,7 +4,7 @@
  *
  * The simulator is driven by a pose callback that gives the 45 joint
  * angles at any time t (the pose program, or a controller's output).  It
- * is called at the RK4 stages (and at t +- h for central-difference
+ * is called at the RK4 stages (and at t +- rate_h for central-difference
  * rates), so it must be a smooth, pure function of t during one step; a
  * controller changes its output only between dyn_step() calls.
  *
@@ -12,6 +12,12 @@
  *     dyn_init(&sim, &body, pose_cb, ctx, dt);
  *     dyn_trim(&sim, 20.0, &trim, &e);     // settle in the t=0 pose
  *     for (k = 0; k < n; k++) { dyn_step(&sim); dyn_output(&sim, &out); }
+ *
+ * Cost: per step the pose (with its rate) is composed at t + dt/2 and
+ * t + dt only (stages 2 and 3 share a time; stage 1 reuses the previous
+ * step's end whenever the callback returns the same angles and rates),
+ * and the aerodynamics are evaluated at the 4 stages.  dyn_sim is a plain
+ * struct (about 12 kB, no heap); a step allocates nothing.
  */
 #ifndef BF_DYN_H
 #define BF_DYN_H
@@ -31,6 +37,16 @@ typedef struct dyn_state {
     double H[3];
 } dyn_state;
 
+/* Mass properties cached per pose (internal to dyn.c; see dyn_step). */
+typedef struct dyn_props_slot {
+    int valid;
+    long used;                 /* step counter of the last use (LRU) */
+    double q[SK_NDOF], qd[SK_NDOF];
+    body_props bp;
+} dyn_props_slot;
+
+enum { DYN_NSLOT = 3 };
+
 typedef struct dyn_sim {
     const body_model *body;
     dyn_pose_fn pose;
@@ -42,6 +58,19 @@ typedef struct dyn_sim {
     int aero;             /* 0 = vacuum (rho ignored) */
     dyn_state s;
     long rhs_evals;       /* right-hand-side evaluations so far */
+    /* Added: */
+    double rate_h;        /* half-step of the central differences of the
+                             pose callback for joint rates (s); default
+                             1e-5 */
+    long props_evals;     /* pose compositions (body_mass_props) so far */
+    /* internal: */
+    int hold;             /* trim: pose frozen at hold_q, rates 0 */
+    double hold_q[SK_NDOF];
+    double heading_prev;  /* unwrapping state of dyn_output */
+    double end_t;         /* time of the last step's end ... */
+    int end_slot;         /* ... and the slot of its pose (-1: none) */
+    long nuse;
+    dyn_props_slot slot[DYN_NSLOT];
 } dyn_sim;
 
 /* Outputs at the current state. */
@@ -54,13 +83,21 @@ typedef struct dyn_out {
                              model.md 2 */
     double heading;       /* azimuth of B's Z axis, unwrapped (rad) */
     double fall_rate;     /* -v_z (m/s) */
-    double alpha, beta;   /* body (pelvis) angle of attack / sideslip (rad) */
+    double alpha, beta;   /* body (pelvis) angle of attack / sideslip (rad):
+                             with e the pelvis' direction of motion through
+                             the air in B, alpha = atan2(e_Z, e_Y) (> 0:
+                             moving head-first), beta = asin(e_X) (> 0:
+                             moving toward the right side) */
     double cg_B[3];       /* CG in B */
+    /* Added: */
+    double pitch_rate, roll_rate; /* w_body X (lateral) and Z (cranial) */
+    double horiz_speed;   /* |(v_x, v_y)| (m/s) */
 } dyn_out;
 
-/* Set up a simulation at rest, belly-to-earth (B's Y axis pointing down),
- * heading 0, falling at the analytic terminal speed of the t = 0 pose.
- * dt > 0. */
+/* Set up a simulation at rest, belly-to-earth (B's Y axis pointing down,
+ * B's Z axis north), heading 0, H = 0, falling at the analytic terminal
+ * speed of the t = 0 pose: V = sqrt(2 M g / (rho C_D A)), A its exposed
+ * area from below (body_exposed_area; 0 if rho C_D A = 0).  dt > 0. */
 void dyn_init(dyn_sim *sim, const body_model *body, dyn_pose_fn pose,
               void *ctx, double dt);
 
@@ -78,18 +115,56 @@ typedef struct dyn_trim_report {
     double residual_rate; /* |w| at the end (rad/s) */
     double residual_accel;/* |dv/dt| at the end (m/s^2) */
     double fall_rate;     /* m/s */
+    /* Added: */
+    double residual_yaw_rate; /* inertial z of w at the end (rad/s) */
+    double tilt;          /* angle of B's Y axis from the downward
+                             vertical at the end (rad) */
 } dyn_trim_report;
+
+/* Trim tolerances (dyn_trim): settled when |w| < DYN_TRIM_RATE_TOL and
+ * |dv/dt| < DYN_TRIM_ACCEL_TOL. */
+#define DYN_TRIM_RATE_TOL 1e-3   /* rad/s */
+#define DYN_TRIM_ACCEL_TOL 1e-2  /* m/s^2 */
 
 /* Hold the pose of t = 0 for `seconds`, then reset time, horizontal
  * position and heading to 0 (model.md 4).  Returns 0 even when not
- * settled; report->settled says so and the caller reports it. */
+ * settled; report->settled says so and the caller reports it.  seconds
+ * must be >= 0 and finite (else BF_EX_USAGE). */
 int dyn_trim(dyn_sim *sim, double seconds, dyn_trim_report *report,
              bf_err *e);
 
 /* Aerodynamic force and moment about the CG (B axes) for a state and
- * mass properties; exposed for tests and diagnostics (model.md 5). */
+ * mass properties; exposed for tests and diagnostics (model.md 5).
+ * Zero when sim->aero is 0. */
 void dyn_aero(const dyn_sim *sim, const dyn_state *st,
               const body_props *bp, const double w_B[3], double F_B[3],
               double M_B[3]);
+
+/* Per-segment view of the current state (animation, diagnostics). */
+typedef struct dyn_segments {
+    double pos[SK_NSEG][3];   /* proximal joint centre, inertial (m) */
+    double cg[SK_NSEG][3];    /* segment CG, inertial (m) */
+    double R[SK_NSEG][9];     /* segment frame -> inertial */
+    double speed[SK_NSEG];    /* V_k through the air (m/s) */
+    double e[SK_NSEG][3];     /* direction of motion through the air,
+                                 segment axes (direction cosines) */
+    double alpha[SK_NSEG];    /* atan2(e_Z, e_Y) (rad) */
+    double beta[SK_NSEG];     /* asin(e_X) (rad) */
+} dyn_segments;
+
+void dyn_segment_view(dyn_sim *sim, dyn_segments *out);
+
+/* Benchmark (for a bench program): run `seconds` of simulated time at
+ * step dt from dyn_init (no trim), with dyn_output every step, and time
+ * it on the CPU clock of the calling thread. */
+typedef struct dyn_bench_result {
+    long steps, rhs_evals, props_evals;
+    double cpu_s;             /* CPU seconds of the run */
+    double rhs_per_s;         /* RHS evaluations per CPU second */
+    double realtime_factor;   /* simulated seconds per CPU second */
+} dyn_bench_result;
+
+void dyn_bench(const body_model *body, dyn_pose_fn pose, void *ctx,
+               double seconds, double dt, dyn_bench_result *out);
 
 #endif
