@@ -122,9 +122,12 @@ typedef struct dyn_trim_report {
 } dyn_trim_report;
 
 /* Trim tolerances (dyn_trim): settled when |w| < DYN_TRIM_RATE_TOL and
- * |dv/dt| < DYN_TRIM_ACCEL_TOL. */
-#define DYN_TRIM_RATE_TOL 1e-3   /* rad/s */
-#define DYN_TRIM_ACCEL_TOL 1e-2  /* m/s^2 */
+ * |dv/dt| < DYN_TRIM_ACCEL_TOL.  The slowest mode of the default box pose
+ * is the build-up of its horizontal drift (time constant about 6 s): after
+ * the default 20 s |dv/dt| is about 0.03 m/s^2 and |w| 5e-4 rad/s, while a
+ * pose that keeps turning or tumbling has |w| of 0.1 rad/s and more. */
+#define DYN_TRIM_RATE_TOL 2e-3   /* rad/s */
+#define DYN_TRIM_ACCEL_TOL 5e-2  /* m/s^2 */
 
 /* Hold the pose of t = 0 for `seconds`, then reset time, horizontal
  * position and heading to 0 (model.md 4).  Returns 0 even when not
