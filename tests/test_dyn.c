@@ -670,7 +670,12 @@ static void test_stability(th_state *t)
 
 /* Step of 0.3 rad * PC1 (raised cosine over 0.2 s at t = 1 s) around the
  * trimmed box pose: sustained turn, time constant = time from the middle
- * of the ramp to 63 % of the final rate (mean over 10-12 s). */
+ * of the ramp to 63 % of the final rate (mean over 10-12 s).
+ * What sets it (measured): at the trim attitude the PC1 pose's own yaw
+ * moment is +6 N m, opposite to the turn it ends in; within about 1 s the
+ * body rolls about 8 deg and the moment becomes -9 N m (bank to turn).
+ * The rise (about 1.9 s) is this roll-in plus the yaw lag (the free yaw
+ * rate decays with 0.44 s in the box pose). */
 static void turn_response(const body_model *b, const dyn_sim *trim,
                           const double pc[SK_NDOF], double amp,
                           double *final, double *tau, double *lo,
