@@ -17,7 +17,7 @@
  * t + dt only (stages 2 and 3 share a time; stage 1 reuses the previous
  * step's end whenever the callback returns the same angles and rates),
  * and the aerodynamics are evaluated at the 4 stages.  dyn_sim is a plain
- * struct (about 12 kB, no heap); a step allocates nothing.
+ * struct (about 14 kB, no heap); a step allocates nothing.
  */
 #ifndef BF_DYN_H
 #define BF_DYN_H
