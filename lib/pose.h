@@ -8,7 +8,7 @@
  * linear combinations, sign-switched pairs (Eq. 11, 17, 18), DOF masks
  * (names, globs, top m by |value|, Eq. 8), edits (set / add / scale a
  * DOF), mirror images, renormalisation.  Signals: recorded control signal
- * i of /pca, sine, step, ramp, square, constant, chirp, sums (signal.h).
+ * i of /pca, sine, step, ramp, square, constant, chirp, sums (signals.h).
  * Neutral: /pca neutral pose or the default box pose, with edits.  A
  * program may instead replay the session's own joint angles (/euler), with
  * patterns added on top.  The YAML forms are documented in
@@ -36,7 +36,7 @@
 #include "bf.h"
 #include "config.h"
 #include "session.h"
-#include "signal.h"
+#include "signals.h"
 #include "skel.h"
 
 /* --- what a program may refer to in a session ------------------------- */
@@ -149,7 +149,7 @@ int pose_parse_neutral(cfg_sec *s, const char *key, const pose_env *env,
 
 /* --- signals ---------------------------------------------------------- */
 
-/* A bound signal is a sig_signal (signal.h). */
+/* A bound signal is a sig_signal (signals.h). */
 typedef struct sig_signal pose_signal;
 typedef struct pose_signal_spec pose_signal_spec;
 int pose_signal_spec_parse(cfg_sec *s, const char *key,

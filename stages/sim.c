@@ -33,7 +33,7 @@
 #include "pose.h"
 #include "quat.h"
 #include "session.h"
-#include "signal.h"
+#include "signals.h"
 #include "skel.h"
 
 /* One run: settings, program, and the time series it produced. */

@@ -6,7 +6,7 @@
 #include "bf.h"
 #include "config.h"
 #include "pose.h"
-#include "signal.h"
+#include "signals.h"
 #include "skel.h"
 
 #define PROG(name) "configs/programs/" name

@@ -1,8 +1,8 @@
 /* test_signal.c - Hermite curves, Butterworth design and zero-phase
- * filtering, synthetic signals (lib/signal.h). */
+ * filtering, synthetic signals (lib/signals.h). */
 #include "harness.h"
 #include "bf.h"
-#include "signal.h"
+#include "signals.h"
 
 static double cubic(double t) { return 0.3 - 1.2 * t + 0.7 * t * t - 0.25 * t * t * t; }
 
@@ -239,7 +239,7 @@ static void test_signals(th_state *t)
 
 int main(void)
 {
-    th_state t = TH_INIT("test_signal");
+    th_state t = TH_INIT("test_signals");
     TH_RUN(&t, test_hermite_cubic);
     TH_RUN(&t, test_hermite_c1);
     TH_RUN(&t, test_curve_bad_input);

@@ -1,5 +1,5 @@
 /*
- * signal.h - control signals (prefix sig_): the synthetic test inputs of
+ * signals.h - control signals (prefix sig_): the synthetic test inputs of
  * the paper (sine Eq. 4 and 10, step, ramp, square, constant, chirp, sums)
  * and recorded signals (model.md 4: interpolated C1-smoothly by cubic
  * Hermite, optionally low-pass filtered by a zero-phase Butterworth).

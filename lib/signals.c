@@ -1,7 +1,7 @@
-/* signal.c - control signals, Hermite curves, zero-phase Butterworth (see
- * signal.h; model.md 4 "recorded joint angles are interpolated C1-smoothly
+/* signals.c - control signals, Hermite curves, zero-phase Butterworth (see
+ * signals.h; model.md 4 "recorded joint angles are interpolated C1-smoothly
  * and optionally low-pass filtered"). */
-#include "signal.h"
+#include "signals.h"
 
 #include <math.h>
 #include <stdlib.h>
