@@ -15,6 +15,7 @@
 
 #include "bf.h"
 #include "mvnx.h"
+#include "mvnxw.h"
 #include "skel.h"
 
 #define V4 "mvnx/upperbody_v4_60hz.mvnx"
@@ -920,6 +921,81 @@ static void test_csv(th_state *t)
     mvnx_header_free(&h0);
 }
 
+/* --- round trip through the project's MVNX writer ---------------------- */
+
+static double urand(unsigned long long *x)
+{
+    *x ^= *x >> 12, *x ^= *x << 25, *x ^= *x >> 27;
+    return (double)((*x * 2685821657736338717ULL) >> 11) / 4503599627370496.0 - 1.0;
+}
+
+static void test_writer_roundtrip(th_state *t)
+{
+    enum { N = 300 };
+    char p[512];
+    static double q[N][92], pos[N][69];
+    double cq[92], cp[69];
+    unsigned long long seed = 12345;
+    for (int i = 0; i < N; i++)
+        for (int s = 0; s < 23; s++) {
+            double *x = q[i] + 4 * s, nrm = 0;
+            for (int k = 0; k < 4; k++)
+                x[k] = urand(&seed), nrm += x[k] * x[k];
+            for (int k = 0; k < 4; k++)
+                x[k] /= sqrt(nrm);
+            for (int k = 0; k < 3; k++)
+                pos[i][3 * s + k] = 2 * urand(&seed);
+        }
+    for (int s = 0; s < 23; s++) {
+        cq[4 * s] = 1, cq[4 * s + 1] = cq[4 * s + 2] = cq[4 * s + 3] = 0;
+        cp[3 * s] = 0.01 * s, cp[3 * s + 1] = 0, cp[3 * s + 2] = 1;
+    }
+    mw_header wh = {240, "roundtrip", "a & b < c", "today", "FullBody"};
+    mw_writer *w;
+    bf_err e;
+    bf_err_clear(&e);
+    int rc = mw_open(th_tmp(p, sizeof p, "roundtrip.mvnx"), &wh, &w, &e);
+    TH_EQ(t, rc, 0);
+    if (rc)
+        return;
+    mw_calibration(w, "identity", cq, cp, &e);
+    mw_calibration(w, "tpose", cq, cp, &e);
+    for (int i = 0; i < N; i++)
+        mw_frame(w, i, i * 1000.0 / 240, q[i], pos[i], &e);
+    TH_EQ(t, mw_close(w, &e), 0);
+    mvnx_header h;
+    coll c;
+    rc = read_mvnx(p, NULL, &h, &c, &e);
+    TH_EQ(t, rc, 0);
+    if (rc)
+        fprintf(stderr, "     %s\n", e.msg);
+    TH_EQ(t, h.version, 4);
+    TH_NEAR(t, h.frame_rate, 240, 0);
+    TH_CHECK(t, h.comment && strcmp(h.comment, "a & b < c") == 0);
+    TH_EQ(t, h.n_calib, 2);
+    TH_EQ(t, h.n_joints, 22);
+    int jl = h.n_joints == 22;
+    for (int j = 0; jl && j < 22; j++)
+        jl = strcmp(h.joint_labels[j], mw_joint_label(j)) == 0;
+    TH_CHECK(t, jl);
+    TH_EQ(t, c.n, N);
+    if (c.n == N) {
+        double dq = 0, dp = 0;
+        for (int i = 0; i < N; i++) {
+            for (int k = 0; k < 92; k++)
+                dq = fmax(dq, fabs(c.q[92 * i + k] - q[i][k]));
+            for (int k = 0; k < 69; k++)
+                dp = fmax(dp, fabs(c.p[69 * i + k] - pos[i][k]));
+        }
+        TH_CHECK(t, dq <= 5.0000001e-7); /* the writer's 6 decimals */
+        TH_CHECK(t, dp <= 5.0000001e-7);
+        TH_EQ(t, c.index[N - 1], N - 1);
+        TH_NEAR(t, c.time[N - 1], (long)((N - 1) * 1000.0 / 240 + 0.5), 0);
+    }
+    coll_free(&c);
+    mvnx_header_free(&h);
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 3 && strcmp(argv[1], "--bench") == 0)
@@ -933,5 +1009,6 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_locale);
     TH_RUN(&t, test_streaming);
     TH_RUN(&t, test_csv);
+    TH_RUN(&t, test_writer_roundtrip);
     return th_done(&t);
 }
