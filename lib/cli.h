@@ -34,11 +34,14 @@
 #include "session.h"
 
 typedef struct cli_spec {
-    const char *stage;     /* "pca"; also the session group and section */
+    const char *stage;     /* "pca"; the config section, and the session
+                              group unless `group` is set */
     const char *usage;     /* "pca [options] SESSION.h5" */
     const char *summary;   /* one line for --help */
     int n_positional;      /* 1 (SESSION) or 2 (RECORDING SESSION) */
     int creates_session;   /* 1: a missing session file is created */
+    const char *group;     /* session group when it is not the stage name
+                              ("xsens" for xsens2h5); NULL = stage */
 } cli_spec;
 
 typedef struct cli_stage {
