@@ -44,10 +44,13 @@
 #include "skel.h"
 
 static const cli_spec spec = {
-    "xsens2h5", "xsens2h5 [options] RECORDING SESSION.h5",
-    "import an Xsens MVN recording (MVNX 3/4, or the quaternion sheet as "
-    "CSV) into /xsens",
-    2, 1};
+    .stage = "xsens2h5",
+    .usage = "xsens2h5 [options] RECORDING SESSION.h5",
+    .summary = "import an Xsens MVN recording (MVNX 3/4, or the quaternion "
+               "sheet as CSV) into /xsens",
+    .n_positional = 2,
+    .creates_session = 1,
+    .group = "xsens"};
 
 enum fmt { FMT_AUTO, FMT_MVNX, FMT_CSV };
 
