@@ -133,6 +133,34 @@ static int is_ws(char ch)
     return ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r';
 }
 
+/* Exact fast path for the plain decimals MVN writes ("-0.146731"):
+ * at most 15 digits, so the digits m < 2^53 and 10^k (k <= 15) are exact
+ * doubles and m / 10^k, one IEEE division, is the correctly rounded value
+ * strtod gives (Clinger 1990).  Returns 0 (not that form: use strtod). */
+static int fast_decimal(const char *s, double *out, const char **end)
+{
+    static const double p10[16] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,
+                                   1e6, 1e7, 1e8,  1e9,  1e10, 1e11,
+                                   1e12, 1e13, 1e14, 1e15};
+    const char *p = s;
+    int neg = *p == '-';
+    if (*p == '-' || *p == '+')
+        p++;
+    uint64_t m = 0;
+    int nd = 0, k = 0;
+    for (; *p >= '0' && *p <= '9'; p++, nd++)
+        m = 10 * m + (uint64_t)(*p - '0');
+    if (*p == '.')
+        for (p++; *p >= '0' && *p <= '9'; p++, nd++, k++)
+            m = 10 * m + (uint64_t)(*p - '0');
+    if (nd == 0 || nd > 15 || (*p && !is_ws(*p)))
+        return 0;
+    double x = (double)m / p10[k];
+    *out = neg ? -x : x;
+    *end = p;
+    return 1;
+}
+
 /* Parse whitespace-separated numbers of s (C locale) into v[0..max-1].
  * Returns the number of values found (values past max are counted, not
  * stored) or -1 on a malformed token (*bad points at it). */
@@ -145,11 +173,16 @@ static long parse_numbers(const char *s, locale_t c, double *v, size_t max,
             s++;
         if (!*s)
             return n;
-        char *end;
-        double x = strtod_l(s, &end, c);
-        if (end == s || (*end && !is_ws(*end))) {
-            *bad = s;
-            return -1;
+        const char *end;
+        double x;
+        if (!fast_decimal(s, &x, &end)) {
+            char *e2;
+            x = strtod_l(s, &e2, c);
+            end = e2;
+            if (end == s || (*end && !is_ws(*end))) {
+                *bad = s;
+                return -1;
+            }
         }
         if ((size_t)n < max)
             v[n] = x;

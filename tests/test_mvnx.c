@@ -4,7 +4,9 @@
  *
  *   test_mvnx              the unit tests
  *   test_mvnx --bench N    benchmark: read a synthetic N-frame full v4
- *                          MVNX, print MB/s and peak RSS */
+ *                          MVNX, print MB/s and peak RSS
+ *   test_mvnx --make-big N PATH   write that synthetic file (for the
+ *                          xsens2h5 benchmark) */
 #include "harness.h"
 
 #include <locale.h>
@@ -269,6 +271,31 @@ static void test_v4_real(th_state *t)
             worst = d > worst ? d : worst;
         }
         TH_CHECK(t, worst < 2e-6);
+        /* every value is bit-identical to strtod's on the file text */
+        size_t len;
+        char *txt = slurp(path, &len);
+        long mism = 0, count = 0;
+        static const char *const tags[3] = {"<orientation>", "<position>",
+                                            "<jointAngle>"};
+        const int per[3] = {92, 69, 66};
+        const double *got[3] = {c.q, c.p, c.ja};
+        for (int i = 0; txt && i < 112; i++)
+            for (int k = 0; k < 3; k++) {
+                const char *f = frame_at(txt, i);
+                char *x = f ? strstr(f, tags[k]) : NULL;
+                if (!x) {
+                    mism++;
+                    continue;
+                }
+                x += strlen(tags[k]);
+                for (int j = 0; j < per[k]; j++, count++) {
+                    double v = strtod(x, &x);
+                    mism += memcmp(&v, &got[k][per[k] * i + j], sizeof v) != 0;
+                }
+            }
+        TH_EQ(t, count, 112 * (92 + 69 + 66));
+        TH_EQ(t, mism, 0);
+        free(txt);
     }
     coll_free(&c);
     mvnx_header_free(&h);
@@ -1000,6 +1027,8 @@ int main(int argc, char **argv)
 {
     if (argc == 3 && strcmp(argv[1], "--bench") == 0)
         return bench(atol(argv[2]));
+    if (argc == 4 && strcmp(argv[1], "--make-big") == 0)
+        return make_big(argv[3], atol(argv[2]), 1) ? 0 : 1;
     th_state t = TH_INIT("test_mvnx");
     TH_RUN(&t, test_v4_real);
     TH_RUN(&t, test_v3_real);

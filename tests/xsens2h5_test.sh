@@ -1,0 +1,156 @@
+#!/bin/sh
+# xsens2h5_test.sh - the import stage on the real MVNX files, a CSV made
+# from one of them, and damaged / hostile recordings (which must leave an
+# existing session byte-identical and create no new one).
+. tests/lib.sh
+X=$BF_BIN/xsens2h5
+D=${BF_TESTDATA:-tests/data}/mvnx
+V4=$D/upperbody_v4_60hz.mvnx
+V3=$D/fullbody_v3_240hz_4frames.mvnx
+
+# h5dump of one dataset or attribute, values only
+dset() { h5dump -d "$2" -O /dev/null "$1" 2>/dev/null; }
+attr() { h5dump -a "$2" "$1" 2>/dev/null; }
+
+# --- v4 --------------------------------------------------------------------
+S4=$T/v4.h5
+t_ok "import v4" "$X" "$V4" "$S4"
+t_grep "summary names the frames" "112 frames at 60 Hz" "$T_LOG"
+h5ls -r "$S4" > "$T/v4.ls" 2>&1
+t_grep "orientation 112 x 23 x 4" '^/xsens/orientation +Dataset \{112, 23, 4\}' "$T/v4.ls"
+t_grep "position 112 x 23 x 3" '^/xsens/position +Dataset \{112, 23, 3\}' "$T/v4.ls"
+t_grep "joint_angle 112 x 22 x 3" '^/xsens/joint_angle +Dataset \{112, 22, 3\}' "$T/v4.ls"
+t_grep "time" '^/xsens/time +Dataset \{112\}' "$T/v4.ls"
+t_grep "time_ms" '^/xsens/time_ms +Dataset \{112\}' "$T/v4.ls"
+t_grep "epoch_ms" '^/xsens/epoch_ms +Dataset \{112\}' "$T/v4.ls"
+t_grep "frame_index" '^/xsens/frame_index +Dataset \{112\}' "$T/v4.ls"
+t_grep "segment_names" '^/xsens/segment_names +Dataset \{23\}' "$T/v4.ls"
+t_grep "joint_names" '^/xsens/joint_names +Dataset \{22\}' "$T/v4.ls"
+for c in identity tpose tpose-isb; do
+    t_grep "calibration $c" "^/xsens/calibration/$c/orientation +Dataset \\{23, 4\\}" "$T/v4.ls"
+    t_grep "calibration $c position" "^/xsens/calibration/$c/position +Dataset \\{23, 3\\}" "$T/v4.ls"
+done
+h5dump -m %.9g -w 0 -d /xsens/orientation -s 0,0,0 -c 1,1,4 "$S4" > "$T/q0" 2>&1
+t_grep "frame 0 Pelvis quaternion" '0\.988107, 0\.008481, -0\.146731, -0\.045195' "$T/q0"
+h5dump -m %.9g -w 0 -d /xsens/calibration/tpose-isb/orientation -s 8,0 -c 1,4 "$S4" > "$T/isb" 2>&1
+t_grep "tpose-isb RightUpperArm" '0\.707107, -0\.707107, 0, 0' "$T/isb"
+h5dump -d /xsens/epoch_ms -s 0 -c 1 "$S4" > "$T/ms" 2>&1
+t_grep "epoch ms" '1542082631842' "$T/ms"
+h5dump -m %.9g -w 0 -d /xsens/time -s 111 -c 1 "$S4" > "$T/t" 2>&1
+t_grep "time = (index - index0) / rate" '1\.85' "$T/t"
+h5dump -A -g /xsens "$S4" > "$T/attrs" 2>&1
+t_grep "mvnx_version 4" '"mvnx_version"' "$T/attrs"
+t_grep "configuration" 'UpperBody' "$T/attrs"
+t_grep "source_format" '"mvnx"' "$T/attrs"
+t_grep "rec_date kept" 'Tue Nov 13 05:17:11.827 2018' "$T/attrs"
+t_grep "mvn_version" '2019\.0\.0' "$T/attrs"
+h5dump "$S4" > "$T/all" 2>&1
+t_true "originalFilename not copied" sh -c "! grep -q 'take.mvn' '$T/all'"
+t_grep "units of position" 'units' "$T/all"
+
+# rerun on the same file: up to date, file unchanged
+cp "$S4" "$T/v4.bak"
+t_ok "rerun" "$X" "$V4" "$S4"
+t_grep "rerun says up to date" "up to date" "$T_LOG"
+t_ok "rerun leaves the file as it was" cmp "$S4" "$T/v4.bak"
+
+# --- v3 --------------------------------------------------------------------
+S3=$T/v3.h5
+t_ok "import v3" "$X" "$V3" "$S3"
+h5dump -m %.9g -w 0 -d /xsens/joint_angle -s 2,15,0 -c 1,1,3 "$S3" > "$T/knee" 2>&1
+t_grep "v3 jRightKnee at frame 2" '2\.528243, -10\.207265, 3\.179121' "$T/knee"
+h5dump -d /xsens/joint_names "$S3" > "$T/jn" 2>&1
+t_grep "v3 joints named j*C7Shoulder" 'jRightC7Shoulder' "$T/jn"
+h5ls -r "$S3" > "$T/v3.ls" 2>&1
+t_grep "v3 npose" '^/xsens/calibration/npose/orientation' "$T/v3.ls"
+t_grep "v3 4 frames" '^/xsens/orientation +Dataset \{4, 23, 4\}' "$T/v3.ls"
+
+# --- CSV made from the v4 file ---------------------------------------------
+CSV=$T/quat.csv
+{
+    printf 'Frame'
+    for s in Pelvis L5 L3 T12 T8 Neck Head "Right Shoulder" "Right Upper Arm" \
+             "Right Forearm" "Right Hand" "Left Shoulder" "Left Upper Arm" \
+             "Left Forearm" "Left Hand" "Right Upper Leg" "Right Lower Leg" \
+             "Right Foot" "Right Toe" "Left Upper Leg" "Left Lower Leg" \
+             "Left Foot" "Left Toe"; do
+        printf ',%s q0,%s q1,%s q2,%s q3' "$s" "$s" "$s" "$s"
+    done
+    printf '\n'
+    awk '/type="normal"/ { match($0, /index="[0-9]+"/); idx = substr($0, RSTART + 7, RLENGTH - 8); f = 1 }
+         f && /<orientation>/ { sub(/.*<orientation>/, ""); sub(/<\/orientation>.*/, "");
+                                gsub(/ +/, ","); print idx "," $0; f = 0 }' "$V4"
+} > "$CSV"
+SC=$T/csv.h5
+t_code 64 "CSV without a frame rate" "$X" "$CSV" "$SC"
+t_grep "says how to give the rate" 'xsens2h5\.frame_rate' "$T_LOG"
+t_ok "import CSV" "$X" --set xsens2h5.frame_rate=60 "$CSV" "$SC"
+dset "$S4" /xsens/orientation > "$T/q.mvnx"
+dset "$SC" /xsens/orientation > "$T/q.csv"
+t_ok "CSV quaternions equal the MVNX ones" cmp "$T/q.mvnx" "$T/q.csv"
+h5ls -r "$SC" > "$T/csv.ls" 2>&1
+t_true "CSV: no /xsens/position" sh -c "! grep -q '^/xsens/position' '$T/csv.ls'"
+h5dump -A -g /xsens "$SC" > "$T/csv.attrs" 2>&1
+t_grep "CSV source_format" '"csv"' "$T/csv.attrs"
+t_code 64 "MVNX with a contradicting frame_rate" "$X" --set xsens2h5.frame_rate=100 "$V4" "$T/fr.h5"
+
+# --- bad recordings: exit 65, message names the file, session untouched ----
+B=$T/bad
+mkdir -p "$B"
+head -c 300000 "$V4" > "$B/truncated.mvnx"
+awk '/index="5" tc=/ { f = 1 } f && /<orientation>/ { sub(/<orientation>[^ ]* /, "<orientation>"); f = 0 } { print }' "$V4" > "$B/count.mvnx"
+awk '/index="7" tc=/ { f = 1 } f && /<orientation>/ { sub(/<orientation>[^ ]*/, "<orientation>nan"); f = 0 } { print }' "$V4" > "$B/nan.mvnx"
+awk '/index="9" tc=/ { f = 1 } f && /<orientation>/ { sub(/<orientation>[^ ]*/, "<orientation>0.900000"); f = 0 } { print }' "$V4" > "$B/nonunit.mvnx"
+awk '/<frame / { skip = ($0 ~ /index="(10|11|12|50)" /) } !skip { print } /<\/frame>/ { skip = 0 }' "$V4" > "$B/gaps.mvnx"
+awk '/<frame .*type="normal"/ { skip = 1 } !skip { print } /<\/frame>/ { skip = 0 }' "$V4" > "$B/noframes.mvnx"
+printf '<?xml version="1.0"?>\n<html><body/></html>\n' > "$B/html.mvnx"
+printf '<?xml version="1.0"?>\n<mvnx version="2"><mvnxInfo frameRate="120"/><F v="1 0 0 0 0 0 0"/></mvnx>\n' > "$B/v2.mvnx"
+: > "$B/empty.mvnx"
+head -c 4096 "$BF_BIN/xsens2h5" > "$B/garbage.mvnx"
+{
+    printf '<?xml version="1.0"?>\n<!DOCTYPE mvnx [\n<!ENTITY a "lollollollollollollollollollol">\n'
+    prev=a
+    for e in b c d f g h i j k; do
+        printf '<!ENTITY %s "' $e
+        for n in 1 2 3 4 5 6 7 8 9 10; do printf '&%s;' $prev; done
+        printf '">\n'
+        prev=$e
+    done
+    printf ']>\n<mvnx version="4"><comment>&k;</comment></mvnx>\n'
+} > "$B/laughs.mvnx"
+
+cp "$S4" "$T/before.h5"
+check_bad() { # file code what
+    t_code "$2" "$1 refused" "$X" "$B/$1" "$S4"
+    t_grep "$1: message names the file" "$B/$1" "$T_LOG"
+    [ -n "$3" ] && t_grep "$1: message says why" "$3" "$T_LOG"
+    t_ok "$1: session byte-identical" cmp "$S4" "$T/before.h5"
+    t_code "$2" "$1 refused for a new session" "$X" "$B/$1" "$T/new.h5"
+    t_true "$1: no new session created" test ! -e "$T/new.h5"
+}
+check_bad truncated.mvnx 65 'truncated'
+check_bad count.mvnx 65 'motion frame index 5: <orientation> has 91 values, expected 92'
+check_bad nan.mvnx 65 'motion frame index 7: .*not finite'
+check_bad nonunit.mvnx 65 'motion frame index 9: .*not a unit quaternion'
+check_bad gaps.mvnx 65 '2 gaps .*10-12 .*50 '
+check_bad noframes.mvnx 65 'no motion frames'
+check_bad html.mvnx 65 'root element is <html>, not <mvnx>'
+check_bad v2.mvnx 65 'MVNX version 2 \(Moven 2008\) is not supported; export version 3 or 4'
+check_bad empty.mvnx 65 'empty'
+check_bad garbage.mvnx 65 ''
+check_bad laughs.mvnx 65 ''
+t_code 66 "missing recording" "$X" "$B/nothere.mvnx" "$S4"
+t_ok "missing recording: session byte-identical" cmp "$S4" "$T/before.h5"
+
+# gaps accepted on request; the time axis keeps the true spacing
+t_ok "gaps with allow_gaps" "$X" --set xsens2h5.allow_gaps=true "$B/gaps.mvnx" "$T/gaps.h5"
+t_grep "gaps reported" '2 gaps' "$T_LOG"
+h5dump -m %.9g -w 0 -d /xsens/time -s 10 -c 1 "$T/gaps.h5" > "$T/gt" 2>&1
+t_grep "time after the gap is 13/60 s" '0\.21666' "$T/gt"
+
+# a tighter quaternion norm limit refuses the real file's 6-decimal values?
+# no: they are within 2e-6; a limit of 1e-7 must refuse it
+t_code 65 "norm limit 1e-7 refuses" "$X" --set xsens2h5.max_quat_norm_error=1e-7 "$V4" "$T/tight.h5"
+t_grep "norm limit named" 'not a unit quaternion' "$T_LOG"
+
+t_done
