@@ -1023,6 +1023,113 @@ static void test_writer_roundtrip(th_state *t)
     mvnx_header_free(&h);
 }
 
+/* --- mutation fuzzing (deterministic): never a crash, always 0 or 65 ---- */
+
+static void mutate(char *dst, size_t *n, const char *src, size_t len,
+                   unsigned long long *seed, size_t cap)
+{
+    static const char alpha[] = "<>/\"= .-+0123456789eEnaNI&;#x!?[]\n\t";
+    memcpy(dst, src, len);
+    *n = len;
+    int ops = 1 + (int)((urand(seed) + 1) * 2);
+    for (int o = 0; o < ops && *n > 16; o++) {
+        size_t at = (size_t)((urand(seed) + 1) / 2 * (double)(*n - 1));
+        size_t span = 1 + (size_t)((urand(seed) + 1) * 40);
+        int op = (int)((urand(seed) + 1) * 2.5);
+        if (at + span > *n)
+            span = *n - at;
+        if (op == 0) { /* overwrite bytes */
+            for (size_t k = 0; k < span && k < 4; k++)
+                dst[at + k] = alpha[(size_t)((urand(seed) + 1) / 2 *
+                                             (sizeof alpha - 1.001))];
+        } else if (op == 1) { /* delete */
+            memmove(dst + at, dst + at + span, *n - at - span);
+            *n -= span;
+        } else if (op == 2 && *n + span < cap) { /* duplicate */
+            memmove(dst + at + span, dst + at, *n - at);
+            *n += span;
+        } else if (op == 3) { /* truncate */
+            *n = at + 1;
+        } else { /* random byte */
+            dst[at] = (char)(urand(seed) * 128);
+        }
+    }
+}
+
+static void test_fuzz(th_state *t)
+{
+    char src[512], p[512];
+    size_t len, n;
+    char *s = slurp(th_data(src, sizeof src, V3), &len);
+    TH_CHECK(t, s != NULL);
+    if (!s)
+        return;
+    size_t cap = 2 * len + 4096;
+    char *buf = bf_malloc(cap);
+    unsigned long long seed = 0xC0FFEE;
+    const char *env = getenv("MVNX_FUZZ"); /* more mutants: MVNX_FUZZ=N */
+    const int N = env && atoi(env) > 0 ? atoi(env) : 300;
+    int bad_code = 0, no_msg = 0, ok = 0, refused = 0;
+    th_tmp(p, sizeof p, "fuzz.mvnx");
+    for (int i = 0; i < N; i++) {
+        mutate(buf, &n, s, len, &seed, cap);
+        spit(p, buf, n);
+        mvnx_header h;
+        coll c;
+        bf_err e;
+        int rc = read_mvnx(p, NULL, &h, &c, &e);
+        if (rc == 0)
+            ok++;
+        else if (rc == BF_EX_DATAERR)
+            refused++;
+        else
+            bad_code++;
+        if (rc && (!e.msg[0] || !strstr(e.msg, p)))
+            no_msg++;
+        coll_free(&c);
+        mvnx_header_free(&h);
+    }
+    TH_EQ(t, bad_code, 0);
+    TH_EQ(t, no_msg, 0);
+    TH_CHECK(t, refused > N / 3); /* the mutations do damage */
+    printf("  fuzz MVNX: %d mutants, %d read, %d refused\n", N, ok, refused);
+
+    /* the same on a CSV */
+    coll c0;
+    mvnx_header h0;
+    bf_err e;
+    TH_EQ(t, read_mvnx(th_data(src, sizeof src, V4), NULL, &h0, &c0, &e), 0);
+    write_csv(th_tmp(p, sizeof p, "fuzzsrc.csv"), &c0, ';', 1, 1, 0, 0, -1);
+    coll_free(&c0);
+    mvnx_header_free(&h0);
+    free(s);
+    free(buf);
+    s = slurp(p, &len);
+    cap = 2 * len + 4096;
+    buf = bf_malloc(cap);
+    th_tmp(p, sizeof p, "fuzz.csv");
+    bad_code = no_msg = ok = refused = 0;
+    for (int i = 0; i < N; i++) {
+        mutate(buf, &n, s, len, &seed, cap);
+        spit(p, buf, n);
+        mvnx_header h;
+        coll c;
+        int rc = read_csv(p, 60, NULL, &h, &c, &e);
+        ok += rc == 0;
+        refused += rc == BF_EX_DATAERR;
+        bad_code += rc != 0 && rc != BF_EX_DATAERR;
+        no_msg += rc && !strstr(e.msg, p);
+        coll_free(&c);
+        mvnx_header_free(&h);
+    }
+    TH_EQ(t, bad_code, 0);
+    TH_EQ(t, no_msg, 0);
+    TH_CHECK(t, refused > N / 3);
+    printf("  fuzz CSV: %d mutants, %d read, %d refused\n", N, ok, refused);
+    free(s);
+    free(buf);
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 3 && strcmp(argv[1], "--bench") == 0)
@@ -1039,5 +1146,6 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_streaming);
     TH_RUN(&t, test_csv);
     TH_RUN(&t, test_writer_roundtrip);
+    TH_RUN(&t, test_fuzz);
     return th_done(&t);
 }
