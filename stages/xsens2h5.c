@@ -17,13 +17,14 @@
  *                                         the dataset is absent, not NaN)
  *   /xsens/time                N          s, (index - index0) / frame_rate
  *   /xsens/time_ms             N          ms, the `time` attribute (MVNX)
- *   /xsens/epoch_ms            N          int64, `ms` (when present)
+ *   /xsens/epoch_ms            N          ms, UTC epoch `ms` (when present)
  *   /xsens/frame_index         N          int64, `index` / CSV Frame
  *   /xsens/segment_names       S          (S = 23)
  *   /xsens/calibration/<type>/orientation  S x 4, /position S x 3 (m)
  *   /xsens/joint_angle         N x J x 3  deg, MVN jointAngle (when present)
  *   /xsens/joint_names         J          from <joints>
- * and attributes of /xsens: mvnx_version, frame_rate, configuration,
+ * and attributes of /xsens: mvnx_version (a number: 3 or 4; for CSV
+ * xsens2h5.csv_version), frame_rate, configuration,
  * mvn_version, mvn_build, subject_label, rec_date, comment,
  * subject_comment, source_format ("mvnx" / "csv"), n_missing_frames (with
  * allow_gaps).  The recording's originalFilename is never copied.
@@ -213,7 +214,7 @@ static int write_xsens(cli_stage *st, const mvnx_header *h, const frames *F,
     bf_err *e = &st->err;
     const size_t n = F->n, S = SK_NXSENS, J = (size_t)F->nj;
     int rc = 0;
-    double *t = bf_malloc(n * sizeof *t);
+    double *t = bf_malloc(n * sizeof *t), *ep = NULL;
     for (size_t i = 0; i < n; i++)
         t[i] = (double)(F->index[i] - F->index[0]) / rate;
     const char *seg[SK_NXSENS];
@@ -239,10 +240,13 @@ static int write_xsens(cli_stage *st, const mvnx_header *h, const frames *F,
     if (F->has_time &&
         (rc = ss_write_vector(s, "/xsens/time_ms", n, F->time_ms, "ms", e)))
         goto done;
-    if (F->has_epoch &&
-        ((rc = ss_write_ints(s, "/xsens/epoch_ms", n, F->epoch, e)) ||
-         (rc = ss_write_attr_string(s, "/xsens/epoch_ms", "units", "ms", e))))
-        goto done;
+    if (F->has_epoch) { /* float64 like the schema: exact below 2^53 ms */
+        ep = bf_malloc(n * sizeof *ep);
+        for (size_t i = 0; i < n; i++)
+            ep[i] = (double)F->epoch[i];
+        if ((rc = ss_write_vector(s, "/xsens/epoch_ms", n, ep, "ms", e)))
+            goto done;
+    }
     if (J) {
         const char *const *jn = (const char *const *)h->joint_labels;
         if ((rc = ss_write(s, "/xsens/joint_angle", 3, dj, F->ja, "deg", e)) ||
@@ -282,6 +286,7 @@ static int write_xsens(cli_stage *st, const mvnx_header *h, const frames *F,
                                   (double)h->n_missing, e);
 done:
     free(t);
+    free(ep);
     return rc;
 }
 

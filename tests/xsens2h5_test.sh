@@ -34,7 +34,7 @@ h5dump -m %.9g -w 0 -d /xsens/orientation -s 0,0,0 -c 1,1,4 "$S4" > "$T/q0" 2>&1
 t_grep "frame 0 Pelvis quaternion" '0\.988107, 0\.008481, -0\.146731, -0\.045195' "$T/q0"
 h5dump -m %.9g -w 0 -d /xsens/calibration/tpose-isb/orientation -s 8,0 -c 1,4 "$S4" > "$T/isb" 2>&1
 t_grep "tpose-isb RightUpperArm" '0\.707107, -0\.707107, 0, 0' "$T/isb"
-h5dump -d /xsens/epoch_ms -s 0 -c 1 "$S4" > "$T/ms" 2>&1
+h5dump -m %.15g -w 0 -d /xsens/epoch_ms -s 0 -c 1 "$S4" > "$T/ms" 2>&1
 t_grep "epoch ms" '1542082631842' "$T/ms"
 h5dump -m %.9g -w 0 -d /xsens/time -s 111 -c 1 "$S4" > "$T/t" 2>&1
 t_grep "time = (index - index0) / rate" '1\.85' "$T/t"
