@@ -335,7 +335,8 @@ int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs)
     if (!st->config_yaml)
         return bf_fail(&st->err, BF_EX_SOFTWARE,
                        "cli_open before cli_settings_done");
-    if (ss_begin(st->session_path, st->spec->stage,
+    if (ss_begin(st->session_path,
+                 st->spec->group ? st->spec->group : st->spec->stage,
                  st->spec->creates_session ? SS_CREATE_YES : SS_CREATE_NO,
                  LOCK_WAIT_S, &st->session, &st->err))
         return st->err.code;
@@ -375,7 +376,9 @@ int cli_commit(cli_stage *st)
     if (ss_provenance(st->session, &p, &st->err) ||
         ss_commit(st->session, st->command_line, &st->err))
         return st->err.code;
-    cli_info(st, "wrote /%s to %s", st->spec->stage, st->session_path);
+    cli_info(st, "wrote /%s to %s",
+             st->spec->group ? st->spec->group : st->spec->stage,
+             st->session_path);
     return 0;
 }
 
