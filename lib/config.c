@@ -560,7 +560,10 @@ static int syntax_error(yp *P)
                 col++;
     }
     char ctx[256] = "";
-    if (p->context)
+    if (p->error == YAML_SCANNER_ERROR && p->problem_mark.index < P->len &&
+        P->text[p->problem_mark.index] == '\t')
+        snprintf(ctx, sizeof ctx, " (a tab: indent with spaces)");
+    else if (p->context)
         snprintf(ctx, sizeof ctx, " (%s at %zu:%zu)", p->context,
                  p->context_mark.line + 1, p->context_mark.column + 1);
     if (!P->positions)

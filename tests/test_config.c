@@ -557,7 +557,8 @@ static void test_syntax_and_structure(th_state *t)
     LOAD_FAILS(t, "a: 1\n  b: 2\n", "c.yaml:2:4: YAML syntax error: mapping "
                                     "values are not allowed");
     LOAD_FAILS(t, "a:\n\tb: 1\n", "c.yaml:2:1: YAML syntax error: found "
-                                  "character that cannot start any token");
+                                  "character that cannot start any token "
+                                  "(a tab: indent with spaces)");
     LOAD_FAILS(t, "a: \"unterminated\n", "YAML syntax error");
     LOAD_FAILS(t, "a: 1\nb: 2\na: 3\n", "c.yaml:3:1: duplicate key 'a' "
                                         "(first at line 1)");
