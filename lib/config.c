@@ -568,8 +568,10 @@ static int syntax_error(yp *P)
                  p->context_mark.line + 1, p->context_mark.column + 1);
     if (!P->positions)
         return bf_fail(P->e, BF_EX_USAGE,
-                       "%s: YAML syntax error: %s (at column %zu)", P->file,
-                       problem, col + 1);
+                       "%s: YAML syntax error: %s (at column %zu; to pass "
+                       "text, quote it for YAML inside shell quotes: "
+                       "KEY='\"text\"')",
+                       P->file, problem, col + 1);
     return bf_fail(P->e, BF_EX_USAGE, "%s:%zu:%zu: YAML syntax error: %s%s",
                    P->file, line + 1, col + 1, problem, ctx);
 }
@@ -727,8 +729,8 @@ static int parse_node(yp *P, yaml_event_t *ev, int depth, node **out)
                 return 0;
             }
         return node_error(P, ev->start_mark,
-                          ar_printf(d, "undefined alias '*%s' (define it "
-                                       "first with '&%s')",
+                          ar_printf(d, "undefined alias '*%s' (to mean the "
+                                       "text, quote it: \"*%s\")",
                                     name, name));
     }
     case YAML_SCALAR_EVENT: {

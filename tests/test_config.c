@@ -567,7 +567,8 @@ static void test_syntax_and_structure(th_state *t)
                                 "a mapping (key: value lines), got a sequence");
     LOAD_FAILS(t, "hello\n", "got 'hello'");
     LOAD_FAILS(t, "a: 1\n---\nb: 2\n", "c.yaml:2:1: only one YAML document");
-    LOAD_FAILS(t, "a: *nope\n", "c.yaml:1:4: undefined alias '*nope'");
+    LOAD_FAILS(t, "a: *nope\n", "c.yaml:1:4: undefined alias '*nope' (to "
+                                 "mean the text, quote it: \"*nope\")");
     LOAD_FAILS(t, "base: &b {x: 1}\nc:\n  <<: *b\n", "3:3: merge keys (<<) are "
                                                      "not supported");
     LOAD_FAILS(t, "a: !!float 1\n", "1:4: YAML tag 'tag:yaml.org,2002:float' "
@@ -700,6 +701,14 @@ static void test_set(th_state *t)
     TH_CHECK(t, cfg_set(d, "sim.dt=a: b", &e) == BF_EX_USAGE);
     HAS_ERR(t, &e, BF_EX_USAGE, "--set sim.dt=a: b: the value must be one YAML "
                                 "flow value");
+    bf_err_clear(&e);
+    TH_CHECK(t, cfg_set(d, "sim.mask=*Hip.*", &e) == BF_EX_USAGE);
+    HAS_ERR(t, &e, BF_EX_USAGE, "--set sim.mask=*Hip.*: YAML syntax error: ");
+    HAS_ERR(t, &e, BF_EX_USAGE, "quote it for YAML inside shell quotes");
+    bf_err_clear(&e);
+    TH_CHECK(t, cfg_set(d, "sim.mask=*Hip", &e) == BF_EX_USAGE);
+    HAS_ERR(t, &e, BF_EX_USAGE, "--set sim.mask=*Hip: undefined alias "
+                                "'*Hip' (to mean the text, quote it");
     bf_err_clear(&e);
     TH_CHECK(t, cfg_set(d, "sim.dt={a: 1, a: 2}", &e) == BF_EX_USAGE);
     HAS_ERR(t, &e, BF_EX_USAGE, "--set sim.dt={a: 1, a: 2}: duplicate key 'a'");
