@@ -903,9 +903,10 @@ static void test_shortest_numbers(th_state *t)
         if (!(z == x && y == x))
             exact = 0;
         char b15[40];
-        snprintf(b15, sizeof b15, "%.15g", x);
-        if (strtod(b15, NULL) == x && strcmp(out + 3, b15) != 0 &&
-            strncmp(out + 3, b15, strlen(b15)) != 0)
+        snprintf(b15, sizeof b15, "%.15g\n", x);
+        if (strtod(b15, NULL) == x && strcmp(out + 3, b15) != 0)
+            shortest = 0; /* 15 digits suffice but more were printed */
+        if (strlen(out + 3) > 25) /* never more than %.17g */
             shortest = 0;
         free(out);
         cfg_free(d);
