@@ -688,8 +688,10 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
     hc_objs objs = {0, NULL, NULL};
     size_t na = s->nprov + st->nattrs;
     hc_attr *all = bf_calloc(na ? na : 1, sizeof *all);
-    memcpy(all, s->prov, s->nprov * sizeof *all);
-    memcpy(all + s->nprov, st->attrs, st->nattrs * sizeof *all);
+    if (s->nprov)
+        memcpy(all, s->prov, s->nprov * sizeof *all);
+    if (st->nattrs)
+        memcpy(all + s->nprov, st->attrs, st->nattrs * sizeof *all);
     check_attrs(c, g, st->group, all, na, NULL, 0);
     free(all);
     for (size_t i = 0; i < c->nbinds; i++) { /* symbols are per group */
