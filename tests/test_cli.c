@@ -13,9 +13,9 @@
 /* A producer (creates the session, reads a file) and a consumer (reads the
  * producer's dataset), each as small as a real stage. */
 static const cli_spec make_spec = {"demo_make", "demo_make [options] RECORDING SESSION.h5",
-                                   "make a demo group from a recording", 2, 1};
+                                   "make a demo group from a recording", 2, 1, NULL};
 static const cli_spec use_spec = {"demo_use", "demo_use [options] SESSION.h5",
-                                  "use the demo group", 1, 0};
+                                  "use the demo group", 1, 0, NULL};
 
 static int stage_main(const cli_spec *spec, int argc, char **argv)
 {
