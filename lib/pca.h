@@ -1,0 +1,213 @@
+/*
+ * pca.h - movement components by PCA and what the paper does with them
+ * (prefix pca_), paper Sections 2.4.1-2.4.5 (Eq. 1-8):
+ *
+ *   - pca_compute: neutral pose (row means, Eq. 3), SVD of the centred
+ *     45 x N data (Eq. 1), the unit-norm movement components (columns of
+ *     PC), singular values, eigenvalues and their fractions, control
+ *     signals (Eq. 2), with a fixed sign rule;
+ *   - spectra: dominant frequency of a control signal (periodogram peak),
+ *     Welch magnitude-squared coherence with the yaw rate, lag and
+ *     correlation of pairs of control signals (candidate synergies,
+ *     Section 2.4.5); a small radix-2 FFT inside;
+ *   - pca_track: a C1 pose function of time built from the PCA arrays
+ *     (Eq. 5 and 8: neutral + chosen components, optionally with a DOF
+ *     mask, driven by the recorded control signals), usable as a
+ *     dyn_pose_fn;
+ *   - pca_simulate (lib/pca_sim.c): run many such simulations in parallel
+ *     and the Err / Sim measures of Eq. 6-7.
+ *
+ * Layout conventions (as in the session file): a data matrix is rows =
+ * DOFs, columns = frames, row-major; pc[k * m + i] = DOF k of component i
+ * (column i = component i, 0-based here, PC_{i+1} in the paper).
+ *
+ * "Eigenvalues".  The paper calls the diagonal of S (the singular values)
+ * the eigenvalues and quotes them normalised to [0, 1] as "the percentage
+ * of total posture variability a movement component is responsible for"
+ * ("dominant components > 0.2", "PC6 eigenvalue 0.11", Fig. 3).  That
+ * interpretation is the explained-variance fraction, so the paper's
+ * numbers are `explained` here: lambda_i / sum lambda, with
+ * lambda_i = s_i^2 / (N - 1) the eigenvalues of the covariance matrix
+ * (`eigenvalues`).  s_i / sum s (`singular_fractions`) is kept too, for
+ * comparison with a literal reading of "normalised S".
+ */
+#ifndef BF_PCA_H
+#define BF_PCA_H
+
+#include <stddef.h>
+
+#include "bf.h"
+#include "body.h"
+#include "dyn.h"
+#include "skel.h"
+
+/* The sign rule, recorded as an attribute by the pca stage. */
+#define PCA_SIGN_RULE                                                       \
+    "each component's entry of largest |value| is positive; entries within " \
+    "1e-9 of the largest |value| are ties, the lowest DOF index decides"
+#define PCA_SIGN_TIE 1e-9
+
+/* Results of pca_compute; every array is malloc'd and owned here. */
+typedef struct pca_result {
+    size_t m;                  /* DOFs (rows), 45 in the pipeline */
+    size_t n;                  /* frames (columns) */
+    double *neutral;           /* m: row means (rad), Eq. 3 */
+    double *pc;                /* m x m, pc[k*m + i]: DOF k of component i;
+                                  unit-norm columns (dimensionless) */
+    double *singular;          /* m: singular values s_i of the (weighted)
+                                  centred data, descending (rad) */
+    double *eigenvalues;       /* m: s_i^2 / (N - 1) (rad^2) */
+    double *explained;         /* m: eigenvalues / their sum (1): the
+                                  paper's "normalised eigenvalues" */
+    double *cumulative;        /* m: running sum of explained (1) */
+    double *singular_fractions;/* m: s_i / sum s (1) */
+    double *control;           /* m x n: control signals (rad), Eq. 2 */
+    size_t rank;               /* components with s_i > 0 (numerically) */
+    size_t n_constant;         /* DOFs exactly constant over the frames
+                                  (excluded DOFs not counted) */
+    int weighted;              /* 1 if weights other than 1 were used */
+} pca_result;
+
+/* Options of pca_compute. */
+typedef struct pca_opts {
+    /* m weights >= 0 or NULL (all 1).  The SVD is of diag(w) * centred
+     * data; w = 0 excludes a DOF from the analysis.  Components are then
+     * the unit-norm poses diag(1/w) v_i / |diag(1/w) v_i| (1 in place of
+     * 1/w for w = 0), and the control signals their exact coordinates
+     * (PC^-1 times the centred data), so neutral + PC * control still
+     * reproduces the data exactly; without weights PC is orthogonal and
+     * control = PC^T * centred data (Eq. 2).  An excluded DOF moves only
+     * in one trailing zero-eigenvalue component equal to its unit vector;
+     * likewise every exactly constant DOF (zero control signal). */
+    const double *weight;
+    /* DOF names for messages (m strings) or NULL ("row k"). */
+    const char *const *names;
+} pca_opts;
+
+/* PCA of the m x n data (row-major, rad).  Requires n >= m >= 1, finite
+ * data and at least one included DOF that is not constant.  Zero
+ * singular values get a canonical basis of their null space (unit DOF
+ * vectors where possible, chosen by a pivoted Gram-Schmidt), so results
+ * are reproducible.  Every component then follows PCA_SIGN_RULE (control
+ * signals flipped with it).  Returns 0 or BF_EX_DATAERR (too few frames,
+ * non-finite value naming DOF and frame, everything constant, bad
+ * weights), BF_EX_SOFTWARE (LAPACK failure).  out is zeroed on failure. */
+int pca_compute(const double *data, size_t m, size_t n, const pca_opts *o,
+                pca_result *out, bf_err *e);
+void pca_free(pca_result *r);
+
+/* Apply PCA_SIGN_RULE to v[0], v[stride], ... v[(m-1)*stride].  Returns
+ * -1 if v was negated, else 1. */
+int pca_sign_rule(double *v, size_t m, size_t stride);
+
+/* --- spectra (Section 4.1: "the same fundamental frequency as the
+ * recorded yaw rate") ------------------------------------------------ */
+
+/* In-place complex FFT of length n (a power of 2): X_k = sum_j x_j
+ * exp(-2 pi i jk/n) (inverse: + sign, no 1/n).  re, im: n values. */
+void pca_fft(double *re, double *im, size_t n, int inverse);
+
+/* Dominant frequency (Hz) of x (n samples at fs Hz): the peak of the
+ * periodogram of the Hann-windowed, mean-removed signal zero-padded to a
+ * power of 2 >= 2n, over frequencies >= f_min (and > 0), refined by a
+ * parabola through the log-power of the peak bin and its neighbours.
+ * Returns NaN if x is constant or n < 4. */
+double pca_dominant_frequency(const double *x, size_t n, double fs,
+                              double f_min);
+
+/* Welch-averaged magnitude-squared coherence of each of the `rows`
+ * signals X[r*n .. r*n+n-1] with y (n samples): Hann-windowed segments of
+ * seg_len samples (a power of 2, <= n), 50 % overlap, mean removed per
+ * segment; trailing samples that fill no segment are not used.
+ * coh[r*(seg_len/2+1) + b] is the coherence at b * fs / seg_len Hz, in
+ * [0, 1] (0 where either spectrum vanishes).  Returns the number of
+ * segments averaged (with 1 segment the coherence is 1 everywhere). */
+size_t pca_coherence(const double *X, size_t rows, size_t n, const double *y,
+                     size_t seg_len, double *coh);
+
+/* Lag and correlation of pairs of signals (Section 2.4.5): for rows i, j
+ * of X (rows x n, zero-mean signals such as control signals), the lag
+ * tau in [-max_lag, max_lag] frames maximising |r_ij(tau)|,
+ * r_ij(tau) = sum_t x_i(t) x_j(t + tau) / sqrt(E_i E_j) (sum over the
+ * overlap), and r_ij at that lag.  tau > 0: x_j follows x_i by tau frames.
+ * lag[i*rows + j] (frames; lag[j][i] = -lag[i][j]) and corr[i*rows + j]
+ * (signed, symmetric, diagonal 1); a signal of zero energy gives 0 and 0.
+ * Ties in |r| go to the smaller |tau|.  max_lag < n. */
+void pca_lag_correlation(const double *X, size_t rows, size_t n,
+                         size_t max_lag, long *lag, double *corr);
+
+/* --- pose tracks (Eq. 5 and 8) ------------------------------------- */
+
+/* pose(t) = neutral + sum_{i : use[i]} alpha_i(t) * (mask .* PC_i), the
+ * control signals alpha_i sampled at the frames and interpolated by a C1
+ * cubic Hermite spline in time (slopes: three-point differences, one-sided
+ * at the ends; linear extrapolation up to one frame beyond the ends, then
+ * held).  t is seconds from the first frame. */
+typedef struct pca_track {
+    size_t n;        /* frames */
+    double *t;       /* n: frame times from the first frame (s) */
+    double *q;       /* n x 45, frame-major: pose at each frame (rad) */
+    double *dq;      /* n x 45: slopes (rad/s) */
+    double dt_mean;  /* mean frame interval (s) */
+} pca_track;
+
+/* Build a track from PCA arrays of m = 45 DOFs: neutral (45), pc (45 x 45
+ * as in pca_result), control (45 x n), time (n, s, strictly increasing).
+ * use: 45 flags (component i engaged); mask: 45 flags (DOF k engaged,
+ * Eq. 8) or NULL (all).  Returns 0 or BF_EX_DATAERR (n < 2, time not
+ * increasing). */
+int pca_track_init(pca_track *tr, const double *neutral, const double *pc,
+                   const double *control, const double *time, size_t n,
+                   const unsigned char use[SK_NDOF],
+                   const unsigned char *mask, bf_err *e);
+void pca_track_free(pca_track *tr);
+/* Pose at time t (pure, thread-safe). */
+void pca_track_eval(const pca_track *tr, double t, double q[SK_NDOF]);
+/* dyn_pose_fn adapter: ctx = const pca_track *. */
+void pca_track_cb(void *ctx, double t, double q[SK_NDOF]);
+
+/* --- simulations (lib/pca_sim.c) ----------------------------------- */
+
+/* The /pca arrays a simulation needs (borrowed, 45 DOFs). */
+typedef struct pca_model {
+    size_t n;                 /* frames */
+    const double *neutral;    /* 45 */
+    const double *pc;         /* 45 x 45 */
+    const double *control;    /* 45 x n */
+    const double *time;       /* n (s) */
+} pca_model;
+
+/* One simulation: the components and DOFs engaged, and its outputs. */
+typedef struct pca_job {
+    unsigned char use[SK_NDOF];   /* components engaged */
+    unsigned char mask[SK_NDOF];  /* DOFs engaged (Eq. 8; all 1 = Eq. 5) */
+    double *omega;                /* n: yaw rate at the frames (rad/s),
+                                     allocated by pca_simulate */
+    dyn_trim_report trim;
+} pca_job;
+
+typedef struct pca_sim_opts {
+    const body_model *body;
+    int substeps;       /* RK4 steps per frame interval (>= 1) */
+    double trim_s;      /* seconds of trim in the t = 0 pose */
+    int threads;        /* worker threads (>= 1) */
+    /* Called after each finished job, under the runner's lock (may be
+     * NULL). */
+    void (*progress)(void *ctx, size_t done, size_t total);
+    void *progress_ctx;
+} pca_sim_opts;
+
+/* Run the jobs (each its own track and dyn_sim, in parallel on
+ * o->threads threads): simulate from a trim in the t = 0 pose for n
+ * frames at dt = mean frame interval / substeps and record the yaw rate
+ * at each frame (omega[0] after the trim, omega[k] after k frame
+ * intervals).  Returns 0 or the first job's error. */
+int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
+                 size_t n_jobs, bf_err *e);
+void pca_jobs_free(pca_job *jobs, size_t n_jobs);
+
+/* Eq. 6 (in pca.c): Err = sum_k |ref_k - x_k| * dt (rad); x = NULL means zero
+ * (Err_0 of Eq. 7). */
+double pca_err(const double *ref, const double *x, size_t n, double dt);
+
+#endif

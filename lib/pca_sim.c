@@ -1,0 +1,121 @@
+/* pca_sim.c - parallel simulations of pose tracks and Eq. 6-7 (see pca.h).
+ * Kept apart from pca.c so the PCA itself links without the dynamics. */
+#include "pca.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct runner {
+    const pca_model *md;
+    const pca_sim_opts *o;
+    pca_job *jobs;
+    size_t n_jobs;
+    pthread_mutex_t lock;
+    size_t next, done;
+    bf_err err;          /* first failure (under lock) */
+} runner;
+
+/* One job: its own track and simulator.  Pure apart from job's outputs. */
+static int run_job(const pca_model *md, const pca_sim_opts *o, pca_job *job,
+                   bf_err *e)
+{
+    pca_track tr;
+    int rc = pca_track_init(&tr, md->neutral, md->pc, md->control, md->time,
+                            md->n, job->use, job->mask, e);
+    if (rc)
+        return rc;
+    dyn_sim sim;
+    dyn_out out;
+    double dt = tr.dt_mean / (double)o->substeps;
+    dyn_init(&sim, o->body, pca_track_cb, &tr, dt);
+    memset(&job->trim, 0, sizeof job->trim);
+    if (o->trim_s > 0 && (rc = dyn_trim(&sim, o->trim_s, &job->trim, e)))
+        goto done;
+    if (o->trim_s <= 0)
+        job->trim.settled = 1;
+    dyn_output(&sim, &out);
+    job->omega[0] = out.yaw_rate;
+    for (size_t k = 1; k < md->n; k++) {
+        for (int s = 0; s < o->substeps; s++)
+            dyn_step(&sim);
+        dyn_output(&sim, &out);
+        job->omega[k] = out.yaw_rate;
+    }
+    for (size_t k = 0; k < md->n; k++)
+        if (!isfinite(job->omega[k])) {
+            rc = bf_fail(e, BF_EX_DATAERR,
+                         "the simulation diverged (yaw rate not finite at "
+                         "frame %zu): check the subject and the time step "
+                         "(substeps)", k);
+            goto done;
+        }
+done:
+    pca_track_free(&tr);
+    return rc;
+}
+
+static void *worker(void *arg)
+{
+    runner *r = arg;
+    for (;;) {
+        pthread_mutex_lock(&r->lock);
+        if (r->err.code || r->next >= r->n_jobs) {
+            pthread_mutex_unlock(&r->lock);
+            return NULL;
+        }
+        size_t i = r->next++;
+        pthread_mutex_unlock(&r->lock);
+        bf_err e;
+        bf_err_clear(&e);
+        int rc = run_job(r->md, r->o, &r->jobs[i], &e);
+        pthread_mutex_lock(&r->lock);
+        if (rc && !r->err.code)
+            r->err = e;
+        r->done++;
+        if (r->o->progress)
+            r->o->progress(r->o->progress_ctx, r->done, r->n_jobs);
+        pthread_mutex_unlock(&r->lock);
+    }
+}
+
+int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
+                 size_t n_jobs, bf_err *e)
+{
+    if (o->substeps < 1 || o->threads < 1 || !o->body)
+        return bf_fail(e, BF_EX_SOFTWARE,
+                       "pca_simulate: substeps %d, threads %d, body %p",
+                       o->substeps, o->threads, (const void *)o->body);
+    for (size_t i = 0; i < n_jobs; i++)
+        jobs[i].omega = bf_calloc(md->n, sizeof(double));
+    runner r = {.md = md, .o = o, .jobs = jobs, .n_jobs = n_jobs};
+    bf_err_clear(&r.err);
+    pthread_mutex_init(&r.lock, NULL);
+    size_t nt = (size_t)o->threads < n_jobs ? (size_t)o->threads : n_jobs;
+    pthread_t *th = bf_calloc(nt ? nt : 1, sizeof *th);
+    size_t started = 0;
+    for (; started + 1 < nt; started++)
+        if (pthread_create(&th[started], NULL, worker, &r) != 0)
+            break;
+    worker(&r); /* the calling thread works too */
+    for (size_t i = 0; i < started; i++)
+        pthread_join(th[i], NULL);
+    free(th);
+    pthread_mutex_destroy(&r.lock);
+    if (r.err.code) {
+        bf_fail(e, r.err.code, "%s", r.err.msg);
+        return r.err.code;
+    }
+    return 0;
+}
+
+void pca_jobs_free(pca_job *jobs, size_t n_jobs)
+{
+    if (!jobs)
+        return;
+    for (size_t i = 0; i < n_jobs; i++) {
+        free(jobs[i].omega);
+        jobs[i].omega = NULL;
+    }
+}
