@@ -38,7 +38,10 @@
 
 #include "bf.h"
 #include "body.h"
+#include "cli.h"
+#include "config.h"
 #include "dyn.h"
+#include "session.h"
 #include "skel.h"
 
 /* The sign rule, recorded as an attribute by the pca stage. */
@@ -168,14 +171,25 @@ void pca_track_cb(void *ctx, double t, double q[SK_NDOF]);
 
 /* --- simulations (lib/pca_sim.c) ----------------------------------- */
 
-/* The /pca arrays a simulation needs (borrowed, 45 DOFs). */
+/* The /pca arrays a simulation needs (45 DOFs). */
 typedef struct pca_model {
-    size_t n;                 /* frames */
-    const double *neutral;    /* 45 */
-    const double *pc;         /* 45 x 45 */
-    const double *control;    /* 45 x n */
-    const double *time;       /* n (s) */
+    size_t n;          /* frames */
+    double *neutral;   /* 45 (rad) */
+    double *pc;        /* 45 x 45 */
+    double *control;   /* 45 x n (rad) */
+    double *time;      /* n (s) */
 } pca_model;
+
+/* The datasets pca_model_read reads, for cli_open's input list. */
+#define PCA_MODEL_INPUTS                                                    \
+    "/pca/neutral_pose", "/pca/pc", "/pca/control_signals", "/pca/time"
+enum { PCA_MODEL_N_INPUTS = 4 };
+
+/* Read the model from a session's /pca (arrays malloc'd, free with
+ * pca_model_free).  Errors name the file and dataset: missing = 66, wrong
+ * shape, non-finite value or fewer than 2 frames = 65. */
+int pca_model_read(ss_file *s, pca_model *md, bf_err *e);
+void pca_model_free(pca_model *md);
 
 /* One simulation: the components and DOFs engaged, and its outputs. */
 typedef struct pca_job {
@@ -186,6 +200,7 @@ typedef struct pca_job {
     dyn_trim_report trim;
 } pca_job;
 
+/* Settings shared by the simulating stages. */
 typedef struct pca_sim_opts {
     const body_model *body;
     int substeps;       /* RK4 steps per frame interval (>= 1) */
@@ -196,6 +211,16 @@ typedef struct pca_sim_opts {
     void (*progress)(void *ctx, size_t done, size_t total);
     void *progress_ctx;
 } pca_sim_opts;
+
+/* Read substeps, trim and threads from a stage section (documented
+ * defaults: 1 substep, 10 s trim, 2 threads).  body is set separately. */
+int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
+
+/* The subject of a stage run: the root key `subject` of the config (a
+ * subject YAML file, relative to the config's directory), or the default
+ * subject when absent; its canonical YAML is added to the config hash.
+ * Errors are the config's (64) or a missing file (66). */
+int pca_load_subject(cli_stage *st, body_model *body);
 
 /* Run the jobs (each its own track and dyn_sim, in parallel on
  * o->threads threads): simulate from a trim in the t = 0 pose for n

@@ -119,3 +119,106 @@ void pca_jobs_free(pca_job *jobs, size_t n_jobs)
         jobs[i].omega = NULL;
     }
 }
+
+int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e)
+{
+    long substeps, threads;
+    memset(o, 0, sizeof *o);
+    if (cfg_int(sec, "substeps", 1, 1, 1000,
+                "RK4 steps per frame interval (dt = frame interval / "
+                "substeps)", &substeps, e) ||
+        cfg_double(sec, "trim", 10.0, 0, 3600,
+                   "seconds held in the t = 0 pose before each run, to "
+                   "settle fall rate and attitude", &o->trim_s, e) ||
+        cfg_int(sec, "threads", 2, 1, 256,
+                "simulations run in parallel", &threads, e))
+        return e->code;
+    o->substeps = (int)substeps;
+    o->threads = (int)threads;
+    return 0;
+}
+
+int pca_load_subject(cli_stage *st, body_model *body)
+{
+    bf_err *e = &st->err;
+    const char *path = NULL;
+    cfg_doc *d = NULL;
+    if (cfg_path(cfg_root(st->config), "subject", NULL,
+                 "subject body file (YAML); absent = the default subject",
+                 &path, e))
+        return e->code;
+    if (!path) {
+        body_default(body);
+        cli_hash_text(st, "subject: default\n");
+        return 0;
+    }
+    int rc = cfg_load(path, &d, e);
+    if (!rc)
+        rc = body_from_config(cfg_root(d), body, e);
+    if (!rc) {
+        char *y = cfg_emit(cfg_root(d), 0);
+        cli_hash_text(st, y);
+        free(y);
+    }
+    cfg_free(d);
+    if (rc)
+        bf_context(e, "subject %s: ", path);
+    return rc;
+}
+
+void pca_model_free(pca_model *md)
+{
+    if (!md)
+        return;
+    free(md->neutral);
+    free(md->pc);
+    free(md->control);
+    free(md->time);
+    memset(md, 0, sizeof *md);
+}
+
+int pca_model_read(ss_file *s, pca_model *md, bf_err *e)
+{
+    size_t r, c, n;
+    int rc;
+    memset(md, 0, sizeof *md);
+    if ((rc = ss_read_matrix(s, "/pca/neutral_pose", SK_NDOF, 1, &r, &c,
+                             &md->neutral, e)) ||
+        (rc = ss_read_matrix(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c, &md->pc,
+                             e)) ||
+        (rc = ss_read_matrix(s, "/pca/time", 0, 1, &n, &c, &md->time, e)) ||
+        (rc = ss_read_matrix(s, "/pca/control_signals", SK_NDOF, n, &r, &c,
+                             &md->control, e)))
+        goto done;
+    md->n = n;
+    if (n < 2) {
+        rc = bf_fail(e, BF_EX_DATAERR, "%s: /pca/time: %zu frames, need 2",
+                     ss_path(s), n);
+        goto done;
+    }
+    const struct { const char *name; const double *v; size_t len; } chk[] = {
+        {"/pca/neutral_pose", md->neutral, SK_NDOF},
+        {"/pca/pc", md->pc, SK_NDOF * SK_NDOF},
+        {"/pca/time", md->time, n},
+        {"/pca/control_signals", md->control, SK_NDOF * n},
+    };
+    for (size_t i = 0; i < BF_LEN(chk); i++)
+        for (size_t j = 0; j < chk[i].len; j++)
+            if (!isfinite(chk[i].v[j])) {
+                rc = bf_fail(e, BF_EX_DATAERR,
+                             "%s: %s: value %zu is not finite (rerun pca)",
+                             ss_path(s), chk[i].name, j);
+                goto done;
+            }
+    for (size_t j = 1; j < n; j++)
+        if (!(md->time[j] > md->time[j - 1])) {
+            rc = bf_fail(e, BF_EX_DATAERR,
+                         "%s: /pca/time is not strictly increasing at frame "
+                         "%zu", ss_path(s), j);
+            goto done;
+        }
+done:
+    if (rc)
+        pca_model_free(md);
+    return rc;
+}

@@ -1,0 +1,344 @@
+/*
+ * dofrank - which DOFs of a movement component matter (paper Section
+ * 2.4.4, Eq. 8).  A run flies one component i with its recorded control
+ * signal, engaging only a subset k_eng of its DOFs:
+ *     pose[k] = N_pose[k] + alpha_i(t) PC_i[k]  (k in k_eng), N_pose[k] else
+ * and compares the yaw rate with Omega_45 (the recorded pose) by Sim
+ * (Eq. 6-7).  Two kinds of run under dofrank.runs.<name>:
+ *   top: M      engage the m DOFs of largest |PC_i[k]|, m = 1..M
+ *               (ties: lower DOF index first)
+ *   engage / exclude: names or globs ("Neck.*", "*Hip.*"); engage = only
+ *               those (default all), exclude = minus those: e.g. "head and
+ *               hips only", "PC1 without the head" (Section 4.1).
+ * Reads /pca, writes /dofrank/<name> (schema/dofrank.yaml).
+ */
+#include <fnmatch.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "bf.h"
+#include "body.h"
+#include "cli.h"
+#include "config.h"
+#include "pca.h"
+#include "session.h"
+#include "skel.h"
+
+enum { M = SK_NDOF };
+
+static const cli_spec spec = {
+    .stage = "dofrank",
+    .usage = "dofrank [options] SESSION.h5",
+    .summary = "Sim of one movement component flown with a subset of its "
+               "DOFs: ranked by |PC_i[k]| or named (Eq. 8)",
+    .n_positional = 1,
+    .creates_session = 0,
+};
+
+typedef struct run {
+    const char *name;
+    long component;          /* 1-based */
+    long top;                /* > 0: ranked sweep 1..top; 0: subset */
+    unsigned char mask[M];   /* subset: DOFs engaged */
+    size_t first_job, n_jobs;
+    int order[M];            /* ranked: DOF indices by |PC| (filled later) */
+} run;
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void progress(void *ctx, size_t done, size_t total)
+{
+    cli_progress((const cli_stage *)ctx, "simulations", done, total);
+}
+
+/* Set hit[k] = v for DOFs matching any pattern of list key of s. */
+static int apply_globs(cfg_sec *s, const char *key, const char *doc,
+                       unsigned char *hit, unsigned char v, bf_err *e)
+{
+    const char *const *pat;
+    size_t np;
+    if (cfg_strings(s, key, NULL, 0, doc, &pat, &np, e))
+        return e->code;
+    for (size_t i = 0; i < np; i++) {
+        int any = 0;
+        for (int k = 0; k < M; k++)
+            if (fnmatch(pat[i], sk_dof_name(k), 0) == 0)
+                hit[k] = v, any = 1;
+        if (!any)
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: %s.%s: '%s' matches no DOF (names such as "
+                           "'Neck.psi', globs such as '*Hip.*')",
+                           cfg_where(s, key), cfg_name(s), key, pat[i]);
+    }
+    return 0;
+}
+
+static int valid_name(const char *s)
+{
+    if (!*s || strcmp(s, ".") == 0 || strcmp(s, "..") == 0 ||
+        strcmp(s, "reference") == 0 || strcmp(s, "time") == 0)
+        return 0;
+    for (; *s; s++)
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||
+              (*s >= '0' && *s <= '9') || *s == '_' || *s == '-' || *s == '.'))
+            return 0;
+    return 1;
+}
+
+static int read_runs(cli_stage *st, run **out, size_t *count)
+{
+    bf_err *e = &st->err;
+    cfg_sec *sec = cli_section(st);
+    int absent = cfg_kind(sec, "runs") == CFG_ABSENT;
+    cfg_sec *rs = cfg_sub(sec, "runs",
+                          "named runs: {component, top} for the ranked "
+                          "sweep, or {component, engage, exclude} for a "
+                          "named subset; absent = {pc1: {component: 1, "
+                          "top: 10}}");
+    if (absent) {
+        run *r = bf_calloc(1, sizeof *r);
+        r->name = "pc1";
+        r->component = 1;
+        r->top = 10;
+        *out = r;
+        *count = 1;
+        return 0;
+    }
+    int nr = cfg_map_size(rs, e);
+    if (e->code)
+        return e->code;
+    if (nr <= 0)
+        return bf_fail(e, BF_EX_USAGE, "%s: %s: no runs",
+                       cfg_where(rs, NULL), cfg_name(rs));
+    run *r = bf_calloc((size_t)nr, sizeof *r);
+    *out = r;
+    *count = (size_t)nr;
+    for (int i = 0; i < nr; i++) {
+        cfg_sec *s;
+        r[i].name = cfg_map_key(rs, (size_t)i);
+        if (!valid_name(r[i].name))
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: %s: run name '%s' must be letters, digits, "
+                           "'_', '-' or '.' (not 'reference' or 'time')",
+                           cfg_where(rs, r[i].name), cfg_name(rs), r[i].name);
+        if (cfg_map_entry(rs, (size_t)i, &s, e) ||
+            cfg_int(s, "component", 1, 1, M,
+                    "movement component flown (1 = PC1)", &r[i].component, e))
+            return e->code;
+        int has_top = cfg_kind(s, "top") != CFG_ABSENT;
+        int has_sub = cfg_kind(s, "engage") != CFG_ABSENT ||
+                      cfg_kind(s, "exclude") != CFG_ABSENT;
+        if (has_top == has_sub)
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: %s: give either 'top' (ranked sweep) or "
+                           "'engage' / 'exclude' (a named subset)",
+                           cfg_where(s, NULL), cfg_name(s));
+        if (has_top) {
+            if (cfg_int(s, "top", 10, 1, M,
+                        "engage the top m DOFs by |PC_i[k]|, m = 1..top",
+                        &r[i].top, e))
+                return e->code;
+            continue;
+        }
+        unsigned char eng[M];
+        memset(eng, cfg_kind(s, "engage") == CFG_ABSENT, sizeof eng);
+        if (apply_globs(s, "engage", "DOFs engaged (names or globs; "
+                        "absent = all)", eng, 1, e) ||
+            apply_globs(s, "exclude", "DOFs left at the neutral pose "
+                        "(names or globs)", eng, 0, e))
+            return e->code;
+        int any = 0;
+        for (int k = 0; k < M; k++)
+            any |= eng[k];
+        if (!any)
+            return bf_fail(e, BF_EX_USAGE, "%s: %s: no DOF is left engaged",
+                           cfg_where(s, NULL), cfg_name(s));
+        memcpy(r[i].mask, eng, sizeof eng);
+    }
+    return 0;
+}
+
+/* DOFs of component c (0-based) by decreasing |PC_c[k]|, ties to the
+ * lower index (insertion sort: stable). */
+static void rank_dofs(const double *pc, int c, int order[M])
+{
+    for (int k = 0; k < M; k++) {
+        int j = k;
+        double a = fabs(pc[k * M + c]);
+        while (j > 0 && fabs(pc[order[j - 1] * M + c]) < a) {
+            order[j] = order[j - 1];
+            j--;
+        }
+        order[j] = k;
+    }
+}
+
+static int write_run(ss_file *s, const run *r, const pca_job *jobs,
+                     const double *o45, size_t N, double dt, double err0,
+                     bf_err *e)
+{
+    char p[512];
+    size_t nj = r->n_jobs;
+    double *sim = bf_malloc(nj * sizeof *sim), *err = bf_malloc(nj * sizeof *err);
+    double *omega = bf_malloc(nj * N * sizeof *omega);
+    long long *m = bf_malloc(nj * sizeof *m);
+    const char *names[M];
+    size_t nn = 0;
+    for (size_t j = 0; j < nj; j++) {
+        const pca_job *jb = &jobs[r->first_job + j];
+        err[j] = pca_err(o45, jb->omega, N, dt);
+        sim[j] = err0 > 0 ? 1.0 - err[j] / err0 : NAN;
+        memcpy(omega + j * N, jb->omega, N * sizeof *omega);
+        long long cnt = 0;
+        for (int k = 0; k < M; k++)
+            cnt += jb->mask[k];
+        m[j] = cnt;
+    }
+    if (r->top)
+        for (long k = 0; k < r->top; k++)
+            names[nn++] = sk_dof_name(r->order[k]);
+    else
+        for (int k = 0; k < M; k++)
+            if (r->mask[k])
+                names[nn++] = sk_dof_name(k);
+    int rc = 0;
+#define P(suffix) (snprintf(p, sizeof p, "/dofrank/%s/%s", r->name, suffix), p)
+    if ((rc = ss_write_ints(s, P("m"), nj, m, e)) ||
+        (rc = ss_write_vector(s, P("sim"), nj, sim, "1", e)) ||
+        (rc = ss_write_vector(s, P("err"), nj, err, "rad", e)) ||
+        (rc = ss_write_matrix(s, P("omega"), nj, N, omega, "rad/s", e)) ||
+        (rc = ss_write_strings(s, P("dofs"), nn, names, e)))
+        goto done;
+    snprintf(p, sizeof p, "/dofrank/%s", r->name);
+    if ((rc = ss_write_attr_double(s, p, "component", (double)r->component, e)) ||
+        (rc = ss_write_attr_string(s, p, "kind", r->top ? "top" : "subset", e)))
+        goto done;
+#undef P
+done:
+    free(sim);
+    free(err);
+    free(omega);
+    free(m);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    cli_stage st;
+    pca_sim_opts so;
+    body_model body;
+    pca_model md;
+    run *runs = NULL;
+    size_t n_runs = 0, n_jobs = 0;
+    pca_job *jobs = NULL;
+    memset(&md, 0, sizeof md);
+    if (cli_start(&st, argc, argv, &spec))
+        return cli_end(&st);
+    bf_err *e = &st.err;
+    if (read_runs(&st, &runs, &n_runs) ||
+        pca_sim_settings(cli_section(&st), &so, e) ||
+        pca_load_subject(&st, &body) || cli_settings_done(&st) || st.done)
+        goto done;
+    static const char *const inputs[] = {PCA_MODEL_INPUTS};
+    if (cli_open(&st, inputs, BF_LEN(inputs)) || st.up_to_date)
+        goto done;
+    if (pca_model_read(st.session, &md, e))
+        goto done;
+    size_t N = md.n;
+
+    /* jobs: the reference (all components, all DOFs), then each run's */
+    n_jobs = 1;
+    for (size_t i = 0; i < n_runs; i++) {
+        runs[i].first_job = n_jobs;
+        runs[i].n_jobs = runs[i].top ? (size_t)runs[i].top : 1;
+        n_jobs += runs[i].n_jobs;
+    }
+    jobs = bf_calloc(n_jobs, sizeof *jobs);
+    memset(jobs[0].use, 1, M);
+    memset(jobs[0].mask, 1, M);
+    for (size_t i = 0; i < n_runs; i++) {
+        run *r = &runs[i];
+        int c = (int)r->component - 1;
+        if (r->top)
+            rank_dofs(md.pc, c, r->order);
+        for (size_t j = 0; j < r->n_jobs; j++) {
+            pca_job *jb = &jobs[r->first_job + j];
+            jb->use[c] = 1;
+            if (r->top)
+                for (size_t k = 0; k <= j; k++)
+                    jb->mask[r->order[k]] = 1;
+            else
+                memcpy(jb->mask, r->mask, M);
+        }
+    }
+    so.body = &body;
+    so.progress = progress;
+    so.progress_ctx = &st;
+    double t0 = now();
+    if (pca_simulate(&md, &so, jobs, n_jobs, e)) {
+        bf_context(e, "%s: ", ss_path(st.session));
+        goto done;
+    }
+    double t1 = now();
+
+    double dt = (md.time[N - 1] - md.time[0]) / (double)(N - 1);
+    const double *o45 = jobs[0].omega;
+    double err0 = pca_err(o45, NULL, N, dt);
+    if (!(err0 > 0))
+        cli_info(&st, "warning: the recorded pose gives no yaw rate at all "
+                 "(Err_0 = 0): Sim is undefined (NaN)");
+    int unsettled = 0;
+    for (size_t j = 0; j < n_jobs; j++)
+        unsettled += !jobs[j].trim.settled;
+    if (unsettled)
+        cli_info(&st, "warning: %d of %zu trims did not settle in %.3g s; "
+                 "consider a longer trim", unsettled, n_jobs, so.trim_s);
+    ss_file *s = st.session;
+    if (ss_write_vector(s, "/dofrank/time", N, md.time, "s", e) ||
+        ss_write_vector(s, "/dofrank/reference", N, o45, "rad/s", e) ||
+        ss_attach_scale(s, "/dofrank/reference", 0, "/dofrank/time", "time", e) ||
+        ss_write_attr_double(s, "/dofrank", "err_0", err0, e) ||
+        ss_write_attr_double(s, "/dofrank", "dt", dt / so.substeps, e) ||
+        ss_write_attr_double(s, "/dofrank", "trim", so.trim_s, e))
+        goto done;
+    for (size_t i = 0; i < n_runs; i++)
+        if (write_run(s, &runs[i], jobs, o45, N, dt, err0, e))
+            goto done;
+    double t2 = now();
+    if (cli_commit(&st))
+        goto done;
+    double simulated = (double)n_jobs * (md.time[N - 1] - md.time[0] + so.trim_s);
+    cli_verbose(&st, "%zu simulations of %zu frames (%d substeps, %d threads):"
+                " %.2f s wall, %.0f simulated s, %.1fx real time; write %.3f s",
+                n_jobs, N, so.substeps, so.threads, t1 - t0, simulated,
+                simulated / (t1 - t0), t2 - t1);
+    for (size_t i = 0; i < n_runs; i++) {
+        const run *r = &runs[i];
+        for (size_t j = 0; j < r->n_jobs; j++) {
+            double sj = err0 > 0 ? 1.0 - pca_err(o45, jobs[r->first_job + j].omega,
+                                                 N, dt) / err0 : NAN;
+            if (r->top)
+                cli_info(&st, "  %s: PC%ld top %zu DOFs (+%s): Sim = %6.3f",
+                         r->name, r->component, j + 1,
+                         sk_dof_name(r->order[j]), sj);
+            else
+                cli_info(&st, "  %s: PC%ld subset: Sim = %6.3f", r->name,
+                         r->component, sj);
+        }
+    }
+done:
+    if (jobs)
+        pca_jobs_free(jobs, n_jobs);
+    free(jobs);
+    free(runs);
+    pca_model_free(&md);
+    return cli_end(&st);
+}

@@ -1,0 +1,211 @@
+/*
+ * similarity - how many movement components a manoeuvre needs (paper
+ * Section 2.4.3, Eq. 5-7).  For each n of a list, the session is flown in
+ * the skydiver simulator with pose_n(t) = neutral + sum_{i<=n} alpha_i(t)
+ * PC_i (Eq. 5, recorded control signals), and its yaw rate Omega_n is
+ * compared with Omega_45, the flight of the exact recorded pose:
+ *     Err_n = sum_k |Omega_45(k) - Omega_n(k)| dt          (Eq. 6)
+ *     Sim_n = 1 - Err_n / Err_0,  Err_0 = sum_k |Omega_45(k)| dt  (Eq. 7)
+ * n = 0 follows Eq. 7's definition (Err_0, Sim_0 = 0: "the skydiver does
+ * not manoeuvre"); the simulated flight of the neutral pose is still
+ * stored as its Omega row, and its own similarity as the attribute
+ * sim_neutral_simulated.  Reads /pca, writes /similarity
+ * (schema/similarity.yaml).  Simulations run in parallel (threads).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "bf.h"
+#include "body.h"
+#include "cli.h"
+#include "config.h"
+#include "pca.h"
+#include "session.h"
+#include "skel.h"
+
+enum { M = SK_NDOF };
+
+static const cli_spec spec = {
+    .stage = "similarity",
+    .usage = "similarity [options] SESSION.h5",
+    .summary = "Sim_n and Err_n of the flights with the first n movement "
+               "components against the recorded pose (Eq. 5-7)",
+    .n_positional = 1,
+    .creates_session = 0,
+};
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void progress(void *ctx, size_t done, size_t total)
+{
+    cli_progress((const cli_stage *)ctx, "simulations", done, total);
+}
+
+/* The list of n: integers in [0, 45], each once. */
+static int read_counts(cfg_sec *sec, long **out, size_t *count, bf_err *e)
+{
+    static const double def[] = {0, 1, 2, 3, 4, 5, 6, 7, 8,
+                                 9, 10, 11, 12, 13, 14, 15, 45};
+    const double *v;
+    size_t nv;
+    if (cfg_doubles(sec, "n", def, BF_LEN(def),
+                    "numbers of leading components flown (Eq. 5); 45 = the "
+                    "recorded pose", &v, &nv, e))
+        return e->code;
+    if (nv == 0)
+        return bf_fail(e, BF_EX_USAGE, "%s: %s.n: the list is empty",
+                       cfg_where(sec, "n"), cfg_name(sec));
+    long *n = bf_malloc(nv * sizeof *n);
+    for (size_t i = 0; i < nv; i++) {
+        if (v[i] != floor(v[i]) || v[i] < 0 || v[i] > M) {
+            free(n);
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: %s.n: expected whole numbers 0..45, got %g",
+                           cfg_where(sec, "n"), cfg_name(sec), v[i]);
+        }
+        n[i] = (long)v[i];
+        for (size_t j = 0; j < i; j++)
+            if (n[j] == n[i]) {
+                free(n);
+                return bf_fail(e, BF_EX_USAGE, "%s: %s.n: %ld is listed twice",
+                               cfg_where(sec, "n"), cfg_name(sec), (long)v[i]);
+            }
+    }
+    *out = n;
+    *count = nv;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    cli_stage st;
+    pca_sim_opts so;
+    body_model body;
+    pca_model md;
+    long *ns = NULL;
+    size_t count = 0, n_jobs = 0;
+    pca_job *jobs = NULL;
+    double *omega = NULL, *sim = NULL, *err = NULL;
+    long long *nll = NULL, *settled = NULL;
+    memset(&md, 0, sizeof md);
+    if (cli_start(&st, argc, argv, &spec))
+        return cli_end(&st);
+    bf_err *e = &st.err;
+    cfg_sec *sec = cli_section(&st);
+    if (read_counts(sec, &ns, &count, e) || pca_sim_settings(sec, &so, e) ||
+        pca_load_subject(&st, &body) || cli_settings_done(&st) || st.done)
+        goto done;
+    static const char *const inputs[] = {PCA_MODEL_INPUTS};
+    if (cli_open(&st, inputs, BF_LEN(inputs)) || st.up_to_date)
+        goto done;
+    if (pca_model_read(st.session, &md, e))
+        goto done;
+    size_t N = md.n;
+
+    /* jobs: one per n, plus the reference (45) unless listed */
+    size_t ref = count;
+    for (size_t i = 0; i < count; i++)
+        if (ns[i] == M)
+            ref = i;
+    n_jobs = count + (ref == count);
+    jobs = bf_calloc(n_jobs, sizeof *jobs);
+    for (size_t j = 0; j < n_jobs; j++) {
+        long n = j < count ? ns[j] : M;
+        for (int i = 0; i < M; i++) {
+            jobs[j].use[i] = i < n;
+            jobs[j].mask[i] = 1;
+        }
+    }
+    so.body = &body;
+    so.progress = progress;
+    so.progress_ctx = &st;
+    double t0 = now();
+    if (pca_simulate(&md, &so, jobs, n_jobs, e)) {
+        bf_context(e, "%s: ", ss_path(st.session));
+        goto done;
+    }
+    double t1 = now();
+
+    /* Eq. 6-7 */
+    double dt = (md.time[N - 1] - md.time[0]) / (double)(N - 1);
+    const double *o45 = jobs[ref].omega;
+    double err0 = pca_err(o45, NULL, N, dt), sim_neutral = NAN;
+    if (!(err0 > 0))
+        cli_info(&st, "warning: the recorded pose gives no yaw rate at all "
+                 "(Err_0 = 0): Sim is undefined (NaN)");
+    omega = bf_malloc(count * N * sizeof *omega);
+    sim = bf_malloc(count * sizeof *sim);
+    err = bf_malloc(count * sizeof *err);
+    nll = bf_malloc(count * sizeof *nll);
+    settled = bf_malloc(n_jobs * sizeof *settled);
+    int unsettled = 0;
+    for (size_t j = 0; j < n_jobs; j++) {
+        settled[j] = jobs[j].trim.settled;
+        unsettled += !jobs[j].trim.settled;
+    }
+    for (size_t i = 0; i < count; i++) {
+        memcpy(omega + i * N, jobs[i].omega, N * sizeof *omega);
+        nll[i] = ns[i];
+        err[i] = ns[i] == 0 ? err0 : pca_err(o45, jobs[i].omega, N, dt);
+        sim[i] = err0 > 0 ? 1.0 - err[i] / err0 : NAN;
+        if (ns[i] == 0 && err0 > 0)
+            sim_neutral = 1.0 - pca_err(o45, jobs[i].omega, N, dt) / err0;
+    }
+    if (unsettled)
+        cli_info(&st, "warning: %d of %zu trims did not settle in %.3g s "
+                 "(/similarity/trim_settled); consider a longer trim",
+                 unsettled, n_jobs, so.trim_s);
+
+    ss_file *s = st.session;
+    size_t tsn = count + (ref == count);
+    if (ss_write_ints(s, "/similarity/n", count, nll, e) ||
+        ss_write_vector(s, "/similarity/time", N, md.time, "s", e) ||
+        ss_write_vector(s, "/similarity/sim", count, sim, "1", e) ||
+        ss_write_vector(s, "/similarity/err", count, err, "rad", e) ||
+        ss_write_matrix(s, "/similarity/omega", count, N, omega, "rad/s", e) ||
+        ss_attach_scale(s, "/similarity/omega", 1, "/similarity/time", "time", e) ||
+        ss_write_vector(s, "/similarity/reference", N, o45, "rad/s", e) ||
+        ss_attach_scale(s, "/similarity/reference", 0, "/similarity/time", "time", e) ||
+        ss_write_ints(s, "/similarity/trim_settled", tsn, settled, e) ||
+        ss_write_attr_double(s, "/similarity", "err_0", err0, e) ||
+        ss_write_attr_double(s, "/similarity/sim", "sim_neutral_simulated", sim_neutral, e) ||
+        ss_write_attr_double(s, "/similarity", "dt", dt / so.substeps, e) ||
+        ss_write_attr_double(s, "/similarity", "trim", so.trim_s, e) ||
+        ss_write_attr_string(s, "/similarity", "definition",
+            "Eq. 6-7: err_n = sum |reference - omega_n| dt, sim_n = 1 - "
+            "err_n / err_0, err_0 = sum |reference| dt; reference = flight "
+            "of the recorded pose (all 45 components); n = 0 per Eq. 7 "
+            "(sim 0), its omega row is the simulated neutral pose", e))
+        goto done;
+    double t2 = now();
+    if (cli_commit(&st))
+        goto done;
+    double simulated = (double)n_jobs * (md.time[N - 1] - md.time[0] + so.trim_s);
+    cli_verbose(&st, "%zu simulations of %zu frames (%d substeps, %d threads):"
+                " %.2f s wall, %.0f simulated s, %.1fx real time; write %.3f s",
+                n_jobs, N, so.substeps, so.threads, t1 - t0, simulated,
+                simulated / (t1 - t0), t2 - t1);
+    cli_info(&st, "Err_0 = %.4g rad", err0);
+    for (size_t i = 0; i < count; i++)
+        cli_info(&st, "  Sim_%-2ld = %6.3f", ns[i], sim[i]);
+done:
+    if (jobs)
+        pca_jobs_free(jobs, n_jobs);
+    free(jobs);
+    free(ns);
+    free(omega);
+    free(sim);
+    free(err);
+    free(nll);
+    free(settled);
+    pca_model_free(&md);
+    return cli_end(&st);
+}
