@@ -1,0 +1,96 @@
+# schema/similarity.yaml - what stage `similarity` writes (paper Section
+# 2.4.3, Eq. 5-7).  N = frames of /pca/time, C = entries of the n list.
+# The group also carries the provenance attributes of every stage group.
+
+group: /similarity
+producer: similarity
+reads:
+  - /pca/neutral_pose
+  - /pca/pc
+  - /pca/control_signals
+  - /pca/time
+  - subject file (root key `subject`; its canonical YAML is in the config hash)
+
+config:
+  n:
+    type: list of integers [0, 45], each once
+    default: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 45]
+    meaning: Numbers of leading components flown, pose_n = N_pose + sum_{i<=n} alpha_i PC_i (Eq. 5).
+  substeps:
+    type: integer [1, 1000]
+    default: 1
+    meaning: RK4 steps per frame interval (dt = mean frame interval / substeps; 1/240 s for Xsens).
+  trim:
+    type: number [0, 3600]
+    default: 20
+    units: s
+    meaning: Seconds each flight holds its t = 0 pose before the run (model.md 4).
+  threads:
+    type: integer [1, 256]
+    default: 2
+    meaning: Simulations run in parallel (each its own simulator).
+
+datasets:
+  - path: /similarity/time
+    shape: [N]
+    dtype: float64
+    units: s
+    meaning: Frame times (copied from /pca/time); dimension scale "time".
+  - path: /similarity/n
+    shape: [C]
+    dtype: int64
+    meaning: The component counts n, in config order.
+  - path: /similarity/sim
+    shape: [C]
+    dtype: float64
+    units: "1"
+    meaning: >
+      Sim_n = 1 - Err_n / Err_0 (Eq. 7).  Sim_45 = 1 exactly; Sim_0 = 0
+      exactly (Eq. 7 defines Err_0 as the error of not manoeuvring).  NaN
+      when Err_0 = 0.
+  - path: /similarity/err
+    shape: [C]
+    dtype: float64
+    units: rad
+    meaning: Err_n = sum_k |Omega_45(k) - Omega_n(k)| dt (Eq. 6); for n = 0, Err_0 = sum_k |Omega_45(k)| dt.
+  - path: /similarity/omega
+    shape: [C, N]
+    dtype: float64
+    units: rad/s
+    dims: [n, time]
+    meaning: >
+      Omega_n(t), the simulated yaw rate of pose_n at each frame (row 0 of
+      n = 0 is the flight of the constant neutral pose, which need not be
+      zero: the mean pose may turn).  omega[k] is sampled after k frame
+      intervals, k = 0 right after the trim.
+  - path: /similarity/reference
+    shape: [N]
+    dtype: float64
+    units: rad/s
+    dims: [time]
+    meaning: Omega_45, the flight of the exact recorded pose (all 45 components), always stored.
+  - path: /similarity/trim_settled
+    shape: [C or C + 1]
+    dtype: int64
+    meaning: 1 if each flight's trim settled (dyn_trim); the last entry is the reference when 45 is not listed.
+
+attributes:
+  - path: /similarity@err_0
+    dtype: float64
+    units: rad
+    meaning: Err_0 = sum_k |Omega_45(k)| dt (Eq. 7).
+  - path: /similarity/sim@sim_neutral_simulated
+    dtype: float64
+    units: "1"
+    meaning: 1 - sum|Omega_45 - Omega_neutral| dt / Err_0 with the simulated neutral-pose flight (NaN if n = 0 not listed).
+  - path: /similarity@dt
+    dtype: float64
+    units: s
+    meaning: The integration step.
+  - path: /similarity@trim
+    dtype: float64
+    units: s
+    meaning: Trim time used.
+  - path: /similarity@definition
+    dtype: string
+    meaning: Eq. 6-7 as computed, in words.
