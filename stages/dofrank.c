@@ -148,10 +148,18 @@ static int read_runs(cli_stage *st, run **out, size_t *count)
                 return e->code;
             continue;
         }
+        /* engage: only the listed DOFs (absent or [] = all) */
         unsigned char eng[M];
-        memset(eng, cfg_kind(s, "engage") == CFG_ABSENT, sizeof eng);
+        memset(eng, 0, sizeof eng);
         if (apply_globs(s, "engage", "DOFs engaged (names or globs; "
-                        "absent = all)", eng, 1, e) ||
+                        "absent or [] = all)", eng, 1, e))
+            return e->code;
+        int listed = 0;
+        for (int k = 0; k < M; k++)
+            listed |= eng[k];
+        if (!listed)
+            memset(eng, 1, sizeof eng);
+        if (
             apply_globs(s, "exclude", "DOFs left at the neutral pose "
                         "(names or globs)", eng, 0, e))
             return e->code;
@@ -296,11 +304,17 @@ int main(int argc, char **argv)
         cli_info(&st, "warning: the recorded pose gives no yaw rate at all "
                  "(Err_0 = 0): Sim is undefined (NaN)");
     int unsettled = 0;
+    double wmax = 0;
     for (size_t j = 0; j < n_jobs; j++)
-        unsettled += !jobs[j].trim.settled;
+        if (!jobs[j].trim.settled) {
+            unsettled++;
+            wmax = fmax(wmax, jobs[j].trim.residual_rate);
+        }
     if (unsettled)
-        cli_info(&st, "warning: %d of %zu trims did not settle in %.3g s; "
-                 "consider a longer trim", unsettled, n_jobs, so.trim_s);
+        cli_info(&st, "note: %d of %zu flights still rotate after the %.3g s "
+                 "trim (largest |w| %.3g rad/s): their t = 0 poses are not "
+                 "at rest (normal for an asymmetric, turning pose; else "
+                 "lengthen the trim)", unsettled, n_jobs, so.trim_s, wmax);
     ss_file *s = st.session;
     if (ss_write_vector(s, "/dofrank/time", N, md.time, "s", e) ||
         ss_write_vector(s, "/dofrank/reference", N, o45, "rad/s", e) ||

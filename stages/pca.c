@@ -183,8 +183,8 @@ static int write_all(cli_stage *st, const settings *o, const pca_result *r,
     double worst = 0;
     for (size_t j = 1; j < n; j++)
         worst = fmax(worst, fabs((time[j] - time[j - 1]) * fs - 1));
-    if (worst > 0.01)
-        cli_info(st, "warning: frames are unevenly spaced (up to %.0f %% off "
+    if (worst > 0.5)
+        cli_info(st, "warning: frames are unevenly spaced (dropped frames? up to %.0f %% off "
                  "the mean interval); spectra assume %.6g Hz",
                  100 * worst, fs);
 
@@ -268,7 +268,8 @@ static int write_all(cli_stage *st, const settings *o, const pca_result *r,
         goto done;
 
     cli_verbose(st, "spectra, coherence (%zu segments of %zu frames) and lag "
-                "correlations: %.3f s", K, L, t1 - t0);
+                "correlations: %.3f s; writing the datasets: %.3f s", K, L,
+                t1 - t0, now() - t1);
     cli_info(st, "45 DOFs x %zu frames (%.1f s at %.4g Hz), rank %zu, %zu "
              "constant DOFs; yaw rate at %.3f Hz", n, time[n - 1] - time[0],
              fs, r->rank, r->n_constant, fyaw);

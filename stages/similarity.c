@@ -147,9 +147,12 @@ int main(int argc, char **argv)
     nll = bf_malloc(count * sizeof *nll);
     settled = bf_malloc(n_jobs * sizeof *settled);
     int unsettled = 0;
+    double wmax = 0;
     for (size_t j = 0; j < n_jobs; j++) {
         settled[j] = jobs[j].trim.settled;
         unsettled += !jobs[j].trim.settled;
+        if (!jobs[j].trim.settled)
+            wmax = fmax(wmax, jobs[j].trim.residual_rate);
     }
     for (size_t i = 0; i < count; i++) {
         memcpy(omega + i * N, jobs[i].omega, N * sizeof *omega);
@@ -160,9 +163,11 @@ int main(int argc, char **argv)
             sim_neutral = 1.0 - pca_err(o45, jobs[i].omega, N, dt) / err0;
     }
     if (unsettled)
-        cli_info(&st, "warning: %d of %zu trims did not settle in %.3g s "
-                 "(/similarity/trim_settled); consider a longer trim",
-                 unsettled, n_jobs, so.trim_s);
+        cli_info(&st, "note: %d of %zu flights still rotate after the %.3g s "
+                 "trim (largest |w| %.3g rad/s): their t = 0 poses are not "
+                 "at rest (normal for an asymmetric, turning pose; else "
+                 "lengthen the trim); see /similarity/trim_settled",
+                 unsettled, n_jobs, so.trim_s, wmax);
 
     ss_file *s = st.session;
     size_t tsn = count + (ref == count);
