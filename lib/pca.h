@@ -213,7 +213,8 @@ typedef struct pca_sim_opts {
 } pca_sim_opts;
 
 /* Read substeps, trim and threads from a stage section (documented
- * defaults: 1 substep, 10 s trim, 2 threads).  body is set separately. */
+ * defaults: 1 substep, 20 s trim (model.md 4), 2 threads).  body is set
+ * separately. */
 int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
 
 /* The subject of a stage run: the root key `subject` of the config (a

@@ -127,7 +127,7 @@ int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e)
     if (cfg_int(sec, "substeps", 1, 1, 1000,
                 "RK4 steps per frame interval (dt = frame interval / "
                 "substeps)", &substeps, e) ||
-        cfg_double(sec, "trim", 10.0, 0, 3600,
+        cfg_double(sec, "trim", 20.0, 0, 3600,
                    "seconds held in the t = 0 pose before each run, to "
                    "settle fall rate and attitude", &o->trim_s, e) ||
         cfg_int(sec, "threads", 2, 1, 256,
