@@ -546,8 +546,12 @@ done:
 int main(int argc, char **argv)
 {
     static const cli_spec spec = {
-        "sim", "sim [options] SESSION.h5",
-        "fly pose programs in the skydiver simulator (/sim/<run>)", 1, 0};
+        .stage = "sim",
+        .usage = "sim [options] SESSION.h5",
+        .summary = "fly pose programs in the skydiver simulator (/sim/<run>)",
+        .n_positional = 1,
+        .creates_session = 0,
+        .group = NULL};
     cli_stage st;
     cfg_doc *subject = NULL;
     body_model body;
