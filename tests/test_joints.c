@@ -6,6 +6,7 @@
 #include "harness.h"
 #include "bf.h"
 #include "joints.h"
+#include "mvnx.h"
 #include "quat.h"
 #include "skel.h"
 
@@ -535,6 +536,197 @@ static void test_mvn_knee_sign(th_state *t)
     TH_NEAR(t, deg[3 * 16 + 2], 0, 1e-12); /* ankle unchanged */
 }
 
+/* --- real sample files (tests/data/mvnx) ------------------------------- */
+
+typedef struct rec {
+    size_t n, cap, nj;
+    double *q;  /* n x 23 x 4 */
+    double *ja; /* n x nj x 3, deg */
+} rec;
+
+static int collect(void *ctx, const mvnx_header *h, const mvnx_frame *f,
+                   bf_err *e)
+{
+    rec *r = ctx;
+    if (h->n_segments != SK_NXSENS)
+        return bf_fail(e, BF_EX_DATAERR, "%d segments", h->n_segments);
+    if (r->n == r->cap) {
+        r->cap = r->cap ? 2 * r->cap : 64;
+        r->q = bf_realloc(r->q, r->cap * SK_NXSENS * 4 * sizeof *r->q);
+        r->ja = bf_realloc(r->ja, r->cap * JT_NMVN_MAX * 3 * sizeof *r->ja);
+    }
+    memcpy(r->q + r->n * SK_NXSENS * 4, f->orientation,
+           SK_NXSENS * 4 * sizeof *r->q);
+    r->nj = f->joint_angle ? (size_t)h->n_joints : 0;
+    if (r->nj)
+        memcpy(r->ja + r->n * r->nj * 3, f->joint_angle,
+               r->nj * 3 * sizeof *r->ja);
+    r->n++;
+    return 0;
+}
+
+/* Read a sample file and build its encoding; 0 on success. */
+static int load(th_state *t, const char *name, mvnx_header *h, rec *r,
+                jt_xsens *x)
+{
+    char path[512];
+    bf_err e;
+    bf_err_clear(&e);
+    memset(r, 0, sizeof *r);
+    int rc = mvnx_read(th_data(path, sizeof path, name), NULL, h, collect, r,
+                       &e);
+    if (rc) {
+        fprintf(stderr, "%s: %s\n", name, e.msg);
+        TH_CHECK(t, rc == 0);
+        return rc;
+    }
+    const mvnx_calib *np = mvnx_find_calib(h, "npose");
+    const mvnx_calib *tp = mvnx_find_calib(h, "tpose");
+    const mvnx_calib *ti = mvnx_find_calib(h, "tpose-isb");
+    rc = jt_xsens_init(x, h->version, np ? np->orientation : NULL,
+                       h->version == 4 && tp ? tp->orientation : NULL,
+                       ti ? ti->orientation : NULL, &e);
+    TH_EQ(t, rc, 0);
+    TH_CHECK(t, x->has_isb);
+    return rc;
+}
+
+static void unload(mvnx_header *h, rec *r)
+{
+    mvnx_header_free(h);
+    free(r->q);
+    free(r->ja);
+}
+
+/* Rotation angle (rad) of a rotation matrix. */
+static double rot_angle(const double R[9])
+{
+    double c = 0.5 * (R[0] + R[4] + R[8] - 1);
+    return acos(fmax(-1, fmin(1, c)));
+}
+
+/* xsens.md 6.3 on a real file: MVN's stored jointAngle recomputed from the
+ * segment quaternions to 0.02 deg, every frame and joint.  Then a
+ * convention-free cross-check of the 45-DOF path against MVN's stored
+ * values: for joints between the same two segments whose ISB offsets are
+ * equal (hips, knees, ankles, wrists), R_joint and MVN's relative rotation
+ * are similar matrices, so their rotation angles agree. */
+static double real_file(th_state *t, const char *name, size_t want_frames,
+                        double *cross)
+{
+    mvnx_header h;
+    rec r;
+    jt_xsens x;
+    double worst = -1;
+    *cross = -1;
+    if (load(t, name, &h, &r, &x))
+        goto done;
+    TH_EQ(t, r.n, want_frames);
+    TH_EQ(t, r.nj, 22);
+    jt_mvn_tree tr;
+    bf_err e;
+    bf_err_clear(&e);
+    TH_EQ(t, jt_mvn_tree_from_labels(&tr, (size_t)h.n_joints,
+                                     (const char *const *)h.joint_labels, &e),
+          0);
+    double *ang = bf_malloc(SK_NDOF * r.n * sizeof *ang);
+    jt_angles(&x, r.q, r.n, ang);
+    /* MVN joint index -> project joint with the same two segments */
+    static const struct { int mvn, sk; } same[] = {
+        {9, SK_R_WRIST}, {13, SK_L_WRIST}, {14, SK_R_HIP}, {15, SK_R_KNEE},
+        {16, SK_R_ANKLE}, {18, SK_L_HIP}, {19, SK_L_KNEE}, {20, SK_L_ANKLE}};
+    worst = 0;
+    *cross = 0;
+    for (size_t f = 0; f < r.n; f++) {
+        double deg[3 * JT_NMVN_MAX];
+        jt_mvn_joint_angles(&x, &tr, r.q + f * SK_NXSENS * 4, JT_ZXY, deg);
+        const double *ref = r.ja + f * r.nj * 3;
+        for (size_t k = 0; k < 3 * r.nj; k++)
+            worst = fmax(worst, fabs(remainder(deg[k] - ref[k], 360)));
+        for (size_t i = 0; i < BF_LEN(same); i++) {
+            const double *m = ref + 3 * same[i].mvn;
+            const double *sg = tr.sign[same[i].mvn];
+            double Rz[9], Rx[9], Ry[9], T[9], Rm[9], Rj[9], a[3];
+            qt_rz(sg[2] * m[2] * BF_DEG, Rz);
+            qt_rx(sg[0] * m[0] * BF_DEG, Rx);
+            qt_ry(sg[1] * m[1] * BF_DEG, Ry);
+            qt_mat_mul(Rz, Rx, T);
+            qt_mat_mul(T, Ry, Rm);
+            for (int c = 0; c < 3; c++)
+                a[c] = ang[(size_t)(3 * same[i].sk + c) * r.n + f];
+            sk_euler_to_R(a, Rj);
+            *cross = fmax(*cross, fabs(rot_angle(Rj) - rot_angle(Rm)) / BF_DEG);
+        }
+    }
+    free(ang);
+    printf("%s: %zu frames, MVN jointAngle reproduced to %.4f deg; 45-DOF "
+           "joint rotation angles agree with MVN's to %.4f deg\n",
+           name, r.n, worst, *cross);
+done:
+    unload(&h, &r);
+    return worst;
+}
+
+static void test_real_files(th_state *t)
+{
+    double c3, c4;
+    double w3 = real_file(t, "mvnx/fullbody_v3_240hz_4frames.mvnx", 4, &c3);
+    double w4 = real_file(t, "mvnx/upperbody_v4_60hz.mvnx", 112, &c4);
+    TH_CHECK(t, w3 >= 0 && w3 < 0.02);
+    TH_CHECK(t, w4 >= 0 && w4 < 0.02);
+    TH_CHECK(t, c3 >= 0 && c3 < 0.02);
+    TH_CHECK(t, c4 >= 0 && c4 < 0.02);
+}
+
+/* Known stored value (tests/data/mvnx/README.md): v3 frame 2 jRightKnee
+ * = (2.528243, -10.207265, 3.179121) deg; the v3 `npose` arm offsets equal
+ * the v4 conj(tpose) (x) tpose-isb offsets (model.md 2, xsens.md 1.6):
+ * both files describe the same native -> ISB arm axes; npose is identity
+ * off the arm chain; the UpperBody file is a partial recording. */
+static void test_real_constants(th_state *t)
+{
+    mvnx_header h3, h4;
+    rec r3, r4;
+    jt_xsens x3, x4;
+    if (load(t, "mvnx/fullbody_v3_240hz_4frames.mvnx", &h3, &r3, &x3)) {
+        unload(&h3, &r3);
+        return;
+    }
+    if (load(t, "mvnx/upperbody_v4_60hz.mvnx", &h4, &r4, &x4)) {
+        unload(&h3, &r3);
+        unload(&h4, &r4);
+        return;
+    }
+    jt_mvn_tree tr;
+    jt_mvn_tree_default(&tr);
+    double deg[3 * JT_NMVN_MAX];
+    jt_mvn_joint_angles(&x3, &tr, r3.q + 2 * SK_NXSENS * 4, JT_ZXY, deg);
+    TH_NEAR(t, deg[3 * 15], 2.528243, 0.02);
+    TH_NEAR(t, deg[3 * 15 + 1], -10.207265, 0.02);
+    TH_NEAR(t, deg[3 * 15 + 2], 3.179121, 0.02);
+    double worst_arm = 0, worst_rest = 0;
+    for (int i = 0; i < SK_NXSENS; i++) {
+        /* v3: q_native = q conj(npose) -> offset native->ISB = npose */
+        double off3[4], d;
+        qt_conj(x3.to_native[i], off3);
+        d = fabs(fabs(off3[0] * x4.to_isb[i][0] + off3[1] * x4.to_isb[i][1] +
+                      off3[2] * x4.to_isb[i][2] + off3[3] * x4.to_isb[i][3]) - 1);
+        worst_arm = fmax(worst_arm, d);
+        const mvnx_calib *np = mvnx_find_calib(&h3, "npose");
+        if (!jt_is_arm_chain(i) && np)
+            worst_rest = fmax(worst_rest, 1 - fabs(np->orientation[4 * i]));
+    }
+    TH_CHECK(t, worst_arm < 1e-10); /* |dot| = 1: same rotation */
+    TH_CHECK(t, worst_rest < 1e-10);
+    unsigned char av[SK_NSEG], dv[SK_NDOF];
+    TH_EQ(t, jt_config_segments(h4.configuration, av), 0);
+    TH_EQ(t, jt_dof_valid(av, dv), 27);
+    TH_EQ(t, jt_config_segments(h3.configuration, av), 0); /* absent */
+    TH_EQ(t, jt_dof_valid(av, dv), 45);
+    unload(&h3, &r3);
+    unload(&h4, &r4);
+}
+
 int main(void)
 {
     th_state t = TH_INIT("test_joints");
@@ -548,5 +740,7 @@ int main(void)
     TH_RUN(&t, test_bad_input);
     TH_RUN(&t, test_mvn_tree);
     TH_RUN(&t, test_mvn_knee_sign);
+    TH_RUN(&t, test_real_files);
+    TH_RUN(&t, test_real_constants);
     return th_done(&t);
 }
