@@ -7,6 +7,7 @@
 #include "bf.h"
 #include "joints.h"
 #include "mvnx.h"
+#include "mvnxw.h"
 #include "quat.h"
 #include "skel.h"
 
@@ -727,8 +728,153 @@ static void test_real_constants(th_state *t)
     unload(&h4, &r4);
 }
 
-int main(void)
+/* --- recording generator for tests/euler_test.sh ----------------------- */
+
+enum { GEN_N = 480, GEN_RATE = 240 };
+#define GEN_SPIN 3.5 /* rad/s, counter-clockwise about the vertical */
+
+/* The generated motion at time t (s): 45 angles (box pose + smooth
+ * swings, every DOF moving) and the attitude q_IB (belly-to-earth, head
+ * pitched up 10 deg, spinning at GEN_SPIN about the vertical). */
+static void gen_motion(double t, double a[SK_NDOF], double qib[4])
 {
+    sk_box_pose(a);
+    for (int k = 0; k < SK_NDOF; k++)
+        a[k] += ((k % 3 == 1) ? 0.3 : 0.6) * sin((0.7 + 0.13 * k) * t + 0.4 * k);
+    static const double B2E[9] = {0, 0, 1, -1, 0, 0, 0, -1, 0};
+    double b2e[4], p[4], s[4], r[4], x[3] = {1, 0, 0}, z[3] = {0, 0, 1};
+    qt_from_R(B2E, b2e);
+    qt_from_axis_angle(x, 10 * BF_DEG, p);
+    qt_from_axis_angle(z, GEN_SPIN * t, s);
+    qt_mul(b2e, p, r);
+    qt_mul(s, r, qib);
+}
+
+/* Write a full-body MVNX v4 recording of gen_motion (GEN_N frames at
+ * GEN_RATE Hz, MVN-style integer-ms times) and the expected angles, one
+ * line per DOF (45 lines of GEN_N values, rad, %.17g). */
+static int write_recording(const char *mvnx, const char *expected)
+{
+    bf_err e;
+    bf_err_clear(&e);
+    mw_header h = {GEN_RATE, "synthetic", "test_joints --write-recording",
+                   "", "FullBody"};
+    mw_writer *w = NULL;
+    double qid[SK_NXSENS][4], p[SK_NXSENS][3], np[SK_NXSENS][4];
+    double *ang = bf_malloc(SK_NDOF * GEN_N * sizeof *ang);
+    for (int i = 0; i < SK_NXSENS; i++) {
+        qid[i][0] = 1, qid[i][1] = qid[i][2] = qid[i][3] = 0;
+        p[i][0] = p[i][1] = 0, p[i][2] = 1;
+    }
+    synthetic_npose(np); /* tpose-isb arm offsets (xsens.md 1.6) */
+    if (mw_open(mvnx, &h, &w, &e) ||
+        mw_calibration(w, "identity", &qid[0][0], &p[0][0], &e) ||
+        mw_calibration(w, "tpose", &qid[0][0], &p[0][0], &e) ||
+        mw_calibration(w, "tpose-isb", &np[0][0], &p[0][0], &e))
+        goto fail;
+    for (int f = 0; f < GEN_N; f++) {
+        double tms = round(1000.0 * f / GEN_RATE), a[SK_NDOF], qib[4], R[9];
+        double q[SK_NXSENS][4];
+        gen_motion(tms / 1000, a, qib);
+        qt_to_R(qib, R);
+        for (int i = 0; i < SK_NXSENS; i++) /* unmapped: identity */
+            memcpy(q[i], qid[i], sizeof q[i]);
+        pose_to_native(a, R, q);
+        for (int k = 0; k < SK_NDOF; k++)
+            ang[(size_t)k * GEN_N + f] = a[k];
+        if (mw_frame(w, f, tms, &q[0][0], &p[0][0], &e))
+            goto fail;
+    }
+    if (mw_close(w, &e)) {
+        w = NULL;
+        goto fail;
+    }
+    w = NULL;
+    FILE *out = fopen(expected, "w");
+    if (!out) {
+        perror(expected);
+        free(ang);
+        return 1;
+    }
+    for (int k = 0; k < SK_NDOF; k++)
+        for (int f = 0; f < GEN_N; f++)
+            fprintf(out, "%.17g%c", ang[(size_t)k * GEN_N + f],
+                    f + 1 < GEN_N ? ' ' : '\n');
+    fclose(out);
+    free(ang);
+    return 0;
+fail:
+    fprintf(stderr, "test_joints: %s\n", e.msg);
+    mw_abort(w);
+    free(ang);
+    return 1;
+}
+
+/* The generated recording through the text file (6-decimal quaternions,
+ * integer-ms times) and the reader: angles within 1e-4 rad of the exact
+ * ones, yaw rate within 2e-3 rad/s of GEN_SPIN (quantisation of the
+ * quaternions, ~1e-6, divided by dt = 4 ms), mean yaw rate from the
+ * heading to 1e-5. */
+static void test_generated_recording(th_state *t)
+{
+    char mv[512], ex[512];
+    th_tmp(mv, sizeof mv, "test_joints_gen.mvnx");
+    th_tmp(ex, sizeof ex, "test_joints_gen.txt");
+    TH_EQ(t, write_recording(mv, ex), 0);
+    mvnx_header h;
+    rec r;
+    memset(&r, 0, sizeof r);
+    bf_err e;
+    bf_err_clear(&e);
+    int rc = mvnx_read(mv, NULL, &h, collect, &r, &e);
+    TH_EQ(t, rc, 0);
+    TH_EQ(t, r.n, GEN_N);
+    if (rc || r.n != GEN_N) {
+        unload(&h, &r);
+        return;
+    }
+    jt_xsens x;
+    TH_EQ(t, jt_xsens_init(&x, 4, NULL, NULL, NULL, &e), 0);
+    double *ang = bf_malloc(SK_NDOF * GEN_N * sizeof *ang);
+    double *att = bf_malloc(4 * GEN_N * sizeof *att), tt[GEN_N];
+    double *w = bf_malloc(3 * GEN_N * sizeof *w), yaw[GEN_N], head[GEN_N];
+    jt_angles(&x, r.q, GEN_N, ang);
+    jt_attitude(&x, r.q, GEN_N, att);
+    for (int f = 0; f < GEN_N; f++)
+        tt[f] = round(1000.0 * f / GEN_RATE) / 1000;
+    TH_EQ(t, jt_body_rates(att, tt, GEN_N, w, &e), 0);
+    jt_yaw_rate(att, w, GEN_N, yaw);
+    jt_heading(att, GEN_N, 10 * BF_DEG, head, NULL);
+    FILE *in = fopen(ex, "r");
+    TH_CHECK(t, in != NULL);
+    double wa = 0, wy = 0, v;
+    for (size_t k = 0; in && k < (size_t)SK_NDOF * GEN_N; k++) {
+        if (fscanf(in, "%lf", &v) != 1) {
+            TH_CHECK(t, 0);
+            break;
+        }
+        wa = fmax(wa, fabs(v - ang[k]));
+    }
+    if (in)
+        fclose(in);
+    for (int f = 0; f < GEN_N; f++)
+        wy = fmax(wy, fabs(yaw[f] - GEN_SPIN));
+    double mean = (head[GEN_N - 1] - head[0]) / (tt[GEN_N - 1] - tt[0]);
+    printf("generated MVNX (6 decimals): angles within %.2e rad, yaw rate "
+           "within %.2e rad/s, mean yaw rate from heading %.7f rad/s (%.1f "
+           "turns)\n", wa, wy, mean, (head[GEN_N - 1] - head[0]) / (2 * BF_PI));
+    TH_CHECK(t, wa < 1e-4);
+    TH_CHECK(t, wy < 2e-3);
+    TH_NEAR(t, mean, GEN_SPIN, 1e-5);
+    free(ang), free(att), free(w);
+    unload(&h, &r);
+}
+
+int main(int argc, char **argv)
+{
+    /* used by tests/euler_test.sh: write a synthetic recording */
+    if (argc == 4 && !strcmp(argv[1], "--write-recording"))
+        return write_recording(argv[2], argv[3]);
     th_state t = TH_INIT("test_joints");
     TH_RUN(&t, test_roundtrip);
     TH_RUN(&t, test_v3_arms_differ);
@@ -742,5 +888,6 @@ int main(void)
     TH_RUN(&t, test_mvn_knee_sign);
     TH_RUN(&t, test_real_files);
     TH_RUN(&t, test_real_constants);
+    TH_RUN(&t, test_generated_recording);
     return th_done(&t);
 }
