@@ -149,6 +149,16 @@ static int probe(cli_stage *st, const settings *set, recording *rec)
     rec->inputs[n++] = set->time_mode == TIME_RECORDED ? "/xsens/time"
                                                        : "/xsens/frame_index";
     if (rec->version == 3) {
+        if (!ss_exists(s, "/xsens/calibration/npose/orientation")) {
+            rc = bf_fail(e, BF_EX_DATAERR,
+                         "%s: MVNX version 3 recording without "
+                         "/xsens/calibration/npose/orientation: the arm "
+                         "segments cannot be converted to native axes "
+                         "(model.md 2); re-import the MVNX file with its "
+                         "calibration frames",
+                         st->session_path);
+            goto done;
+        }
         rec->inputs[n++] = "/xsens/calibration/npose/orientation";
     } else if (ss_exists(s, "/xsens/calibration/tpose/orientation") &&
                ss_exists(s, "/xsens/calibration/tpose-isb/orientation")) {
