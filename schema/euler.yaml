@@ -1,143 +1,136 @@
-# schema/euler.yaml - what stage `euler` writes into the session file.
-# N = number of motion frames of /xsens.  Conventions: model.md sections
-# 1-2 (segments, DOF order, frames, Euler angles, yaw rate, heading).
-# The group also carries the provenance attributes of every stage group
-# (program, version, config, config_hash, inputs, complete).
-
+# schema/euler.yaml - /euler: the 45 joint angles of the skeleton model
+# (model.md 1-2), the data matrix of the paper, and the pelvis motion in
+# the inertial frame.  N = number of frames (those of /xsens).
+#
+# Reads /xsens/orientation, /xsens/time (or /xsens/time_ms with
+# euler.time = recorded), /xsens/calibration/npose/orientation (MVNX v3),
+# and when present /xsens/calibration/tpose{,-isb}/orientation,
+# /xsens/joint_angle and /xsens/joint_names (importer check), plus the
+# /xsens attributes mvnx_version and configuration.
+#
+# Config section `euler`:
+#   allow_partial: false      a recording whose configuration lacks
+#                             segments (UpperBody, LowerBody, *NoHands) is
+#                             refused unless true; then the DOFs of joints
+#                             whose parent or child segment is not measured
+#                             are written as 0 and flagged 0 in dof_valid
+#                             (never NaN, so downstream stages stay safe).
+#                             An unknown configuration is always refused.
+#   heading_vertical_deg: 10  within this angle of the vertical the body Z
+#                             axis has no usable azimuth (see heading).
+#   time: index               index = /xsens/time (frame index / frame
+#                             rate, MVN's sample grid); recorded =
+#                             /xsens/time_ms / 1000 (MVN's integer-ms
+#                             timestamps).
+# Every dataset also has a `description` attribute (one line).
+stage: euler
 group: /euler
-producer: euler
-reads:
-  - /xsens/orientation                       # N x 23 x 4, q_GB scalar first
-  - /xsens/time                              # or /xsens/frame_index with euler.time = uniform
-  - /xsens/calibration/npose/orientation     # MVNX v3: arm chain -> native axes
-  - /xsens/calibration/tpose/orientation     # MVNX v4, optional: MVN jointAngle check
-  - /xsens/calibration/tpose-isb/orientation # MVNX v4, optional: MVN jointAngle check
-  - /xsens/joint_angle                       # optional: MVN jointAngle check
-  - /xsens/joint_names                       # optional: MVN jointAngle check
-  - /xsens@mvnx_version
-  - /xsens@configuration
+meaning: Joint angles of the 16-segment, 45-DOF model and the pelvis motion
+  in the inertial frame.
 
-config:
-  allow_partial:
-    type: bool
-    default: false
-    meaning: >
-      A recording whose configuration lacks segments of the 45-DOF model
-      (UpperBody, LowerBody, ...NoHands) is refused unless true.  With
-      true, the DOFs of joints whose parent or child segment is not
-      measured are written as 0 and flagged 0 in /euler/dof_valid, so
-      downstream stages never meet NaN.  An unknown configuration name is
-      always refused.
-  heading_vertical_deg:
-    type: number
-    default: 10
-    range: [0, 45]
-    meaning: >
-      Within this angle of the vertical the body Z axis has no usable
-      azimuth; the heading then uses the horizontal direction of the
-      body's sagittal plane (e_z x X) and /euler/heading_valid is 0.
-  time:
-    type: enum [recorded, uniform]
-    default: recorded
-    meaning: >
-      recorded = /xsens/time (MVN timestamps, jittered by up to 1.5 ms);
-      uniform = /xsens/frame_index / frame_rate.
+attributes:
+  - name: configuration
+    dtype: string
+    meaning: The recording's MVN body configuration ("FullBody" when the
+      recording did not say).
+  - name: n_valid_dofs
+    dtype: float64
+    units: "1"
+    meaning: Number of DOFs with dof_valid = 1 (45 for a full-body
+      recording).
+  - name: mvn_joint_angle_max_error_deg
+    dtype: float64
+    units: deg
+    optional: true
+    meaning: Importer check, written when /xsens has MVN's jointAngle (and,
+      for MVNX v4, the tpose and tpose-isb frames) - the largest
+      |recomputed - stored| over all frames and joints, recomputed from
+      the segment quaternions as in xsens.md 6.3 (about 0.002 deg on the
+      sample files).
 
 datasets:
   - path: /euler/angles
+    producer: euler
     shape: [45, N]
     dtype: float64
     units: rad
-    dims: [dof_names, time]        # attached HDF5 dimension scales
-    meaning: >
-      The 45 joint angles, row k = DOF k in the canonical order of
-      /euler/dof_names (joint-major Lumbar..LeftAnkle, then phi, theta,
-      psi).  R_joint = R0^T R_parent^T R_child = Rz(psi) Ry(theta) Rx(phi)
-      between the 16 mapped segments (model.md 1-2); project segment
-      frames R_k = R(q_native,k) C_k, MVNX v3 arm chain converted with
-      q_native = q (x) conj(q_npose).  Each row is unwrapped in time (no
-      jump larger than pi).  Rows with dof_valid = 0 are 0.
+    scales: [dof_names, time]
+    meaning: The data matrix, one row per DOF (order of dof_names), one
+      column per frame.  R_joint = R0^T R_parent^T R_child = Rz(psi)
+      Ry(theta) Rx(phi) between the 16 mapped segments (model.md 1-2), with
+      project segment frames R_k = R(q_native,k) C_k; the MVNX v3 arm chain
+      is converted with q_native = q conj(q_npose).  Each row unwrapped in
+      time (no 2 pi jumps).  Rows with dof_valid = 0 are 0.
   - path: /euler/dof_names
+    producer: euler
     shape: [45]
     dtype: string
-    meaning: DOF labels "<Joint>.<angle>", e.g. "RightElbow.phi"; dimension scale "dof".
+    meaning: DOF labels in row order ("Lumbar.phi", ..., as sk_dof_name),
+      the dimension scale of angles' rows.
   - path: /euler/dof_valid
+    producer: euler
     shape: [45]
     dtype: int64
     units: "1"
-    dims: [dof_names]
-    meaning: >
-      1 = DOF measured in this recording, 0 = its joint's parent or child
-      segment is not measured (configuration attribute); the angle row is
+    scales: [dof_names]
+    meaning: 1 = DOF measured in this recording; 0 = its joint's parent or
+      child segment is not measured (configuration), the row of angles is
       then 0.  All 1 for a full-body recording.
   - path: /euler/time
+    producer: euler
     shape: [N]
     dtype: float64
     units: s
-    meaning: Frame times (from /xsens/time, or frame_index / frame_rate); dimension scale "time".
+    meaning: Frame time (see config key time), the dimension scale of
+      angles' columns and of the time series below.
   - path: /euler/attitude
+    producer: euler
     shape: [N, 4]
     dtype: float64
     units: "1"
-    dims: [time]
-    meaning: >
-      Body attitude q_IB (w, x, y, z), Hamilton, scalar first: rotates
-      pelvis-frame vectors (B: X right, Y anterior, Z cranial) into the
-      inertial frame (I: Xsens global, x north, y west, z up);
-      R(q_IB) = R(q_pelvis) C_pelvis.  Sign-continuous in time, first
-      sample with w >= 0.
+    scales: [time, ~]
+    meaning: Attitude q_IB (w, x, y, z), Hamilton, scalar first - rotates
+      pelvis-frame vectors (body frame B - X right, Y anterior, Z cranial)
+      into the inertial frame (Xsens global - x north, y west, z up);
+      R(q_IB) = R(q_pelvis) C_pelvis (model.md 2).  Sign-continuous in
+      time, first sample with w >= 0.
   - path: /euler/angular_velocity
+    producer: euler
     shape: [N, 3]
     dtype: float64
     units: rad/s
-    dims: [time]
-    meaning: >
-      Body angular velocity omega_B, components in B.  Midpoint values
-      2 log(conj(q_k) q_k+1) / dt_k, interpolated linearly in time to the
-      frames (extrapolated at the ends): second order in dt, exact for a
-      constant body rate on any time grid.
+    scales: [time, ~]
+    meaning: Angular velocity of the pelvis (body frame B), expressed in B.
+      Interval values 2 log(conj(q_k) q_k+1) / dt_k at the interval
+      midpoints, interpolated linearly in time to the frames (extrapolated
+      at the ends) - second order in dt, exact for a constant body rate on
+      any time grid.
   - path: /euler/yaw_rate
+    producer: euler
     shape: [N]
     dtype: float64
     units: rad/s
-    dims: [time]
-    meaning: >
-      Yaw rate Omega = z component in I of the body angular velocity,
-      (R(q_IB) omega_B)_z; positive = counter-clockwise seen from above =
-      a turn to the skydiver's left when belly-to-earth (model.md 2).
+    scales: [time]
+    meaning: Yaw rate Omega, z-component of the body's angular velocity in
+      the inertial frame, (R(q_IB) omega_B)_z; positive = counter-clockwise
+      seen from above = a turn to the skydiver's left when belly-to-earth
+      (model.md 2).
   - path: /euler/heading
+    producer: euler
     shape: [N]
     dtype: float64
     units: rad
-    dims: [time]
-    meaning: >
-      Azimuth atan2(Z_y, Z_x) of the body Z axis (head direction)
-      projected on the horizontal plane, unwrapped in time.  Where
-      heading_valid = 0 the azimuth of e_z x X is used (equal to Z's when
-      the body is not rolled).  Absolute heading is arbitrary in MVN data
-      (heading resets); differences are meaningful.
+    scales: [time]
+    meaning: Heading, azimuth atan2(Z_y, Z_x) of the body's Z axis (head
+      direction) projected on the horizontal plane, unwrapped.  Where
+      heading_valid = 0 the azimuth of e_z x X (the horizontal direction of
+      the sagittal plane, equal to Z's when the body is not rolled) is used.
+      Absolute heading is arbitrary in MVN data; changes are meaningful.
   - path: /euler/heading_valid
+    producer: euler
     shape: [N]
     dtype: int64
     units: "1"
-    dims: [time]
-    meaning: 1 = heading from the body Z axis; 0 = Z within heading_vertical_deg of the vertical (fallback used).
-
-attributes:
-  - path: /euler@configuration
-    dtype: string
-    meaning: The recording's MVN body configuration ("FullBody" when the recording did not say).
-  - path: /euler@n_valid_dofs
-    dtype: float64
-    meaning: Number of DOFs with dof_valid = 1 (45 for a full-body recording).
-  - path: /euler@mvn_joint_angle_max_error_deg
-    dtype: float64
-    units: deg
-    meaning: >
-      Importer check, present when the recording holds MVN's jointAngle
-      (and, for v4, tpose and tpose-isb): largest |recomputed - stored|
-      over all frames and joints, recomputed from the orientations by
-      xsens.md 6.3.  About 0.002 deg on the sample files.
-  - path: /euler/*@description
-    dtype: string
-    meaning: One-line description of each dataset, for users of h5py, MATLAB or HDFView.
+    scales: [time]
+    meaning: 1 = heading from the body Z axis; 0 = Z within
+      heading_vertical_deg of the vertical, fallback used.

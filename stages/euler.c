@@ -31,12 +31,14 @@
 #define EULER_MVN_WARN_DEG 0.05
 
 static const cli_spec spec = {
-    "euler", "euler [options] SESSION.h5",
-    "45 joint angles, body attitude, angular velocity, yaw rate and heading "
-    "from /xsens",
-    1, 0};
+    .stage = "euler",
+    .usage = "euler [options] SESSION.h5",
+    .summary = "45 joint angles, body attitude, angular velocity, yaw rate "
+               "and heading from /xsens",
+    .n_positional = 1,
+    .creates_session = 0};
 
-enum time_mode { TIME_RECORDED, TIME_UNIFORM };
+enum time_mode { TIME_INDEX, TIME_RECORDED };
 
 typedef struct settings {
     int allow_partial;
@@ -58,7 +60,7 @@ typedef struct recording {
 
 static int read_settings(cli_stage *st, settings *set)
 {
-    static const char *const modes[] = {"recorded", "uniform", NULL};
+    static const char *const modes[] = {"index", "recorded", NULL};
     cfg_sec *sec = cli_section(st);
     double vdeg;
     if (cfg_bool(sec, "allow_partial", 0,
@@ -71,9 +73,10 @@ static int read_settings(cli_stage *st, settings *set)
                    "body Z axis has no azimuth; the sagittal-plane "
                    "direction is used instead and /euler/heading_valid is 0",
                    &vdeg, &st->err) ||
-        cfg_enum(sec, "time", modes, TIME_RECORDED,
-                 "time axis: recorded = /xsens/time (the MVN timestamps); "
-                 "uniform = /xsens/frame_index / frame_rate",
+        cfg_enum(sec, "time", modes, TIME_INDEX,
+                 "time axis: index = /xsens/time (frame index / frame "
+                 "rate, MVN's sample grid); recorded = /xsens/time_ms / "
+                 "1000 (MVN's integer-ms timestamps)",
                  &set->time_mode, &st->err))
         return st->err.code;
     set->heading_vertical = vdeg * BF_DEG;
@@ -92,13 +95,36 @@ static void missing_joints(const unsigned char valid[SK_NDOF], char *buf,
                                   sk_joint_name(j));
 }
 
+/* MVNX version from the /xsens attribute mvnx_version (a string such as
+ * "4"; a number is accepted too). */
+static int read_version(ss_file *s, int *version, bf_err *e)
+{
+    char *str = NULL, *end;
+    bf_err tmp;
+    bf_err_clear(&tmp);
+    if (!ss_read_attr_string(s, "/xsens", "mvnx_version", &str, &tmp)) {
+        long v = strtol(str, &end, 10);
+        int ok = end != str && *end == 0;
+        free(str);
+        if (!ok)
+            return bf_fail(e, BF_EX_DATAERR,
+                           "/xsens attribute mvnx_version is not a number");
+        *version = (int)v;
+        return 0;
+    }
+    double d;
+    if (ss_read_attr_double(s, "/xsens", "mvnx_version", &d, e))
+        return e->code;
+    *version = (int)d;
+    return 0;
+}
+
 /* Open the session read-only, learn version and configuration, refuse a
  * partial recording unless allowed, and list the inputs. */
 static int probe(cli_stage *st, const settings *set, recording *rec)
 {
     bf_err *e = &st->err;
     ss_file *s = NULL;
-    double v = 0;
     int rc = 0;
     if ((rc = ss_open_read(st->session_path, &s, e)))
         goto done;
@@ -109,9 +135,10 @@ static int probe(cli_stage *st, const settings *set, recording *rec)
                      st->session_path);
         goto done;
     }
-    if ((rc = ss_read_attr_double(s, "/xsens", "mvnx_version", &v, e)))
+    if ((rc = read_version(s, &rec->version, e))) {
+        bf_context(e, "%s: ", st->session_path);
         goto done;
-    rec->version = (int)v;
+    }
     bf_err tmp;
     bf_err_clear(&tmp);
     if (ss_read_attr_string(s, "/xsens", "configuration", &rec->configuration,
@@ -146,8 +173,8 @@ static int probe(cli_stage *st, const settings *set, recording *rec)
     }
     size_t n = 0;
     rec->inputs[n++] = "/xsens/orientation";
-    rec->inputs[n++] = set->time_mode == TIME_RECORDED ? "/xsens/time"
-                                                       : "/xsens/frame_index";
+    rec->inputs[n++] = set->time_mode == TIME_INDEX ? "/xsens/time"
+                                                    : "/xsens/time_ms";
     if (rec->version == 3) {
         if (!ss_exists(s, "/xsens/calibration/npose/orientation")) {
             rc = bf_fail(e, BF_EX_DATAERR,
@@ -191,26 +218,19 @@ static int read_calib(ss_file *s, const char *type, double **out, bf_err *e)
     return ss_read_matrix(s, path, SK_NXSENS, 4, &r, &c, out, e);
 }
 
-/* The frame times (n, s) from /xsens/time or frame_index / frame_rate. */
+/* The frame times (n, s): /xsens/time, or /xsens/time_ms / 1000. */
 static int read_time(cli_stage *st, const settings *set, size_t n,
                      double **t)
 {
-    ss_file *s = st->session;
-    bf_err *e = &st->err;
     size_t r, c;
-    if (set->time_mode == TIME_RECORDED)
-        return ss_read_matrix(s, "/xsens/time", n, 1, &r, &c, t, e);
-    double rate;
-    if (ss_read_matrix(s, "/xsens/frame_index", n, 1, &r, &c, t, e) ||
-        ss_read_attr_double(s, "/xsens", "frame_rate", &rate, e))
-        return e->code;
-    if (!(rate > 0) || !isfinite(rate))
-        return bf_fail(e, BF_EX_DATAERR,
-                       "%s: /xsens attribute frame_rate = %g is not a "
-                       "positive rate",
-                       st->session_path, rate);
+    if (set->time_mode == TIME_INDEX)
+        return ss_read_matrix(st->session, "/xsens/time", n, 1, &r, &c, t,
+                              &st->err);
+    if (ss_read_matrix(st->session, "/xsens/time_ms", n, 1, &r, &c, t,
+                       &st->err))
+        return st->err.code;
     for (size_t i = 0; i < n; i++)
-        (*t)[i] /= rate;
+        (*t)[i] /= 1000;
     return 0;
 }
 
@@ -402,9 +422,9 @@ int main(int argc, char **argv)
     jt_attitude(&x, q, n, att);
     if (jt_body_rates(att, t, n, w, e)) {
         bf_context(e, "%s: %s: ", st.session_path,
-                   set.time_mode == TIME_RECORDED
-                       ? "/xsens/time (try --set euler.time=uniform)"
-                       : "/xsens/frame_index");
+                   set.time_mode == TIME_INDEX
+                       ? "/xsens/time"
+                       : "/xsens/time_ms (try --set euler.time=index)");
         goto done;
     }
     jt_yaw_rate(att, w, n, yaw);
