@@ -31,8 +31,8 @@ t_true "v3: MVN jointAngle reproduced to 0.02 deg (got $err)" \
 h5dump -A -d /euler/angles "$T/v3.h5" >"$T/angles_attrs.txt" 2>&1
 t_grep "angles carry dimension scales" DIMENSION_LIST "$T/angles_attrs.txt"
 t_grep "angles have units rad" '"rad"' "$T/angles_attrs.txt"
-t_true "dof_names[12] is RightElbow.phi" [ "$(h5dump -d /euler/dof_names -y -w 0 "$T/v3.h5" |
-    tr ',' '\n' | grep -o '"[^"]*"' | sed -n 13p)" = '"RightElbow.phi"' ]
+h5dump -d /euler/dof_names -y -w 0 -o "$T/names.txt" "$T/v3.h5" >/dev/null 2>&1
+t_true "dof_names[12] is RightElbow.phi" [ "$(tr ',' '\n' <"$T/names.txt" | grep -o '"[^"]*"' | sed -n 13p)" = '"RightElbow.phi"' ]
 t_ok "rerun" "$E" "$T/v3.h5"
 t_grep "rerun says up to date" "up to date" "$T_LOG"
 
@@ -76,8 +76,15 @@ slope=$(paste "$T/gen_heading.txt" "$T/gen_time.txt" |
 t_true "heading unwrapped past +-pi, slope 3.5 rad/s (got $slope)" \
     awk -v s="$slope" 'BEGIN { exit !(s > 3.49999 && s < 3.50001) }'
 t_true "heading valid in every frame" [ "$(values "$T/gen.h5" /euler/heading_valid | count 1)" = 480 ]
-t_ok "euler with time = uniform" "$E" --set euler.time=uniform "$T/gen.h5"
-t_true "uniform time is a new run, not up to date" sh -c "! grep -q 'up to date' '$T_LOG'"
+t_ok "rerun synthetic" "$E" "$T/gen.h5"
+t_grep "rerun says up to date" "up to date" "$T_LOG"
+# MVN's integer-ms stamps instead of the sample grid: a new run, rates
+# off by the stamp rounding (up to 0.5 ms in 4.2 ms), mean rate unchanged
+t_ok "euler with time = recorded" "$E" --set euler.time=recorded "$T/gen.h5"
+t_true "time = recorded is a new run, not up to date" sh -c "! grep -q 'up to date' '$T_LOG'"
+yw=$(values "$T/gen.h5" /euler/yaw_rate | awk '{ d = $1 - 3.5; if (d < 0) d = -d; if (d > w) w = d } END { printf "%.3g\n", w }')
+t_true "recorded stamps: yaw rate off by the rounding (worst $yw)" awk -v w="$yw" 'BEGIN { exit !(w > 0.05 && w < 1) }'
+t_true "recorded time is the integer-ms stamps" [ "$(values "$T/gen.h5" /euler/time | sed -n 4p)" = 0.012999999999999999 ]
 
 # --- 4. options and bad input ------------------------------------------
 t_ok "print-config" "$E" --print-config "$T/gen.h5"

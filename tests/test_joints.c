@@ -750,9 +750,9 @@ static void gen_motion(double t, double a[SK_NDOF], double qib[4])
     qt_mul(s, r, qib);
 }
 
-/* Write a full-body MVNX v4 recording of gen_motion (GEN_N frames at
- * GEN_RATE Hz, MVN-style integer-ms times) and the expected angles, one
- * line per DOF (45 lines of GEN_N values, rad, %.17g). */
+/* Write a full-body MVNX v4 recording of gen_motion (GEN_N frames sampled
+ * at GEN_RATE Hz, with MVN-style integer-ms `time` stamps) and the
+ * expected angles, one line per DOF (45 lines of GEN_N values, rad). */
 static int write_recording(const char *mvnx, const char *expected)
 {
     bf_err e;
@@ -775,7 +775,7 @@ static int write_recording(const char *mvnx, const char *expected)
     for (int f = 0; f < GEN_N; f++) {
         double tms = round(1000.0 * f / GEN_RATE), a[SK_NDOF], qib[4], R[9];
         double q[SK_NXSENS][4];
-        gen_motion(tms / 1000, a, qib);
+        gen_motion((double)f / GEN_RATE, a, qib);
         qt_to_R(qib, R);
         for (int i = 0; i < SK_NXSENS; i++) /* unmapped: identity */
             memcpy(q[i], qid[i], sizeof q[i]);
@@ -814,7 +814,7 @@ fail:
  * integer-ms times) and the reader: angles within 1e-4 rad of the exact
  * ones, yaw rate within 2e-3 rad/s of GEN_SPIN (quantisation of the
  * quaternions, ~1e-6, divided by dt = 4 ms), mean yaw rate from the
- * heading to 1e-5. */
+ * heading to 1e-5.  Times are those of the sample grid, index / rate. */
 static void test_generated_recording(th_state *t)
 {
     char mv[512], ex[512];
@@ -841,7 +841,7 @@ static void test_generated_recording(th_state *t)
     jt_angles(&x, r.q, GEN_N, ang);
     jt_attitude(&x, r.q, GEN_N, att);
     for (int f = 0; f < GEN_N; f++)
-        tt[f] = round(1000.0 * f / GEN_RATE) / 1000;
+        tt[f] = (double)f / GEN_RATE;
     TH_EQ(t, jt_body_rates(att, tt, GEN_N, w, &e), 0);
     jt_yaw_rate(att, w, GEN_N, yaw);
     jt_heading(att, GEN_N, 10 * BF_DEG, head, NULL);
