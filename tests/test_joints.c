@@ -750,10 +750,11 @@ static void gen_motion(double t, double a[SK_NDOF], double qib[4])
     qt_mul(s, r, qib);
 }
 
-/* Write a full-body MVNX v4 recording of gen_motion (GEN_N frames sampled
- * at GEN_RATE Hz, with MVN-style integer-ms `time` stamps) and the
- * expected angles, one line per DOF (45 lines of GEN_N values, rad). */
-static int write_recording(const char *mvnx, const char *expected)
+/* Write a full-body MVNX v4 recording of gen_motion (n frames sampled at
+ * GEN_RATE Hz, with MVN-style integer-ms `time` stamps) and, unless
+ * expected is NULL, the expected angles, one line per DOF (45 lines of n
+ * values, rad). */
+static int write_recording(const char *mvnx, const char *expected, long n)
 {
     bf_err e;
     bf_err_clear(&e);
@@ -761,7 +762,7 @@ static int write_recording(const char *mvnx, const char *expected)
                    "", "FullBody"};
     mw_writer *w = NULL;
     double qid[SK_NXSENS][4], p[SK_NXSENS][3], np[SK_NXSENS][4];
-    double *ang = bf_malloc(SK_NDOF * GEN_N * sizeof *ang);
+    double *ang = bf_malloc(SK_NDOF * (size_t)n * sizeof *ang);
     for (int i = 0; i < SK_NXSENS; i++) {
         qid[i][0] = 1, qid[i][1] = qid[i][2] = qid[i][3] = 0;
         p[i][0] = p[i][1] = 0, p[i][2] = 1;
@@ -772,7 +773,7 @@ static int write_recording(const char *mvnx, const char *expected)
         mw_calibration(w, "tpose", &qid[0][0], &p[0][0], &e) ||
         mw_calibration(w, "tpose-isb", &np[0][0], &p[0][0], &e))
         goto fail;
-    for (int f = 0; f < GEN_N; f++) {
+    for (long f = 0; f < n; f++) {
         double tms = round(1000.0 * f / GEN_RATE), a[SK_NDOF], qib[4], R[9];
         double q[SK_NXSENS][4];
         gen_motion((double)f / GEN_RATE, a, qib);
@@ -781,7 +782,7 @@ static int write_recording(const char *mvnx, const char *expected)
             memcpy(q[i], qid[i], sizeof q[i]);
         pose_to_native(a, R, q);
         for (int k = 0; k < SK_NDOF; k++)
-            ang[(size_t)k * GEN_N + f] = a[k];
+            ang[(size_t)k * (size_t)n + (size_t)f] = a[k];
         if (mw_frame(w, f, tms, &q[0][0], &p[0][0], &e))
             goto fail;
     }
@@ -790,16 +791,20 @@ static int write_recording(const char *mvnx, const char *expected)
         goto fail;
     }
     w = NULL;
-    FILE *out = fopen(expected, "w");
+    FILE *out = expected ? fopen(expected, "w") : NULL;
+    if (!expected) {
+        free(ang);
+        return 0;
+    }
     if (!out) {
         perror(expected);
         free(ang);
         return 1;
     }
     for (int k = 0; k < SK_NDOF; k++)
-        for (int f = 0; f < GEN_N; f++)
-            fprintf(out, "%.17g%c", ang[(size_t)k * GEN_N + f],
-                    f + 1 < GEN_N ? ' ' : '\n');
+        for (long f = 0; f < n; f++)
+            fprintf(out, "%.17g%c", ang[(size_t)k * (size_t)n + (size_t)f],
+                    f + 1 < n ? ' ' : '\n');
     fclose(out);
     free(ang);
     return 0;
@@ -820,7 +825,7 @@ static void test_generated_recording(th_state *t)
     char mv[512], ex[512];
     th_tmp(mv, sizeof mv, "test_joints_gen.mvnx");
     th_tmp(ex, sizeof ex, "test_joints_gen.txt");
-    TH_EQ(t, write_recording(mv, ex), 0);
+    TH_EQ(t, write_recording(mv, ex, GEN_N), 0);
     mvnx_header h;
     rec r;
     memset(&r, 0, sizeof r);
@@ -872,9 +877,17 @@ static void test_generated_recording(th_state *t)
 
 int main(int argc, char **argv)
 {
-    /* used by tests/euler_test.sh: write a synthetic recording */
-    if (argc == 4 && !strcmp(argv[1], "--write-recording"))
-        return write_recording(argv[2], argv[3]);
+    /* tests/euler_test.sh and benchmarks: write a synthetic recording,
+     * test_joints --write-recording MVNX EXPECTED|- [FRAMES] */
+    if ((argc == 4 || argc == 5) && !strcmp(argv[1], "--write-recording")) {
+        long n = argc == 5 ? strtol(argv[4], NULL, 10) : GEN_N;
+        if (n < 1 || n > 10000000) {
+            fprintf(stderr, "test_joints: FRAMES must be 1..1e7\n");
+            return 64;
+        }
+        return write_recording(argv[2], strcmp(argv[3], "-") ? argv[3] : NULL,
+                               n);
+    }
     th_state t = TH_INIT("test_joints");
     TH_RUN(&t, test_roundtrip);
     TH_RUN(&t, test_v3_arms_differ);
