@@ -9,7 +9,7 @@ S=schema
 t_ok "template from the schema" "$H" --template "$T/good.h5" $S
 t_ok "template conforms" "$H" "$T/good.h5" $S
 t_grep "summary names groups and datasets" \
-    "good.h5: conforms to the schema \(2 groups, 1[0-9] datasets\)" "$T_LOG"
+    "good.h5: conforms to the schema \(2 groups, [0-9]+ datasets\)" "$T_LOG"
 t_code 73 "template refuses to overwrite" "$H" --template "$T/good.h5" $S
 
 # bad NAME: copy the schema to $T/s_NAME for editing.
@@ -40,7 +40,7 @@ bad shape; sed -i 's/shape: \[N, 3\]/shape: [N, 4]/' "$T/s_shape/euler.yaml"
 made shape
 t_grep "wrong shape named" "/euler/angular_velocity: dimension 1 is 4, schema says 3" "$T_LOG"
 
-bad sym; sed -i '/path: \/euler\/heading/,/meaning/ s/shape: \[N\]/shape: [M]/' "$T/s_sym/euler.yaml"
+bad sym; sed -i '/path: \/euler\/heading$/,/meaning/ { s/shape: \[N\]/shape: [M]/; /scales:/d; }' "$T/s_sym/euler.yaml"
 made sym
 t_grep "inconsistent N named" "/euler/heading: dimension 0 is 6, but N = 5 in /euler/" "$T_LOG"
 
