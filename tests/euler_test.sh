@@ -35,9 +35,10 @@ h5dump -d /euler/dof_names -y -w 0 -o "$T/names.txt" "$T/v3.h5" >/dev/null 2>&1
 t_true "dof_names[12] is RightElbow.phi" [ "$(tr ',' '\n' <"$T/names.txt" | grep -o '"[^"]*"' | sed -n 13p)" = '"RightElbow.phi"' ]
 t_ok "rerun" "$E" "$T/v3.h5"
 t_grep "rerun says up to date" "up to date" "$T_LOG"
-# the /euler group conforms to schema/euler.yaml (other groups are not
-# this stage's business)
-"$BF_BIN/h5check" "$T/v3.h5" >"$T/h5check.txt" 2>&1
+# the /euler group conforms to schema/euler.yaml (checked with the schemas
+# of this file's groups only; other groups are not this stage's business)
+mkdir -p "$T/schema" && cp schema/session.yaml schema/xsens2h5.yaml schema/euler.yaml "$T/schema/"
+"$BF_BIN/h5check" "$T/v3.h5" "$T/schema" >"$T/h5check.txt" 2>&1
 t_true "h5check: /euler conforms to the schema" sh -c "! grep ': /euler' '$T/h5check.txt'"
 t_grep "h5check ran" "v3.h5" "$T/h5check.txt"
 
