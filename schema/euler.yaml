@@ -1,9 +1,52 @@
 # schema/euler.yaml - /euler: the 45 joint angles of the skeleton model
-# (model.md), the data matrix of the paper.  N = number of frames.
+# (model.md 1-2), the data matrix of the paper, and the pelvis motion in
+# the inertial frame.  N = number of frames (those of /xsens).
+#
+# Reads /xsens/orientation, /xsens/time (or /xsens/time_ms with
+# euler.time = recorded), /xsens/calibration/npose/orientation (MVNX v3),
+# and when present /xsens/calibration/tpose{,-isb}/orientation,
+# /xsens/joint_angle and /xsens/joint_names (importer check), plus the
+# /xsens attributes mvnx_version and configuration.
+#
+# Config section `euler`:
+#   allow_partial: false      a recording whose configuration lacks
+#                             segments (UpperBody, LowerBody, *NoHands) is
+#                             refused unless true; then the DOFs of joints
+#                             whose parent or child segment is not measured
+#                             are written as 0 and flagged 0 in dof_valid
+#                             (never NaN, so downstream stages stay safe).
+#                             An unknown configuration is always refused.
+#   heading_vertical_deg: 10  within this angle of the vertical the body Z
+#                             axis has no usable azimuth (see heading).
+#   time: index               index = /xsens/time (frame index / frame
+#                             rate, MVN's sample grid); recorded =
+#                             /xsens/time_ms / 1000 (MVN's integer-ms
+#                             timestamps).
+# Every dataset also has a `description` attribute (one line).
 stage: euler
 group: /euler
 meaning: Joint angles of the 16-segment, 45-DOF model and the pelvis motion
   in the inertial frame.
+
+attributes:
+  - name: configuration
+    dtype: string
+    meaning: The recording's MVN body configuration ("FullBody" when the
+      recording did not say).
+  - name: n_valid_dofs
+    dtype: float64
+    units: "1"
+    meaning: Number of DOFs with dof_valid = 1 (45 for a full-body
+      recording).
+  - name: mvn_joint_angle_max_error_deg
+    dtype: float64
+    units: deg
+    optional: true
+    meaning: Importer check, written when /xsens has MVN's jointAngle (and,
+      for MVNX v4, the tpose and tpose-isb frames) - the largest
+      |recomputed - stored| over all frames and joints, recomputed from
+      the segment quaternions as in xsens.md 6.3 (about 0.002 deg on the
+      sample files).
 
 datasets:
   - path: /euler/angles
@@ -12,46 +55,82 @@ datasets:
     dtype: float64
     units: rad
     scales: [dof_names, time]
-    meaning: The data matrix, one row per DOF, one column per frame; each row
-      unwrapped in time (no 2 pi jumps).
+    meaning: The data matrix, one row per DOF (order of dof_names), one
+      column per frame.  R_joint = R0^T R_parent^T R_child = Rz(psi)
+      Ry(theta) Rx(phi) between the 16 mapped segments (model.md 1-2), with
+      project segment frames R_k = R(q_native,k) C_k; the MVNX v3 arm chain
+      is converted with q_native = q conj(q_npose).  Each row unwrapped in
+      time (no 2 pi jumps).  Rows with dof_valid = 0 are 0.
   - path: /euler/dof_names
     producer: euler
     shape: [45]
     dtype: string
     meaning: DOF labels in row order ("Lumbar.phi", ..., as sk_dof_name),
       the dimension scale of angles' rows.
+  - path: /euler/dof_valid
+    producer: euler
+    shape: [45]
+    dtype: int64
+    units: "1"
+    scales: [dof_names]
+    meaning: 1 = DOF measured in this recording; 0 = its joint's parent or
+      child segment is not measured (configuration), the row of angles is
+      then 0.  All 1 for a full-body recording.
   - path: /euler/time
     producer: euler
     shape: [N]
     dtype: float64
     units: s
-    meaning: Frame time, the dimension scale of angles' columns.
+    meaning: Frame time (see config key time), the dimension scale of
+      angles' columns and of the time series below.
   - path: /euler/attitude
     producer: euler
     shape: [N, 4]
     dtype: float64
     units: "1"
-    meaning: Attitude q_IB of the pelvis (body frame B, project segment
-      axes) in the inertial frame (Xsens global, x north, y west, z up),
-      scalar first (model.md).
+    scales: [time, ~]
+    meaning: Attitude q_IB (w, x, y, z), Hamilton, scalar first - rotates
+      pelvis-frame vectors (body frame B - X right, Y anterior, Z cranial)
+      into the inertial frame (Xsens global - x north, y west, z up);
+      R(q_IB) = R(q_pelvis) C_pelvis (model.md 2).  Sign-continuous in
+      time, first sample with w >= 0.
   - path: /euler/angular_velocity
     producer: euler
     shape: [N, 3]
     dtype: float64
     units: rad/s
+    scales: [time, ~]
     meaning: Angular velocity of the pelvis (body frame B), expressed in B.
+      Interval values 2 log(conj(q_k) q_k+1) / dt_k at the interval
+      midpoints, interpolated linearly in time to the frames (extrapolated
+      at the ends) - second order in dt, exact for a constant body rate on
+      any time grid.
   - path: /euler/yaw_rate
     producer: euler
     shape: [N]
     dtype: float64
     units: rad/s
+    scales: [time]
     meaning: Yaw rate Omega, z-component of the body's angular velocity in
-      the inertial frame; positive = counter-clockwise seen from above
-      (model.md).
+      the inertial frame, (R(q_IB) omega_B)_z; positive = counter-clockwise
+      seen from above = a turn to the skydiver's left when belly-to-earth
+      (model.md 2).
   - path: /euler/heading
     producer: euler
     shape: [N]
     dtype: float64
     units: rad
-    meaning: Heading, azimuth of the body's Z axis (head direction) projected
-      on the horizontal plane, unwrapped.
+    scales: [time]
+    meaning: Heading, azimuth atan2(Z_y, Z_x) of the body's Z axis (head
+      direction) projected on the horizontal plane, unwrapped.  Where
+      heading_valid = 0 the azimuth of e_z x X (the horizontal direction of
+      the sagittal plane, equal to Z's when the body is not rolled) is used.
+      Absolute heading is arbitrary in MVN data; changes are meaningful.
+  - path: /euler/heading_valid
+    producer: euler
+    shape: [N]
+    dtype: int64
+    units: "1"
+    scales: [time]
+    meaning: 1 = heading from the body Z axis; 0 = Z within
+      heading_vertical_deg of the vertical, fallback used.
