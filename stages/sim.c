@@ -202,13 +202,14 @@ static size_t collect_inputs(const run *r, size_t n_runs, const probe *p,
         unsigned needs = pose_program_needs(r[i].prog);
         size_t k = pose_needs_datasets(needs, p->pca, names);
         for (size_t j = 0; j < k; j++) {
-            int exists = strncmp(names[j], "/pca/c", 6) == 0 ||
-                                 strcmp(names[j], "/pca/time") == 0
+            const char *d = names[j];
+            int exists = strncmp(d, "/euler/", 7) == 0 ? p->angles
+                         : strcmp(d, "/pca/control_signals") == 0 ||
+                                   strcmp(d, "/pca/time") == 0
                              ? p->control
-                         : strncmp(names[j], "/pca/", 5) == 0 ? p->pca
-                                                              : p->angles;
+                             : p->pca;
             if (exists)
-                add_input(&v, &n, names[j]);
+                add_input(&v, &n, d);
         }
         if (r[i].validate && p->yaw) {
             add_input(&v, &n, "/euler/yaw_rate");
