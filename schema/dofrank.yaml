@@ -1,10 +1,14 @@
 # schema/dofrank.yaml - what stage `dofrank` writes (paper Section 2.4.4,
 # Eq. 8; the head-and-hips and without-the-head subsets of Section 4.1).
 # N = frames of /pca/time; J = flights of a run (top m: m = 1..top; a
-# subset: 1).  The group also carries the provenance attributes.
-
+# subset: 1); K = DOFs listed in a run's dofs (a top run: top, = J; a
+# subset: the engaged DOFs).  The group also carries the provenance
+# attributes.
+stage: dofrank
 group: /dofrank
-producer: dofrank
+meaning: Similarity of one movement component flown with a subset of its
+  DOFs, ranked by |PC_i[k]| or named (Eq. 8).
+
 reads:
   - /pca/neutral_pose
   - /pca/pc
@@ -43,6 +47,20 @@ config:
     default: 2
     meaning: Simulations run in parallel.
 
+attributes:
+  - name: err_0
+    dtype: float64
+    units: rad
+    meaning: Err_0 = sum_k |Omega_45(k)| dt.
+  - name: dt
+    dtype: float64
+    units: s
+    meaning: The integration step.
+  - name: trim
+    dtype: float64
+    units: s
+    meaning: Trim time used.
+
 datasets:
   - path: /dofrank/time
     shape: [N]
@@ -53,11 +71,12 @@ datasets:
     shape: [N]
     dtype: float64
     units: rad/s
-    dims: [time]
+    scales: [time]
     meaning: Omega_45, the flight of the exact recorded pose, against which every Sim is computed.
   - path: /dofrank/<name>/m
     shape: [J]
     dtype: int64
+    units: "1"
     meaning: Number of DOFs engaged in each flight of the run.
   - path: /dofrank/<name>/sim
     shape: [J]
@@ -75,28 +94,19 @@ datasets:
     units: rad/s
     meaning: Simulated yaw rate of each flight at the frames.
   - path: /dofrank/<name>/dofs
-    shape: [top or engaged count]
+    shape: [K]
     dtype: string
     meaning: >
       Top runs: the DOFs in rank order (flight m engages the first m).
       Subsets: the engaged DOFs in canonical order.
 
-attributes:
-  - path: /dofrank@err_0
-    dtype: float64
-    units: rad
-    meaning: Err_0 = sum_k |Omega_45(k)| dt.
-  - path: /dofrank@dt
-    dtype: float64
-    units: s
-    meaning: The integration step.
-  - path: /dofrank@trim
-    dtype: float64
-    units: s
-    meaning: Trim time used.
-  - path: /dofrank/<name>@component
-    dtype: float64
-    meaning: The component flown (1-based).
-  - path: /dofrank/<name>@kind
-    dtype: string
-    meaning: '"top" (ranked sweep) or "subset".'
+groups:
+  - path: /dofrank/<name>
+    meaning: One run (config key runs.<name>), its J flights.
+    attributes:
+      - name: component
+        dtype: float64
+        meaning: The component flown (1-based).
+      - name: kind
+        dtype: string
+        meaning: '"top" (ranked sweep) or "subset".'

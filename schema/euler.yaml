@@ -1,32 +1,44 @@
 # schema/euler.yaml - /euler: the 45 joint angles of the skeleton model
 # (model.md 1-2), the data matrix of the paper, and the pelvis motion in
-# the inertial frame.  N = number of frames (those of /xsens).
-#
-# Reads /xsens/orientation, /xsens/time (or /xsens/time_ms with
-# euler.time = recorded), /xsens/calibration/npose/orientation (MVNX v3),
-# and when present /xsens/calibration/tpose{,-isb}/orientation,
-# /xsens/joint_angle and /xsens/joint_names (importer check), plus the
-# /xsens attributes mvnx_version and configuration.
-#
-# Config section `euler`:
-#   allow_partial: false      a recording whose configuration lacks
-#                             segments (UpperBody, LowerBody, *NoHands) is
-#                             refused unless true; then the DOFs of joints
-#                             whose parent or child segment is not measured
-#                             are written as 0 and flagged 0 in dof_valid
-#                             (never NaN, so downstream stages stay safe).
-#                             An unknown configuration is always refused.
-#   heading_vertical_deg: 10  within this angle of the vertical the body Z
-#                             axis has no usable azimuth (see heading).
-#   time: index               index = /xsens/time (frame index / frame
-#                             rate, MVN's sample grid); recorded =
-#                             /xsens/time_ms / 1000 (MVN's integer-ms
-#                             timestamps).
-# Every dataset also has a `description` attribute (one line).
+# the inertial frame.  N = number of frames (those of /xsens).  Besides
+# the datasets below, euler reads the /xsens attributes mvnx_version and
+# configuration.
 stage: euler
 group: /euler
 meaning: Joint angles of the 16-segment, 45-DOF model and the pelvis motion
   in the inertial frame.
+
+reads:
+  - /xsens/orientation
+  - /xsens/time                            # time = index
+  - /xsens/time_ms                         # time = recorded
+  - /xsens/calibration/npose/orientation   # MVNX v3 (arm chain axes)
+  - /xsens/calibration/tpose/orientation   # MVNX v4, when present with
+  - /xsens/calibration/tpose-isb/orientation  # tpose-isb (importer check)
+  - /xsens/joint_angle                     # importer check, when present
+  - /xsens/joint_names
+
+config:
+  allow_partial:
+    type: boolean
+    default: false
+    meaning: A recording whose configuration lacks segments (UpperBody,
+      LowerBody, *NoHands) is refused unless true; then the DOFs of joints
+      whose parent or child segment is not measured are written as 0 and
+      flagged 0 in dof_valid (never NaN, so downstream stages stay safe).
+      An unknown configuration is always refused.
+  heading_vertical_deg:
+    type: number [0, 45]
+    default: 10
+    units: deg
+    meaning: Within this angle of the vertical the body Z axis has no
+      usable azimuth (see heading).
+  time:
+    type: index or recorded
+    default: index
+    meaning: index = /xsens/time (frame index / frame rate, MVN's sample
+      grid); recorded = /xsens/time_ms / 1000 (MVN's integer-ms
+      timestamps).
 
 attributes:
   - name: configuration
@@ -50,11 +62,12 @@ attributes:
 
 datasets:
   - path: /euler/angles
-    producer: euler
     shape: [45, N]
     dtype: float64
     units: rad
     scales: [dof_names, time]
+    attributes:
+      - {name: description, dtype: string, meaning: The dataset in one line.}
     meaning: The data matrix, one row per DOF (order of dof_names), one
       column per frame.  R_joint = R0^T R_parent^T R_child = Rz(psi)
       Ry(theta) Rx(phi) between the 16 mapped segments (model.md 1-2), with
@@ -62,75 +75,79 @@ datasets:
       is converted with q_native = q conj(q_npose).  Each row unwrapped in
       time (no 2 pi jumps).  Rows with dof_valid = 0 are 0.
   - path: /euler/dof_names
-    producer: euler
     shape: [45]
     dtype: string
     meaning: DOF labels in row order ("Lumbar.phi", ..., as sk_dof_name),
       the dimension scale of angles' rows.
   - path: /euler/dof_valid
-    producer: euler
     shape: [45]
     dtype: int64
     units: "1"
     scales: [dof_names]
+    attributes:
+      - {name: description, dtype: string, meaning: The dataset in one line.}
     meaning: 1 = DOF measured in this recording; 0 = its joint's parent or
       child segment is not measured (configuration), the row of angles is
       then 0.  All 1 for a full-body recording.
   - path: /euler/time
-    producer: euler
     shape: [N]
     dtype: float64
     units: s
     meaning: Frame time (see config key time), the dimension scale of
       angles' columns and of the time series below.
   - path: /euler/attitude
-    producer: euler
     shape: [N, 4]
     dtype: float64
     units: "1"
     scales: [time, ~]
+    attributes:
+      - {name: description, dtype: string, meaning: The dataset in one line.}
     meaning: Attitude q_IB (w, x, y, z), Hamilton, scalar first - rotates
       pelvis-frame vectors (body frame B - X right, Y anterior, Z cranial)
       into the inertial frame (Xsens global - x north, y west, z up);
       R(q_IB) = R(q_pelvis) C_pelvis (model.md 2).  Sign-continuous in
       time, first sample with w >= 0.
   - path: /euler/angular_velocity
-    producer: euler
     shape: [N, 3]
     dtype: float64
     units: rad/s
     scales: [time, ~]
+    attributes:
+      - {name: description, dtype: string, meaning: The dataset in one line.}
     meaning: Angular velocity of the pelvis (body frame B), expressed in B.
       Interval values 2 log(conj(q_k) q_k+1) / dt_k at the interval
       midpoints, interpolated linearly in time to the frames (extrapolated
       at the ends) - second order in dt, exact for a constant body rate on
       any time grid.
   - path: /euler/yaw_rate
-    producer: euler
     shape: [N]
     dtype: float64
     units: rad/s
     scales: [time]
+    attributes:
+      - {name: description, dtype: string, meaning: The dataset in one line.}
     meaning: Yaw rate Omega, z-component of the body's angular velocity in
       the inertial frame, (R(q_IB) omega_B)_z; positive = counter-clockwise
       seen from above = a turn to the skydiver's left when belly-to-earth
       (model.md 2).
   - path: /euler/heading
-    producer: euler
     shape: [N]
     dtype: float64
     units: rad
     scales: [time]
+    attributes:
+      - {name: description, dtype: string, meaning: The dataset in one line.}
     meaning: Heading, azimuth atan2(Z_y, Z_x) of the body's Z axis (head
       direction) projected on the horizontal plane, unwrapped.  Where
       heading_valid = 0 the azimuth of e_z x X (the horizontal direction of
       the sagittal plane, equal to Z's when the body is not rolled) is used.
       Absolute heading is arbitrary in MVN data; changes are meaningful.
   - path: /euler/heading_valid
-    producer: euler
     shape: [N]
     dtype: int64
     units: "1"
     scales: [time]
+    attributes:
+      - {name: description, dtype: string, meaning: The dataset in one line.}
     meaning: 1 = heading from the body Z axis; 0 = Z within
       heading_vertical_deg of the vertical, fallback used.

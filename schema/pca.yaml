@@ -1,11 +1,16 @@
 # schema/pca.yaml - what stage `pca` writes into the session file.
-# N = frames in the analysed window of /euler (all frames by default).
+# N = frames in the analysed window of /euler (all frames by default),
+# B = L/2 + 1 coherence bins (L = Welch segment in frames), m =
+# synergy.components.
 # Paper Sections 2.4.1 (Eq. 1-3) and 2.4.5; lib/pca.h is the contract.
 # The group also carries the provenance attributes of every stage group
 # (program, version, config, config_hash, inputs, complete).
-
+stage: pca
 group: /pca
-producer: pca
+meaning: The movement components (patterns) of the recorded posture, their
+  control signals, spectra, coherence with the yaw rate and lag
+  correlations.
+
 reads:
   - /euler/angles      # 45 x N, rad
   - /euler/time        # N, s
@@ -61,6 +66,35 @@ config:
     units: s
     meaning: Largest lag searched.
 
+attributes:
+  - name: sign_rule
+    dtype: string
+    meaning: The sign rule of /pca/pc, in words.
+  - name: eigenvalue_convention
+    dtype: string
+    meaning: Which of singular_values / eigenvalues / explained the paper's numbers are.
+  - name: rank
+    dtype: float64
+    meaning: Number of components with a nonzero singular value.
+  - name: constant_dofs
+    dtype: float64
+    meaning: Analysed DOFs that are exactly constant over the window (e.g. unmeasured wrists).
+  - name: weighted
+    dtype: float64
+    meaning: 1 when weights other than 0 / 1 were used (PC then not orthogonal).
+  - name: sampling_rate
+    dtype: float64
+    units: Hz
+    meaning: (N - 1) / (t_last - t_first), used by the spectra.
+  - name: window_start
+    dtype: float64
+    units: s
+    meaning: Time of the first analysed frame (as in /euler/time).
+  - name: window_end
+    dtype: float64
+    units: s
+    meaning: Time of the last analysed frame.
+
 datasets:
   - path: /pca/dof_names
     shape: [45]
@@ -77,13 +111,13 @@ datasets:
     shape: [45]
     dtype: float64
     units: rad
-    dims: [dof_names]
+    scales: [dof_names]
     meaning: N_pose, the row means of the data (Eq. 3).  Exactly the value of a constant DOF.
   - path: /pca/pc
     shape: [45, 45]
     dtype: float64
     units: "1"
-    dims: [dof_names, component]
+    scales: [dof_names, ~]
     meaning: >
       The movement components: column i = PC_(i+1), unit norm, ordered by
       decreasing singular value (Eq. 1, data^T = U S PC^T).  Sign rule
@@ -127,7 +161,7 @@ datasets:
     shape: [45, N]
     dtype: float64
     units: rad
-    dims: [component, time]
+    scales: [~, time]
     meaning: >
       alpha_i(t), row i = control signal (pattern angle) of PC_(i+1):
       PC^T * centred data (Eq. 2; exact coordinates when weighted), zero
@@ -148,15 +182,22 @@ datasets:
     units: Hz
     meaning: Dominant frequency of /euler/yaw_rate over the window, same method (the paper's 0.25 Hz).
   - path: /pca/coherence_frequency
-    shape: [L/2 + 1]
+    shape: [B]
     dtype: float64
     units: Hz
     meaning: Frequencies b * fs / L of the coherence bins (L = segment_frames); dimension scale "frequency".
   - path: /pca/coherence
-    shape: [45, L/2 + 1]
+    shape: [45, B]
     dtype: float64
     units: "1"
-    dims: [component, frequency]
+    scales: [~, coherence_frequency]
+    attributes:
+      - name: segment_frames
+        dtype: float64
+        meaning: L, the Welch segment length in frames (0 when no coherence was computed).
+      - name: segments
+        dtype: float64
+        meaning: Number of segments averaged.
     meaning: >
       Welch-averaged magnitude-squared coherence |Sxy|^2 / (Sxx Syy) of
       each control signal with the measured yaw rate: Hann segments of L
@@ -174,6 +215,11 @@ datasets:
     shape: [m, m]
     dtype: float64
     units: s
+    attributes:
+      - name: max_lag
+        dtype: float64
+        units: s
+        meaning: The lag range searched.
     meaning: >
       Candidate synergies (Section 2.4.5) among the top m control signals:
       lag[i][j] = the lag tau in [-max_lag, max_lag] maximising
@@ -186,42 +232,3 @@ datasets:
     dtype: float64
     units: "1"
     meaning: r_ij at that lag (signed; -1 = opposite phase, as Eq. 10's PC1/PC4), symmetric, diagonal 1.
-
-attributes:
-  - path: /pca@sign_rule
-    dtype: string
-    meaning: The sign rule of /pca/pc, in words.
-  - path: /pca@eigenvalue_convention
-    dtype: string
-    meaning: Which of singular_values / eigenvalues / explained the paper's numbers are.
-  - path: /pca@rank
-    dtype: float64
-    meaning: Number of components with a nonzero singular value.
-  - path: /pca@constant_dofs
-    dtype: float64
-    meaning: Analysed DOFs that are exactly constant over the window (e.g. unmeasured wrists).
-  - path: /pca@weighted
-    dtype: float64
-    meaning: 1 when weights other than 0 / 1 were used (PC then not orthogonal).
-  - path: /pca@sampling_rate
-    dtype: float64
-    units: Hz
-    meaning: (N - 1) / (t_last - t_first), used by the spectra.
-  - path: /pca@window_start
-    dtype: float64
-    units: s
-    meaning: Time of the first analysed frame (as in /euler/time).
-  - path: /pca@window_end
-    dtype: float64
-    units: s
-    meaning: Time of the last analysed frame.
-  - path: /pca/coherence@segment_frames
-    dtype: float64
-    meaning: L, the Welch segment length in frames (0 when no coherence was computed).
-  - path: /pca/coherence@segments
-    dtype: float64
-    meaning: Number of segments averaged.
-  - path: /pca/synergy/lag@max_lag
-    dtype: float64
-    units: s
-    meaning: The lag range searched.

@@ -65,33 +65,64 @@ provenance_attributes:
     value: 1
     meaning: Written last; 1 when the group is complete.
 
-# Format of a per-stage schema file schema/<stage>.yaml:
+# Format of a per-stage schema file schema/<stage>.yaml.  Every entry
+# has a `meaning` (the schema is the reader's documentation); keys marked
+# [doc] are documentation whose form h5check checks.
 #
-#   stage: euler            # program that writes the group
-#   group: /euler           # the group it writes
+#   stage: euler            # program that writes the group; the group's
+#                           # provenance attribute `program` must say so
+#   group: /euler           # the top-level group it writes
 #   meaning: ...
+#   reads:                  # the upstream inputs: dataset paths
+#     - /xsens/orientation  # (<placeholders> allowed), or words for
+#     - the MVNX recording  # inputs outside the session (files).  Every
+#                           # dataset the group's `inputs` attribute names
+#                           # must be listed.
+#   config:                 # [doc] the stage's config section, one entry
+#     time:                 # per key of `STAGE --print-config` (nested
+#       type: index or recorded     # keys dotted: window.start)
+#       default: index
+#       units: s            # optional
+#       meaning: ...
 #   attributes:             # group attributes besides the provenance ones
 #     - name: frame_rate
 #       dtype: float64      # float64 float32 int64 int32 string
-#       units: Hz           # optional, for numbers
+#       units: Hz           # [doc] optional, for numbers
+#       shape: [H]          # optional: a 1-D array (default: one value)
+#       value: 1            # optional: the integer value it must have
+#       pattern: '^...$'    # optional: extended regex a string must match
 #       optional: true      # default false
 #       meaning: ...
 #   datasets:
 #     - path: /euler/angles # may contain <placeholders> matching one path
-#                           # component: /sim/runs/<run>/angles
-#       producer: euler
-#       shape: [45, N]      # integers, or symbols: a symbol has one value
-#                           # across the group's datasets that share the
-#                           # same placeholder values
+#                           # component: /sim/<run>/angles
+#       shape: [45, N]      # integers, or symbols (identifiers).  A symbol
+#                           # used by a dataset without placeholders has
+#                           # one value in the whole group; otherwise one
+#                           # value per placeholder values (per run)
 #       dtype: float64
-#       units: rad          # required for numeric datasets
-#       scales: [dof_names, time]   # optional: per dimension, the sibling
-#                           # dataset attached as its dimension scale, or ~
+#       units: rad          # required for numeric datasets (the `units`
+#                           # attribute), none for strings
+#       scales: [dof_names, time]   # per dimension, the dataset attached
+#                           # as its dimension scale (a sibling's name or
+#                           # an absolute path), or ~ for none; missing
+#                           # trailing entries are ~.  Exactly these are
+#                           # attached.
+#       attributes:         # dataset attributes besides units and HDF5's
+#         - name: description       # dimension-scale bookkeeping (CLASS,
+#           dtype: string   # NAME, REFERENCE_LIST, DIMENSION_LIST), as
+#           meaning: ...    # for the group
 #       optional: false     # default false; a placeholder path that is
 #                           # not optional must match at least once
 #       meaning: ...
+#   groups:                 # subgroups that carry attributes (a subgroup
+#     - path: /sim/<run>    # is otherwise implied by its datasets' paths
+#       attributes: [...]   # and may have no attributes)
+#       optional: false
+#       meaning: ...
 #
-# h5check verifies that every group of the file has a schema, every
-# dataset and group attribute is declared, shapes, dtypes, units and
-# scales match, and the provenance attributes are present with
-# complete = 1.
+# h5check verifies that every group of the file has a schema; that every
+# dataset, subgroup and attribute (root, group, subgroup, dataset) is
+# declared and every required one present; shapes, dtypes, units and
+# dimension scales; the provenance attributes with complete = 1 and
+# program = stage; and that the inputs recorded are declared in reads.

@@ -4,29 +4,73 @@
 # round(duration / dt) + 1, t = 0 (the end of the trim) included.
 # Inertial frame: x north, y west, z up (model.md 2); body frame B = pelvis
 # segment frame (X lateral, Y ventral, Z cranial).
-#
-# Reads: /pca/pc, /pca/neutral_pose (programs with pc: patterns or the
-# session's neutral pose), /pca/control_signals, /pca/time (recorded
-# control signals, reconstruct terms), /euler/angles, /euler/time (runs
-# replaying the recorded joint angles), /euler/yaw_rate (runs with
-# validate: true), and "file:<path>" for program and pattern files.
-#
-# Attributes of each run group /sim/<run> (numbers are float64):
-#   dt, duration, trim_seconds (s); trim_settled (1 if |w| < 1e-3 rad/s and
-#   |dv/dt| < 1e-2 m/s^2 at the end of the trim, else 0, also said on
-#   stderr); trim_residual_rate (rad/s), trim_residual_accel (m/s^2),
-#   trim_fall_rate (m/s); description (string, when the program has one);
-#   recording_start (s, recording time at t = 0, programs replaying recorded
-#   data); yaw_rate_rms and yaw_rate_rms_measured (rad/s, validate: the RMS
-#   of simulated - measured yaw rate, the paper's validation measure, and
-#   the RMS of the measured yaw rate over the same samples, for scale).
 stage: sim
 group: /sim
 meaning: Simulations of pose programs in the skydiver simulator (model.md
   4, 5), one group per run.
+
+reads:
+  - /pca/pc                # programs with pc: patterns
+  - /pca/neutral_pose      # ... or the session's neutral pose
+  - /pca/control_signals   # recorded control signals, reconstruct terms
+  - /pca/time
+  - /euler/angles          # runs replaying the recorded joint angles
+  - /euler/time
+  - /euler/yaw_rate        # runs with validate: true
+  - program and pattern files, recorded as "file:<path> <hash>"
+  - subject file (root key `subject`; its canonical YAML is in the config hash)
+
+config:
+  runs:
+    type: map (run name -> run)
+    default: "{recorded: {recorded: true}}"
+    meaning: Simulations to fly, by name, each written under /sim/<name> (a
+      name may not contain '/' or start with '.').
+  runs.<run>:
+    type: pose program (configs/README.md "Pose programs")
+    default: "-"
+    meaning: A run is a pose program (key `program`, or the program's keys
+      neutral, terms, ...) plus the settings below.
+  runs.<run>.recorded:
+    type: boolean
+    default: false (true for the default run)
+    meaning: Replay the session's own joint angles (/euler/angles) instead
+      of a program, and compare the yaw rate with /euler/yaw_rate.
+  runs.<run>.validate:
+    type: boolean
+    default: the value of recorded
+    meaning: Report the RMS difference of simulated and measured yaw rate
+      (/euler/yaw_rate) - the paper's validation measure.
+  runs.<run>.duration:
+    type: number [0, 86400]
+    default: 0
+    units: s
+    meaning: Simulated time after the trim; 0 = to the end of the recording
+      for programs replaying recorded data, else 30.
+  runs.<run>.dt:
+    type: number (0, 1]
+    default: 0.004166666666666667
+    units: s
+    meaning: Integration step, the Xsens rate (1/240 s) by default.
+  runs.<run>.trim:
+    type: number [0, 3600]
+    default: 20
+    units: s
+    meaning: Seconds the t = 0 pose is held to settle before the run
+      (model.md 4).
+  runs.<run>.rho:
+    type: number [0, 10]
+    default: 0
+    units: kg/m^3
+    meaning: Air density override; 0 = the subject file's.
+  runs.<run>.record_segments:
+    type: boolean
+    default: false
+    meaning: Also write segment positions, orientations and joint angles
+      (animation).
+
 datasets:
   - path: /sim/<run>/time
-    producer: sim
     shape: [N]
     dtype: float64
     units: s
@@ -34,7 +78,6 @@ datasets:
       Simulation time after the trim, k dt; the dimension scale of the run's
       time series.
   - path: /sim/<run>/position
-    producer: sim
     shape: [N, 3]
     dtype: float64
     units: m
@@ -42,7 +85,6 @@ datasets:
     meaning: >
       CG position in the inertial frame (horizontal position 0 at t = 0).
   - path: /sim/<run>/velocity
-    producer: sim
     shape: [N, 3]
     dtype: float64
     units: m/s
@@ -50,7 +92,6 @@ datasets:
     meaning: >
       CG velocity in the inertial frame (tunnel air at rest, the body falls).
   - path: /sim/<run>/quaternion
-    producer: sim
     shape: [N, 4]
     dtype: float64
     units: "1"
@@ -58,7 +99,6 @@ datasets:
     meaning: >
       Attitude q_IB (B -> inertial), Hamilton, scalar first.
   - path: /sim/<run>/angular_velocity
-    producer: sim
     shape: [N, 3]
     dtype: float64
     units: rad/s
@@ -67,7 +107,6 @@ datasets:
       Body angular velocity in B axes (X pitch, Y yaw in belly-to-earth
       flight, Z roll).
   - path: /sim/<run>/yaw_rate
-    producer: sim
     shape: [N]
     dtype: float64
     units: rad/s
@@ -76,7 +115,6 @@ datasets:
       Yaw rate Omega, inertial z of the angular velocity; positive = counter-
       clockwise seen from above = a turn to the skydiver's left.
   - path: /sim/<run>/heading
-    producer: sim
     shape: [N]
     dtype: float64
     units: rad
@@ -85,7 +123,6 @@ datasets:
       Azimuth of B's Z axis (head direction) on the horizontal plane,
       unwrapped, 0 at t = 0.
   - path: /sim/<run>/fall_rate
-    producer: sim
     shape: [N]
     dtype: float64
     units: m/s
@@ -93,7 +130,6 @@ datasets:
     meaning: >
       -v_z, positive when falling.
   - path: /sim/<run>/horizontal_position
-    producer: sim
     shape: [N, 2]
     dtype: float64
     units: m
@@ -101,7 +137,6 @@ datasets:
     meaning: >
       CG x (north) and y (west): the orbiting of Eq. 10 and Fig. 5.
   - path: /sim/<run>/angle_of_attack
-    producer: sim
     shape: [N]
     dtype: float64
     units: rad
@@ -110,7 +145,6 @@ datasets:
       Body (pelvis) angle of attack, atan2(e_Z, e_Y) of the pelvis' direction
       of motion through the air in B (> 0 moving head-first).
   - path: /sim/<run>/sideslip
-    producer: sim
     shape: [N]
     dtype: float64
     units: rad
@@ -118,7 +152,6 @@ datasets:
     meaning: >
       Body sideslip, asin(e_X) (> 0 moving toward the right side).
   - path: /sim/<run>/yaw_rate_measured
-    producer: sim
     shape: [N]
     dtype: float64
     units: rad/s
@@ -128,7 +161,6 @@ datasets:
       validate: /euler/yaw_rate at recording time recording_start + time
       (cubic Hermite); NaN beyond the end of the recording.
   - path: /sim/<run>/yaw_rate_rms
-    producer: sim
     shape: [1]
     dtype: float64
     units: rad/s
@@ -137,7 +169,6 @@ datasets:
       validate: RMS of yaw_rate - yaw_rate_measured over the samples inside
       the recording (also the attribute yaw_rate_rms).
   - path: /sim/<run>/segment_names
-    producer: sim
     shape: [16]
     dtype: string
     optional: true
@@ -145,14 +176,12 @@ datasets:
       record_segments: segment labels (pelvis, abdomen, thorax, head,
       r_upperarm, ...).
   - path: /sim/<run>/dof_names
-    producer: sim
     shape: [45]
     dtype: string
     optional: true
     meaning: >
       record_segments: DOF labels in row order (Lumbar.phi, ...).
   - path: /sim/<run>/segment_position
-    producer: sim
     shape: [N, 16, 3]
     dtype: float64
     units: m
@@ -162,7 +191,6 @@ datasets:
       record_segments: proximal joint centre of each segment in the inertial
       frame (pelvis: the hip-joint midpoint).
   - path: /sim/<run>/segment_quaternion
-    producer: sim
     shape: [N, 16, 4]
     dtype: float64
     units: "1"
@@ -172,7 +200,6 @@ datasets:
       record_segments: orientation of each segment frame in the inertial
       frame, scalar first (segment 0, the pelvis, is quaternion).
   - path: /sim/<run>/angles
-    producer: sim
     shape: [45, N]
     dtype: float64
     units: rad
@@ -180,3 +207,47 @@ datasets:
     optional: true
     meaning: >
       record_segments: the program's joint angles, one row per DOF.
+
+groups:
+  - path: /sim/<run>
+    meaning: One run (config key runs.<run>).
+    attributes:
+      - {name: dt, dtype: float64, units: s, meaning: Integration step.}
+      - {name: duration, dtype: float64, units: s, meaning: Simulated time
+          after the trim.}
+      - {name: trim_seconds, dtype: float64, units: s, meaning: Seconds the
+          t = 0 pose was held before the run.}
+      - name: trim_settled
+        dtype: float64
+        units: "1"
+        meaning: 1 if |w| < 1e-3 rad/s and |dv/dt| < 1e-2 m/s^2 at the end
+          of the trim, else 0 (also said on stderr).
+      - {name: trim_residual_rate, dtype: float64, units: rad/s, meaning:
+          Body angular rate left at the end of the trim.}
+      - {name: trim_residual_accel, dtype: float64, units: m/s^2, meaning:
+          CG acceleration left at the end of the trim.}
+      - {name: trim_fall_rate, dtype: float64, units: m/s, meaning: Fall
+          rate at the end of the trim.}
+      - name: description
+        dtype: string
+        optional: true
+        meaning: The program's description, when it has one.
+      - name: recording_start
+        dtype: float64
+        units: s
+        optional: true
+        meaning: Recording time at t = 0, for programs replaying recorded
+          data.
+      - name: yaw_rate_rms
+        dtype: float64
+        units: rad/s
+        optional: true
+        meaning: "validate: RMS of simulated - measured yaw rate over the
+          samples inside the recording, the paper's validation measure
+          (also the dataset yaw_rate_rms)."
+      - name: yaw_rate_rms_measured
+        dtype: float64
+        units: rad/s
+        optional: true
+        meaning: "validate: RMS of the measured yaw rate over the same
+          samples, for scale."

@@ -1,9 +1,12 @@
 # schema/similarity.yaml - what stage `similarity` writes (paper Section
-# 2.4.3, Eq. 5-7).  N = frames of /pca/time, C = entries of the n list.
+# 2.4.3, Eq. 5-7).  N = frames of /pca/time, C = entries of the n list,
+# F = flights (C, or C + 1 when 45 is not listed: the reference flight).
 # The group also carries the provenance attributes of every stage group.
-
+stage: similarity
 group: /similarity
-producer: similarity
+meaning: Similarity of the flights of the first n movement components to the
+  flight of the recorded pose (Sim_n, Err_n).
+
 reads:
   - /pca/neutral_pose
   - /pca/pc
@@ -30,6 +33,23 @@ config:
     default: 2
     meaning: Simulations run in parallel (each its own simulator).
 
+attributes:
+  - name: err_0
+    dtype: float64
+    units: rad
+    meaning: Err_0 = sum_k |Omega_45(k)| dt (Eq. 7).
+  - name: dt
+    dtype: float64
+    units: s
+    meaning: The integration step.
+  - name: trim
+    dtype: float64
+    units: s
+    meaning: Trim time used.
+  - name: definition
+    dtype: string
+    meaning: Eq. 6-7 as computed, in words.
+
 datasets:
   - path: /similarity/time
     shape: [N]
@@ -39,11 +59,17 @@ datasets:
   - path: /similarity/n
     shape: [C]
     dtype: int64
+    units: "1"
     meaning: The component counts n, in config order.
   - path: /similarity/sim
     shape: [C]
     dtype: float64
     units: "1"
+    attributes:
+      - name: sim_neutral_simulated
+        dtype: float64
+        units: "1"
+        meaning: 1 - sum|Omega_45 - Omega_neutral| dt / Err_0 with the simulated neutral-pose flight (NaN if n = 0 not listed).
     meaning: >
       Sim_n = 1 - Err_n / Err_0 (Eq. 7).  Sim_45 = 1 exactly; Sim_0 = 0
       exactly (Eq. 7 defines Err_0 as the error of not manoeuvring).  NaN
@@ -57,7 +83,7 @@ datasets:
     shape: [C, N]
     dtype: float64
     units: rad/s
-    dims: [n, time]
+    scales: [~, time]
     meaning: >
       Omega_n(t), the simulated yaw rate of pose_n at each frame (row 0 of
       n = 0 is the flight of the constant neutral pose, which need not be
@@ -67,30 +93,10 @@ datasets:
     shape: [N]
     dtype: float64
     units: rad/s
-    dims: [time]
+    scales: [time]
     meaning: Omega_45, the flight of the exact recorded pose (all 45 components), always stored.
   - path: /similarity/trim_settled
-    shape: [C or C + 1]
+    shape: [F]
     dtype: int64
-    meaning: 1 if each flight's trim settled (dyn_trim); the last entry is the reference when 45 is not listed.
-
-attributes:
-  - path: /similarity@err_0
-    dtype: float64
-    units: rad
-    meaning: Err_0 = sum_k |Omega_45(k)| dt (Eq. 7).
-  - path: /similarity/sim@sim_neutral_simulated
-    dtype: float64
     units: "1"
-    meaning: 1 - sum|Omega_45 - Omega_neutral| dt / Err_0 with the simulated neutral-pose flight (NaN if n = 0 not listed).
-  - path: /similarity@dt
-    dtype: float64
-    units: s
-    meaning: The integration step.
-  - path: /similarity@trim
-    dtype: float64
-    units: s
-    meaning: Trim time used.
-  - path: /similarity@definition
-    dtype: string
-    meaning: Eq. 6-7 as computed, in words.
+    meaning: 1 if each flight's trim settled (dyn_trim), in the order of n; the last entry is the reference flight when 45 is not listed.

@@ -2,11 +2,13 @@
  * and one schema/<stage>.yaml per group; the format is described in
  * schema/session.yaml).
  *
- *   h5check [-q] SESSION.h5 [SCHEMA_DIR]
+ *   h5check [-q] [-g /GROUP]... SESSION.h5 [SCHEMA_DIR]
+ *   h5check --template OUT.h5 [SCHEMA_DIR]
  *
  * Reports every problem as "SESSION: /object: what" and exits 0 when the
  * file conforms, 65 when it does not, 66 when it is missing, 64 on bad
- * usage or a bad schema file. */
+ * usage or a bad schema file (named with file:line:column). */
+#include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
 #include <limits.h>
@@ -28,7 +30,7 @@
 #define HC_MAXDIM 8
 
 typedef struct hc_attr {
-    char *name, *dtype, *units, *pattern;
+    char *name, *dtype, *pattern;
     int optional, has_value, is_array;
     long long value;
 } hc_attr;
@@ -37,7 +39,17 @@ typedef struct hc_dset {
     char *path, *dtype, *units;
     int rank, nscales, optional, matches;
     char *shape[HC_MAXDIM], *scales[HC_MAXDIM];
+    hc_attr *attrs;
+    size_t nattrs;
 } hc_dset;
+
+/* A subgroup entry of `groups:` (its attributes). */
+typedef struct hc_sub {
+    char *path;
+    int optional, matches;
+    hc_attr *attrs;
+    size_t nattrs;
+} hc_sub;
 
 typedef struct hc_stage {
     char *file, *stage, *group;
@@ -45,9 +57,14 @@ typedef struct hc_stage {
     size_t nattrs;
     hc_dset *dsets;
     size_t ndsets;
+    hc_sub *subs;
+    size_t nsubs;
+    char **reads; /* the '/' entries of reads: (dataset path patterns) */
+    size_t nreads;
 } hc_stage;
 
 typedef struct hc_schema {
+    char *file; /* session.yaml */
     hc_attr *root, *prov;
     size_t nroot, nprov;
     hc_stage *stages;
@@ -86,10 +103,17 @@ typedef struct hc_yaml {
     bf_err *e;
 } hc_yaml;
 
-static int yfail(hc_yaml *y, yaml_node_t *n, const char *fmt, const char *a)
+static int yfail(hc_yaml *y, yaml_node_t *n, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* Fail with "FILE:LINE:COL: what" (the position of node n). */
+static int yfail(hc_yaml *y, yaml_node_t *n, const char *fmt, ...)
 {
     char what[512];
-    snprintf(what, sizeof what, fmt, a);
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
     return bf_fail(y->e, BF_EX_USAGE, "%s:%zu:%zu: %s", y->file,
                    n ? n->start_mark.line + 1 : 0,
                    n ? n->start_mark.column + 1 : 0, what);
@@ -114,11 +138,30 @@ static yaml_node_t *yget(hc_yaml *y, yaml_node_t *map, const char *key)
     return NULL;
 }
 
-/* Every key of map must be in `allowed` (NULL-terminated). */
-static int ykeys(hc_yaml *y, yaml_node_t *map, const char *const *allowed)
+/* Number of items of a sequence node (0 for anything else). */
+static size_t yitems(yaml_node_t *seq)
+{
+    return seq && seq->type == YAML_SEQUENCE_NODE
+               ? (size_t)(seq->data.sequence.items.top -
+                          seq->data.sequence.items.start)
+               : 0;
+}
+
+/* Item i of a sequence node, or NULL. */
+static yaml_node_t *yitem(hc_yaml *y, yaml_node_t *seq, size_t i)
+{
+    return i < yitems(seq) ? yaml_document_get_node(
+                                 &y->doc, seq->data.sequence.items.start[i])
+                           : NULL;
+}
+
+/* Every key of map must be in `allowed` (NULL-terminated), each once, and
+ * every key of `need` (NULL-terminated, may be NULL) must be present. */
+static int ykeys(hc_yaml *y, yaml_node_t *map, const char *what,
+                 const char *const *allowed, const char *const *need)
 {
     if (!map || map->type != YAML_MAPPING_NODE)
-        return yfail(y, map, "expected a mapping%s", "");
+        return yfail(y, map, "%s must be a mapping (key: value lines)", what);
     for (yaml_node_pair_t *p = map->data.mapping.pairs.start;
          p < map->data.mapping.pairs.top; p++) {
         yaml_node_t *kn = yaml_document_get_node(&y->doc, p->key);
@@ -126,9 +169,26 @@ static int ykeys(hc_yaml *y, yaml_node_t *map, const char *const *allowed)
         int ok = 0;
         for (int i = 0; k && allowed[i]; i++)
             ok |= !strcmp(k, allowed[i]);
-        if (!ok)
-            return yfail(y, kn, "unknown key '%s'", k ? k : "?");
+        if (!ok) {
+            char list[256];
+            size_t o = 0;
+            list[0] = '\0';
+            for (int i = 0; allowed[i] && o < sizeof list; i++)
+                o += (size_t)snprintf(list + o, sizeof list - o, " %s",
+                                      allowed[i]);
+            return yfail(y, kn, "%s: unknown key '%s' (allowed:%s)", what,
+                         k ? k : "?", list);
+        }
+        for (yaml_node_pair_t *q = map->data.mapping.pairs.start; q < p;
+             q++) {
+            const char *kq = yscalar(yaml_document_get_node(&y->doc, q->key));
+            if (kq && !strcmp(k, kq))
+                return yfail(y, kn, "%s: key '%s' given twice", what, k);
+        }
     }
+    for (int i = 0; need && need[i]; i++)
+        if (!yget(y, map, need[i]))
+            return yfail(y, map, "%s: key '%s' is required", what, need[i]);
     return 0;
 }
 
@@ -138,8 +198,8 @@ static char *ystr(hc_yaml *y, yaml_node_t *map, const char *key, int need)
     const char *v = yscalar(n);
     if (!n && !need)
         return NULL;
-    if (!v) {
-        yfail(y, n ? n : map, "'%s' must be a string", key);
+    if (!v || !*v) {
+        yfail(y, n ? n : map, "'%s' must be a non-empty string", key);
         return NULL;
     }
     return bf_strdup(v);
@@ -159,6 +219,18 @@ static int ybool(hc_yaml *y, yaml_node_t *map, const char *key, int *out)
     return 0;
 }
 
+/* `meaning` (required everywhere: the schema is the user's documentation)
+ * must be a non-empty string. */
+static int ymeaning(hc_yaml *y, yaml_node_t *map)
+{
+    yaml_node_t *n = yget(y, map, "meaning");
+    const char *v = yscalar(n);
+    if (!v || !*v)
+        return yfail(y, n ? n : map, "'meaning' must be a non-empty "
+                     "string");
+    return 0;
+}
+
 static const char *const DTYPES[] = {"float64", "float32", "int64", "int32",
                                      "string", NULL};
 
@@ -171,62 +243,120 @@ static int check_dtype(hc_yaml *y, yaml_node_t *n, const char *dt)
                  "int32 string", dt ? dt : "?");
 }
 
-static int load_attrs(hc_yaml *y, yaml_node_t *seq, hc_attr **out, size_t *n)
+/* Attributes h5check itself accounts for on datasets: `units` (checked
+ * against the dataset's units:) and HDF5's dimension-scale bookkeeping. */
+static const char *const DS_IMPLICIT[] = {"units", "CLASS", "NAME",
+                                          "REFERENCE_LIST", "DIMENSION_LIST",
+                                          NULL};
+
+/* A list of attribute declarations.  on_dataset: names of DS_IMPLICIT are
+ * refused (they are not declared by hand). */
+static int load_attrs(hc_yaml *y, yaml_node_t *seq, int on_dataset,
+                      hc_attr **out, size_t *n)
 {
     static const char *const keys[] = {"name", "dtype", "units", "pattern",
                                        "value", "optional", "shape",
                                        "meaning", NULL};
+    static const char *const need[] = {"name", "dtype", "meaning", NULL};
     *out = NULL;
     *n = 0;
     if (!seq)
         return 0;
     if (seq->type != YAML_SEQUENCE_NODE)
-        return yfail(y, seq, "expected a list of attributes%s", "");
-    size_t k = (size_t)(seq->data.sequence.items.top -
-                        seq->data.sequence.items.start);
+        return yfail(y, seq, "'attributes' must be a list (- name: ...)");
+    size_t k = yitems(seq);
     *out = bf_calloc(k ? k : 1, sizeof **out);
     for (size_t i = 0; i < k; i++) {
-        yaml_node_t *m = yaml_document_get_node(
-            &y->doc, seq->data.sequence.items.start[i]);
+        yaml_node_t *m = yitem(y, seq, i);
         hc_attr *a = &(*out)[i];
         *n = i + 1;
-        if (ykeys(y, m, keys))
+        if (ykeys(y, m, "attribute", keys, need) || ymeaning(y, m))
             return y->e->code;
         a->name = ystr(y, m, "name", 1);
         a->dtype = ystr(y, m, "dtype", 1);
-        a->units = ystr(y, m, "units", 0);
         a->pattern = ystr(y, m, "pattern", 0);
-        a->is_array = yget(y, m, "shape") != NULL;
-        const char *v = yscalar(yget(y, m, "value"));
-        if (v) {
+        if (y->e->code)
+            return y->e->code;
+        for (size_t j = 0; j < i; j++)
+            if (!strcmp((*out)[j].name, a->name))
+                return yfail(y, m, "attribute '%s' declared twice", a->name);
+        for (int j = 0; on_dataset && DS_IMPLICIT[j]; j++)
+            if (!strcmp(a->name, DS_IMPLICIT[j]))
+                return yfail(y, m, "attribute '%s' is implied (units: and "
+                             "scales: declare it)", a->name);
+        yaml_node_t *sh = yget(y, m, "shape");
+        if (sh && yitems(sh) != 1)
+            return yfail(y, sh, "attribute %s: shape must be [symbol] (a "
+                         "1-D array)", a->name);
+        a->is_array = sh != NULL;
+        yaml_node_t *vn = yget(y, m, "value");
+        if (vn) {
+            const char *v = yscalar(vn);
+            char *end = NULL;
+            a->value = v ? strtoll(v, &end, 10) : 0;
+            if (!v || !*v || *end)
+                return yfail(y, vn, "attribute %s: value must be an integer",
+                             a->name);
             a->has_value = 1;
-            a->value = strtoll(v, NULL, 10);
         }
-        if (y->e->code || ybool(y, m, "optional", &a->optional) ||
+        if (a->pattern) {
+            regex_t re;
+            if (regcomp(&re, a->pattern, REG_EXTENDED | REG_NOSUB))
+                return yfail(y, yget(y, m, "pattern"), "pattern '%s' is not "
+                             "an extended regular expression", a->pattern);
+            regfree(&re);
+        }
+        if (ybool(y, m, "optional", &a->optional) ||
             check_dtype(y, yget(y, m, "dtype"), a->dtype))
             return y->e->code;
     }
     return 0;
 }
 
+/* Does path lie strictly inside group g ("/g/...")? */
+static int inside(const char *path, const char *g)
+{
+    size_t k = strlen(g);
+    return !strncmp(path, g, k) && path[k] == '/' && path[k + 1];
+}
+
+/* A shape entry: a non-negative integer or a symbol (an identifier). */
+static int shape_entry_ok(const char *v)
+{
+    if (!v || !*v)
+        return 0;
+    if (isdigit((unsigned char)v[0])) {
+        for (const char *p = v; *p; p++)
+            if (!isdigit((unsigned char)*p))
+                return 0;
+        return 1;
+    }
+    if (!isalpha((unsigned char)v[0]) && v[0] != '_')
+        return 0;
+    for (const char *p = v; *p; p++)
+        if (!isalnum((unsigned char)*p) && *p != '_')
+            return 0;
+    return 1;
+}
+
 static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
 {
-    static const char *const keys[] = {"path", "producer", "shape", "dtype",
-                                       "units", "scales", "optional",
+    static const char *const keys[] = {"path", "shape", "dtype", "units",
+                                       "scales", "attributes", "optional",
                                        "meaning", NULL};
+    static const char *const need[] = {"path", "shape", "dtype", "meaning",
+                                       NULL};
     if (!seq)
         return 0;
     if (seq->type != YAML_SEQUENCE_NODE)
-        return yfail(y, seq, "'datasets' must be a list%s", "");
-    size_t k = (size_t)(seq->data.sequence.items.top -
-                        seq->data.sequence.items.start);
+        return yfail(y, seq, "'datasets' must be a list (- path: ...)");
+    size_t k = yitems(seq);
     st->dsets = bf_calloc(k ? k : 1, sizeof *st->dsets);
     for (size_t i = 0; i < k; i++) {
-        yaml_node_t *m = yaml_document_get_node(
-            &y->doc, seq->data.sequence.items.start[i]);
+        yaml_node_t *m = yitem(y, seq, i);
         hc_dset *d = &st->dsets[i];
         st->ndsets = i + 1;
-        if (ykeys(y, m, keys))
+        if (ykeys(y, m, "dataset", keys, need) || ymeaning(y, m))
             return y->e->code;
         d->path = ystr(y, m, "path", 1);
         d->dtype = ystr(y, m, "dtype", 1);
@@ -234,36 +364,136 @@ static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
         if (y->e->code || ybool(y, m, "optional", &d->optional) ||
             check_dtype(y, yget(y, m, "dtype"), d->dtype))
             return y->e->code;
-        size_t g = strlen(st->group);
-        if (strncmp(d->path, st->group, g) || d->path[g] != '/')
+        if (!inside(d->path, st->group))
             return yfail(y, m, "path %s is outside the stage's group",
                          d->path);
+        for (size_t j = 0; j < i; j++)
+            if (!strcmp(st->dsets[j].path, d->path))
+                return yfail(y, m, "dataset %s declared twice", d->path);
         if (strcmp(d->dtype, "string") && !d->units)
             return yfail(y, m, "numeric dataset %s needs units", d->path);
+        if (!strcmp(d->dtype, "string") && d->units)
+            return yfail(y, yget(y, m, "units"), "string dataset %s cannot "
+                         "have units", d->path);
         yaml_node_t *sh = yget(y, m, "shape");
-        if (!sh || sh->type != YAML_SEQUENCE_NODE)
-            return yfail(y, sh ? sh : m, "%s: shape must be a list",
+        if (sh->type != YAML_SEQUENCE_NODE)
+            return yfail(y, sh, "%s: shape must be a list ([45, N])",
                          d->path);
-        for (yaml_node_item_t *it = sh->data.sequence.items.start;
-             it < sh->data.sequence.items.top; it++) {
-            const char *v = yscalar(yaml_document_get_node(&y->doc, *it));
-            if (!v || d->rank == HC_MAXDIM)
-                return yfail(y, sh, "%s: bad shape", d->path);
+        for (size_t j = 0, r = yitems(sh); j < r; j++) {
+            yaml_node_t *it = yitem(y, sh, j);
+            const char *v = yscalar(it);
+            if (d->rank == HC_MAXDIM)
+                return yfail(y, sh, "%s: too many dimensions", d->path);
+            if (!shape_entry_ok(v))
+                return yfail(y, it, "shape entry '%s' is neither an integer "
+                             "nor a symbol (letters, digits, _)",
+                             v ? v : "?");
             d->shape[d->rank++] = bf_strdup(v);
         }
         yaml_node_t *sc = yget(y, m, "scales");
         if (sc && sc->type != YAML_SEQUENCE_NODE)
             return yfail(y, sc, "%s: scales must be a list", d->path);
-        for (yaml_node_item_t *it = sc ? sc->data.sequence.items.start : NULL;
-             sc && it < sc->data.sequence.items.top; it++) {
-            const char *v = yscalar(yaml_document_get_node(&y->doc, *it));
+        for (size_t j = 0, r = yitems(sc); j < r; j++) {
+            yaml_node_t *it = yitem(y, sc, j);
+            const char *v = yscalar(it);
             if (d->nscales == d->rank)
                 return yfail(y, sc, "%s: more scales than dimensions",
                              d->path);
-            d->scales[d->nscales++] =
-                v && strcmp(v, "~") && strcmp(v, "null") && *v
-                    ? bf_strdup(v) : NULL;
+            int none = !v || !*v || !strcmp(v, "~") || !strcmp(v, "null");
+            if (!none && v[0] == '/' && !inside(v, st->group))
+                return yfail(y, it, "scale %s is outside the stage's group",
+                             v);
+            if (!none && v[0] != '/' && strchr(v, '/'))
+                return yfail(y, it, "scale '%s': a sibling's name or an "
+                             "absolute path", v);
+            d->scales[d->nscales++] = none ? NULL : bf_strdup(v);
         }
+        if (load_attrs(y, yget(y, m, "attributes"), 1, &d->attrs,
+                       &d->nattrs))
+            return y->e->code;
+    }
+    return 0;
+}
+
+static int load_subs(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
+{
+    static const char *const keys[] = {"path", "attributes", "optional",
+                                       "meaning", NULL};
+    static const char *const need[] = {"path", "meaning", NULL};
+    if (!seq)
+        return 0;
+    if (seq->type != YAML_SEQUENCE_NODE)
+        return yfail(y, seq, "'groups' must be a list (- path: ...)");
+    size_t k = yitems(seq);
+    st->subs = bf_calloc(k ? k : 1, sizeof *st->subs);
+    for (size_t i = 0; i < k; i++) {
+        yaml_node_t *m = yitem(y, seq, i);
+        hc_sub *g = &st->subs[i];
+        st->nsubs = i + 1;
+        if (ykeys(y, m, "group", keys, need) || ymeaning(y, m))
+            return y->e->code;
+        g->path = ystr(y, m, "path", 1);
+        if (y->e->code || ybool(y, m, "optional", &g->optional))
+            return y->e->code;
+        if (!inside(g->path, st->group))
+            return yfail(y, m, "group %s is not a subgroup of the stage's "
+                         "group", g->path);
+        if (load_attrs(y, yget(y, m, "attributes"), 0, &g->attrs,
+                       &g->nattrs))
+            return y->e->code;
+    }
+    return 0;
+}
+
+/* reads: a list of strings; '/' entries are dataset paths (kept), others
+ * describe files in words. */
+static int load_reads(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
+{
+    if (!seq)
+        return 0;
+    if (seq->type != YAML_SEQUENCE_NODE)
+        return yfail(y, seq, "'reads' must be a list (- /euler/angles)");
+    size_t k = yitems(seq);
+    st->reads = bf_calloc(k ? k : 1, sizeof *st->reads);
+    for (size_t i = 0; i < k; i++) {
+        yaml_node_t *it = yitem(y, seq, i);
+        const char *v = yscalar(it);
+        if (!v || !*v)
+            return yfail(y, it, "a reads entry must be a dataset path or "
+                         "words");
+        if (v[0] != '/')
+            continue;
+        if (!strcmp(v, st->group) || inside(v, st->group))
+            return yfail(y, it, "reads %s: a stage reads upstream groups, "
+                         "not its own", v);
+        st->reads[st->nreads++] = bf_strdup(v);
+    }
+    return 0;
+}
+
+/* config: documentation of the stage's config section, checked for form:
+ * key -> {type, default, units?, meaning}. */
+static int check_config_doc(hc_yaml *y, yaml_node_t *map)
+{
+    static const char *const keys[] = {"type", "default", "units", "meaning",
+                                       NULL};
+    static const char *const need[] = {"type", "default", "meaning", NULL};
+    if (!map)
+        return 0;
+    if (map->type != YAML_MAPPING_NODE)
+        return yfail(y, map, "'config' must be a mapping (key: {type, "
+                     "default, meaning})");
+    for (yaml_node_pair_t *p = map->data.mapping.pairs.start;
+         p < map->data.mapping.pairs.top; p++) {
+        yaml_node_t *kn = yaml_document_get_node(&y->doc, p->key);
+        yaml_node_t *vn = yaml_document_get_node(&y->doc, p->value);
+        char what[160];
+        snprintf(what, sizeof what, "config key %s",
+                 yscalar(kn) ? yscalar(kn) : "?");
+        if (!yscalar(kn))
+            return yfail(y, kn, "a config key must be a string");
+        if (ykeys(y, vn, what, keys, need) || ymeaning(y, vn))
+            return y->e->code;
     }
     return 0;
 }
@@ -272,6 +502,13 @@ static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
 static int load_file(const char *path, hc_schema *s, int is_session,
                      bf_err *e)
 {
+    static const char *const skeys[] = {"schema_version", "root_attributes",
+                                        "provenance_attributes", NULL};
+    static const char *const keys[] = {"stage", "group", "meaning", "reads",
+                                       "config", "attributes", "datasets",
+                                       "groups", NULL};
+    static const char *const need[] = {"stage", "group", "meaning",
+                                       "datasets", NULL};
     hc_yaml y;
     memset(&y, 0, sizeof y);
     y.file = path;
@@ -294,23 +531,19 @@ static int load_file(const char *path, hc_schema *s, int is_session,
     have_doc = 1;
     yaml_node_t *root = yaml_document_get_root_node(&y.doc);
     if (is_session) {
-        static const char *const keys[] = {"schema_version", "root_attributes",
-                                           "provenance_attributes", NULL};
-        if (ykeys(&y, root, keys) ||
-            load_attrs(&y, yget(&y, root, "root_attributes"), &s->root,
+        if (ykeys(&y, root, "session schema", skeys, skeys) ||
+            load_attrs(&y, yget(&y, root, "root_attributes"), 0, &s->root,
                        &s->nroot) ||
-            load_attrs(&y, yget(&y, root, "provenance_attributes"), &s->prov,
-                       &s->nprov))
+            load_attrs(&y, yget(&y, root, "provenance_attributes"), 0,
+                       &s->prov, &s->nprov))
             rc = e->code;
         goto done;
     }
-    static const char *const keys[] = {"stage", "group", "meaning",
-                                       "attributes", "datasets", NULL};
     s->stages = bf_realloc(s->stages, (s->nstages + 1) * sizeof *s->stages);
     hc_stage *st = &s->stages[s->nstages++];
     memset(st, 0, sizeof *st);
     st->file = bf_strdup(path);
-    if (ykeys(&y, root, keys)) {
+    if (ykeys(&y, root, "stage schema", keys, need) || ymeaning(&y, root)) {
         rc = e->code;
         goto done;
     }
@@ -320,14 +553,26 @@ static int load_file(const char *path, hc_schema *s, int is_session,
         rc = e->code;
         goto done;
     }
-    if (st->group[0] != '/' || strchr(st->group + 1, '/'))
-        rc = yfail(&y, root, "group '%s' must be a top-level group (/name)",
-                   st->group);
+    if (st->group[0] != '/' || !st->group[1] || strchr(st->group + 1, '/'))
+        rc = yfail(&y, yget(&y, root, "group"), "group '%s' must be a "
+                   "top-level group (/name)", st->group);
     if (!rc)
-        rc = load_attrs(&y, yget(&y, root, "attributes"), &st->attrs,
+        rc = load_reads(&y, yget(&y, root, "reads"), st);
+    if (!rc)
+        rc = check_config_doc(&y, yget(&y, root, "config"));
+    if (!rc)
+        rc = load_attrs(&y, yget(&y, root, "attributes"), 0, &st->attrs,
                         &st->nattrs);
     if (!rc)
         rc = load_dsets(&y, yget(&y, root, "datasets"), st);
+    if (!rc)
+        rc = load_subs(&y, yget(&y, root, "groups"), st);
+    for (size_t i = 0; i < st->nattrs && !rc; i++)
+        for (size_t j = 0; j < s->nprov && !rc; j++)
+            if (!strcmp(st->attrs[i].name, s->prov[j].name))
+                rc = yfail(&y, yget(&y, root, "attributes"), "attribute '%s' "
+                           "is a provenance attribute (session.yaml)",
+                           st->attrs[i].name);
 done:
     if (have_doc)
         yaml_document_delete(&y.doc);
@@ -354,7 +599,7 @@ static int load_schema(const char *dir, hc_schema *s, bf_err *e)
 {
     char *path = cat3(dir, "/", "session.yaml");
     int rc = load_file(path, s, 1, e);
-    free(path);
+    s->file = path;
     if (rc)
         return rc;
     DIR *d = opendir(dir);
@@ -373,7 +618,8 @@ static int load_schema(const char *dir, hc_schema *s, bf_err *e)
         }
     }
     closedir(d);
-    qsort(names, n, sizeof *names, cmp_str);
+    if (n)
+        qsort(names, n, sizeof *names, cmp_str);
     for (size_t i = 0; i < n && rc == 0; i++) {
         path = cat3(dir, "/", names[i]);
         rc = load_file(path, s, 0, e);
@@ -395,7 +641,6 @@ static void free_attrs(hc_attr *a, size_t n)
     for (size_t i = 0; i < n; i++) {
         free(a[i].name);
         free(a[i].dtype);
-        free(a[i].units);
         free(a[i].pattern);
     }
     free(a);
@@ -414,16 +659,26 @@ static void free_schema(hc_schema *s)
                 free(d->shape[k]);
             for (int k = 0; k < d->nscales; k++)
                 free(d->scales[k]);
+            free_attrs(d->attrs, d->nattrs);
             free(d->path);
             free(d->dtype);
             free(d->units);
         }
+        for (size_t j = 0; j < st->nsubs; j++) {
+            free_attrs(st->subs[j].attrs, st->subs[j].nattrs);
+            free(st->subs[j].path);
+        }
+        for (size_t j = 0; j < st->nreads; j++)
+            free(st->reads[j]);
+        free(st->reads);
+        free(st->subs);
         free(st->dsets);
         free(st->file);
         free(st->stage);
         free(st->group);
     }
     free(s->stages);
+    free(s->file);
 }
 
 /* ---- HDF5 inspection -------------------------------------------------- */
@@ -448,12 +703,11 @@ static const char *dtype_name(hid_t t)
     return "other";
 }
 
-/* A scalar string attribute's value into buf; 0, or -1 if not one. */
-static int attr_text(hid_t a, char *buf, size_t n)
+/* A scalar string attribute's value, malloc'd; NULL if it is not one. */
+static char *attr_text(hid_t a)
 {
     hid_t t = H5Aget_type(a), sp = H5Aget_space(a), mt = H5I_INVALID_HID;
-    int rc = -1;
-    buf[0] = '\0';
+    char *r = NULL;
     if (t < 0 || sp < 0 || H5Tget_class(t) != H5T_STRING ||
         H5Sget_simple_extent_npoints(sp) != 1)
         goto done;
@@ -461,19 +715,17 @@ static int attr_text(hid_t a, char *buf, size_t n)
         char *v = NULL;
         mt = H5Tget_native_type(t, H5T_DIR_ASCEND);
         if (H5Aread(a, mt, &v) >= 0) {
-            snprintf(buf, n, "%s", v ? v : "");
+            r = bf_strdup(v ? v : "");
             H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, &v);
-            rc = 0;
         }
     } else {
         size_t len = H5Tget_size(t);
         char *v = bf_calloc(1, len + 1);
         mt = H5Tcopy(t);
-        if (H5Aread(a, mt, v) >= 0) {
-            snprintf(buf, n, "%s", v);
-            rc = 0;
-        }
-        free(v);
+        if (H5Aread(a, mt, v) >= 0)
+            r = v;
+        else
+            free(v);
     }
 done:
     if (mt >= 0)
@@ -482,31 +734,47 @@ done:
         H5Sclose(sp);
     if (t >= 0)
         H5Tclose(t);
-    return rc;
+    return r;
 }
 
-/* Check the declared attributes of obj (named `where` in messages) and
- * that it has no undeclared ones (`also` are declared too). */
-static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
-                        const hc_attr *decl, size_t n, const hc_attr *also,
-                        size_t nalso)
+/* The string attribute `name` of obj, malloc'd; NULL if absent or not a
+ * scalar string. */
+static char *attr_text_by_name(hid_t obj, const char *name)
 {
-    for (size_t i = 0; i < n; i++) {
-        const hc_attr *d = &decl[i];
+    if (H5Aexists(obj, name) <= 0)
+        return NULL;
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    char *r = a >= 0 ? attr_text(a) : NULL;
+    if (a >= 0)
+        H5Aclose(a);
+    return r;
+}
+
+/* Check the declared attributes of obj (named `where` in messages; `file`
+ * is the schema file declaring them) and that it has no undeclared ones
+ * (`also`: declared elsewhere, NULL-terminated, may be NULL). */
+static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
+                        const char *file, const hc_attr *decl, size_t n,
+                        const hc_attr *decl2, size_t n2,
+                        const char *const *also)
+{
+    for (size_t i = 0; i < n + n2; i++) {
+        const hc_attr *d = i < n ? &decl[i] : &decl2[i - n];
         if (H5Aexists(obj, d->name) <= 0) {
             if (!d->optional)
-                problem(c, where, "attribute '%s' is missing", d->name);
+                problem(c, where, "attribute '%s' is missing (required by "
+                        "%s)", d->name, file);
             continue;
         }
         hid_t a = H5Aopen(obj, d->name, H5P_DEFAULT);
         hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
         const char *dt = dtype_name(t);
         int rank = H5Sget_simple_extent_ndims(sp);
-        char text[4096];
         if (strcmp(dt, d->dtype))
             problem(c, where, "attribute '%s' is %s, schema says %s", d->name,
                     dt, d->dtype);
-        else if (d->is_array ? rank != 1 : H5Sget_simple_extent_npoints(sp) != 1)
+        else if (d->is_array ? rank != 1
+                             : H5Sget_simple_extent_npoints(sp) != 1)
             problem(c, where, "attribute '%s' should be %s", d->name,
                     d->is_array ? "a 1-D array" : "a single value");
         else if (d->has_value) {
@@ -517,10 +785,11 @@ static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
         } else if (d->pattern && !d->is_array) {
             regex_t re;
             if (regcomp(&re, d->pattern, REG_EXTENDED | REG_NOSUB) == 0) {
-                if (attr_text(a, text, sizeof text) < 0 ||
-                    regexec(&re, text, 0, NULL, 0) != 0)
+                char *text = attr_text(a);
+                if (!text || regexec(&re, text, 0, NULL, 0) != 0)
                     problem(c, where, "attribute '%s' = '%s' does not match "
-                            "%s", d->name, text, d->pattern);
+                            "%s", d->name, text ? text : "", d->pattern);
+                free(text);
                 regfree(&re);
             }
         }
@@ -539,10 +808,13 @@ static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
         int known = 0;
         for (size_t j = 0; j < n && !known; j++)
             known = !strcmp(decl[j].name, name);
-        for (size_t j = 0; j < nalso && !known; j++)
-            known = !strcmp(also[j].name, name);
+        for (size_t j = 0; j < n2 && !known; j++)
+            known = !strcmp(decl2[j].name, name);
+        for (size_t j = 0; also && also[j] && !known; j++)
+            known = !strcmp(also[j], name);
         if (!known)
-            problem(c, where, "attribute '%s' is not in the schema", name);
+            problem(c, where, "attribute '%s' is not in the schema (%s)",
+                    name, file);
     }
 }
 
@@ -578,10 +850,27 @@ static int match(const char *pat, const char *path, int prefix, char *scope,
     return prefix ? *p == '/' : *p == '\0';
 }
 
-/* Bind or check symbolic dimension `sym` in `scope`. */
-static void bind_dim(hc_ctx *c, const char *path, int dim, const char *sym,
-                     const char *scope, long long v)
+/* Is symbol sym group-wide in st: used by a dataset without placeholders?
+ * (Then it has one value in the whole group; otherwise one value per
+ * placeholder values, e.g. per run.) */
+static int group_wide(const hc_stage *st, const char *sym)
 {
+    for (size_t i = 0; i < st->ndsets; i++) {
+        if (strchr(st->dsets[i].path, '<'))
+            continue;
+        for (int k = 0; k < st->dsets[i].rank; k++)
+            if (!strcmp(st->dsets[i].shape[k], sym))
+                return 1;
+    }
+    return 0;
+}
+
+/* Bind or check symbolic dimension `sym` in `scope`. */
+static void bind_dim(hc_ctx *c, const hc_stage *st, const char *path,
+                     int dim, const char *sym, const char *scope, long long v)
+{
+    if (group_wide(st, sym))
+        scope = "";
     size_t k = strlen(sym) + strlen(scope) + 2;
     char *key = bf_malloc(k);
     snprintf(key, k, "%s|%s", sym, scope);
@@ -600,8 +889,59 @@ static void bind_dim(hc_ctx *c, const char *path, int dim, const char *sym,
     c->binds[c->nbinds++].value = v;
 }
 
+/* Path of the dataset declared as scale `sc` of dataset `path` (a sibling
+ * name or an absolute path). */
+static void scale_path(const char *path, const char *sc, char *out, size_t n)
+{
+    const char *sl = strrchr(path, '/');
+    if (sc[0] == '/')
+        snprintf(out, n, "%s", sc);
+    else
+        snprintf(out, n, "%.*s/%s", (int)(sl - path), path, sc);
+}
+
+typedef struct hc_scales { char names[4][1024]; int n; } hc_scales;
+
+static herr_t scale_visit(hid_t did, unsigned dim, hid_t sid, void *data)
+{
+    hc_scales *l = data;
+    (void)did;
+    (void)dim;
+    if (l->n < 4 &&
+        H5Iget_name(sid, l->names[l->n], sizeof l->names[l->n]) > 0)
+        l->n++;
+    return 0;
+}
+
+/* The scales attached to dimension dim of ds must be exactly the declared
+ * one (or none when none is declared). */
+static void check_scales(hc_ctx *c, hid_t ds, const char *path,
+                         const hc_dset *d, int dim)
+{
+    const char *decl = dim < d->nscales ? d->scales[dim] : NULL;
+    char want[1024];
+    hc_scales got = {.n = 0};
+    if (H5DSget_num_scales(ds, (unsigned)dim) > 0)
+        H5DSiterate_scales(ds, (unsigned)dim, NULL, scale_visit, &got);
+    H5Eclear2(H5E_DEFAULT);
+    if (decl)
+        scale_path(path, decl, want, sizeof want);
+    int found = 0;
+    for (int i = 0; i < got.n; i++) {
+        if (decl && !strcmp(got.names[i], want))
+            found = 1;
+        else
+            problem(c, path, "dimension %d has dimension scale %s attached; "
+                    "schema says %s", dim, got.names[i],
+                    decl ? want : "none (scales: ~)");
+    }
+    if (decl && !found)
+        problem(c, path, "dimension %d has no dimension scale %s attached",
+                dim, want);
+}
+
 static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
-                          hc_dset *d, const char *scope)
+                          const hc_stage *st, hc_dset *d, const char *scope)
 {
     hid_t ds = H5Dopen2(fid, path, H5P_DEFAULT);
     hid_t t = H5Dget_type(ds), sp = H5Dget_space(ds);
@@ -613,10 +953,15 @@ static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
     if (strcmp(dt, d->dtype))
         problem(c, path, "dtype is %s, schema says %s", dt, d->dtype);
     if (rank != d->rank) {
-        problem(c, path, "rank %d, schema says %d (shape [%s%s%s%s])", rank,
-                d->rank, d->shape[0] ? d->shape[0] : "",
-                d->rank > 1 ? ", " : "", d->rank > 1 ? d->shape[1] : "",
-                d->rank > 2 ? ", ..." : "");
+        char shape[256];
+        size_t o = 0;
+        for (int i = 0; i < d->rank && o < sizeof shape; i++)
+            o += (size_t)snprintf(shape + o, sizeof shape - o, "%s%s",
+                                  i ? ", " : "", d->shape[i]);
+        if (!d->rank)
+            shape[0] = '\0';
+        problem(c, path, "rank %d, schema says %d (shape [%s])", rank,
+                d->rank, shape);
     } else {
         for (int i = 0; i < rank; i++) {
             char *end;
@@ -626,39 +971,26 @@ static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
                     problem(c, path, "dimension %d is %llu, schema says %lld",
                             i, (unsigned long long)dims[i], want);
             } else {
-                bind_dim(c, path, i, d->shape[i], scope, (long long)dims[i]);
+                bind_dim(c, st, path, i, d->shape[i], scope,
+                         (long long)dims[i]);
             }
         }
+        for (int i = 0; i < rank; i++)
+            check_scales(c, ds, path, d, i);
     }
-    char units[256];
-    int has_units = H5Aexists(ds, "units") > 0;
-    hid_t ua = has_units ? H5Aopen(ds, "units", H5P_DEFAULT) : -1;
     if (d->units) {
-        if (!has_units)
+        char *units = attr_text_by_name(ds, "units");
+        if (H5Aexists(ds, "units") <= 0)
             problem(c, path, "no units attribute (schema says '%s')",
                     d->units);
-        else if (attr_text(ua, units, sizeof units) < 0)
+        else if (!units)
             problem(c, path, "units attribute is not a string");
         else if (strcmp(units, d->units))
             problem(c, path, "units '%s', schema says '%s'", units, d->units);
+        free(units);
     }
-    if (ua >= 0)
-        H5Aclose(ua);
-    for (int i = 0; i < d->nscales && rank == d->rank; i++) {
-        if (!d->scales[i])
-            continue;
-        char sp_path[1024];
-        const char *sl = strrchr(path, '/');
-        snprintf(sp_path, sizeof sp_path, "%.*s/%s", (int)(sl - path), path,
-                 d->scales[i]);
-        hid_t sc = H5Lexists(fid, sp_path, H5P_DEFAULT) > 0
-                       ? H5Dopen2(fid, sp_path, H5P_DEFAULT) : -1;
-        if (sc < 0 || H5DSis_attached(ds, sc, (unsigned)i) <= 0)
-            problem(c, path, "dimension %d has no dimension scale %s "
-                    "attached", i, sp_path);
-        if (sc >= 0)
-            H5Dclose(sc);
-    }
+    check_attrs(c, ds, path, st->file, d->attrs, d->nattrs, NULL, 0,
+                d->units ? DS_IMPLICIT : DS_IMPLICIT + 1);
     H5Eclear2(H5E_DEFAULT);
     H5Sclose(sp);
     H5Tclose(t);
@@ -667,18 +999,53 @@ static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
 
 typedef struct hc_objs { size_t n; char **name; int *type; } hc_objs;
 
-static herr_t collect(hid_t o, const char *name, const H5O_info_t *info,
-                      void *data)
+static void objs_add(hc_objs *l, const char *name, int type)
 {
-    hc_objs *l = data;
-    (void)o;
-    if (!strcmp(name, "."))
-        return 0;
     l->name = bf_realloc(l->name, (l->n + 1) * sizeof *l->name);
     l->type = bf_realloc(l->type, (l->n + 1) * sizeof *l->type);
     l->name[l->n] = bf_strdup(name);
-    l->type[l->n++] = (int)info->type;
+    l->type[l->n++] = type;
+}
+
+static void objs_free(hc_objs *l)
+{
+    for (size_t i = 0; i < l->n; i++)
+        free(l->name[i]);
+    free(l->name);
+    free(l->type);
+    l->n = 0;
+    l->name = NULL;
+    l->type = NULL;
+}
+
+static herr_t collect(hid_t o, const char *name, const H5O_info_t *info,
+                      void *data)
+{
+    (void)o;
+    if (strcmp(name, "."))
+        objs_add(data, name, (int)info->type);
     return 0;
+}
+
+/* Every dataset the group's `inputs` attribute names must be in reads:. */
+static void check_reads(hc_ctx *c, hid_t g, const hc_stage *st)
+{
+    char *inputs = attr_text_by_name(g, "inputs");
+    for (char *line = inputs, *next; line && *line; line = next) {
+        next = line + strcspn(line, "\n");
+        if (*next)
+            *next++ = '\0';
+        if (line[0] != '/')
+            continue; /* "file:<path> hash" */
+        line[strcspn(line, " ")] = '\0';
+        int ok = 0;
+        for (size_t i = 0; i < st->nreads && !ok; i++)
+            ok = match(st->reads[i], line, 0, NULL, 0);
+        if (!ok)
+            problem(c, st->group, "input %s (attribute inputs) is not in "
+                    "the schema's reads: (%s)", line, st->file);
+    }
+    free(inputs);
 }
 
 static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
@@ -686,14 +1053,14 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
 {
     hid_t g = H5Gopen2(fid, st->group, H5P_DEFAULT);
     hc_objs objs = {0, NULL, NULL};
-    size_t na = s->nprov + st->nattrs;
-    hc_attr *all = bf_calloc(na ? na : 1, sizeof *all);
-    if (s->nprov)
-        memcpy(all, s->prov, s->nprov * sizeof *all);
-    if (st->nattrs)
-        memcpy(all + s->nprov, st->attrs, st->nattrs * sizeof *all);
-    check_attrs(c, g, st->group, all, na, NULL, 0);
-    free(all);
+    check_attrs(c, g, st->group, st->file, s->prov, s->nprov, st->attrs,
+                st->nattrs, NULL);
+    char *program = attr_text_by_name(g, "program");
+    if (program && strcmp(program, st->stage))
+        problem(c, st->group, "attribute 'program' is '%s', but %s says the "
+                "group is written by %s", program, st->file, st->stage);
+    free(program);
+    check_reads(c, g, st);
     for (size_t i = 0; i < c->nbinds; i++) { /* symbols are per group */
         free(c->binds[i].key);
         free(c->binds[i].from);
@@ -704,28 +1071,46 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
         char path[1024], scope[512];
         snprintf(path, sizeof path, "%s/%s", st->group, objs.name[i]);
         int found = 0;
-        for (size_t j = 0; j < st->ndsets && !found; j++) {
-            hc_dset *d = &st->dsets[j];
-            if (objs.type[i] == H5O_TYPE_DATASET &&
-                match(d->path, path, 0, scope, sizeof scope)) {
-                check_dataset(c, fid, path, d, scope);
-                found = 1;
-            } else if (objs.type[i] == H5O_TYPE_GROUP &&
-                       match(d->path, path, 1, NULL, 0)) {
-                found = 1;
+        if (objs.type[i] == H5O_TYPE_DATASET) {
+            for (size_t j = 0; j < st->ndsets && !found; j++)
+                if (match(st->dsets[j].path, path, 0, scope, sizeof scope)) {
+                    check_dataset(c, fid, path, st, &st->dsets[j], scope);
+                    found = 1;
+                }
+        } else if (objs.type[i] == H5O_TYPE_GROUP) {
+            hc_sub *sub = NULL;
+            for (size_t j = 0; j < st->nsubs && !sub; j++)
+                if (match(st->subs[j].path, path, 0, NULL, 0))
+                    sub = &st->subs[j];
+            found = sub != NULL;
+            for (size_t j = 0; j < st->ndsets && !found; j++)
+                found = match(st->dsets[j].path, path, 1, NULL, 0);
+            for (size_t j = 0; j < st->nsubs && !found; j++)
+                found = match(st->subs[j].path, path, 1, NULL, 0);
+            if (found) {
+                hid_t sg = H5Gopen2(fid, path, H5P_DEFAULT);
+                if (sub)
+                    sub->matches++;
+                check_attrs(c, sg, path, st->file, sub ? sub->attrs : NULL,
+                            sub ? sub->nattrs : 0, NULL, 0, NULL);
+                H5Gclose(sg);
             }
         }
         if (!found)
             problem(c, path, "%s is not in the schema (%s)",
-                    objs.type[i] == H5O_TYPE_GROUP ? "group" : "dataset",
+                    objs.type[i] == H5O_TYPE_GROUP ? "group"
+                    : objs.type[i] == H5O_TYPE_DATASET ? "dataset"
+                                                        : "object",
                     st->file);
-        free(objs.name[i]);
     }
-    free(objs.name);
-    free(objs.type);
+    objs_free(&objs);
     for (size_t j = 0; j < st->ndsets; j++)
         if (!st->dsets[j].optional && st->dsets[j].matches == 0)
             problem(c, st->dsets[j].path, "missing (required by %s)",
+                    st->file);
+    for (size_t j = 0; j < st->nsubs; j++)
+        if (!st->subs[j].optional && st->subs[j].matches == 0)
+            problem(c, st->subs[j].path, "group missing (required by %s)",
                     st->file);
     H5Gclose(g);
 }
@@ -733,18 +1118,13 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
 static herr_t collect_link(hid_t g, const char *name, const H5L_info_t *li,
                            void *data)
 {
-    hc_objs *l = data;
     H5O_info_t info;
     (void)li;
     int type = H5Oget_info_by_name2(g, name, &info, H5O_INFO_BASIC,
                                     H5P_DEFAULT) >= 0 ? (int)info.type : -1;
-    l->name = bf_realloc(l->name, (l->n + 1) * sizeof *l->name);
-    l->type = bf_realloc(l->type, (l->n + 1) * sizeof *l->type);
-    l->name[l->n] = bf_strdup(name);
-    l->type[l->n++] = type;
+    objs_add(data, name, type);
     return 0;
 }
-
 /* ---- --template: a small conforming session made from the schema ----- */
 
 /* Value of a shape entry: the integer, or 5, 6, ... for the symbols in
@@ -776,6 +1156,27 @@ static void instance(const char *pat, char *out, size_t n)
         }
     }
     out[o < n ? o : n - 1] = '\0';
+}
+
+/* Example values of the declared attributes of obj. */
+static int template_attrs(ss_file *f, const char *file, const char *obj,
+                          const hc_attr *a, size_t n, bf_err *e)
+{
+    int rc = 0;
+    for (size_t i = 0; i < n && rc == 0; i++) {
+        if (!strcmp(a[i].dtype, "string") && !a[i].is_array)
+            rc = ss_write_attr_string(f, obj, a[i].name, "example", e);
+        else if (!strcmp(a[i].dtype, "float64") && !a[i].is_array)
+            rc = ss_write_attr_double(f, obj, a[i].name,
+                                      a[i].has_value ? (double)a[i].value
+                                                     : 1.0, e);
+        else
+            rc = bf_fail(e, BF_EX_SOFTWARE, "%s: %s: attribute %s: "
+                         "--template cannot write %s%s", file, obj,
+                         a[i].name, a[i].is_array ? "an array of " : "",
+                         a[i].dtype);
+    }
+    return rc;
 }
 
 static int template_group(const char *out, const hc_stage *st, bf_err *e)
@@ -818,21 +1219,20 @@ static int template_group(const char *out, const hc_stage *st, bf_err *e)
         for (int k = 0; k < d->nscales && rc == 0; k++) {
             if (!d->scales[k])
                 continue;
-            snprintf(sc, sizeof sc, "%.*s/%s",
-                     (int)(strrchr(path, '/') - path), path, d->scales[k]);
-            rc = ss_attach_scale(f, path, (unsigned)k, sc, d->scales[k], e);
+            scale_path(path, d->scales[k], sc, sizeof sc);
+            rc = ss_attach_scale(f, path, (unsigned)k, sc,
+                                 strrchr(sc, '/') + 1, e);
         }
+        if (rc == 0)
+            rc = template_attrs(f, st->file, path, d->attrs, d->nattrs, e);
     }
-    for (size_t i = 0; i < st->nattrs && rc == 0; i++) {
-        const hc_attr *a = &st->attrs[i];
-        if (!strcmp(a->dtype, "string"))
-            rc = ss_write_attr_string(f, st->group, a->name, "example", e);
-        else if (!strcmp(a->dtype, "float64"))
-            rc = ss_write_attr_double(f, st->group, a->name, 1.0, e);
-        else
-            rc = bf_fail(e, BF_EX_SOFTWARE, "%s: attribute %s: --template "
-                         "cannot write %s", st->file, a->name, a->dtype);
+    for (size_t i = 0; i < st->nsubs && rc == 0; i++) {
+        instance(st->subs[i].path, path, sizeof path);
+        rc = template_attrs(f, st->file, path, st->subs[i].attrs,
+                            st->subs[i].nattrs, e);
     }
+    if (rc == 0)
+        rc = template_attrs(f, st->file, st->group, st->attrs, st->nattrs, e);
     ss_prov p = {st->stage, BF_VERSION, "{}\n", 0, NULL, NULL};
     if (rc == 0)
         rc = ss_provenance(f, &p, e);
@@ -880,15 +1280,18 @@ static char *schema_dir(const char *arg)
 static void usage(FILE *f)
 {
     fprintf(f,
-            "usage: h5check [-q] SESSION.h5 [SCHEMA_DIR]\n"
+            "usage: h5check [-q] [-g /GROUP]... SESSION.h5 [SCHEMA_DIR]\n"
             "       h5check --template OUT.h5 [SCHEMA_DIR]\n"
-            "Check a bodyflight session file against the schema: every group\n"
-            "and dataset declared, shapes, dtypes, units, dimension scales and\n"
-            "provenance as schema/*.yaml say.  Exit 0 if it conforms, 65 if\n"
-            "not.  SCHEMA_DIR defaults to $BF_SCHEMA_DIR or the schema/\n"
-            "directory of this installation.  --template writes a small\n"
-            "session (zeros, symbolic dimensions 5, 6, ...) following every\n"
-            "stage schema: an example for readers of the file.\n");
+            "Check a bodyflight session file against the schema: every\n"
+            "group, dataset and attribute declared; shapes, dtypes, units,\n"
+            "dimension scales, provenance and the inputs read as\n"
+            "schema/*.yaml say (the format is described in\n"
+            "schema/session.yaml).  Exit 0 if it conforms, 65 if not, 64 for\n"
+            "a bad schema file.  -g checks only the groups named (and the\n"
+            "root attributes).  SCHEMA_DIR defaults to $BF_SCHEMA_DIR or the\n"
+            "schema/ directory of this installation.  --template writes a\n"
+            "small session (zeros, symbolic dimensions 5, 6, ...) following\n"
+            "every stage schema: an example for readers of the file.\n");
 }
 
 int main(int argc, char **argv)
@@ -899,34 +1302,41 @@ int main(int argc, char **argv)
     ss_file *sf = NULL;
     hid_t fid = H5I_INVALID_HID, fapl = H5I_INVALID_HID;
     const char *pos[2] = {NULL, NULL};
-    int npos = 0, rc = 0, template = 0;
+    int npos = 0, rc = 0, template = 0, ngroups = 0, nchecked = 0;
+    const char **groups = bf_calloc((size_t)argc, sizeof *groups);
     char *dir = NULL;
     hc_objs top = {0, NULL, NULL};
     bf_err_clear(&e);
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) {
             usage(stdout);
-            return 0;
+            goto done;
         }
         if (!strcmp(argv[i], "--version")) {
             printf("h5check (%s) %s\n", BF_NAME, BF_VERSION);
-            return 0;
+            goto done;
         }
         if (!strcmp(argv[i], "-q")) {
             c.quiet = 1;
         } else if (!strcmp(argv[i], "--template")) {
             template = 1;
+        } else if (!strcmp(argv[i], "-g") && i + 1 < argc &&
+                   argv[i + 1][0] == '/') {
+            groups[ngroups++] = argv[++i];
         } else if (argv[i][0] == '-' || npos == 2) {
-            fprintf(stderr, "h5check: unexpected argument '%s'\n", argv[i]);
+            fprintf(stderr, "h5check: unexpected argument '%s'%s\n", argv[i],
+                    !strcmp(argv[i], "-g") ? " (give -g /GROUP)" : "");
             usage(stderr);
-            return BF_EX_USAGE;
+            rc = BF_EX_USAGE;
+            goto done;
         } else {
             pos[npos++] = argv[i];
         }
     }
-    if (npos < 1) {
+    if (npos < 1 || (template && ngroups)) {
         usage(stderr);
-        return BF_EX_USAGE;
+        rc = BF_EX_USAGE;
+        goto done;
     }
     c.session = pos[0];
     dir = schema_dir(pos[1]);
@@ -960,13 +1370,19 @@ int main(int argc, char **argv)
         goto done;
     }
     hid_t root = H5Gopen2(fid, "/", H5P_DEFAULT);
-    check_attrs(&c, root, "/", s.root, s.nroot, NULL, 0);
+    check_attrs(&c, root, "/", s.file, s.root, s.nroot, NULL, 0, NULL);
     H5Literate(root, H5_INDEX_NAME, H5_ITER_INC, NULL, collect_link, &top);
     H5Gclose(root);
     for (size_t i = 0; i < top.n; i++) {
         char g[1024];
         snprintf(g, sizeof g, "/%s", top.name[i]);
         hc_stage *st = NULL;
+        int wanted = ngroups == 0;
+        for (int j = 0; j < ngroups && !wanted; j++)
+            wanted = !strcmp(groups[j], g);
+        if (!wanted)
+            continue;
+        nchecked++;
         for (size_t j = 0; j < s.nstages && !st; j++)
             if (!strcmp(s.stages[j].group, g))
                 st = &s.stages[j];
@@ -977,19 +1393,26 @@ int main(int argc, char **argv)
                     dir);
         else
             check_group(&c, fid, &s, st);
-        free(top.name[i]);
+    }
+    for (int j = 0; j < ngroups; j++) {
+        int found = 0;
+        for (size_t i = 0; i < top.n && !found; i++)
+            found = !strcmp(groups[j] + 1, top.name[i]);
+        if (!found)
+            problem(&c, groups[j], "group missing (asked for with -g)");
     }
     if (c.problems) {
         printf("%s: %d problem%s (schema %s)\n", c.session, c.problems,
                c.problems == 1 ? "" : "s", dir);
         rc = BF_EX_DATAERR;
     } else if (!c.quiet) {
-        printf("%s: conforms to the schema (%zu group%s, %d datasets)\n",
-               c.session, top.n, top.n == 1 ? "" : "s", c.ndatasets);
+        printf("%s: conforms to the schema (%d group%s%s, %d datasets)\n",
+               c.session, nchecked, nchecked == 1 ? "" : "s",
+               ngroups ? " checked" : "", c.ndatasets);
     }
 done:
-    free(top.name);
-    free(top.type);
+    free(groups);
+    objs_free(&top);
     for (size_t i = 0; i < c.nbinds; i++) {
         free(c.binds[i].key);
         free(c.binds[i].from);
