@@ -103,11 +103,10 @@ provenance_attributes:
 #       dtype: float64
 #       units: rad          # required for numeric datasets (the `units`
 #                           # attribute), none for strings
-#       scales: [dof_names, time]   # per dimension, the dataset attached
-#                           # as its dimension scale (a sibling's name or
-#                           # an absolute path), or ~ for none; missing
-#                           # trailing entries are ~.  Exactly these are
-#                           # attached.
+#       scales: [dof_names, time]   # per dimension, the sibling dataset
+#                           # attached as its dimension scale, or ~ for
+#                           # none; missing trailing entries are ~.
+#                           # Exactly these are attached.
 #       attributes:         # dataset attributes besides units and HDF5's
 #         - name: description       # dimension-scale bookkeeping (CLASS,
 #           dtype: string   # NAME, REFERENCE_LIST, DIMENSION_LIST), as

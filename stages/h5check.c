@@ -400,12 +400,9 @@ static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
                 return yfail(y, sc, "%s: more scales than dimensions",
                              d->path);
             int none = !v || !*v || !strcmp(v, "~") || !strcmp(v, "null");
-            if (!none && v[0] == '/' && !inside(v, st->group))
-                return yfail(y, it, "scale %s is outside the stage's group",
-                             v);
-            if (!none && v[0] != '/' && strchr(v, '/'))
-                return yfail(y, it, "scale '%s': a sibling's name or an "
-                             "absolute path", v);
+            if (!none && strchr(v, '/'))
+                return yfail(y, it, "scale '%s': the name of a sibling "
+                             "dataset (same HDF5 group), or ~", v);
             d->scales[d->nscales++] = none ? NULL : bf_strdup(v);
         }
         if (load_attrs(y, yget(y, m, "attributes"), 1, &d->attrs,
@@ -889,15 +886,12 @@ static void bind_dim(hc_ctx *c, const hc_stage *st, const char *path,
     c->binds[c->nbinds++].value = v;
 }
 
-/* Path of the dataset declared as scale `sc` of dataset `path` (a sibling
- * name or an absolute path). */
+/* Path of the dataset declared as scale `sc` of dataset `path` (its
+ * sibling). */
 static void scale_path(const char *path, const char *sc, char *out, size_t n)
 {
     const char *sl = strrchr(path, '/');
-    if (sc[0] == '/')
-        snprintf(out, n, "%s", sc);
-    else
-        snprintf(out, n, "%.*s/%s", (int)(sl - path), path, sc);
+    snprintf(out, n, "%.*s/%s", (int)(sl - path), path, sc);
 }
 
 typedef struct hc_scales { char names[4][1024]; int n; } hc_scales;
@@ -1220,8 +1214,7 @@ static int template_group(const char *out, const hc_stage *st, bf_err *e)
             if (!d->scales[k])
                 continue;
             scale_path(path, d->scales[k], sc, sizeof sc);
-            rc = ss_attach_scale(f, path, (unsigned)k, sc,
-                                 strrchr(sc, '/') + 1, e);
+            rc = ss_attach_scale(f, path, (unsigned)k, sc, d->scales[k], e);
         }
         if (rc == 0)
             rc = template_attrs(f, st->file, path, d->attrs, d->nattrs, e);
