@@ -1,0 +1,136 @@
+#!/bin/sh
+# schema_test.sh - the real stages write exactly what schema/*.yaml
+# declare: real and synthetic recordings go through the stages and h5check
+# must find every group conforming (a dataset, attribute or dimension scale
+# a stage writes but its schema does not declare, or an input it reads
+# that is not in reads:, fails here).  Also: each schema's config:
+# documents exactly the keys `STAGE --print-config` prints.
+. tests/lib.sh
+H=$BF_BIN/h5check
+Q=$BF_BIN/bfq
+S=schema
+D=${BF_TESTDATA:-tests/data}/mvnx
+BF_TESTS=${BF_TESTS:-build/tests}
+
+# conforms WHAT FILE [-g /GROUP ...]: h5check finds no problem.
+conforms() {
+    what=$1 f=$2; shift 2
+    t_ok "$what: h5check" "$H" "$@" "$f" $S
+    t_grep "$what: conforms" "conforms to the schema" "$T_LOG"
+}
+
+# --- 1. the real MVNX v3 sample: xsens2h5 + euler ----------------------
+t_ok "xsens2h5 v3 sample" "$BF_BIN/xsens2h5" -q "$D/fullbody_v3_240hz_4frames.mvnx" "$T/v3.h5"
+t_ok "euler v3 sample" "$BF_BIN/euler" -q "$T/v3.h5"
+conforms "v3 sample" "$T/v3.h5"
+# negative control: the same file against a schema that forgets what
+# euler writes fails, naming the dataset and the attribute
+rm -rf "$T/s_forget" && cp -r $S "$T/s_forget"
+sed -i '/path: \/euler\/yaw_rate$/,/meaning/ { /^    attributes:/d; /name: description/d; }' "$T/s_forget/euler.yaml"
+t_code 65 "undeclared attribute fails" "$H" "$T/v3.h5" "$T/s_forget"
+t_grep "undeclared attribute named" "v3.h5: /euler/yaw_rate: attribute 'description' is not in the schema" "$T_LOG"
+
+# --- 2. the real upper-body MVNX v4 sample, partial euler ---------------
+t_ok "xsens2h5 v4 sample" "$BF_BIN/xsens2h5" -q "$D/upperbody_v4_60hz.mvnx" "$T/v4.h5"
+t_ok "euler v4 sample (allow_partial)" "$BF_BIN/euler" -q --set euler.allow_partial=true "$T/v4.h5"
+conforms "v4 sample" "$T/v4.h5"
+
+# --- 3. a CSV import (no position, no time_ms) and a gapped MVNX --------
+CSV=$T/quat.csv
+{
+    printf 'Frame'
+    for s in Pelvis L5 L3 T12 T8 Neck Head "Right Shoulder" "Right Upper Arm" \
+             "Right Forearm" "Right Hand" "Left Shoulder" "Left Upper Arm" \
+             "Left Forearm" "Left Hand" "Right Upper Leg" "Right Lower Leg" \
+             "Right Foot" "Right Toe" "Left Upper Leg" "Left Lower Leg" \
+             "Left Foot" "Left Toe"; do
+        printf ',%s q0,%s q1,%s q2,%s q3' "$s" "$s" "$s" "$s"
+    done
+    printf '\n'
+    awk '/type="normal"/ { match($0, /index="[0-9]+"/); idx = substr($0, RSTART + 7, RLENGTH - 8); f = 1 }
+         f && /<orientation>/ { sub(/.*<orientation>/, ""); sub(/<\/orientation>.*/, "");
+                                gsub(/ +/, ","); print idx "," $0; f = 0 }' "$D/upperbody_v4_60hz.mvnx"
+} > "$CSV"
+t_ok "xsens2h5 CSV" "$BF_BIN/xsens2h5" -q --set xsens2h5.frame_rate=60 "$CSV" "$T/csv.h5"
+conforms "CSV import" "$T/csv.h5"
+awk '/<frame / { skip = ($0 ~ /index="(10|11|12)" /) } !skip { print } /<\/frame>/ { skip = 0 }' \
+    "$D/upperbody_v4_60hz.mvnx" > "$T/gaps.mvnx"
+t_ok "xsens2h5 gapped MVNX (allow_gaps)" "$BF_BIN/xsens2h5" -q --set xsens2h5.allow_gaps=true "$T/gaps.mvnx" "$T/gaps.h5"
+conforms "gapped import (n_missing_frames)" "$T/gaps.h5"
+
+# --- 4. a synthetic full-body recording through every stage -------------
+cat > "$T/config.yaml" <<YAML
+similarity:
+  n: [0, 1, 45]
+  trim: 1
+dofrank:
+  trim: 1
+  runs:
+    pc1: {component: 1, top: 3}
+    head_and_hips: {component: 1, engage: ["Neck.*", "*Hip.*"]}
+sim:
+  runs:
+    recorded: {recorded: true, duration: 2, trim: 1}
+    turn:
+      program: $(pwd)/configs/programs/eq10_anti_orbit.yaml
+      duration: 2
+      trim: 1
+      record_segments: true
+YAML
+G=$T/gen.h5
+t_ok "synthetic MVNX (test_joints)" "$BF_TESTS/test_joints" --write-recording "$T/gen.mvnx" - 2400
+t_ok "xsens2h5 synthetic" "$BF_BIN/xsens2h5" -q "$T/gen.mvnx" "$G"
+t_ok "euler synthetic" "$BF_BIN/euler" -q "$G"
+cp "$G" "$T/gen_rec.h5"
+t_ok "euler, time = recorded" "$BF_BIN/euler" -q --set euler.time=recorded "$T/gen_rec.h5"
+conforms "euler time = recorded (reads /xsens/time_ms)" "$T/gen_rec.h5"
+t_ok "pca synthetic" "$BF_BIN/pca" -q "$G"
+t_ok "similarity synthetic" "$BF_BIN/similarity" -q --config "$T/config.yaml" "$G"
+t_ok "dofrank synthetic" "$BF_BIN/dofrank" -q --config "$T/config.yaml" "$G"
+t_ok "sim synthetic" "$BF_BIN/sim" -q --config "$T/config.yaml" "$G"
+conforms "synthetic recording, all stages" "$G"
+t_grep "all six groups checked" "\(6 groups, [0-9]+ datasets\)" "$T_LOG"
+
+# --- 5. the synthetic turning session of test_pca_stages ----------------
+# (its /euler and root are written by the fixture, not by the stages:
+# only the stages' groups are checked)
+P=$T/turn.h5
+t_ok "synthetic session (test_pca_stages)" "$BF_TESTS/test_pca_stages" --make-session "$P" 20 240
+t_ok "pca" "$BF_BIN/pca" -q "$P"
+t_ok "similarity (short)" "$BF_BIN/similarity" -q --set 'similarity.n=[0,1,45]' --set similarity.trim=1 "$P"
+t_ok "dofrank (short)" "$BF_BIN/dofrank" -q --config "$T/config.yaml" "$P"
+t_ok "sim (recorded and a program)" "$BF_BIN/sim" -q --config "$T/config.yaml" "$P"
+conforms "turning session" "$P" -g /pca -g /similarity -g /dofrank -g /sim
+
+# --- 6. config: documents exactly what --print-config prints ------------
+# leaves FILE PREFIX: the dotted leaf keys under PREFIX, without its first
+# component (the stage); an empty map is a leaf (`weights: {}`).
+leaves() {
+    for k in $("$Q" keys "$1" "$2"); do
+        if [ "$("$Q" kind "$1" "$2.$k")" = map ] && [ -n "$("$Q" keys "$1" "$2.$k")" ]; then
+            leaves "$1" "$2.$k"
+        else
+            full=$2.$k
+            echo "${full#*.}"
+        fi
+    done
+}
+for f in $S/*.yaml; do
+    stage=$(basename "$f" .yaml)
+    [ "$stage" = session ] && continue
+    [ -x "$BF_BIN/$stage" ] || { t_failmsg "$f: no stage $BF_BIN/$stage"; continue; }
+    "$BF_BIN/$stage" --print-config > "$T/$stage.cfg" 2>"$T_LOG" || { t_failmsg "$stage --print-config"; continue; }
+    leaves "$T/$stage.cfg" "$stage" > "$T/$stage.printed"
+    t_true "$stage: --print-config has keys" [ -s "$T/$stage.printed" ]
+    "$Q" keys "$f" config > "$T/$stage.documented" 2>/dev/null
+    # documented keys as anchored regexes (<x> = one key component)
+    sed 's/\./\\./g; s/<[^>]*>/[^.]+/g' "$T/$stage.documented" > "$T/$stage.re"
+    undoc=$(while read -r p; do
+        echo "$p" | grep -q -x -E -f "$T/$stage.re" || echo "$p"; done < "$T/$stage.printed")
+    t_true "$stage: every printed config key is documented in $f (missing:$undoc)" [ -z "$undoc" ]
+    stale=$(while read -r d; do
+        re=$(echo "$d" | sed 's/\./\\./g; s/<[^>]*>/[^.]+/g')
+        grep -q -E "^$re(\.|\$)" "$T/$stage.printed" || echo "$d"; done < "$T/$stage.documented")
+    t_true "$stage: every documented config key is printed by --print-config (stale:$stale)" [ -z "$stale" ]
+done
+t_done
