@@ -429,8 +429,11 @@ static int is_temp_name(const char *name, const char *base)
 }
 
 /* Remove transaction files of this session whose writer is gone (killed):
- * a live writer holds a flock on its file. */
-static void clean_stale(const char *dir, const char *base)
+ * a live writer holds a flock on its file.  A name that is a second link
+ * to the session itself (a creator killed between link and unlink) goes
+ * too.  Called with the session's exclusive lock held. */
+static void clean_stale(const char *dir, const char *base,
+                        const struct stat *session)
 {
     DIR *d = opendir(dir);
     struct dirent *de;
@@ -443,8 +446,12 @@ static void clean_stale(const char *dir, const char *base)
         char *p = bf_malloc(n);
         snprintf(p, n, "%s/%s", dir, de->d_name);
         int f = open(p, O_RDONLY | O_CLOEXEC);
+        struct stat st;
         if (f >= 0) {
-            if (flock(f, LOCK_EX | LOCK_NB) == 0)
+            if (fstat(f, &st) == 0 && st.st_ino == session->st_ino &&
+                st.st_dev == session->st_dev)
+                unlink(p);
+            else if (flock(f, LOCK_EX | LOCK_NB) == 0)
                 unlink(p);
             close(f);
         }
@@ -453,14 +460,15 @@ static void clean_stale(const char *dir, const char *base)
     closedir(d);
 }
 
-/* Create and flock the transaction's new file beside the session. */
-static int make_temp(ss_file *s, bf_err *e)
+/* Create and flock the transaction's new file beside the session (st:
+ * the locked session, unless creating). */
+static int make_temp(ss_file *s, const struct stat *st, bf_err *e)
 {
     char *dir, *base;
     int rc = 0;
     split_path(s->path, &dir, &base);
     if (!s->creating)
-        clean_stale(dir, base);
+        clean_stale(dir, base, st);
     size_t n = strlen(dir) + strlen(base) + 16;
     char *p = bf_malloc(n);
     struct timespec ts;
@@ -912,7 +920,7 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
         if (rc)
             goto done;
     }
-    rc = make_temp(s, e);
+    rc = make_temp(s, &st, e);
     if (rc)
         goto done;
     fcpl = make_gcpl(H5P_FILE_CREATE);

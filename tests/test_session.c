@@ -519,6 +519,18 @@ static void test_failed_stage(th_state *t)
     TH_EQ(t, count_temps(path), 0);
     free(before);
 
+    /* A creator killed between link(2) and unlink(2) leaves a second link
+     * to the session under a temp name: the next writer removes it. */
+    char extra[600];
+    snprintf(extra, sizeof extra, "%.*s/.fail.h5.00beef.tmp",
+             (int)(strrchr(path, '/') - path), path);
+    TH_EQ(t, link(path, extra), 0);
+    TH_EQ(t, count_temps(path), 1);
+    TH_EQ(t, ss_begin(path, "pca", SS_CREATE_NO, 0, &s, &e), 0);
+    ss_close(s);
+    TH_EQ(t, count_temps(path), 0);
+    TH_CHECK(t, file_size(path) > 0);
+
     /* A failed creating transaction leaves no file at all. */
     char p2[512];
     fresh(p2, sizeof p2, "fail_new.h5");
@@ -1136,8 +1148,81 @@ static void test_up_to_date(th_state *t)
     TH_EQ(t, up_to_date(path, &q), 0);
 }
 
+/* "test_session bench FILE": time the transactions of a realistic
+ * session (2 min at 240 Hz: N = 28800 frames) and print the figures. */
+static double mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int bench(const char *path)
+{
+    enum { N = 28800 };
+    bf_err e;
+    ss_file *s;
+    bf_err_clear(&e);
+    unlink(path);
+    double *q = malloc((size_t)N * 23 * 4 * sizeof *q);
+    double *a = malloc((size_t)45 * N * sizeof *a);
+    for (size_t i = 0; i < (size_t)N * 23 * 4; i++)
+        q[i] = sin(1e-3 * (double)i);
+    for (size_t i = 0; i < (size_t)45 * N; i++)
+        a[i] = 0.3 * sin(2 * BF_PI * 0.7 * (double)(i % N) / 240.0 +
+                         (double)(i / N));
+    size_t d3[3] = {N, 23, 4};
+    double t0 = mono_s();
+    int rc = ss_begin(path, "xsens", SS_CREATE_YES, 0, &s, &e);
+    if (!rc) rc = ss_write(s, "/xsens/orientation", 3, d3, q, "1", &e);
+    d3[2] = 3;
+    if (!rc) rc = ss_write(s, "/xsens/position", 3, d3, q, "m", &e);
+    if (!rc) rc = ss_commit(s, "bench", &e);
+    ss_close(s);
+    double t1 = mono_s();
+    if (!rc) rc = ss_begin(path, "euler", SS_CREATE_NO, 0, &s, &e);
+    if (!rc) rc = ss_write_matrix(s, "/euler/angles", 45, N, a, "rad", &e);
+    if (!rc) rc = ss_commit(s, "bench", &e);
+    ss_close(s);
+    double t2 = mono_s();
+    uint64_t h = 0;
+    size_t r, c;
+    double *back = NULL;
+    if (!rc) rc = ss_begin(path, "pca", SS_CREATE_NO, 0, &s, &e);
+    double t3 = mono_s();
+    if (!rc) rc = ss_read_matrix(s, "/euler/angles", 45, N, &r, &c, &back, &e);
+    double t4 = mono_s();
+    if (!rc) rc = ss_hash_dataset(s, "/euler/angles", &h, &e);
+    double t5 = mono_s();
+    if (!rc) rc = ss_write_matrix(s, "/pca/pc", 45, 45, a, "1", &e);
+    if (!rc) rc = ss_commit(s, "bench", &e);
+    ss_close(s);
+    double t6 = mono_s();
+    free(back);
+    free(q);
+    free(a);
+    if (rc) {
+        fprintf(stderr, "bench: %s\n", e.msg);
+        return 1;
+    }
+    double raw = ((double)N * 23 * 7 + 45.0 * N) * 8 / 1e6;
+    printf("session bench, N = %d frames (%.1f MB of doubles), file %.1f MB\n",
+           N, raw, (double)file_size(path) / 1e6);
+    printf("  create + write /xsens (%.1f MB):   %.3f s\n",
+           (double)N * 23 * 7 * 8 / 1e6, t1 - t0);
+    printf("  commit /euler 45 x N (%.1f MB):    %.3f s\n", 45.0 * N * 8 / 1e6,
+           t2 - t1);
+    printf("  begin pca (copy /xsens, /euler):   %.3f s\n", t3 - t2);
+    printf("  read /euler/angles:                %.3f s\n", t4 - t3);
+    printf("  hash /euler/angles:                %.3f s\n", t5 - t4);
+    printf("  write /pca + commit:               %.3f s\n", t6 - t5);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 3 && !strcmp(argv[1], "bench"))
+        return bench(argv[2]);
     if (argc == 5 && !strcmp(argv[1], "child"))
         return child_main(argv[2], argv[3], atoi(argv[4]));
     th_state t = TH_INIT("test_session");
