@@ -6,8 +6,12 @@ meaning: One Xsens MVN recording, segment kinematics as MVN exported them.
 
 attributes:
   - name: mvnx_version
+    dtype: float64
+    meaning: Format version of the source, a number (MVNX 3 or 4; for a CSV
+      the config's xsens2h5.csv_version).
+  - name: source_format
     dtype: string
-    meaning: MVNX format version of the source file (mvnx@version).
+    meaning: '"mvnx" or "csv" (the quaternion sheet exported by MVN).'
   - name: frame_rate
     dtype: float64
     units: Hz
@@ -20,6 +24,10 @@ attributes:
     dtype: string
     optional: true
     meaning: MVN software version that exported the file.
+  - name: mvn_build
+    dtype: string
+    optional: true
+    meaning: MVN build string (mvn@build).
   - name: subject_label
     dtype: string
     optional: true
@@ -32,6 +40,15 @@ attributes:
     dtype: string
     optional: true
     meaning: The file's free-text comment, kept opaque.
+  - name: subject_comment
+    dtype: string
+    optional: true
+    meaning: The subject's free-text comment, kept opaque.
+  - name: n_missing_frames
+    dtype: float64
+    optional: true
+    meaning: Frames missing from the index sequence (only when the config
+      allows gaps).
 
 datasets:
   - path: /xsens/orientation
@@ -39,6 +56,7 @@ datasets:
     shape: [N, 23, 4]
     dtype: float64
     units: "1"
+    scales: [time, segment_names, ~]
     meaning: Segment orientation quaternions, scalar first, segment -> global
       (MVN's Z-up global frame), frame x segment x (q0 q1 q2 q3).
   - path: /xsens/position
@@ -46,7 +64,10 @@ datasets:
     shape: [N, 23, 3]
     dtype: float64
     units: m
-    meaning: Segment origin positions in the global frame.
+    scales: [time, segment_names, ~]
+    optional: true
+    meaning: Segment origin positions in the global frame (absent for a CSV
+      source, which has none).
   - path: /xsens/time
     producer: xsens2h5
     shape: [N]
@@ -59,7 +80,9 @@ datasets:
     shape: [N]
     dtype: float64
     units: ms
-    meaning: The frames' raw `time` attribute (ms since the start).
+    optional: true
+    meaning: The frames' raw `time` attribute (ms since the start; MVNX
+      only).
   - path: /xsens/epoch_ms
     producer: xsens2h5
     shape: [N]
@@ -98,6 +121,7 @@ datasets:
     shape: [N, 22, 3]
     dtype: float64
     units: deg
+    scales: [time, joint_names, ~]
     optional: true
     meaning: MVN's own joint angles (jointAngle, ZXY Euler, degrees) when
       the file has them; kept for comparison, not used downstream.

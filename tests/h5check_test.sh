@@ -44,7 +44,7 @@ bad sym; sed -i '/path: \/euler\/heading/,/meaning/ s/shape: \[N\]/shape: [M]/' 
 made sym
 t_grep "inconsistent N named" "/euler/heading: dimension 0 is 6, but N = 5 in /euler/" "$T_LOG"
 
-bad rank; sed -i 's/shape: \[N, 23, 3\]/shape: [N, 69]/' "$T/s_rank/xsens2h5.yaml"
+bad rank; sed -i '/path: \/xsens\/position/,/meaning/ {s/shape: \[N, 23, 3\]/shape: [N, 69]/; /scales:/d}' "$T/s_rank/xsens2h5.yaml"
 made rank
 t_grep "wrong rank named" "/xsens/position: rank 2, schema says 3" "$T_LOG"
 
@@ -61,9 +61,9 @@ bad missing; sed -i '/path: \/euler\/heading/,$d' "$T/s_missing/euler.yaml"
 made missing
 t_grep "missing dataset named" "/euler/heading: missing \(required by .*euler.yaml\)" "$T_LOG"
 
-bad attr; sed -i '/name: mvnx_version/,/meaning/d' "$T/s_attr/xsens2h5.yaml"
+bad attr; sed -i '/name: frame_rate/,/meaning/d' "$T/s_attr/xsens2h5.yaml"
 made attr
-t_grep "missing group attribute" "/xsens: attribute 'mvnx_version' is missing" "$T_LOG"
+t_grep "missing group attribute" "/xsens: attribute 'frame_rate' is missing" "$T_LOG"
 
 bad group; printf 'stage: foo\ngroup: /foo\ndatasets:\n  - path: /foo/x\n    shape: [3]\n    dtype: float64\n    units: m\n' > "$T/s_group/foo.yaml"
 made group
@@ -86,5 +86,11 @@ echo "not hdf5" > "$T/text.h5"
 t_code 65 "not HDF5" "$H" "$T/text.h5" $S
 t_grep "not HDF5 named" "text.h5: not an HDF5 file" "$T_LOG"
 t_code 64 "usage" "$H"
+
+# Real imports conform to the schema (the producer and the schema agree).
+for f in fullbody_v3_240hz_4frames upperbody_v4_60hz; do
+    t_ok "import $f" "$BF_BIN/xsens2h5" "$BF_TESTDATA/mvnx/$f.mvnx" "$T/$f.h5"
+    t_ok "$f conforms" "$H" "$T/$f.h5" $S
+done
 t_ok "help" "$H" --help
 t_done
