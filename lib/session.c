@@ -1703,6 +1703,9 @@ int ss_attach_scale(ss_file *s, const char *dset, unsigned dim,
     if (rc)
         return rc;
     const char *sd = strrchr(dset, '/'), *ss = strrchr(scale, '/');
+    if (!strcmp(dset, scale))
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: cannot be its own "
+                       "dimension scale", s->path, dset);
     if (sd - dset != ss - scale || strncmp(dset, scale, (size_t)(sd - dset)))
         return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: dimension scale %s must "
                        "be in the same group", s->path, dset, scale);

@@ -1,6 +1,6 @@
 # schema/euler.yaml - /euler: the 45 joint angles of the skeleton model
 # (model.md), the data matrix of the paper.  N = number of frames.
-stage: euler
+producer: euler
 group: /euler
 meaning: Joint angles of the 16-segment, 45-DOF model and the pelvis motion
   in the inertial frame.

@@ -67,31 +67,43 @@ provenance_attributes:
 
 # Format of a per-stage schema file schema/<stage>.yaml:
 #
-#   stage: euler            # program that writes the group
-#   group: /euler           # the group it writes
-#   meaning: ...
-#   attributes:             # group attributes besides the provenance ones
-#     - name: frame_rate
+#   group: /euler           # the top-level group the stage writes
+#   producer: euler         # program that writes it ("stage:" also read)
+#   meaning: ...            # optional
+#   reads: [...]            # optional, documentation: inputs it reads
+#   config: {...}           # optional, documentation: its config keys
+#   attributes:             # besides the provenance attributes
+#     - path: /pca@rank     # OBJECT@NAME: OBJECT is the group or an object
+#                           # in it, may contain <placeholders>
 #       dtype: float64      # float64 float32 int64 int32 string
-#       units: Hz           # optional, for numbers
+#       units: Hz           # optional
+#       pattern: '^...$'    # optional, POSIX ERE a string must match
+#       value: 1            # optional, the integer value required
+#       shape: [H]          # optional: a 1-D array (default: one value)
 #       optional: true      # default false
 #       meaning: ...
+#     (- name: frame_rate   # same as path: <group>@frame_rate)
 #   datasets:
-#     - path: /euler/angles # may contain <placeholders> matching one path
-#                           # component: /sim/runs/<run>/angles
-#       producer: euler
-#       shape: [45, N]      # integers, or symbols: a symbol has one value
-#                           # across the group's datasets that share the
-#                           # same placeholder values
+#     - path: /euler/angles # may contain <placeholders>, each matching one
+#                           # path component: /dofrank/<name>/err
+#       shape: [45, N]      # integers; identifiers are symbols: one value
+#                           # across the group's placeholder-free datasets,
+#                           # else per placeholder instance; any other text
+#                           # ("L/2 + 1") documents the length only
 #       dtype: float64
-#       units: rad          # required for numeric datasets
+#       units: rad          # must equal the `units` attribute; if absent,
+#                           # a numeric dataset still needs some units
 #       scales: [dof_names, time]   # optional: per dimension, the sibling
 #                           # dataset attached as its dimension scale, or ~
+#       dims: [dof, time]   # optional, documentation: axis names
 #       optional: false     # default false; a placeholder path that is
 #                           # not optional must match at least once
+#       producer: euler     # optional
 #       meaning: ...
 #
-# h5check verifies that every group of the file has a schema, every
-# dataset and group attribute is declared, shapes, dtypes, units and
-# scales match, and the provenance attributes are present with
+# An object matched by several patterns takes the most specific one
+# (fewest placeholders).  h5check verifies that every group of the file has
+# a schema, every dataset, group and attribute is declared (datasets may
+# always carry `units` and the dimension-scale attributes), shapes, dtypes,
+# units and scales match, and the provenance attributes are present with
 # complete = 1.

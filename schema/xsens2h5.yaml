@@ -1,50 +1,50 @@
 # schema/xsens2h5.yaml - /xsens: the MVNX recording imported as is
 # (xsens.md).  N = number of normal frames (calibration frames excluded).
-stage: xsens2h5
+producer: xsens2h5
 group: /xsens
 meaning: One Xsens MVN recording, segment kinematics as MVN exported them.
 
 attributes:
-  - name: mvnx_version
+  - path: /xsens@mvnx_version
     dtype: float64
     meaning: Format version of the source, a number (MVNX 3 or 4; for a CSV
       the config's xsens2h5.csv_version).
-  - name: source_format
+  - path: /xsens@source_format
     dtype: string
     meaning: '"mvnx" or "csv" (the quaternion sheet exported by MVN).'
-  - name: frame_rate
+  - path: /xsens@frame_rate
     dtype: float64
     units: Hz
     meaning: Frame rate of the recording (subject@frameRate).
-  - name: configuration
+  - path: /xsens@configuration
     dtype: string
     optional: true
     meaning: Suit configuration, e.g. FullBody, UpperBody.
-  - name: mvn_version
+  - path: /xsens@mvn_version
     dtype: string
     optional: true
     meaning: MVN software version that exported the file.
-  - name: mvn_build
+  - path: /xsens@mvn_build
     dtype: string
     optional: true
     meaning: MVN build string (mvn@build).
-  - name: subject_label
+  - path: /xsens@subject_label
     dtype: string
     optional: true
     meaning: subject@label.
-  - name: rec_date
+  - path: /xsens@rec_date
     dtype: string
     optional: true
     meaning: Recording date as written in the file.
-  - name: comment
+  - path: /xsens@comment
     dtype: string
     optional: true
     meaning: The file's free-text comment, kept opaque.
-  - name: subject_comment
+  - path: /xsens@subject_comment
     dtype: string
     optional: true
     meaning: The subject's free-text comment, kept opaque.
-  - name: n_missing_frames
+  - path: /xsens@n_missing_frames
     dtype: float64
     optional: true
     meaning: Frames missing from the index sequence (only when the config

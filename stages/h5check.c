@@ -28,6 +28,7 @@
 #define HC_MAXDIM 8
 
 typedef struct hc_attr {
+    char *obj;  /* object pattern ("/pca/coherence"); NULL = stage group */
     char *name, *dtype, *units, *pattern;
     int optional, has_value, is_array;
     long long value;
@@ -173,9 +174,9 @@ static int check_dtype(hc_yaml *y, yaml_node_t *n, const char *dt)
 
 static int load_attrs(hc_yaml *y, yaml_node_t *seq, hc_attr **out, size_t *n)
 {
-    static const char *const keys[] = {"name", "dtype", "units", "pattern",
-                                       "value", "optional", "shape",
-                                       "meaning", NULL};
+    static const char *const keys[] = {"name", "path", "dtype", "units",
+                                       "pattern", "value", "optional",
+                                       "shape", "meaning", NULL};
     *out = NULL;
     *n = 0;
     if (!seq)
@@ -192,7 +193,20 @@ static int load_attrs(hc_yaml *y, yaml_node_t *seq, hc_attr **out, size_t *n)
         *n = i + 1;
         if (ykeys(y, m, keys))
             return y->e->code;
-        a->name = ystr(y, m, "name", 1);
+        if (yget(y, m, "path")) { /* "OBJECT@NAME" */
+            char *pa = ystr(y, m, "path", 1), *at = pa ? strchr(pa, '@') : 0;
+            if (!at || at == pa || !at[1] || strchr(at + 1, '@')) {
+                yfail(y, m, "attribute path '%s' is not OBJECT@NAME",
+                      pa ? pa : "?");
+                free(pa);
+                return y->e->code;
+            }
+            *at = '\0';
+            a->obj = pa;
+            a->name = bf_strdup(at + 1);
+        } else {
+            a->name = ystr(y, m, "name", 1);
+        }
         a->dtype = ystr(y, m, "dtype", 1);
         a->units = ystr(y, m, "units", 0);
         a->pattern = ystr(y, m, "pattern", 0);
@@ -212,7 +226,7 @@ static int load_attrs(hc_yaml *y, yaml_node_t *seq, hc_attr **out, size_t *n)
 static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
 {
     static const char *const keys[] = {"path", "producer", "shape", "dtype",
-                                       "units", "scales", "optional",
+                                       "units", "scales", "dims", "optional",
                                        "meaning", NULL};
     if (!seq)
         return 0;
@@ -238,8 +252,6 @@ static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
         if (strncmp(d->path, st->group, g) || d->path[g] != '/')
             return yfail(y, m, "path %s is outside the stage's group",
                          d->path);
-        if (strcmp(d->dtype, "string") && !d->units)
-            return yfail(y, m, "numeric dataset %s needs units", d->path);
         yaml_node_t *sh = yget(y, m, "shape");
         if (!sh || sh->type != YAML_SEQUENCE_NODE)
             return yfail(y, sh ? sh : m, "%s: shape must be a list",
@@ -304,7 +316,8 @@ static int load_file(const char *path, hc_schema *s, int is_session,
             rc = e->code;
         goto done;
     }
-    static const char *const keys[] = {"stage", "group", "meaning",
+    static const char *const keys[] = {"stage", "producer", "group",
+                                       "meaning", "reads", "config",
                                        "attributes", "datasets", NULL};
     s->stages = bf_realloc(s->stages, (s->nstages + 1) * sizeof *s->stages);
     hc_stage *st = &s->stages[s->nstages++];
@@ -314,7 +327,8 @@ static int load_file(const char *path, hc_schema *s, int is_session,
         rc = e->code;
         goto done;
     }
-    st->stage = ystr(&y, root, "stage", 1);
+    st->stage = ystr(&y, root, yget(&y, root, "producer") ? "producer"
+                                                          : "stage", 1);
     st->group = ystr(&y, root, "group", 1);
     if (e->code) {
         rc = e->code;
@@ -326,6 +340,13 @@ static int load_file(const char *path, hc_schema *s, int is_session,
     if (!rc)
         rc = load_attrs(&y, yget(&y, root, "attributes"), &st->attrs,
                         &st->nattrs);
+    for (size_t i = 0; i < st->nattrs && !rc; i++) {
+        const char *o = st->attrs[i].obj;
+        size_t g = strlen(st->group);
+        if (o && (strncmp(o, st->group, g) || (o[g] && o[g] != '/')))
+            rc = yfail(&y, root, "attribute of %s is outside the stage's "
+                       "group", o);
+    }
     if (!rc)
         rc = load_dsets(&y, yget(&y, root, "datasets"), st);
 done:
@@ -393,6 +414,7 @@ static int load_schema(const char *dir, hc_schema *s, bf_err *e)
 static void free_attrs(hc_attr *a, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
+        free(a[i].obj);
         free(a[i].name);
         free(a[i].dtype);
         free(a[i].units);
@@ -485,14 +507,27 @@ done:
     return rc;
 }
 
-/* Check the declared attributes of obj (named `where` in messages) and
- * that it has no undeclared ones (`also` are declared too). */
+/* Attributes every dataset may carry without a declaration: its units
+ * (checked against the dataset's entry) and HDF5 dimension-scale
+ * bookkeeping. */
+static int standard_attr(const char *name)
+{
+    static const char *const std[] = {"units", "CLASS", "NAME",
+                                      "DIMENSION_LIST", "REFERENCE_LIST",
+                                      NULL};
+    for (int i = 0; std[i]; i++)
+        if (!strcmp(name, std[i]))
+            return 1;
+    return 0;
+}
+
+/* Check obj's declared attributes (named `where` in messages) and that it
+ * has no undeclared ones (standard ones allowed on datasets). */
 static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
-                        const hc_attr *decl, size_t n, const hc_attr *also,
-                        size_t nalso)
+                        const hc_attr *const *decl, size_t n, int dataset)
 {
     for (size_t i = 0; i < n; i++) {
-        const hc_attr *d = &decl[i];
+        const hc_attr *d = decl[i];
         if (H5Aexists(obj, d->name) <= 0) {
             if (!d->optional)
                 problem(c, where, "attribute '%s' is missing", d->name);
@@ -536,11 +571,9 @@ static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
         if (H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, name,
                                sizeof name, H5P_DEFAULT) < 0)
             continue;
-        int known = 0;
+        int known = dataset && standard_attr(name);
         for (size_t j = 0; j < n && !known; j++)
-            known = !strcmp(decl[j].name, name);
-        for (size_t j = 0; j < nalso && !known; j++)
-            known = !strcmp(also[j].name, name);
+            known = !strcmp(decl[j]->name, name);
         if (!known)
             problem(c, where, "attribute '%s' is not in the schema", name);
     }
@@ -584,7 +617,14 @@ static void bind_dim(hc_ctx *c, const char *path, int dim, const char *sym,
 {
     size_t k = strlen(sym) + strlen(scope) + 2;
     char *key = bf_malloc(k);
-    snprintf(key, k, "%s|%s", sym, scope);
+    /* A symbol bound outside placeholders holds everywhere in the group
+     * (such datasets are checked first); otherwise per instance. */
+    snprintf(key, k, "%s|", sym);
+    int global = 0;
+    for (size_t i = 0; i < c->nbinds && !global; i++)
+        global = !strcmp(c->binds[i].key, key);
+    if (!global)
+        snprintf(key, k, "%s|%s", sym, scope);
     for (size_t i = 0; i < c->nbinds; i++) {
         if (strcmp(c->binds[i].key, key))
             continue;
@@ -598,6 +638,18 @@ static void bind_dim(hc_ctx *c, const char *path, int dim, const char *sym,
     c->binds[c->nbinds].key = key;
     c->binds[c->nbinds].from = bf_strdup(path);
     c->binds[c->nbinds++].value = v;
+}
+
+/* A symbolic dimension: an identifier ("N", "n_runs"). */
+static int is_symbol(const char *v)
+{
+    if (!((*v >= 'A' && *v <= 'Z') || (*v >= 'a' && *v <= 'z') || *v == '_'))
+        return 0;
+    for (; *v; v++)
+        if (!((*v >= 'A' && *v <= 'Z') || (*v >= 'a' && *v <= 'z') ||
+              (*v >= '0' && *v <= '9') || *v == '_'))
+            return 0;
+    return 1;
 }
 
 static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
@@ -625,15 +677,17 @@ static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
                 if ((long long)dims[i] != want)
                     problem(c, path, "dimension %d is %llu, schema says %lld",
                             i, (unsigned long long)dims[i], want);
-            } else {
+            } else if (is_symbol(d->shape[i])) {
                 bind_dim(c, path, i, d->shape[i], scope, (long long)dims[i]);
-            }
+            } /* other expressions ("L/2 + 1") document only */
         }
     }
     char units[256];
     int has_units = H5Aexists(ds, "units") > 0;
     hid_t ua = has_units ? H5Aopen(ds, "units", H5P_DEFAULT) : -1;
-    if (d->units) {
+    if (!d->units && strcmp(d->dtype, "string") && !has_units) {
+        problem(c, path, "numeric dataset without a units attribute");
+    } else if (d->units) {
         if (!has_units)
             problem(c, path, "no units attribute (schema says '%s')",
                     d->units);
@@ -681,46 +735,104 @@ static herr_t collect(hid_t o, const char *name, const H5O_info_t *info,
     return 0;
 }
 
+/* Check the attributes of one object of a stage group against the
+ * declarations whose object pattern matches it (plus the provenance
+ * attributes on the group itself). */
+static int placeholders(const char *pat)
+{
+    int n = 0;
+    for (; *pat; pat++)
+        n += *pat == '<';
+    return n;
+}
+
+/* The declarations that apply to an object are those of its most specific
+ * matching pattern (fewest placeholders): /dofrank/<name>@kind is not an
+ * attribute of /dofrank/time when /dofrank/time is declared itself. */
+static void check_obj_attrs(hc_ctx *c, hid_t fid, const hc_schema *s,
+                            const hc_stage *st, const char *path, int dataset)
+{
+    size_t n = 0;
+    const hc_attr **decl = bf_calloc(s->nprov + st->nattrs + 1, sizeof *decl);
+    int is_group = !strcmp(path, st->group), best = 1 << 20;
+    for (size_t i = 0; i < st->ndsets; i++)
+        if (match(st->dsets[i].path, path, 0, NULL, 0) &&
+            placeholders(st->dsets[i].path) < best)
+            best = placeholders(st->dsets[i].path);
+    for (size_t i = 0; i < st->nattrs; i++) {
+        const char *o = st->attrs[i].obj;
+        if (o && match(o, path, 0, NULL, 0) && placeholders(o) < best)
+            best = placeholders(o);
+    }
+    for (size_t i = 0; i < s->nprov && is_group; i++)
+        decl[n++] = &s->prov[i];
+    for (size_t i = 0; i < st->nattrs; i++) {
+        const char *o = st->attrs[i].obj;
+        if (o ? match(o, path, 0, NULL, 0) && placeholders(o) == best
+              : is_group)
+            decl[n++] = &st->attrs[i];
+    }
+    hid_t o = H5Oopen(fid, path, H5P_DEFAULT);
+    if (o >= 0) {
+        check_attrs(c, o, path, decl, n, dataset);
+        H5Oclose(o);
+    }
+    free(decl);
+}
+
+static int has_placeholder(const char *pat)
+{
+    return strchr(pat, '<') != NULL;
+}
+
 static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
                         hc_stage *st)
 {
     hid_t g = H5Gopen2(fid, st->group, H5P_DEFAULT);
     hc_objs objs = {0, NULL, NULL};
-    size_t na = s->nprov + st->nattrs;
-    hc_attr *all = bf_calloc(na ? na : 1, sizeof *all);
-    if (s->nprov)
-        memcpy(all, s->prov, s->nprov * sizeof *all);
-    if (st->nattrs)
-        memcpy(all + s->nprov, st->attrs, st->nattrs * sizeof *all);
-    check_attrs(c, g, st->group, all, na, NULL, 0);
-    free(all);
+    char path[1024], scope[512];
     for (size_t i = 0; i < c->nbinds; i++) { /* symbols are per group */
         free(c->binds[i].key);
         free(c->binds[i].from);
     }
     c->nbinds = 0;
+    check_obj_attrs(c, fid, s, st, st->group, 0);
     H5Ovisit2(g, H5_INDEX_NAME, H5_ITER_INC, collect, &objs, H5O_INFO_BASIC);
-    for (size_t i = 0; i < objs.n; i++) {
-        char path[1024], scope[512];
-        snprintf(path, sizeof path, "%s/%s", st->group, objs.name[i]);
-        int found = 0;
-        for (size_t j = 0; j < st->ndsets && !found; j++) {
-            hc_dset *d = &st->dsets[j];
-            if (objs.type[i] == H5O_TYPE_DATASET &&
-                match(d->path, path, 0, scope, sizeof scope)) {
-                check_dataset(c, fid, path, d, scope);
-                found = 1;
-            } else if (objs.type[i] == H5O_TYPE_GROUP &&
-                       match(d->path, path, 1, NULL, 0)) {
-                found = 1;
+    /* Pass 0: datasets of placeholder-free entries (they bind symbols for
+     * the whole group); pass 1: the rest, groups and undeclared objects. */
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t i = 0; i < objs.n; i++) {
+            snprintf(path, sizeof path, "%s/%s", st->group, objs.name[i]);
+            int found = 0, dset = objs.type[i] == H5O_TYPE_DATASET;
+            hc_dset *best = NULL;
+            for (size_t j = 0; j < st->ndsets; j++) {
+                hc_dset *d = &st->dsets[j];
+                if (dset && match(d->path, path, 0, NULL, 0) &&
+                    (!best || placeholders(d->path) < placeholders(best->path)))
+                    best = d;
+                else if (!dset && match(d->path, path, 1, NULL, 0))
+                    found = 1;
             }
+            if (best) {
+                found = 1;
+                match(best->path, path, 0, scope, sizeof scope);
+                if (pass == has_placeholder(best->path))
+                    check_dataset(c, fid, path, best, scope);
+            }
+            for (size_t j = 0; j < st->nattrs && !found && !dset; j++)
+                found = st->attrs[j].obj &&
+                        match(st->attrs[j].obj, path, 0, NULL, 0);
+            if (pass == 0)
+                continue;
+            if (!found)
+                problem(c, path, "%s is not in the schema (%s)",
+                        dset ? "dataset" : "group", st->file);
+            else
+                check_obj_attrs(c, fid, s, st, path, dset);
         }
-        if (!found)
-            problem(c, path, "%s is not in the schema (%s)",
-                    objs.type[i] == H5O_TYPE_GROUP ? "group" : "dataset",
-                    st->file);
-        free(objs.name[i]);
     }
+    for (size_t i = 0; i < objs.n; i++)
+        free(objs.name[i]);
     free(objs.name);
     free(objs.type);
     for (size_t j = 0; j < st->ndsets; j++)
@@ -804,7 +916,8 @@ static int template_group(const char *out, const hc_stage *st, bf_err *e)
             free(v);
         } else if (!strcmp(d->dtype, "float64") && d->rank <= 3) {
             double *v = bf_calloc(total ? total : 1, sizeof *v);
-            rc = ss_write(f, path, d->rank, dims, v, d->units, e);
+            rc = ss_write(f, path, d->rank, dims, v,
+                          d->units ? d->units : "1", e);
             free(v);
         } else {
             rc = bf_fail(e, BF_EX_SOFTWARE, "%s: %s: --template cannot write "
@@ -825,10 +938,11 @@ static int template_group(const char *out, const hc_stage *st, bf_err *e)
     }
     for (size_t i = 0; i < st->nattrs && rc == 0; i++) {
         const hc_attr *a = &st->attrs[i];
+        instance(a->obj ? a->obj : st->group, path, sizeof path);
         if (!strcmp(a->dtype, "string"))
-            rc = ss_write_attr_string(f, st->group, a->name, "example", e);
+            rc = ss_write_attr_string(f, path, a->name, "example", e);
         else if (!strcmp(a->dtype, "float64"))
-            rc = ss_write_attr_double(f, st->group, a->name, 1.0, e);
+            rc = ss_write_attr_double(f, path, a->name, 1.0, e);
         else
             rc = bf_fail(e, BF_EX_SOFTWARE, "%s: attribute %s: --template "
                          "cannot write %s", st->file, a->name, a->dtype);
@@ -960,7 +1074,11 @@ int main(int argc, char **argv)
         goto done;
     }
     hid_t root = H5Gopen2(fid, "/", H5P_DEFAULT);
-    check_attrs(&c, root, "/", s.root, s.nroot, NULL, 0);
+    const hc_attr **rdecl = bf_calloc(s.nroot + 1, sizeof *rdecl);
+    for (size_t i = 0; i < s.nroot; i++)
+        rdecl[i] = &s.root[i];
+    check_attrs(&c, root, "/", rdecl, s.nroot, 0);
+    free(rdecl);
     H5Literate(root, H5_INDEX_NAME, H5_ITER_INC, NULL, collect_link, &top);
     H5Gclose(root);
     for (size_t i = 0; i < top.n; i++) {

@@ -9,7 +9,7 @@ S=schema
 t_ok "template from the schema" "$H" --template "$T/good.h5" $S
 t_ok "template conforms" "$H" "$T/good.h5" $S
 t_grep "summary names groups and datasets" \
-    "good.h5: conforms to the schema \(2 groups, 1[0-9] datasets\)" "$T_LOG"
+    "good.h5: conforms to the schema \([0-9]+ groups, [0-9]+ datasets\)" "$T_LOG"
 t_code 73 "template refuses to overwrite" "$H" --template "$T/good.h5" $S
 
 # bad NAME: copy the schema to $T/s_NAME for editing.
@@ -61,13 +61,55 @@ bad missing; sed -i '/path: \/euler\/heading/,$d' "$T/s_missing/euler.yaml"
 made missing
 t_grep "missing dataset named" "/euler/heading: missing \(required by .*euler.yaml\)" "$T_LOG"
 
-bad attr; sed -i '/name: frame_rate/,/meaning/d' "$T/s_attr/xsens2h5.yaml"
+bad attr; sed -i '/path: \/xsens@frame_rate/,/meaning/d' "$T/s_attr/xsens2h5.yaml"
 made attr
 t_grep "missing group attribute" "/xsens: attribute 'frame_rate' is missing" "$T_LOG"
 
-bad group; printf 'stage: foo\ngroup: /foo\ndatasets:\n  - path: /foo/x\n    shape: [3]\n    dtype: float64\n    units: m\n' > "$T/s_group/foo.yaml"
+bad group; printf 'producer: foo\ngroup: /foo\ndatasets:\n  - path: /foo/x\n    shape: [3]\n    dtype: float64\n    units: m\n' > "$T/s_group/foo.yaml"
 made group
 t_grep "unknown group named" "/foo: no schema describes this group" "$T_LOG"
+
+# Attributes of datasets and of placeholder groups; the most specific
+# pattern wins (/runs/ref is a declared dataset, not a <run> group).
+bad runs; cat > "$T/s_runs/runs.yaml" <<'YAML'
+producer: runs
+group: /runs
+datasets:
+  - path: /runs/time
+    shape: [N]
+    dtype: float64
+    units: s
+  - path: /runs/ref
+    shape: [N]
+    dtype: float64
+    units: rad
+    scales: [time]
+  - path: /runs/ref2
+    shape: [N]
+    dtype: float64
+    units: rad
+  - path: /runs/<run>/err
+    shape: [J, N]
+    dtype: float64
+    units: rad
+attributes:
+  - path: /runs/<run>@kind
+    dtype: string
+  - path: /runs/time@origin
+    dtype: string
+YAML
+rm -f "$T/runs.h5"
+t_ok "template with placeholders" "$H" --template "$T/runs.h5" "$T/s_runs"
+t_ok "placeholders conform" "$H" "$T/runs.h5" "$T/s_runs"
+sed -i '/path: \/runs\/time@origin/,+1d' "$T/s_runs/runs.yaml"
+t_code 65 "undeclared dataset attribute" "$H" "$T/runs.h5" "$T/s_runs"
+t_grep "undeclared dataset attribute named" "/runs/time: attribute 'origin' is not in the schema" "$T_LOG"
+sed -i 's/shape: \[J, N\]/shape: [J, M]/' "$T/s_runs/runs.yaml"
+rm -f "$T/runs2.h5"
+t_ok "template with M" "$H" --template "$T/runs2.h5" "$T/s_runs"
+sed -i 's/shape: \[J, M\]/shape: [J, N]/' "$T/s_runs/runs.yaml"
+t_code 65 "placeholder dims tied to the group's N" "$H" "$T/runs2.h5" "$T/s_runs"
+t_grep "per-run N checked against /runs/time" "/runs/example/err: dimension 1 is 7, but N = 5 in /runs/" "$T_LOG"
 
 # Provenance: checked against a schema asking for more than the file has.
 bad prov; sed -i 's/^    value: 1$/    value: 2/' "$T/s_prov/session.yaml"
