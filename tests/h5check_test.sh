@@ -40,7 +40,7 @@ bad shape; sed -i 's/shape: \[N, 3\]/shape: [N, 4]/' "$T/s_shape/euler.yaml"
 made shape
 t_grep "wrong shape named" "/euler/angular_velocity: dimension 1 is 4, schema says 3" "$T_LOG"
 
-bad sym; sed -i '/path: \/euler\/heading/,/meaning/ s/shape: \[N\]/shape: [M]/' "$T/s_sym/euler.yaml"
+bad sym; sed -i '/path: \/euler\/heading$/,/meaning/ { s/shape: \[N\]/shape: [M]/; /scales:/d; }' "$T/s_sym/euler.yaml"
 made sym
 t_grep "inconsistent N named" "/euler/heading: dimension 0 is 6, but N = 5 in /euler/" "$T_LOG"
 
