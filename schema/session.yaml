@@ -13,6 +13,8 @@
 #   matrix is 45 rows (DOFs) x N columns (frames).  45-DOF axes carry the
 #   DOF labels as a dimension scale (a sibling string dataset, usually
 #   `dof_names`); time axes carry a `time` dimension scale (seconds).
+# * A dataset may carry a one-line `description` attribute (what it is, for
+#   a reader in HDFView or h5py).
 # * Strings are variable-length UTF-8.  String attributes are scalar.
 # * Object timestamps are not stored, so identical content gives identical
 #   bytes; large datasets are chunked (whole rows where they fit in
@@ -104,6 +106,6 @@ provenance_attributes:
 # An object matched by several patterns takes the most specific one
 # (fewest placeholders).  h5check verifies that every group of the file has
 # a schema, every dataset, group and attribute is declared (datasets may
-# always carry `units` and the dimension-scale attributes), shapes, dtypes,
+# always carry `units`, `description` and the dimension-scale attributes), shapes, dtypes,
 # units and scales match, and the provenance attributes are present with
 # complete = 1.

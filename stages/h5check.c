@@ -508,13 +508,13 @@ done:
 }
 
 /* Attributes every dataset may carry without a declaration: its units
- * (checked against the dataset's entry) and HDF5 dimension-scale
- * bookkeeping. */
+ * (checked against the dataset's entry), a one-line `description`, and
+ * HDF5 dimension-scale bookkeeping. */
 static int standard_attr(const char *name)
 {
-    static const char *const std[] = {"units", "CLASS", "NAME",
-                                      "DIMENSION_LIST", "REFERENCE_LIST",
-                                      NULL};
+    static const char *const std[] = {"units", "description", "CLASS",
+                                      "NAME", "DIMENSION_LIST",
+                                      "REFERENCE_LIST", NULL};
     for (int i = 0; std[i]; i++)
         if (!strcmp(name, std[i]))
             return 1;

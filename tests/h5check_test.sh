@@ -129,10 +129,18 @@ t_code 65 "not HDF5" "$H" "$T/text.h5" $S
 t_grep "not HDF5 named" "text.h5: not an HDF5 file" "$T_LOG"
 t_code 64 "usage" "$H"
 
-# Real imports conform to the schema (the producer and the schema agree).
-for f in fullbody_v3_240hz_4frames upperbody_v4_60hz; do
-    t_ok "import $f" "$BF_BIN/xsens2h5" "$BF_TESTDATA/mvnx/$f.mvnx" "$T/$f.h5"
-    t_ok "$f conforms" "$H" "$T/$f.h5" $S
+# Real stage outputs conform to the schema (producers and schema agree).
+F=$T/fullbody.h5 U=$T/upperbody.h5
+t_ok "import full body" "$BF_BIN/xsens2h5" "$BF_TESTDATA/mvnx/fullbody_v3_240hz_4frames.mvnx" "$F"
+t_ok "import conforms" "$H" "$F" $S
+t_ok "euler" "$BF_BIN/euler" "$F"
+t_ok "import + euler conform" "$H" "$F" $S
+t_ok "import upper body" "$BF_BIN/xsens2h5" "$BF_TESTDATA/mvnx/upperbody_v4_60hz.mvnx" "$U"
+t_ok "euler (partial)" "$BF_BIN/euler" --set euler.allow_partial=true "$U"
+for st in pca similarity dofrank; do
+    if [ -x "$BF_BIN/$st" ]; then t_ok "$st" "$BF_BIN/$st" "$U"; fi
 done
+t_ok "the whole chain conforms" "$H" "$U" $S
+t_grep "all groups checked" "conforms to the schema \(5 groups" "$T_LOG"
 t_ok "help" "$H" --help
 t_done
