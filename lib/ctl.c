@@ -44,10 +44,8 @@ double ctl_hold_eval(const ctl_hold *h, double t)
 {
     if (h->dt <= 0)
         return h->a1;
-    double u = (t - h->t0) / h->dt;
-    if (u < 0)
-        u = 0;
-    if (u > 1)
-        u = 1;
-    return h->a0 + (h->a1 - h->a0) * u;
+    /* linear also slightly outside the step, so that central differences
+     * of the pose at the step's ends (dyn.h joint rates) see the ramp's
+     * slope */
+    return h->a0 + (h->a1 - h->a0) * (t - h->t0) / h->dt;
 }

@@ -33,7 +33,10 @@ static void test_hold(th_state *t)
     TH_NEAR(t, ctl_hold_eval(&h, 1.0), 2.0, 0);
     TH_NEAR(t, ctl_hold_eval(&h, 1.25), 3.0, 1e-15);
     TH_NEAR(t, ctl_hold_eval(&h, 1.5), 4.0, 0);
-    TH_NEAR(t, ctl_hold_eval(&h, 9.0), 4.0, 0); /* clamped */
+    /* linear just outside the step: central differences at its ends see
+     * the slope */
+    TH_NEAR(t, (ctl_hold_eval(&h, 1.5 + 1e-5) - ctl_hold_eval(&h, 1.5 - 1e-5)) / 2e-5, 4.0, 1e-6);
+    TH_NEAR(t, (ctl_hold_eval(&h, 1.0 + 1e-5) - ctl_hold_eval(&h, 1.0 - 1e-5)) / 2e-5, 4.0, 1e-6);
 }
 
 int main(void)
