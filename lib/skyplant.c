@@ -1,0 +1,130 @@
+/* skyplant.c - the skydiver as an fr_plant (see skyplant.h). */
+#include "skyplant.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const skp_output_names[] = {
+    "yaw_rate",         "roll_rate",        "pitch_rate",       "fall_rate",
+    "forward_velocity", "lateral_velocity", "horizontal_speed", NULL};
+
+const char *skp_output_units(int output)
+{
+    return output <= SKP_PITCH_RATE ? "rad/s" : "m/s";
+}
+
+double skp_output_value(int output, const dyn_out *o)
+{
+    switch (output) {
+    case SKP_YAW_RATE:
+        return o->yaw_rate;
+    case SKP_ROLL_RATE:
+        return o->roll_rate;
+    case SKP_PITCH_RATE:
+        return o->pitch_rate;
+    case SKP_FALL_RATE:
+        return o->fall_rate;
+    case SKP_FORWARD_VEL:
+    case SKP_LATERAL_VEL: {
+        /* heading frame: forward = azimuth of B's Z axis (model.md 2) */
+        double c = cos(o->heading), s = sin(o->heading);
+        return output == SKP_FORWARD_VEL ? c * o->v[0] + s * o->v[1]
+                                         : -s * o->v[0] + c * o->v[1];
+    }
+    default:
+        return o->horiz_speed;
+    }
+}
+
+/* The trim holds the neutral pose. */
+static void neutral_cb(void *ctx, double t, double q[SK_NDOF])
+{
+    (void)t;
+    memcpy(q, ((const skp_plant *)ctx)->neutral, SK_NDOF * sizeof *q);
+}
+
+typedef struct skp_run {
+    dyn_sim sim;
+    const skp_plant *pl;
+    fr_input_fn u;
+    const void *uctx;
+} skp_run;
+
+/* pose(t) = neutral + alpha(t) pattern (Eq. 4; Eq. 11 when switched). */
+static void run_pose_cb(void *ctx, double t, double q[SK_NDOF])
+{
+    const skp_run *r = ctx;
+    memcpy(q, r->pl->neutral, SK_NDOF * sizeof *q);
+    pose_pattern_apply(&r->pl->pattern, r->u(r->uctx, t), q);
+}
+
+static int skp_start(const void *plant, double dt, fr_input_fn u,
+                     const void *uctx, void **run, double *y0, bf_err *e)
+{
+    (void)e;
+    const skp_plant *pl = plant;
+    skp_run *r = bf_malloc(sizeof *r);
+    r->sim = pl->trimmed; /* a plain struct: the trimmed state */
+    r->pl = pl;
+    r->u = u;
+    r->uctx = uctx;
+    r->sim.pose = run_pose_cb;
+    r->sim.ctx = r;
+    r->sim.dt = dt;
+    r->sim.rhs_evals = 0;
+    dyn_out o;
+    dyn_output(&r->sim, &o);
+    *y0 = skp_output_value(pl->output, &o);
+    *run = r;
+    return 0;
+}
+
+static int skp_advance(void *run, size_t n, double *y, bf_err *e)
+{
+    (void)e;
+    skp_run *r = run;
+    dyn_out o;
+    for (size_t k = 0; k < n; k++) {
+        dyn_step(&r->sim);
+        dyn_output(&r->sim, &o);
+        y[k] = skp_output_value(r->pl->output, &o);
+    }
+    return 0;
+}
+
+static long skp_cost(const void *run)
+{
+    return ((const skp_run *)run)->sim.rhs_evals;
+}
+
+static void skp_stop(void *run) { free(run); }
+
+static const fr_plant_ops skp_ops = {skp_start, skp_advance, skp_cost,
+                                     skp_stop};
+
+int skp_init(skp_plant *p, const body_model *body,
+             const double neutral[SK_NDOF], const pose_pattern *pattern,
+             int output, double trim_s, double trim_dt, double dt_max,
+             bf_err *e)
+{
+    int rc;
+    memset(p, 0, sizeof *p);
+    if (output < 0 || output >= SKP_N_OUTPUTS)
+        return bf_fail(e, BF_EX_SOFTWARE, "skyplant: bad output %d", output);
+    if (!(trim_dt > 0) || !(dt_max > 0))
+        return bf_fail(e, BF_EX_USAGE, "skyplant: the trim step (%g s) and "
+                       "dt_max (%g s) must be > 0", trim_dt, dt_max);
+    p->body = body;
+    memcpy(p->neutral, neutral, sizeof p->neutral);
+    p->pattern = *pattern;
+    p->output = output;
+    p->trim_seconds = trim_s;
+    dyn_init(&p->trimmed, body, neutral_cb, p, trim_dt);
+    if ((rc = dyn_trim(&p->trimmed, trim_s, &p->trim, e)))
+        return rc;
+    p->fr.ops = &skp_ops;
+    p->fr.ctx = p;
+    p->fr.dt_max = dt_max;
+    return 0;
+}

@@ -1,0 +1,60 @@
+/*
+ * skyplant.h - the skydiver as a plant for frequency responses and step
+ * responses (prefix skp_): input = the angle of a movement pattern added to
+ * the neutral pose (paper Eq. 4, pose(t) = N_pose + alpha(t) PC), output =
+ * one state variable of the simulator (yaw rate by default).  Implements
+ * the fr_plant interface of freq.h: every run starts from the same state,
+ * the neutral pose trimmed once (model.md 4), and owns its own dyn_sim, so
+ * runs go in parallel.
+ */
+#ifndef BF_SKYPLANT_H
+#define BF_SKYPLANT_H
+
+#include "bf.h"
+#include "body.h"
+#include "dyn.h"
+#include "freq.h"
+#include "pose.h"
+#include "skel.h"
+
+/* The output of the plant. */
+enum skp_output {
+    SKP_YAW_RATE,       /* inertial z of the angular velocity (rad/s) */
+    SKP_ROLL_RATE,      /* body Z (cranial) angular velocity (rad/s) */
+    SKP_PITCH_RATE,     /* body X (lateral) angular velocity (rad/s) */
+    SKP_FALL_RATE,      /* -v_z (m/s) */
+    SKP_FORWARD_VEL,    /* horizontal velocity along the heading (m/s) */
+    SKP_LATERAL_VEL,    /* horizontal velocity to the left of it (m/s) */
+    SKP_HORIZ_SPEED,    /* |horizontal velocity| (m/s; not linear) */
+    SKP_N_OUTPUTS
+};
+
+/* Config names of the outputs (NULL-terminated, enum order) and their
+ * units ("rad/s", "m/s"). */
+extern const char *const skp_output_names[];
+const char *skp_output_units(int output);
+
+typedef struct skp_plant {
+    const body_model *body;      /* not owned; outlives the plant */
+    double neutral[SK_NDOF];     /* rad */
+    pose_pattern pattern;
+    int output;                  /* enum skp_output */
+    dyn_sim trimmed;             /* the neutral pose after the trim */
+    dyn_trim_report trim;
+    double trim_seconds;
+    fr_plant fr;                 /* the interface; fr.ctx = this plant */
+} skp_plant;
+
+/* Build the plant and trim the neutral pose for trim_s seconds at step
+ * trim_dt.  dt_max: the coarsest integration step sweeps try (s).  A trim
+ * that does not settle is not an error: p->trim.settled says so.  Do not
+ * copy the plant after init (fr.ctx points into it). */
+int skp_init(skp_plant *p, const body_model *body,
+             const double neutral[SK_NDOF], const pose_pattern *pattern,
+             int output, double trim_s, double trim_dt, double dt_max,
+             bf_err *e);
+
+/* The output variable of a simulator output record. */
+double skp_output_value(int output, const dyn_out *o);
+
+#endif
