@@ -237,14 +237,32 @@ int fr_sine(const fr_plant *p, double omega, double A, long N,
             goto done;
         for (long k = 0; k < N; k++)
             if (!isfinite(buf[k])) {
-                rc = bf_fail(e, BF_EX_DATAERR, "the plant's output became "
-                             "%g at t = %g s (w = %g rad/s, A = %g): the "
-                             "simulation diverged", buf[k],
-                             ((double)(per * N + k + 1)) * dt, omega, A);
+                out->omega = omega;
+                out->amplitude = A;
+                out->diverged = 1;
+                out->steps_per_period = N;
+                out->dt = dt;
+                out->sim_seconds = (double)(per * N + k + 1) * dt;
+                out->cost = p->ops->cost(run);
                 goto done;
             }
         integrate_period(buf, y_first, N, cs, sn, dt, &rec[per]);
         y_first = buf[N - 1];
+        int finite = isfinite(rec[per].acmax);
+        for (int h = 0; h < 4; h++)
+            finite &= isfinite(rec[per].ys[h]) && isfinite(rec[per].yc[h]);
+        if (!finite || (per > 0 && !isfinite(cabs(rec[per].ys[1] +
+                                                  I * rec[per].yc[1]) *
+                                             (double)o->periods * 4))) {
+            out->omega = omega;
+            out->amplitude = A;
+            out->diverged = 1;
+            out->steps_per_period = N;
+            out->dt = dt;
+            out->sim_seconds = (double)((per + 1) * N) * dt;
+            out->cost = p->ops->cost(run);
+            goto done;
+        }
         long s_try = per - n + 1; /* window = the last n periods */
         if (s_try < o->transient_min_periods || s_try < 1)
             continue;
@@ -303,6 +321,15 @@ static void halving_change(const fr_point *a, const fr_point *b, double *db,
         *db = *deg = 0;
 }
 
+static int diverged(const fr_point *pt, bf_err *e)
+{
+    return bf_fail(e, BF_EX_DATAERR, "the plant's output became non-finite "
+                   "after %.4g s at w = %g rad/s, A = %g (step %.3g s): the "
+                   "simulation diverged; is the plant stable around its "
+                   "operating point?", pt->sim_seconds, pt->omega,
+                   pt->amplitude, pt->dt);
+}
+
 int fr_frequency(const fr_plant *p, double omega, const double *amps,
                  size_t n_amp, const fr_opts *o, fr_freq *out, bf_err *e)
 {
@@ -321,15 +348,31 @@ int fr_frequency(const fr_plant *p, double omega, const double *amps,
     if (p->dt_max > 0 && ceil(T / p->dt_max) > (double)N)
         N = (long)ceil(T / p->dt_max);
     fr_point coarse, fine;
-    if ((rc = fr_sine(p, omega, amps[imax], N, o, &coarse, e)))
-        goto done;
-    out->sim_seconds += coarse.sim_seconds;
-    out->cost += coarse.cost;
+    int n_div = 0;
+    for (;;) {
+        if ((rc = fr_sine(p, omega, amps[imax], N, o, &coarse, e)))
+            goto done;
+        out->sim_seconds += coarse.sim_seconds;
+        out->cost += coarse.cost;
+        if (!coarse.diverged)
+            break;
+        /* RK4 unstable at this step: halve, at most 8 times (a plant that
+         * still diverges is unstable itself) */
+        if (2 * N > o->steps_max || ++n_div > 8) {
+            rc = diverged(&coarse, e);
+            goto done;
+        }
+        N *= 2;
+    }
     for (;;) {
         if ((rc = fr_sine(p, omega, amps[imax], 2 * N, o, &fine, e)))
             goto done;
         out->sim_seconds += fine.sim_seconds;
         out->cost += fine.cost;
+        if (fine.diverged) {
+            rc = diverged(&fine, e);
+            goto done;
+        }
         halving_change(&coarse, &fine, &out->halving_db, &out->halving_deg);
         if (out->halving_db < o->halving_db &&
             out->halving_deg < o->halving_deg) {
@@ -353,6 +396,10 @@ int fr_frequency(const fr_plant *p, double omega, const double *amps,
             continue;
         if ((rc = fr_sine(p, omega, amps[i], N, o, &out->pt[i], e)))
             goto done;
+        if (out->pt[i].diverged) {
+            rc = diverged(&out->pt[i], e);
+            goto done;
+        }
         out->sim_seconds += out->pt[i].sim_seconds;
         out->cost += out->pt[i].cost;
     }

@@ -86,6 +86,9 @@ typedef struct fr_point {
     double harm2, harm3;   /* |Y(2w)| / |Y(w)|, |Y(3w)| / |Y(w)| */
     double mean;           /* mean output over the window */
     int steady;            /* 1: periodic steady state was detected */
+    int diverged;          /* 1: the output became non-finite (the step
+                              was too coarse, or the plant is unstable);
+                              then nothing else is set */
     long transient_periods;/* periods simulated before the window */
     long steps_per_period; /* N; dt = T / N */
     double dt;             /* s */
@@ -94,15 +97,17 @@ typedef struct fr_point {
 } fr_point;
 
 /* Drive p with A sin(w t), N steps per period, until periodic steady
- * state is detected (or the transient limit of o is reached: steady = 0),
- * then estimate H by Eq. 9 over the next o->periods periods. */
+ * state is detected on the last o->periods periods (or the transient
+ * limit of o is reached: steady = 0), and estimate H by Eq. 9 over them.
+ * A non-finite output ends the run with out->diverged = 1 (returns 0). */
 int fr_sine(const fr_plant *p, double omega, double A, long N,
             const fr_opts *o, fr_point *out, bf_err *e);
 
 /* One grid frequency at several amplitudes.  The step is chosen on the
- * largest amplitude: N starts at max(steps_min, T / dt_max) and doubles
- * until doubling it changes gain and phase by less than halving_db /
- * halving_deg; every amplitude is then measured with that N. */
+ * largest amplitude: N starts at max(steps_min, T / dt_max) (doubled while
+ * the run diverges) and doubles until doubling it changes gain and phase
+ * by less than halving_db / halving_deg; every amplitude is then measured
+ * with that N.  A run that diverges at the chosen step is BF_EX_DATAERR. */
 typedef struct fr_freq {
     double omega;
     long steps_per_period;

@@ -340,6 +340,25 @@ static void test_step_halving(th_state *t)
            "(%ld steps/period), change %.4f dB %.4f deg\n", f.dt,
            f.steps_per_period, f.halving_db, f.halving_deg);
     fr_freq_free(&f);
+    /* dt = 5 s: RK4 is unstable for the pole at -3 (|lambda dt| = 15):
+     * the diverging run is retried with halved steps */
+    p.dt_max = 5;
+    fr_point pt;
+    TH_CHECK(t, fr_sine(&p, 0.01, 1.0, 126, &o, &pt, &e) == 0);
+    TH_CHECK(t, pt.diverged);
+    TH_CHECK(t, fr_frequency(&p, 0.01, &A, 1, &o, &f, &e) == 0);
+    TH_CHECK(t, f.dt_ok && f.dt < 1);
+    G = tf_eval(&m, I * 0.01);
+    TH_NEAR(t, f.pt[0].gain_db, 20 * log10(cabs(G)), 0.05);
+    fr_freq_free(&f);
+    /* an unstable plant that overflows is a clear error */
+    double den_u[] = { 1, -20 };
+    tf_init(&m, num, 1, den_u, 2, "unstable", &e);
+    fr_plant_tf(&p, &m);
+    o.transient_max_s = 1000;
+    TH_EQ(t, fr_frequency(&p, 1.0, &A, 1, &o, &f, &e), BF_EX_DATAERR);
+    TH_CHECK(t, strstr(e.msg, "diverged") != NULL);
+    fr_freq_free(&f);
 }
 
 static void test_multisine(th_state *t)
