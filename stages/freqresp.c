@@ -1,0 +1,947 @@
+/*
+ * freqresp - frequency responses of movement-pattern plants by simulation
+ * (paper Section 2.5, Eq. 9; Figs. 6, 7, 9, 10, 15), stability margins of
+ * the open loop kp x G under a proportional controller (Fig. 9, Sec. 4.3),
+ * and step responses (Figs. 11, 12).
+ *
+ *     freqresp [options] SESSION.h5
+ *
+ * Each plant under freqresp.plants.<name> is a pattern (any pose-program
+ * pattern) driving the skydiver around the neutral pose, with one output
+ * (yaw rate by default), or a linear test plant `tf: {num, den}`.  Results
+ * go to /freqresp/<name> (schema/freqresp.yaml).  The session is created
+ * when missing (tf plants need no recording).
+ */
+#include <complex.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bf.h"
+#include "body.h"
+#include "cli.h"
+#include "config.h"
+#include "freq.h"
+#include "margin.h"
+#include "pose.h"
+#include "session.h"
+#include "skyplant.h"
+#include "tf.h"
+
+enum { M_SINE, M_MULTISINE, M_BOTH };
+static const char *const methods[] = {"sine", "multisine", "both", NULL};
+
+typedef struct plant {
+    const char *name;
+    int is_tf;
+    tf_model tf;
+    pose_pattern_spec *pattern;
+    pose_neutral_spec *neutral;
+    int output;
+    double dt_max, kp, delay;
+    int selected;
+    /* results */
+    skp_plant *sky;
+    fr_plant fr;
+    fr_sweep sweep;
+    int have_sweep;
+    mg_margins *mg;        /* one per amplitude (sine), or one (multisine) */
+    size_t n_mg;
+    fr_multisine ms;
+    int have_ms;
+    double *ms_sine_db, *ms_sine_deg; /* sine result at the tones */
+    int *ms_disagree;
+    size_t n_disagree;
+    double *step_y;
+    size_t step_n;
+    long step_cost;
+    double step_wall;
+    mg_step_info step;
+} plant;
+
+typedef struct settings {
+    double *omega;
+    size_t n_w;
+    const double *amps;
+    size_t n_amp;
+    fr_opts o;
+    int method;
+    long threads;
+    double trim, trim_dt;
+    fr_ms_opts ms;
+    double ms_tol_db, ms_tol_deg;
+    int step_on;
+    double step_A, step_T, step_dt, step_ramp, step_band;
+    plant *pl;
+    size_t n_pl;
+} settings;
+
+static void settings_free(settings *S)
+{
+    for (size_t i = 0; i < S->n_pl; i++) {
+        plant *p = &S->pl[i];
+        pose_pattern_spec_free(p->pattern);
+        pose_neutral_spec_free(p->neutral);
+        free(p->sky);
+        fr_sweep_free(&p->sweep);
+        for (size_t k = 0; k < p->n_mg; k++)
+            mg_free(&p->mg[k]);
+        free(p->mg);
+        fr_multisine_free(&p->ms);
+        free(p->ms_sine_db);
+        free(p->ms_sine_deg);
+        free(p->ms_disagree);
+        free(p->step_y);
+    }
+    free(S->pl);
+    free(S->omega);
+}
+
+/* --- settings ------------------------------------------------------------ */
+
+static int bad(bf_err *e, cfg_sec *s, const char *key, const char *fmt,
+               const char *what)
+{
+    return bf_fail(e, BF_EX_USAGE, "%s: %s%s%s: %s", cfg_where(s, key),
+                   cfg_name(s), key ? "." : "", key ? key : "",
+                   fmt ? fmt : what);
+}
+
+static int read_grid(cfg_sec *sec, settings *S, bf_err *e)
+{
+    enum cfg_kind k = cfg_kind(sec, "omega");
+    char what[600];
+    snprintf(what, sizeof what, "%s: %s.omega", cfg_where(sec, "omega"),
+             cfg_name(sec));
+    if (k == CFG_SEQ || k == CFG_SCALAR) {
+        const double *w;
+        size_t n;
+        if (cfg_doubles(sec, "omega", NULL, 0,
+                        "frequency grid (rad/s), increasing; or {min, max, "
+                        "per_decade}", &w, &n, e))
+            return e->code;
+        if (fr_check_grid(w, n, what, e))
+            return e->code;
+        S->omega = bf_malloc(n * sizeof *w);
+        memcpy(S->omega, w, n * sizeof *w);
+        S->n_w = n;
+        return 0;
+    }
+    if (k != CFG_ABSENT && k != CFG_MAP && k != CFG_NULL)
+        return bad(e, sec, "omega", NULL, "expected a list of frequencies "
+                   "(rad/s) or {min, max, per_decade}");
+    cfg_sec *g = cfg_sub(sec, "omega", "frequency grid (rad/s): a list, or "
+                         "a logarithmic grid");
+    double lo, hi, pd;
+    if (cfg_double_gt(g, "min", 0.01, 0, INFINITY, "lowest frequency (rad/s)",
+                      &lo, e) ||
+        cfg_double_gt(g, "max", 100, 0, INFINITY, "highest frequency (rad/s)",
+                      &hi, e) ||
+        cfg_double_gt(g, "per_decade", 10, 0, 1000, "points per decade",
+                      &pd, e))
+        return e->code;
+    if (hi < lo)
+        return bad(e, g, "max", NULL, "must not be below min");
+    if (fr_log_grid(lo, hi, pd, &S->omega, &S->n_w, e))
+        return bf_context(e, "%s: ", what);
+    return 0;
+}
+
+static int valid_name(const char *s)
+{
+    if (!*s || strcmp(s, ".") == 0 || strcmp(s, "..") == 0)
+        return 0;
+    for (; *s; s++)
+        if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                    "0123456789_.-+",
+                    *s))
+            return 0;
+    return 1;
+}
+
+static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
+{
+    int has_tf = cfg_kind(ps, "tf") != CFG_ABSENT;
+    int has_pat = cfg_kind(ps, "pattern") != CFG_ABSENT;
+    p->name = name;
+    if (!valid_name(name))
+        return bad(e, ps, NULL, NULL, "plant names may use letters, digits "
+                   "and _ . - + only (they name HDF5 groups)");
+    if (has_tf && has_pat)
+        return bad(e, ps, NULL, NULL, "give either 'pattern' (a movement "
+                   "pattern driving the skydiver) or 'tf' (a linear test "
+                   "plant), not both");
+    if (!has_tf && !has_pat)
+        return bad(e, ps, NULL, NULL, "a plant needs 'pattern' (e.g. "
+                   "{pc: 1}) or 'tf' (e.g. {num: [1], den: [1, 1]})");
+    if (cfg_double(ps, "kp", 1.0, -INFINITY, INFINITY,
+                   "proportional gain of the open loop kp x G (negative "
+                   "feedback)", &p->kp, e) ||
+        cfg_double(ps, "delay", 0.0, 0, INFINITY,
+                   "pure delay in the open loop (s)", &p->delay, e))
+        return e->code;
+    if (!(p->kp != 0))
+        return bad(e, ps, "kp", NULL, "the proportional gain must be "
+                   "non-zero");
+    if (has_tf) {
+        p->is_tf = 1;
+        cfg_sec *t = cfg_sub(ps, "tf", "linear test plant G(s) = num/den");
+        const double *num, *den;
+        size_t nn, nd;
+        char what[600];
+        if (cfg_kind(t, "num") == CFG_ABSENT)
+            return bad(e, t, "num", NULL, "missing: numerator coefficients "
+                       "in descending powers of s, e.g. [24]");
+        if (cfg_doubles(t, "num", NULL, 0, "numerator, descending powers of "
+                        "s", &num, &nn, e) ||
+            cfg_doubles(t, "den", NULL, 0, "denominator, descending powers "
+                        "of s", &den, &nd, e))
+            return e->code;
+        snprintf(what, sizeof what, "%s: %s", cfg_where(t, NULL),
+                 cfg_name(t));
+        if (tf_init(&p->tf, num, nn, den, nd, what, e))
+            return e->code;
+        if (cfg_double(ps, "dt_max", 0.0, 0, INFINITY,
+                       "coarsest integration step (s); 0 = from the poles",
+                       &p->dt_max, e))
+            return e->code;
+        return 0;
+    }
+    if (pose_pattern_spec_parse(ps, "pattern", &p->pattern, e) ||
+        pose_neutral_spec_parse(ps, "neutral", &p->neutral, e) ||
+        cfg_enum(ps, "output", skp_output_names, SKP_YAW_RATE,
+                 "output: yaw_rate, roll_rate, pitch_rate, fall_rate, or "
+                 "the horizontal velocity as forward_velocity / "
+                 "lateral_velocity (heading frame) or horizontal_speed",
+                 &p->output, e) ||
+        cfg_double_gt(ps, "dt_max", 0.2, 0, 10,
+                      "coarsest integration step tried (s); halving "
+                      "refines it per frequency", &p->dt_max, e))
+        return e->code;
+    return 0;
+}
+
+static int read_settings(cli_stage *st, settings *S)
+{
+    bf_err *e = &st->err;
+    cfg_sec *sec = cli_section(st);
+    static const double def_amps[] = {0.1, 0.3};
+    long v;
+    if (read_grid(sec, S, e))
+        return e->code;
+    if (cfg_doubles(sec, "amplitudes", def_amps, 2,
+                    "input amplitudes A (rad of pattern angle), measured at "
+                    "every frequency", &S->amps, &S->n_amp, e))
+        return e->code;
+    if (S->n_amp == 0)
+        return bad(e, sec, "amplitudes", NULL, "give at least one amplitude "
+                   "(rad)");
+    for (size_t i = 0; i < S->n_amp; i++)
+        if (!isfinite(S->amps[i]) || S->amps[i] == 0) {
+            char msg[200];
+            snprintf(msg, sizeof msg, "amplitude %zu is %g; amplitudes must "
+                     "be non-zero (rad)", i + 1, S->amps[i]);
+            return bad(e, sec, "amplitudes", msg, NULL);
+        }
+    fr_opts_default(&S->o);
+    if (cfg_int(sec, "periods", 10, 2, 10000,
+                "n of Eq. 9: periods integrated after periodic steady state",
+                &v, e))
+        return e->code;
+    S->o.periods = (int)v;
+    if (cfg_enum(sec, "method", methods, M_SINE,
+                 "sine (Eq. 9 per frequency), multisine (all frequencies in "
+                 "one run, a quick look) or both (compared)", &S->method,
+                 e) ||
+        cfg_int(sec, "threads", 0, 0, 1024,
+                "worker threads; 0 = all cores", &S->threads, e) ||
+        cfg_double_gt(sec, "steady_tol", 1e-4, 0, 0.1,
+                      "periodic steady state: transient left in the window, "
+                      "relative to the response", &S->o.steady_tol, e) ||
+        cfg_double(sec, "transient_max", 300, 0, INFINITY,
+                   "give up waiting for steady state after this many "
+                   "seconds (and transient_max_periods periods)",
+                   &S->o.transient_max_s, e))
+        return e->code;
+    if (cfg_int(sec, "transient_max_periods", 20, 1, 1000000,
+                "see transient_max", &v, e))
+        return e->code;
+    S->o.transient_max_periods = (int)v;
+    if (cfg_int(sec, "steps_min", 64, 8, 1L << 20,
+                "fewest integration steps per period", &S->o.steps_min, e) ||
+        cfg_int(sec, "steps_max", 1L << 20, 16, 1L << 26,
+                "most steps per period the halving may reach",
+                &S->o.steps_max, e) ||
+        cfg_double_gt(sec, "halving_db", 0.05, 0, 10,
+                      "step accepted when halving it changes the gain by "
+                      "less (dB) ...", &S->o.halving_db, e) ||
+        cfg_double_gt(sec, "halving_deg", 0.5, 0, 90,
+                      "... and the phase by less (deg)", &S->o.halving_deg,
+                      e) ||
+        cfg_double(sec, "trim", 60, 0, 3600,
+                   "seconds the neutral pose is held to settle (model.md "
+                   "4)", &S->trim, e) ||
+        cfg_double_gt(sec, "trim_dt", 1.0 / 240, 0, 1,
+                      "integration step of the trim (s)", &S->trim_dt, e))
+        return e->code;
+    if (S->o.steps_max < 2 * S->o.steps_min)
+        return bad(e, sec, "steps_max", NULL, "must be at least twice "
+                   "steps_min");
+    cfg_sec *ms = cfg_sub(sec, "multisine", "multisine quick look");
+    fr_ms_opts_default(&S->ms);
+    if (cfg_double(ms, "amplitude", 0.3, -INFINITY, INFINITY,
+                   "peak of the multisine input (rad)", &S->ms.amplitude,
+                   e))
+        return e->code;
+    if (!(S->ms.amplitude != 0) || !isfinite(S->ms.amplitude))
+        return bad(e, ms, "amplitude", NULL, "must be non-zero (rad)");
+    if (cfg_int(ms, "resolution", 3, 1, 1000,
+                "base frequency = lowest grid frequency / resolution", &v,
+                e))
+        return e->code;
+    S->ms.resolution = (int)v;
+    if (cfg_int(ms, "periods", 1, 1, 100, "base periods measured", &v, e))
+        return e->code;
+    S->ms.periods = (int)v;
+    if (cfg_int(ms, "steps_min", 16, 4, 4096,
+                "steps per period of the highest tone", &S->ms.steps_min,
+                e) ||
+        cfg_double_gt(ms, "tol_db", 1.0, 0, INFINITY,
+                      "report tones where it differs from the sine method "
+                      "by more (dB) ...", &S->ms_tol_db, e) ||
+        cfg_double_gt(ms, "tol_deg", 10, 0, INFINITY,
+                      "... or by more (deg)", &S->ms_tol_deg, e))
+        return e->code;
+    cfg_sec *sp = cfg_sub(sec, "step", "step response (Figs. 11, 12)");
+    if (cfg_bool(sp, "enabled", 1, "compute the step response", &S->step_on,
+                 e) ||
+        cfg_double(sp, "amplitude", 0.1, -INFINITY, INFINITY,
+                   "step of the pattern angle (rad)", &S->step_A, e) ||
+        cfg_double_gt(sp, "duration", 20, 0, 1e5, "seconds simulated",
+                      &S->step_T, e) ||
+        cfg_double_gt(sp, "dt", 0.01, 0, 1, "integration step (s)",
+                      &S->step_dt, e) ||
+        cfg_double(sp, "ramp", 0.1, 0, 100,
+                   "the step rises with a cosine over this many seconds (a "
+                   "pose cannot jump); 0 = ideal step", &S->step_ramp, e) ||
+        cfg_double_gt(sp, "band", 0.02, 0, 1,
+                      "settling band, fraction of the change", &S->step_band,
+                      e))
+        return e->code;
+    if (!(S->step_A != 0))
+        return bad(e, sp, "amplitude", NULL, "must be non-zero (rad)");
+    if (S->step_dt > S->step_T)
+        return bad(e, sp, "dt", NULL, "must not exceed duration");
+    const char *const *sel;
+    size_t n_sel;
+    if (cfg_strings(sec, "select", NULL, 0,
+                    "plants to measure (default: all of plants)", &sel,
+                    &n_sel, e))
+        return e->code;
+    cfg_sec *plants = cfg_sub(sec, "plants", "plants by name: {pattern, "
+                              "neutral, output, kp, delay, dt_max} or {tf: "
+                              "{num, den}, kp, delay}");
+    int n = cfg_map_size(plants, e);
+    if (n < 0)
+        return e->code;
+    S->pl = bf_calloc((size_t)n + 1, sizeof *S->pl);
+    S->n_pl = (size_t)n;
+    const char **names = bf_calloc((size_t)n + 1, sizeof *names);
+    for (int i = 0; i < n; i++) {
+        cfg_sec *ps;
+        names[i] = cfg_map_key(plants, (size_t)i);
+        if (cfg_map_entry(plants, (size_t)i, &ps, e) ||
+            read_plant(ps, names[i], &S->pl[i], e)) {
+            free(names);
+            return e->code;
+        }
+        S->pl[i].selected = n_sel == 0;
+    }
+    for (size_t k = 0; k < n_sel; k++) {
+        int found = 0;
+        for (int i = 0; i < n; i++)
+            if (strcmp(sel[k], names[i]) == 0)
+                S->pl[i].selected = found = 1;
+        if (!found) {
+            const char *near = cfg_closest(sel[k], names, (size_t)n);
+            char msg[700];
+            snprintf(msg, sizeof msg, "no plant named '%s' in %s%s%s%s",
+                     sel[k], cfg_name(plants), near ? "; did you mean '" : "",
+                     near ? near : "", near ? "'?" : "");
+            free(names);
+            return bad(e, sec, "select", msg, NULL);
+        }
+    }
+    free(names);
+    return 0;
+}
+
+/* --- inputs ---------------------------------------------------------------- */
+
+static void add_input(const char ***v, size_t *n, const char *name)
+{
+    for (size_t i = 0; i < *n; i++)
+        if (strcmp((*v)[i], name) == 0)
+            return;
+    *v = bf_realloc(*v, (*n + 1) * sizeof **v);
+    (*v)[(*n)++] = name;
+}
+
+/* Datasets the skydiver plants need that exist (a missing one is reported
+ * when binding, with the key that needs it), and the files they read. */
+static size_t collect_inputs(const settings *S, const char *path,
+                             const char ***out)
+{
+    const char **v = NULL;
+    size_t n = 0;
+    ss_file *s = NULL;
+    bf_err e;
+    bf_err_clear(&e);
+    int has_pca = 0;
+    if (ss_open_read(path, &s, &e) == 0)
+        has_pca = ss_exists(s, "/pca/pc") && ss_exists(s, "/pca/neutral_pose");
+    for (size_t i = 0; i < S->n_pl; i++) {
+        const plant *p = &S->pl[i];
+        if (p->is_tf || !p->selected)
+            continue;
+        const char *names[6];
+        const char *const *files;
+        unsigned needs = pose_pattern_spec_needs(p->pattern) |
+                         pose_neutral_spec_needs(p->neutral);
+        size_t k = pose_needs_datasets(needs, has_pca, names);
+        for (size_t j = 0; j < k; j++)
+            if (s && ss_exists(s, names[j]))
+                add_input(&v, &n, names[j]);
+        size_t nf = pose_pattern_spec_files(p->pattern, &files);
+        for (size_t j = 0; j < nf; j++)
+            add_input(&v, &n, files[j]);
+    }
+    ss_close(s);
+    *out = v;
+    return n;
+}
+
+/* --- computing ------------------------------------------------------------- */
+
+typedef struct progress_ctx {
+    const cli_stage *st;
+    char label[200];
+} progress_ctx;
+
+static void on_progress(void *ctx, size_t done, size_t total)
+{
+    progress_ctx *pc = ctx;
+    cli_progress(pc->st, pc->label, done, total);
+}
+
+static int build_plant(cli_stage *st, const settings *S, plant *p,
+                       const body_model *body, const pose_env *env)
+{
+    bf_err *e = &st->err;
+    if (p->is_tf) {
+        fr_plant_tf(&p->fr, &p->tf);
+        if (p->dt_max > 0)
+            p->fr.dt_max = p->dt_max;
+        return 0;
+    }
+    pose_pattern pat;
+    double neutral[SK_NDOF];
+    if (pose_pattern_spec_bind(p->pattern, env, &pat, e) ||
+        pose_neutral_spec_bind(p->neutral, env, neutral, e))
+        return e->code;
+    p->sky = bf_calloc(1, sizeof *p->sky);
+    if (skp_init(p->sky, body, neutral, &pat, p->output, S->trim,
+                 S->trim_dt, p->dt_max, e))
+        return bf_context(e, "plant %s: ", p->name);
+    if (!p->sky->trim.settled)
+        cli_info(st, "plant %s: warning: the neutral pose did not settle in "
+                 "the %g s trim (|w| = %.3g rad/s, |dv/dt| = %.3g m/s^2); "
+                 "results start from that state", p->name, S->trim,
+                 p->sky->trim.residual_rate, p->sky->trim.residual_accel);
+    p->fr = p->sky->fr;
+    return 0;
+}
+
+static void margins_summary(const cli_stage *st, const plant *p,
+                            const mg_margins *m, const char *what)
+{
+    char gm[120], pm[120];
+    if (isinf(m->gain_margin_db))
+        snprintf(gm, sizeof gm, "GM infinite (no phase crossover on the "
+                 "grid)");
+    else
+        snprintf(gm, sizeof gm, "GM %.2f dB (x%.3g) at %.3g rad/s",
+                 m->gain_margin_db, pow(10, m->gain_margin_db / 20),
+                 m->w_phase_crossover);
+    if (isnan(m->phase_margin))
+        snprintf(pm, sizeof pm, "PM undefined (|L| > 1 on the whole grid)");
+    else if (isinf(m->phase_margin))
+        snprintf(pm, sizeof pm, "PM infinite (|L| < 1 on the whole grid)");
+    else
+        snprintf(pm, sizeof pm, "PM %.1f deg at %.3g rad/s",
+                 m->phase_margin / BF_DEG, m->w_gain_crossover);
+    cli_info(st, "plant %s: %s: %s, %s (kp %g%s, negative feedback; %zu "
+             "gain and %zu phase crossovers)", p->name, what, gm, pm, p->kp,
+             p->delay > 0 ? ", with delay" : "", m->n_gain, m->n_phase);
+}
+
+static int run_plant(cli_stage *st, const settings *S, plant *p)
+{
+    bf_err *e = &st->err;
+    if (S->method != M_MULTISINE) {
+        progress_ctx pc = {st, ""};
+        snprintf(pc.label, sizeof pc.label, "plant %s: frequencies", p->name);
+        if (fr_sweep_run(&p->fr, S->omega, S->n_w, S->amps, S->n_amp, &S->o,
+                         (int)S->threads, on_progress, &pc, &p->sweep, e))
+            return bf_context(e, "plant %s: ", p->name);
+        p->have_sweep = 1;
+        const fr_sweep *w = &p->sweep;
+        p->n_mg = S->n_amp;
+        p->mg = bf_calloc(S->n_amp, sizeof *p->mg);
+        double *g = bf_malloc(S->n_w * sizeof *g);
+        size_t n_unsteady = 0, n_dt = 0;
+        double spread = 0, pspread = 0, h2 = 0, h3 = 0;
+        for (size_t a = 0; a < S->n_amp; a++) {
+            for (size_t i = 0; i < S->n_w; i++)
+                g[i] = w->f[i].pt[a].gain_db;
+            if (mg_margins_compute(w->omega, g,
+                                   w->phase_unwrapped + a * S->n_w, S->n_w,
+                                   p->kp, p->delay, &p->mg[a], e)) {
+                free(g);
+                return bf_context(e, "plant %s: margins: ", p->name);
+            }
+        }
+        free(g);
+        for (size_t i = 0; i < S->n_w; i++) {
+            fr_linearity L;
+            fr_sweep_linearity(w, i, &L);
+            spread = fmax(spread, L.gain_spread_db);
+            pspread = fmax(pspread, L.phase_spread);
+            h2 = fmax(h2, L.harm2_max);
+            h3 = fmax(h3, L.harm3_max);
+            n_dt += !w->f[i].dt_ok;
+            for (size_t a = 0; a < S->n_amp; a++)
+                n_unsteady += !w->f[i].pt[a].steady;
+        }
+        cli_info(st, "plant %s: %zu frequencies x %zu amplitudes in %.1f s "
+                 "wall (%.0f s simulated, %d threads)", p->name, S->n_w,
+                 S->n_amp, w->wall_seconds, w->sim_seconds, w->threads);
+        cli_info(st, "plant %s: linearity: gain spread across amplitudes <= "
+                 "%.3f dB, phase spread <= %.2f deg, harmonics 2w <= %.3f, "
+                 "3w <= %.3f", p->name, spread, pspread / BF_DEG, h2, h3);
+        if (n_unsteady)
+            cli_info(st, "plant %s: warning: %zu runs did not reach periodic "
+                     "steady state within transient_max (steady = 0 in the "
+                     "file)", p->name, n_unsteady);
+        if (n_dt)
+            cli_info(st, "plant %s: warning: at %zu frequencies halving the "
+                     "step still changed the estimate at steps_max "
+                     "(dt_ok = 0)", p->name, n_dt);
+        margins_summary(st, p, &p->mg[0], "margins (first amplitude)");
+    }
+    if (S->method != M_SINE) {
+        if (fr_multisine_run(&p->fr, S->omega, S->n_w, &S->ms, &p->ms, e))
+            return bf_context(e, "plant %s: multisine: ", p->name);
+        p->have_ms = 1;
+        const fr_multisine *m = &p->ms;
+        cli_info(st, "plant %s: multisine: %zu tones, crest factor %.2f, "
+                 "%.0f s simulated in %.1f s%s", p->name, m->n, m->crest,
+                 m->sim_seconds, m->wall_seconds,
+                 m->steady ? "" : " (warning: no periodic steady state)");
+        if (p->have_sweep) {
+            p->ms_sine_db = bf_malloc(m->n * sizeof(double));
+            p->ms_sine_deg = bf_malloc(m->n * sizeof(double));
+            p->ms_disagree = bf_calloc(m->n, sizeof(int));
+            for (size_t i = 0; i < m->n; i++) {
+                double gdb = NAN, ph = NAN;
+                if (fr_sweep_interp(&p->sweep, 0, m->omega[i], &gdb, &ph)) {
+                    /* compare phases modulo 360 deg */
+                    double dph = remainder(m->phase[i] - ph, 2 * BF_PI);
+                    ph = m->phase[i] - dph;
+                    if (fabs(m->gain_db[i] - gdb) > S->ms_tol_db ||
+                        fabs(dph) / BF_DEG > S->ms_tol_deg) {
+                        p->ms_disagree[i] = 1;
+                        p->n_disagree++;
+                        cli_info(st, "plant %s: multisine disagrees with the "
+                                 "sine method at %.4g rad/s: %+.2f dB, %+.1f "
+                                 "deg", p->name, m->omega[i],
+                                 m->gain_db[i] - gdb, dph / BF_DEG);
+                    }
+                }
+                p->ms_sine_db[i] = gdb;
+                p->ms_sine_deg[i] = ph / BF_DEG;
+            }
+            if (!p->n_disagree)
+                cli_info(st, "plant %s: multisine agrees with the sine method "
+                         "within %g dB and %g deg at every tone", p->name,
+                         S->ms_tol_db, S->ms_tol_deg);
+        } else {
+            p->n_mg = 1;
+            p->mg = bf_calloc(1, sizeof *p->mg);
+            if (mg_margins_compute(m->omega, m->gain_db, m->phase, m->n,
+                                   p->kp, p->delay, &p->mg[0], e))
+                return bf_context(e, "plant %s: margins: ", p->name);
+            margins_summary(st, p, &p->mg[0], "margins (multisine)");
+        }
+    }
+    if (S->step_on) {
+        if (fr_step(&p->fr, S->step_A, S->step_ramp, S->step_T, S->step_dt,
+                    &p->step_y, &p->step_n, &p->step_cost, e))
+            return bf_context(e, "plant %s: step response: ", p->name);
+        double *t = bf_malloc(p->step_n * sizeof *t);
+        for (size_t k = 0; k < p->step_n; k++)
+            t[k] = (double)k * S->step_dt;
+        mg_step_metrics(t, p->step_y, p->step_n, S->step_band, 0.05,
+                        &p->step);
+        free(t);
+        cli_info(st, "plant %s: step %g: final %.4g, rise %.3g s, overshoot "
+                 "%.1f %%, undershoot %.1f %%, settling %.3g s%s", p->name,
+                 S->step_A, p->step.final, p->step.rise_time,
+                 100 * p->step.overshoot, 100 * p->step.undershoot,
+                 p->step.settling_time,
+                 p->step.settled ? "" : " (not settled within duration)");
+    }
+    return 0;
+}
+
+/* --- writing ------------------------------------------------------------- */
+
+typedef struct writer {
+    ss_file *s;
+    bf_err *e;
+    char base[400];
+    int rc;
+} writer;
+
+static void wv(writer *w, const char *name, size_t n, const double *x,
+               const char *units)
+{
+    char path[600];
+    if (w->rc)
+        return;
+    snprintf(path, sizeof path, "%s/%s", w->base, name);
+    w->rc = ss_write_vector(w->s, path, n, x, units, w->e);
+}
+
+static void wm(writer *w, const char *name, size_t r, size_t c,
+               const double *x, const char *units)
+{
+    char path[600];
+    if (w->rc)
+        return;
+    snprintf(path, sizeof path, "%s/%s", w->base, name);
+    w->rc = ss_write_matrix(w->s, path, r, c, x, units, w->e);
+}
+
+static void wi(writer *w, const char *name, size_t n, const long long *x)
+{
+    char path[600];
+    if (w->rc)
+        return;
+    snprintf(path, sizeof path, "%s/%s", w->base, name);
+    w->rc = ss_write_ints(w->s, path, n, x, w->e);
+}
+
+static void w1(writer *w, const char *name, double x, const char *units)
+{
+    wv(w, name, 1, &x, units);
+}
+
+static void write_margins(writer *w, const char *dir, const plant *p)
+{
+    size_t n = p->n_mg, ng = 0, np = 0;
+    double *gm = bf_malloc(n * sizeof *gm), *wpc = bf_malloc(n * sizeof *wpc),
+           *pm = bf_malloc(n * sizeof *pm), *wgc = bf_malloc(n * sizeof *wgc);
+    for (size_t a = 0; a < n; a++) {
+        gm[a] = p->mg[a].gain_margin_db;
+        wpc[a] = p->mg[a].w_phase_crossover;
+        pm[a] = p->mg[a].phase_margin / BF_DEG;
+        wgc[a] = p->mg[a].w_gain_crossover;
+        ng += p->mg[a].n_gain;
+        np += p->mg[a].n_phase;
+    }
+    double *gc = bf_malloc((ng + 1) * 3 * sizeof *gc);
+    double *pc = bf_malloc((np + 1) * 3 * sizeof *pc);
+    size_t ig = 0, ip = 0;
+    for (size_t a = 0; a < n; a++) {
+        for (size_t k = 0; k < p->mg[a].n_gain; k++, ig++) {
+            gc[3 * ig] = (double)a;
+            gc[3 * ig + 1] = p->mg[a].gain[k].omega;
+            gc[3 * ig + 2] = p->mg[a].gain[k].margin / BF_DEG;
+        }
+        for (size_t k = 0; k < p->mg[a].n_phase; k++, ip++) {
+            pc[3 * ip] = (double)a;
+            pc[3 * ip + 1] = p->mg[a].phase[k].omega;
+            pc[3 * ip + 2] = p->mg[a].phase[k].margin;
+        }
+    }
+    char name[100];
+#define MG(nm) (snprintf(name, sizeof name, "%s/" nm, dir), name)
+    wv(w, MG("gain_margin_db"), n, gm, "dB");
+    wv(w, MG("w_phase_crossover"), n, wpc, "rad/s");
+    wv(w, MG("phase_margin_deg"), n, pm, "deg");
+    wv(w, MG("w_gain_crossover"), n, wgc, "rad/s");
+    wm(w, MG("gain_crossovers"), ng, 3, gc, "1");
+    wm(w, MG("phase_crossovers"), np, 3, pc, "1");
+    w1(w, MG("kp"), p->kp, "1");
+    w1(w, MG("delay"), p->delay, "s");
+#undef MG
+    free(gm);
+    free(wpc);
+    free(pm);
+    free(wgc);
+    free(gc);
+    free(pc);
+}
+
+static int write_plant(cli_stage *st, const settings *S, const plant *p)
+{
+    writer w = {st->session, &st->err, "", 0};
+    snprintf(w.base, sizeof w.base, "/freqresp/%s", p->name);
+    const char *in_u = p->is_tf ? "1" : "rad";
+    const char *out_u = p->is_tf ? "1" : skp_output_units(p->output);
+    char g_u[40];
+    snprintf(g_u, sizeof g_u, "%s/%s", out_u, in_u);
+    if (p->is_tf)
+        snprintf(g_u, sizeof g_u, "1");
+    size_t nw = S->n_w, na = S->n_amp;
+    if (p->have_sweep) {
+        const fr_sweep *sw = &p->sweep;
+        double *resp = bf_malloc(na * nw * 2 * sizeof *resp);
+        double *gdb = bf_malloc(na * nw * sizeof *gdb);
+        double *pdeg = bf_malloc(na * nw * sizeof *pdeg);
+        double *h2 = bf_malloc(na * nw * sizeof *h2);
+        double *h3 = bf_malloc(na * nw * sizeof *h3);
+        double *mean = bf_malloc(na * nw * sizeof *mean);
+        double *steady = bf_malloc(na * nw * sizeof *steady);
+        double *trans = bf_malloc(na * nw * sizeof *trans);
+        double *gsp = bf_malloc(nw * sizeof *gsp);
+        double *psp = bf_malloc(nw * sizeof *psp);
+        double *dt = bf_malloc(nw * sizeof *dt);
+        double *hdb = bf_malloc(nw * sizeof *hdb);
+        double *hdeg = bf_malloc(nw * sizeof *hdeg);
+        double *sims = bf_malloc(nw * sizeof *sims);
+        double *wall = bf_malloc(nw * sizeof *wall);
+        long long *spp = bf_malloc(nw * sizeof *spp);
+        long long *dtok = bf_malloc(nw * sizeof *dtok);
+        long long *cost = bf_malloc(nw * sizeof *cost);
+        for (size_t a = 0; a < na; a++)
+            for (size_t i = 0; i < nw; i++) {
+                const fr_point *pt = &sw->f[i].pt[a];
+                size_t k = a * nw + i;
+                resp[2 * k] = creal(pt->H);
+                resp[2 * k + 1] = cimag(pt->H);
+                gdb[k] = pt->gain_db;
+                pdeg[k] = sw->phase_unwrapped[k] / BF_DEG;
+                h2[k] = pt->harm2;
+                h3[k] = pt->harm3;
+                mean[k] = pt->mean;
+                steady[k] = pt->steady;
+                trans[k] = (double)pt->transient_periods;
+            }
+        for (size_t i = 0; i < nw; i++) {
+            fr_linearity L;
+            fr_sweep_linearity(sw, i, &L);
+            gsp[i] = L.gain_spread_db;
+            psp[i] = L.phase_spread / BF_DEG;
+            dt[i] = sw->f[i].dt;
+            hdb[i] = sw->f[i].halving_db;
+            hdeg[i] = sw->f[i].halving_deg;
+            sims[i] = sw->f[i].sim_seconds;
+            wall[i] = sw->f[i].wall_seconds;
+            spp[i] = sw->f[i].steps_per_period;
+            dtok[i] = sw->f[i].dt_ok;
+            cost[i] = sw->f[i].cost;
+        }
+        size_t d3[3] = {na, nw, 2};
+        wv(&w, "omega", nw, S->omega, "rad/s");
+        wv(&w, "amplitude", na, S->amps, in_u);
+        if (!w.rc) {
+            char path[600];
+            snprintf(path, sizeof path, "%s/response", w.base);
+            w.rc = ss_write(w.s, path, 3, d3, resp, g_u, w.e);
+        }
+        wm(&w, "gain_db", na, nw, gdb, "dB");
+        wm(&w, "phase_deg", na, nw, pdeg, "deg");
+        wv(&w, "linearity/gain_spread_db", nw, gsp, "dB");
+        wv(&w, "linearity/phase_spread_deg", nw, psp, "deg");
+        wm(&w, "linearity/harmonic2", na, nw, h2, "1");
+        wm(&w, "linearity/harmonic3", na, nw, h3, "1");
+        wm(&w, "linearity/mean_output", na, nw, mean, out_u);
+        wm(&w, "steady", na, nw, steady, "1");
+        wm(&w, "transient_periods", na, nw, trans, "1");
+        wv(&w, "steps/dt", nw, dt, "s");
+        wi(&w, "steps/steps_per_period", nw, spp);
+        wv(&w, "steps/halving_db", nw, hdb, "dB");
+        wv(&w, "steps/halving_deg", nw, hdeg, "deg");
+        wi(&w, "steps/dt_ok", nw, dtok);
+        wv(&w, "cost/sim_seconds", nw, sims, "s");
+        wv(&w, "cost/wall_seconds", nw, wall, "s");
+        wi(&w, "cost/rhs_evals", nw, cost);
+        w1(&w, "cost/total_wall_seconds", sw->wall_seconds, "s");
+        w1(&w, "cost/total_sim_seconds", sw->sim_seconds, "s");
+        w1(&w, "cost/threads", sw->threads, "1");
+        free(resp);
+        free(gdb);
+        free(pdeg);
+        free(h2);
+        free(h3);
+        free(mean);
+        free(steady);
+        free(trans);
+        free(gsp);
+        free(psp);
+        free(dt);
+        free(hdb);
+        free(hdeg);
+        free(sims);
+        free(wall);
+        free(spp);
+        free(dtok);
+        free(cost);
+        write_margins(&w, "margins", p);
+    }
+    if (p->have_ms) {
+        const fr_multisine *m = &p->ms;
+        double *resp = bf_malloc(m->n * 2 * sizeof *resp);
+        double *pdeg = bf_malloc(m->n * sizeof *pdeg);
+        double *phi = bf_malloc(m->n * sizeof *phi);
+        long long *hk = bf_malloc(m->n * sizeof *hk);
+        long long *dis = bf_malloc(m->n * sizeof *dis);
+        for (size_t i = 0; i < m->n; i++) {
+            resp[2 * i] = creal(m->H[i]);
+            resp[2 * i + 1] = cimag(m->H[i]);
+            pdeg[i] = m->phase[i] / BF_DEG;
+            hk[i] = m->harmonic[i];
+            dis[i] = p->ms_disagree ? p->ms_disagree[i] : 0;
+            phi[i] = m->phi[i];
+        }
+        wv(&w, "multisine/omega", m->n, m->omega, "rad/s");
+        wi(&w, "multisine/harmonic", m->n, hk);
+        wv(&w, "multisine/input_phase", m->n, phi, "rad");
+        wm(&w, "multisine/response", m->n, 2, resp, g_u);
+        wv(&w, "multisine/gain_db", m->n, m->gain_db, "dB");
+        wv(&w, "multisine/phase_deg", m->n, pdeg, "deg");
+        w1(&w, "multisine/tone_amplitude", m->a, in_u);
+        w1(&w, "multisine/crest_factor", m->crest, "1");
+        w1(&w, "multisine/steady", m->steady, "1");
+        w1(&w, "multisine/dt", m->dt, "s");
+        w1(&w, "multisine/sim_seconds", m->sim_seconds, "s");
+        w1(&w, "multisine/wall_seconds", m->wall_seconds, "s");
+        if (p->have_sweep) {
+            wv(&w, "multisine/sine_gain_db", m->n, p->ms_sine_db, "dB");
+            wv(&w, "multisine/sine_phase_deg", m->n, p->ms_sine_deg, "deg");
+            wi(&w, "multisine/disagree", m->n, dis);
+        } else {
+            write_margins(&w, "margins", p);
+        }
+        free(resp);
+        free(pdeg);
+        free(phi);
+        free(hk);
+        free(dis);
+    }
+    if (p->step_y) {
+        double *t = bf_malloc(p->step_n * sizeof *t);
+        for (size_t k = 0; k < p->step_n; k++)
+            t[k] = (double)k * S->step_dt;
+        wv(&w, "step/time", p->step_n, t, "s");
+        wv(&w, "step/response", p->step_n, p->step_y, out_u);
+        w1(&w, "step/amplitude", S->step_A, in_u);
+        w1(&w, "step/ramp", S->step_ramp, "s");
+        w1(&w, "step/final_value", p->step.final, out_u);
+        w1(&w, "step/rise_time", p->step.rise_time, "s");
+        w1(&w, "step/overshoot", p->step.overshoot, "1");
+        w1(&w, "step/undershoot", p->step.undershoot, "1");
+        w1(&w, "step/settling_time", p->step.settling_time, "s");
+        w1(&w, "step/peak_time", p->step.peak_time, "s");
+        free(t);
+    }
+    if (!w.rc) {
+        w.rc = ss_write_attr_string(w.s, w.base, "plant",
+                                    p->is_tf ? "tf" : "skydiver", w.e);
+        if (!w.rc && !p->is_tf)
+            w.rc = ss_write_attr_string(w.s, w.base, "output",
+                                        skp_output_names[p->output], w.e);
+        if (!w.rc)
+            w.rc = ss_write_attr_string(w.s, w.base, "feedback", "negative",
+                                        w.e);
+        if (!w.rc && p->sky)
+            w.rc = ss_write_attr_double(w.s, w.base, "trim_settled",
+                                        p->sky->trim.settled, w.e);
+    }
+    return w.rc;
+}
+
+int main(int argc, char **argv)
+{
+    static const cli_spec spec = {
+        "freqresp", "freqresp [options] SESSION.h5",
+        "frequency responses (Eq. 9), margins and step responses of "
+        "pattern plants (/freqresp/<plant>)",
+        1, 1};
+    cli_stage st;
+    settings S;
+    cfg_doc *subject = NULL;
+    body_model body;
+    const char **inputs = NULL;
+    pose_env env;
+    memset(&S, 0, sizeof S);
+    pose_env_init(&env);
+
+    if (cli_start(&st, argc, argv, &spec) || st.done)
+        goto done;
+    const char *subject_path = NULL;
+    if (cfg_path(cfg_root(st.config), "subject", NULL,
+                 "subject file (configs/subjects/); absent = the default "
+                 "subject", &subject_path, &st.err) ||
+        read_settings(&st, &S) || cli_settings_done(&st) || st.done)
+        goto done;
+    size_t n_sky = 0, n_run = 0;
+    for (size_t i = 0; i < S.n_pl; i++) {
+        n_run += S.pl[i].selected;
+        n_sky += S.pl[i].selected && !S.pl[i].is_tf;
+    }
+    if (n_run == 0) {
+        bf_fail(&st.err, BF_EX_USAGE, "%s: freqresp.plants: no plant to "
+                "measure; add one, e.g. plants: {pc1: {pattern: {pc: 1}}} or "
+                "{L: {tf: {num: [24], den: [1, 6, 11, 6]}}}",
+                cfg_where(cli_section(&st), "plants"));
+        goto done;
+    }
+    if (n_sky) {
+        if (subject_path) {
+            if (cfg_load(subject_path, &subject, &st.err) ||
+                body_from_config(cfg_root(subject), &body, &st.err) ||
+                cfg_finish(cfg_root(subject), &st.err))
+                goto done;
+            char *text = cfg_emit(cfg_root(subject), 0);
+            cli_hash_text(&st, text);
+            free(text);
+        } else {
+            body_default(&body);
+        }
+    }
+    size_t n_in = collect_inputs(&S, st.session_path, &inputs);
+    if (cli_open(&st, inputs, n_in) || st.up_to_date)
+        goto done;
+    if (n_sky && pose_env_load(st.session, &env, &st.err))
+        goto done;
+    for (size_t i = 0; i < S.n_pl; i++) {
+        plant *p = &S.pl[i];
+        if (!p->selected)
+            continue;
+        if (build_plant(&st, &S, p, &body, &env) ||
+            run_plant(&st, &S, p) || write_plant(&st, &S, p))
+            goto done;
+    }
+    cli_commit(&st);
+done:
+    settings_free(&S);
+    free(inputs);
+    pose_env_free(&env);
+    cfg_free(subject);
+    return cli_end(&st);
+}
