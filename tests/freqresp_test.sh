@@ -1,0 +1,102 @@
+#!/bin/sh
+# freqresp: the stage on linear test plants (simulated, measured by Eq. 9,
+# compared with analytic answers), on the skydiver with the Instructor's
+# published PC1, and on bad input.
+. tests/lib.sh
+F=$BF_BIN/freqresp
+Q=$BF_BIN/bfq
+D=$(pwd)/tests/data
+# near A B TOL: |A - B| <= TOL
+near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
+
+# --- linear test plants on a new, empty session ----------------------------
+cat > "$T/tf.yaml" <<'YAML'
+freqresp:
+  amplitudes: [0.1, 0.3]
+  method: both
+  step: {ramp: 0, dt: 0.002, duration: 30}
+  plants:
+    L: {tf: {num: [24], den: [1, 6, 11, 6]}}
+    lag2: {tf: {num: [4], den: [1, 0.8, 4]}}
+    integrator: {tf: {num: [1], den: [1, 0]}}
+    nmp: {tf: {num: [-1, 1], den: [1, 2, 1]}}
+YAML
+S=$T/s.h5
+t_ok "tf plants on a session that does not exist yet" $F --config "$T/tf.yaml" "$S"
+t_grep "margins reported" "GM 7.96 dB \(x2.5\) at 3.32 rad/s, PM 35.4 deg at 2.06 rad/s" "$T_LOG"
+t_true "gain margin 7.96 dB" near "$($Q dump "$S" /freqresp/L/margins/gain_margin_db | head -1)" 7.96 0.005
+t_true "at 3.32 rad/s" near "$($Q dump "$S" /freqresp/L/margins/w_phase_crossover | head -1)" 3.32 0.005
+t_true "phase margin 35.4 deg" near "$($Q dump "$S" /freqresp/L/margins/phase_margin_deg | head -1)" 35.4 0.05
+t_true "at 2.06 rad/s" near "$($Q dump "$S" /freqresp/L/margins/w_gain_crossover | head -1)" 2.06 0.005
+# worst deviation from the analytic response over the grid, both amplitudes
+worst() { # plant awk-expression-for-gain-dB awk-expression-for-phase-deg
+    { $Q dump "$S" /freqresp/$1/omega /freqresp/$1/gain_db:row0 /freqresp/$1/phase_deg:row0
+      $Q dump "$S" /freqresp/$1/omega /freqresp/$1/gain_db:row1 /freqresp/$1/phase_deg:row1; } |
+    awk -v pi=3.14159265358979 "
+        { w = \$1; g = $2; p = $3; dg = \$2 - g; dp = \$3 - p
+          if (dg < 0) dg = -dg; if (dp < 0) dp = -dp
+          if (dg > mg) mg = dg; if (dp > mp) mp = dp; n++ }
+        END { printf \"%d %.3g %.3g\", n, mg, mp }"
+}
+check_worst() {
+    set -- $1
+    echo "  $2: $3 points, worst $4 dB, $5 deg"
+    [ "$3" = 82 ] && near "$4" 0 0.05 && near "$5" 0 0.5
+}
+r=$(worst L "20*log(24/sqrt((6-6*w*w)^2+(11*w-w^3)^2))/log(10)" "-(atan2(w,1)+atan2(w,2)+atan2(w,3))*180/pi")
+t_true "L matches 24/(s^3+6s^2+11s+6) within 0.05 dB, 0.5 deg" check_worst "L $r"
+r=$(worst lag2 "20*log(4/sqrt((4-w*w)^2+(0.8*w)^2))/log(10)" "-atan2(0.8*w,4-w*w)*180/pi")
+t_true "second order matches within 0.05 dB, 0.5 deg" check_worst "lag2 $r"
+r=$(worst integrator "-20*log(w)/log(10)" "-90")
+t_true "integrator: -20 dB/decade, phase -90 deg" check_worst "integrator $r"
+r=$(worst nmp "20*log(sqrt(1+w*w)/(1+w*w))/log(10)" "-3*atan2(w,1)*180/pi")
+t_true "(1-s)/(s+1)^2: phase unwrapped to -3 atan(w)" check_worst "nmp $r"
+t_true "NMP step: undershoot 2/sqrt(e) - 1" near "$($Q dump "$S" /freqresp/nmp/step/undershoot)" 0.21306 0.001
+t_true "second-order step: overshoot exp(-pi zeta/sqrt(1-zeta^2))" near "$($Q dump "$S" /freqresp/lag2/step/overshoot)" 0.5266 0.001
+t_true "multisine agrees with the sine method on L" [ "$($Q dump "$S" /freqresp/L/multisine/disagree | sort -u | tr -d '\n')" = 0 ]
+t_grep "multisine comparison reported" "plant L: multisine agrees with the sine method" "$T_LOG"
+t_true "L: 2 amplitudes x 41 frequencies" [ "$($Q dump "$S" /freqresp/L/gain_db:T | wc -l)" = 41 ]
+t_true "cost recorded" [ -n "$($Q dump "$S" /freqresp/L/cost/total_sim_seconds)" ]
+t_ok "a rerun with the same settings" $F --config "$T/tf.yaml" "$S"
+t_grep "says up to date" "up to date" "$T_LOG"
+t_ok "kp and a delay change the margins" $F --config "$T/tf.yaml" --set freqresp.select=[L] --set freqresp.method=sine --set freqresp.plants.L.kp=2.5 "$S"
+t_true "kp = 2.5 puts L at the stability limit (GM 0 dB)" near "$($Q dump "$S" /freqresp/L/margins/gain_margin_db | head -1)" 0 0.01
+
+# --- bad input ----------------------------------------------------------------
+bad() { # code pattern what --set...
+    code=$1 pat=$2 what=$3; shift 3
+    t_code "$code" "$what" $F --config "$T/tf.yaml" --set freqresp.select=[L] "$@" "$T/bad.h5"
+    t_grep "$what: message" "$pat" "$T_LOG"
+}
+bad 64 "frequency grid is empty" "empty grid" --set 'freqresp.omega=[]'
+bad 64 "must be a positive number" "non-positive grid" --set 'freqresp.omega=[1, -2]'
+bad 64 "not sorted" "unsorted grid" --set 'freqresp.omega=[1, 0.5, 2]'
+bad 64 "amplitude 2 is 0" "zero amplitude" --set 'freqresp.amplitudes=[0.1, 0]'
+bad 64 "no plant named 'LL'.*did you mean 'L'" "unknown plant name" --set 'freqresp.select=[LL]'
+bad 64 "improper" "improper tf" --set 'freqresp.plants.L.tf.num=[1, 0, 0]'
+bad 64 "either 'pattern'.*or 'tf'" "pattern and tf" --set 'freqresp.plants.L.pattern={pc: 1}'
+bad 64 "unknown key" "a typo" --set 'freqresp.periodz=3'
+t_true "bad input left no session behind" [ ! -e "$T/bad.h5" ]
+
+# --- the skydiver, the Instructor's published PC1 (Table 1) --------------------
+cat > "$T/sky.yaml" <<YAML
+freqresp:
+  omega: [0.03, 0.1, 0.3, 1, 2.5]
+  amplitudes: [0.03, 0.1]
+  step: {duration: 10}
+  plants:
+    pc1:
+      pattern: {file: $D/published_patterns.yaml, name: instructor.PC1, normalize: true}
+      neutral: box
+YAML
+K=$T/sky.h5
+t_ok "the published Instructor PC1 on the skydiver" $F --config "$T/sky.yaml" "$K"
+$Q dump "$K" /freqresp/pc1/omega /freqresp/pc1/gain_db:row0 /freqresp/pc1/gain_db:row1 /freqresp/pc1/linearity/gain_spread_db > "$T/pc1.txt"
+sed 's/^/  pc1: /' "$T/pc1.txt"
+g() { awk -v i="$1" -v c="$2" 'NR == i { print $c }' "$T/pc1.txt"; }
+t_true "flat-ish at low frequency (0.03 to 0.3 rad/s within 1.5 dB)" near "$(g 1 3)" "$(g 3 3)" 1.5
+t_true "rolls off above 1 rad/s (2.5 rad/s at least 3 dB below 1 rad/s)" awk -v a="$(g 4 3)" -v b="$(g 5 3)" 'BEGIN { exit !(b < a - 3) }'
+t_true "gain independent of amplitude within 0.5 dB (A = 0.03, 0.1)" awk '$4 > m { m = $4 } END { exit !(m < 0.5) }' "$T/pc1.txt"
+t_true "every run reached periodic steady state" [ "$($Q dump "$K" /freqresp/pc1/steady:T | tr -s ' \n' '\n' | sort -u | tr -d '\n')" = 1 ]
+t_true "step response recorded" [ "$($Q dump "$K" /freqresp/pc1/step/time | wc -l)" = 1001 ]
+t_done
