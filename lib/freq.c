@@ -651,19 +651,31 @@ int fr_sweep_interp(const fr_sweep *s, size_t a, double w, double *gain_db,
 
 /* --- multisine ---------------------------------------------------------------- */
 
+/* The multisine input: tabulated at every half step (the RK4 stage
+ * times) over one base period with its derivative, and evaluated by cubic
+ * Hermite interpolation (exact at the nodes, C1; between them, where
+ * dyn's central-difference rates look, the error is ~(dt/2)^4 |u^(4)| /
+ * 384). */
 typedef struct ms_in {
-    size_t n;
-    const double *w, *phi;
-    double a;
+    long n2;             /* table length: 2 M */
+    double hh;           /* dt / 2 */
+    double a;            /* tone amplitude */
+    const double *u, *du;/* unit-amplitude sum and its time derivative */
 } ms_in;
 
 static double ms_u(const void *ctx, double t)
 {
     const ms_in *m = ctx;
-    double u = 0;
-    for (size_t i = 0; i < m->n; i++)
-        u += sin(m->w[i] * t + m->phi[i]);
-    return m->a * u;
+    double x = t / m->hh, fl = floor(x), f = x - fl;
+    long i0 = (long)fmod(fl, (double)m->n2);
+    if (i0 < 0)
+        i0 += m->n2;
+    long i1 = i0 + 1 == m->n2 ? 0 : i0 + 1;
+    double f2 = f * f, f3 = f2 * f;
+    return m->a * ((2 * f3 - 3 * f2 + 1) * m->u[i0] +
+                   (f3 - 2 * f2 + f) * m->hh * m->du[i0] +
+                   (-2 * f3 + 3 * f2) * m->u[i1] +
+                   (f3 - f2) * m->hh * m->du[i1]);
 }
 
 /* Peak of sum_i sin(2 pi k_i m / M + phi_i) over m = 0..M-1 (tables
@@ -771,6 +783,7 @@ int fr_multisine_run(const fr_plant *p, const double *omega, size_t n_w,
     double *cs = NULL, *sn = NULL, *buf = NULL;
     double complex *rec = NULL, *acc = NULL;
     long *idx = NULL;
+    double *ut = NULL, *dut = NULL;
     void *run = NULL;
     double t0 = now_s();
     memset(out, 0, sizeof *out);
@@ -813,16 +826,41 @@ int fr_multisine_run(const fr_plant *p, const double *omega, size_t n_w,
         cs[k] = cos(ph);
         sn[k] = sin(ph);
     }
-    /* peak of the unit-amplitude sum on the simulation grid */
+    /* the unit-amplitude input and its rate at every half step; its peak */
     idx = bf_calloc(n, sizeof *idx);
-    double *cp = bf_malloc(n * sizeof *cp), *sp = bf_malloc(n * sizeof *sp);
-    double peak = ms_peak(out->harmonic, n, out->phi, M, cs, sn, cp, sp, idx,
-                          NULL);
-    free(cp);
-    free(sp);
+    long M2 = 2 * M;
+    ut = bf_malloc((size_t)M2 * sizeof *ut);
+    dut = bf_calloc((size_t)M2, sizeof *dut);
+    {
+        double *c2 = bf_malloc((size_t)M2 * sizeof *c2);
+        double *s2 = bf_malloc((size_t)M2 * sizeof *s2);
+        double *cp = bf_malloc(n * sizeof *cp), *sp = bf_malloc(n * sizeof *sp);
+        for (long k = 0; k < M2; k++) {
+            c2[k] = cos(2 * BF_PI * (double)k / (double)M2);
+            s2[k] = sin(2 * BF_PI * (double)k / (double)M2);
+        }
+        ms_peak(out->harmonic, n, out->phi, M2, c2, s2, cp, sp, idx, ut);
+        /* d/dt sin(a + phi) = w (cos a cos phi - sin a sin phi) */
+        for (size_t i = 0; i < n; i++) {
+            long q = 0;
+            for (long m = 0; m < M2; m++) {
+                dut[m] += out->omega[i] * (c2[q] * cp[i] - s2[q] * sp[i]);
+                q += out->harmonic[i];
+                if (q >= M2)
+                    q -= M2;
+            }
+        }
+        free(c2);
+        free(s2);
+        free(cp);
+        free(sp);
+    }
+    double peak = 0;
+    for (long m = 0; m < M2; m++)
+        peak = fmax(peak, fabs(ut[m]));
     out->crest = peak / sqrt((double)n / 2.0);
     out->a = o->amplitude / peak;
-    ms_in in = { n, out->omega, out->phi, out->a };
+    ms_in in = { M2, 0.5 * dt, out->a, ut, dut };
     double y_first;
     if ((rc = p->ops->start(p->ctx, dt, ms_u, &in, &run, &y_first, e)))
         goto done;
@@ -908,6 +946,8 @@ done:
     free(rec);
     free(acc);
     free(idx);
+    free(ut);
+    free(dut);
     out->wall_seconds = now_s() - t0;
     return rc;
 }

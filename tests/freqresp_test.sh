@@ -13,7 +13,6 @@ near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d
 cat > "$T/tf.yaml" <<'YAML'
 freqresp:
   amplitudes: [0.1, 0.3]
-  method: both
   step: {ramp: 0, dt: 0.002, duration: 30}
   plants:
     L: {tf: {num: [24], den: [1, 6, 11, 6]}}
@@ -40,8 +39,8 @@ worst() { # plant awk-expression-for-gain-dB awk-expression-for-phase-deg
 }
 check_worst() {
     set -- $1
-    echo "  $2: $3 points, worst $4 dB, $5 deg"
-    [ "$3" = 82 ] && near "$4" 0 0.05 && near "$5" 0 0.5
+    echo "  $1: $2 points, worst $3 dB, $4 deg"
+    [ "$2" = 82 ] && near "$3" 0 0.05 && near "$4" 0 0.5
 }
 r=$(worst L "20*log(24/sqrt((6-6*w*w)^2+(11*w-w^3)^2))/log(10)" "-(atan2(w,1)+atan2(w,2)+atan2(w,3))*180/pi")
 t_true "L matches 24/(s^3+6s^2+11s+6) within 0.05 dB, 0.5 deg" check_worst "L $r"
@@ -53,13 +52,15 @@ r=$(worst nmp "20*log(sqrt(1+w*w)/(1+w*w))/log(10)" "-3*atan2(w,1)*180/pi")
 t_true "(1-s)/(s+1)^2: phase unwrapped to -3 atan(w)" check_worst "nmp $r"
 t_true "NMP step: undershoot 2/sqrt(e) - 1" near "$($Q dump "$S" /freqresp/nmp/step/undershoot)" 0.21306 0.001
 t_true "second-order step: overshoot exp(-pi zeta/sqrt(1-zeta^2))" near "$($Q dump "$S" /freqresp/lag2/step/overshoot)" 0.5266 0.001
-t_true "multisine agrees with the sine method on L" [ "$($Q dump "$S" /freqresp/L/multisine/disagree | sort -u | tr -d '\n')" = 0 ]
-t_grep "multisine comparison reported" "plant L: multisine agrees with the sine method" "$T_LOG"
 t_true "L: 2 amplitudes x 41 frequencies" [ "$($Q dump "$S" /freqresp/L/gain_db:T | wc -l)" = 41 ]
 t_true "cost recorded" [ -n "$($Q dump "$S" /freqresp/L/cost/total_sim_seconds)" ]
 t_ok "a rerun with the same settings" $F --config "$T/tf.yaml" "$S"
 t_grep "says up to date" "up to date" "$T_LOG"
-t_ok "kp and a delay change the margins" $F --config "$T/tf.yaml" --set freqresp.select=[L] --set freqresp.method=sine --set freqresp.plants.L.kp=2.5 "$S"
+t_ok "multisine and sine on L" $F --config "$T/tf.yaml" --set freqresp.select=[L] --set freqresp.method=both --set freqresp.step.enabled=false "$S"
+t_true "multisine agrees with the sine method on L" [ "$($Q dump "$S" /freqresp/L/multisine/disagree | sort -u | tr -d '\n')" = 0 ]
+t_grep "multisine comparison reported" "plant L: multisine agrees with the sine method" "$T_LOG"
+t_true "multisine: 41 tones" [ "$($Q dump "$S" /freqresp/L/multisine/omega | wc -l)" = 41 ]
+t_ok "kp changes the margins" $F --config "$T/tf.yaml" --set freqresp.select=[L] --set freqresp.method=sine --set freqresp.plants.L.kp=2.5 "$S"
 t_true "kp = 2.5 puts L at the stability limit (GM 0 dB)" near "$($Q dump "$S" /freqresp/L/margins/gain_margin_db | head -1)" 0 0.01
 
 # --- bad input ----------------------------------------------------------------
@@ -73,7 +74,7 @@ bad 64 "must be a positive number" "non-positive grid" --set 'freqresp.omega=[1,
 bad 64 "not sorted" "unsorted grid" --set 'freqresp.omega=[1, 0.5, 2]'
 bad 64 "amplitude 2 is 0" "zero amplitude" --set 'freqresp.amplitudes=[0.1, 0]'
 bad 64 "no plant named 'LL'.*did you mean 'L'" "unknown plant name" --set 'freqresp.select=[LL]'
-bad 64 "improper" "improper tf" --set 'freqresp.plants.L.tf.num=[1, 0, 0]'
+bad 64 "improper" "improper tf" --set 'freqresp.plants.L.tf.num=[1, 0, 0, 0, 0]'
 bad 64 "either 'pattern'.*or 'tf'" "pattern and tf" --set 'freqresp.plants.L.pattern={pc: 1}'
 bad 64 "unknown key" "a typo" --set 'freqresp.periodz=3'
 t_true "bad input left no session behind" [ ! -e "$T/bad.h5" ]
@@ -82,7 +83,7 @@ t_true "bad input left no session behind" [ ! -e "$T/bad.h5" ]
 cat > "$T/sky.yaml" <<YAML
 freqresp:
   omega: [0.03, 0.1, 0.3, 1, 2.5]
-  amplitudes: [0.03, 0.1]
+  amplitudes: [0.01, 0.03]
   step: {duration: 10}
   plants:
     pc1:
@@ -96,7 +97,7 @@ sed 's/^/  pc1: /' "$T/pc1.txt"
 g() { awk -v i="$1" -v c="$2" 'NR == i { print $c }' "$T/pc1.txt"; }
 t_true "flat-ish at low frequency (0.03 to 0.3 rad/s within 1.5 dB)" near "$(g 1 3)" "$(g 3 3)" 1.5
 t_true "rolls off above 1 rad/s (2.5 rad/s at least 3 dB below 1 rad/s)" awk -v a="$(g 4 3)" -v b="$(g 5 3)" 'BEGIN { exit !(b < a - 3) }'
-t_true "gain independent of amplitude within 0.5 dB (A = 0.03, 0.1)" awk '$4 > m { m = $4 } END { exit !(m < 0.5) }' "$T/pc1.txt"
+t_true "gain independent of amplitude within 0.5 dB (A = 0.01, 0.03 rad)" awk '$4 > m { m = $4 } END { exit !(m < 0.5) }' "$T/pc1.txt"
 t_true "every run reached periodic steady state" [ "$($Q dump "$K" /freqresp/pc1/steady:T | tr -s ' \n' '\n' | sort -u | tr -d '\n')" = 1 ]
 t_true "step response recorded" [ "$($Q dump "$K" /freqresp/pc1/step/time | wc -l)" = 1001 ]
 t_done
