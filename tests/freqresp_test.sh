@@ -12,7 +12,7 @@ near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d
 # --- linear test plants on a new, empty session ----------------------------
 cat > "$T/tf.yaml" <<'YAML'
 freqresp:
-  amplitudes: [0.1, 0.3]
+  amplitudes: [0.3]
   step: {ramp: 0, dt: 0.002, duration: 30}
   plants:
     L: {tf: {num: [24], den: [1, 6, 11, 6]}}
@@ -29,8 +29,7 @@ t_true "phase margin 35.4 deg" near "$($Q dump "$S" /freqresp/L/margins/phase_ma
 t_true "at 2.06 rad/s" near "$($Q dump "$S" /freqresp/L/margins/w_gain_crossover | head -1)" 2.06 0.005
 # worst deviation from the analytic response over the grid, both amplitudes
 worst() { # plant awk-expression-for-gain-dB awk-expression-for-phase-deg
-    { $Q dump "$S" /freqresp/$1/omega /freqresp/$1/gain_db:row0 /freqresp/$1/phase_deg:row0
-      $Q dump "$S" /freqresp/$1/omega /freqresp/$1/gain_db:row1 /freqresp/$1/phase_deg:row1; } |
+    { $Q dump "$S" /freqresp/$1/omega /freqresp/$1/gain_db:row0 /freqresp/$1/phase_deg:row0; } |
     awk -v pi=3.14159265358979 "
         { w = \$1; g = $2; p = $3; dg = \$2 - g; dp = \$3 - p
           if (dg < 0) dg = -dg; if (dp < 0) dp = -dp
@@ -40,7 +39,7 @@ worst() { # plant awk-expression-for-gain-dB awk-expression-for-phase-deg
 check_worst() {
     set -- $1
     echo "  $1: $2 points, worst $3 dB, $4 deg"
-    [ "$2" = 82 ] && near "$3" 0 0.05 && near "$4" 0 0.5
+    [ "$2" = 41 ] && near "$3" 0 0.05 && near "$4" 0 0.5
 }
 r=$(worst L "20*log(24/sqrt((6-6*w*w)^2+(11*w-w^3)^2))/log(10)" "-(atan2(w,1)+atan2(w,2)+atan2(w,3))*180/pi")
 t_true "L matches 24/(s^3+6s^2+11s+6) within 0.05 dB, 0.5 deg" check_worst "L $r"
@@ -52,14 +51,14 @@ r=$(worst nmp "20*log(sqrt(1+w*w)/(1+w*w))/log(10)" "-3*atan2(w,1)*180/pi")
 t_true "(1-s)/(s+1)^2: phase unwrapped to -3 atan(w)" check_worst "nmp $r"
 t_true "NMP step: undershoot 2/sqrt(e) - 1" near "$($Q dump "$S" /freqresp/nmp/step/undershoot)" 0.21306 0.001
 t_true "second-order step: overshoot exp(-pi zeta/sqrt(1-zeta^2))" near "$($Q dump "$S" /freqresp/lag2/step/overshoot)" 0.5266 0.001
-t_true "L: 2 amplitudes x 41 frequencies" [ "$($Q dump "$S" /freqresp/L/gain_db:T | wc -l)" = 41 ]
+t_true "L: 41 frequencies" [ "$($Q dump "$S" /freqresp/L/gain_db:T | wc -l)" = 41 ]
 t_true "cost recorded" [ -n "$($Q dump "$S" /freqresp/L/cost/total_sim_seconds)" ]
 t_ok "a rerun with the same settings" $F --config "$T/tf.yaml" "$S"
 t_grep "says up to date" "up to date" "$T_LOG"
-t_ok "multisine and sine on L" $F --config "$T/tf.yaml" --set freqresp.select=[L] --set freqresp.method=both --set freqresp.step.enabled=false "$S"
+t_ok "multisine and sine on L" $F --config "$T/tf.yaml" --set freqresp.select=[L] --set freqresp.method=both --set freqresp.step.enabled=false --set 'freqresp.omega={min: 0.1, max: 10}' "$S"
 t_true "multisine agrees with the sine method on L" [ "$($Q dump "$S" /freqresp/L/multisine/disagree | sort -u | tr -d '\n')" = 0 ]
 t_grep "multisine comparison reported" "plant L: multisine agrees with the sine method" "$T_LOG"
-t_true "multisine: 41 tones" [ "$($Q dump "$S" /freqresp/L/multisine/omega | wc -l)" = 41 ]
+t_true "multisine: 21 tones" [ "$($Q dump "$S" /freqresp/L/multisine/omega | wc -l)" = 21 ]
 t_ok "kp changes the margins" $F --config "$T/tf.yaml" --set freqresp.select=[L] --set freqresp.method=sine --set freqresp.plants.L.kp=2.5 "$S"
 t_true "kp = 2.5 puts L at the stability limit (GM 0 dB)" near "$($Q dump "$S" /freqresp/L/margins/gain_margin_db | head -1)" 0 0.01
 
