@@ -644,6 +644,18 @@ static void wi(writer *w, const char *name, size_t n, const long long *x)
     w->rc = ss_write_ints(w->s, path, n, x, w->e);
 }
 
+/* Attach dataset `sc` of the plant's group as dimension scale of `d`. */
+static void scale(writer *w, const char *d, unsigned dim, const char *sc,
+                  const char *label)
+{
+    char pd[600], ps[600];
+    if (w->rc)
+        return;
+    snprintf(pd, sizeof pd, "%s/%s", w->base, d);
+    snprintf(ps, sizeof ps, "%s/%s", w->base, sc);
+    w->rc = ss_attach_scale(w->s, pd, dim, ps, label, w->e);
+}
+
 static void w1(writer *w, const char *name, double x, const char *units)
 {
     wv(w, name, 1, &x, units);
@@ -765,6 +777,10 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
         }
         wm(&w, "gain_db", na, nw, gdb, "dB");
         wm(&w, "phase_deg", na, nw, pdeg, "deg");
+        scale(&w, "gain_db", 0, "amplitude", "amplitude");
+        scale(&w, "gain_db", 1, "omega", "omega");
+        scale(&w, "phase_deg", 0, "amplitude", "amplitude");
+        scale(&w, "phase_deg", 1, "omega", "omega");
         wv(&w, "linearity/gain_spread_db", nw, gsp, "dB");
         wv(&w, "linearity/phase_spread_deg", nw, psp, "deg");
         wm(&w, "linearity/harmonic2", na, nw, h2, "1");
@@ -849,6 +865,7 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
             t[k] = (double)k * S->step_dt;
         wv(&w, "step/time", p->step_n, t, "s");
         wv(&w, "step/response", p->step_n, p->step_y, out_u);
+        scale(&w, "step/response", 0, "step/time", "time");
         w1(&w, "step/amplitude", S->step_A, in_u);
         w1(&w, "step/ramp", S->step_ramp, "s");
         w1(&w, "step/final_value", p->step.final, out_u);
