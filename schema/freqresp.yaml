@@ -3,9 +3,11 @@
 # kp x G (negative feedback) and step responses.  One group per plant
 # configured under freqresp.plants.<plant>.  W = grid frequencies, A =
 # amplitudes, G / P = gain / phase crossovers (all amplitudes), S = step
-# samples, K = multisine tones.  <out> = the output's units (rad/s for
-# yaw, roll and pitch rates, m/s for velocities; "1" for tf plants),
-# <in> = rad (pattern angle; "1" for tf plants).
+# samples, K = multisine tones.  Units below are those of a pattern
+# angle (rad) -> yaw rate (rad/s) plant; tf test plants are written as
+# such.  Plants with a velocity output (fall_rate, forward_velocity,
+# lateral_velocity, horizontal_speed) write m/s where rad/s stands
+# (response, mean_output, step response and final value).
 #
 # Attributes of each /freqresp/<plant> group: plant ("skydiver" or "tf"),
 # output (skydiver plants: yaw_rate, roll_rate, pitch_rate, fall_rate,
@@ -31,13 +33,12 @@ datasets:
     dtype: float64
     units: rad
     optional: true
-    meaning: Input amplitudes A of u(t) = A sin(w t) on the pattern ("1"
-      for tf plants).
+    meaning: Input amplitudes A of u(t) = A sin(w t) on the pattern.
   - path: /freqresp/<plant>/response
     producer: freqresp
     shape: [A, W, 2]
     dtype: float64
-    units: <out>/<in>
+    units: rad/s/rad
     optional: true
     meaning: Complex response H = 2 (y_s + j y_c) / (A n T) (Eq. 9
       normalised by the integration length), last axis (real, imaginary).
@@ -104,7 +105,7 @@ datasets:
     producer: freqresp
     shape: [A, W]
     dtype: float64
-    units: <out>
+    units: rad/s
     optional: true
     meaning: Mean output over the measured window.
   - path: /freqresp/<plant>/steps/dt
@@ -272,7 +273,7 @@ datasets:
     producer: freqresp
     shape: [K, 2]
     dtype: float64
-    units: <out>/<in>
+    units: rad/s/rad
     optional: true
     meaning: Complex response at the tones (real, imaginary).
   - path: /freqresp/<plant>/multisine/gain_db
@@ -315,7 +316,7 @@ datasets:
     producer: freqresp
     shape: [1]
     dtype: float64
-    units: <in>
+    units: rad
     optional: true
     meaning: Amplitude of each tone.
   - path: /freqresp/<plant>/multisine/crest_factor
@@ -364,7 +365,7 @@ datasets:
     producer: freqresp
     shape: [S]
     dtype: float64
-    units: <out>
+    units: rad/s
     optional: true
     scales: [time]
     meaning: Output after a step of the pattern angle from the trimmed
@@ -373,7 +374,7 @@ datasets:
     producer: freqresp
     shape: [1]
     dtype: float64
-    units: <in>
+    units: rad
     optional: true
     meaning: Step size.
   - path: /freqresp/<plant>/step/ramp
@@ -387,7 +388,7 @@ datasets:
     producer: freqresp
     shape: [1]
     dtype: float64
-    units: <out>
+    units: rad/s
     optional: true
     meaning: Mean of the last 5 % of the record.
   - path: /freqresp/<plant>/step/rise_time

@@ -712,12 +712,11 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
 {
     writer w = {st->session, &st->err, "", 0};
     snprintf(w.base, sizeof w.base, "/freqresp/%s", p->name);
-    const char *in_u = p->is_tf ? "1" : "rad";
-    const char *out_u = p->is_tf ? "1" : skp_output_units(p->output);
+    /* a tf plant stands in for a pattern angle -> yaw rate plant */
+    const char *in_u = "rad";
+    const char *out_u = p->is_tf ? "rad/s" : skp_output_units(p->output);
     char g_u[40];
     snprintf(g_u, sizeof g_u, "%s/%s", out_u, in_u);
-    if (p->is_tf)
-        snprintf(g_u, sizeof g_u, "1");
     size_t nw = S->n_w, na = S->n_amp;
     if (p->have_sweep) {
         const fr_sweep *sw = &p->sweep;
@@ -898,7 +897,7 @@ int main(int argc, char **argv)
         "freqresp", "freqresp [options] SESSION.h5",
         "frequency responses (Eq. 9), margins and step responses of "
         "pattern plants (/freqresp/<plant>)",
-        1, 1};
+        1, 1, NULL};
     cli_stage st;
     settings S;
     cfg_doc *subject = NULL;

@@ -99,4 +99,10 @@ t_true "rolls off above 1 rad/s (2.5 rad/s at least 3 dB below 1 rad/s)" awk -v 
 t_true "gain independent of amplitude within 0.5 dB (A = 0.01, 0.03 rad)" awk '$4 > m { m = $4 } END { exit !(m < 0.5) }' "$T/pc1.txt"
 t_true "every run reached periodic steady state" [ "$($Q dump "$K" /freqresp/pc1/steady:T | tr -s ' \n' '\n' | sort -u | tr -d '\n')" = 1 ]
 t_true "step response recorded" [ "$($Q dump "$K" /freqresp/pc1/step/time | wc -l)" = 1001 ]
+# the files follow schema/freqresp.yaml
+mkdir -p "$T/schema" && cp schema/session.yaml schema/freqresp.yaml "$T/schema/"
+t_ok "tf session conforms to schema/freqresp.yaml" $BF_BIN/h5check "$S" "$T/schema"
+t_ok "skydiver session conforms to schema/freqresp.yaml" $BF_BIN/h5check "$K" "$T/schema"
+t_ok "--print-config" $F --print-config
+t_grep "the template documents the grid and the plants" "per_decade: 10" "$T_LOG"
 t_done
