@@ -1,0 +1,855 @@
+/* track.c - closed-loop tracking: references, metrics, the loop (see
+ * track.h; paper Section 4.4, Eq. 12-18). */
+#include "track.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "quat.h"
+#include "signals.h"
+
+/* --- references ----------------------------------------------------------- */
+
+enum ref_kind { REF_SINE, REF_CONST, REF_STEP, REF_TURNS, REF_RECORDED,
+                REF_SUM };
+
+struct trk_ref {
+    enum ref_kind kind;
+    double a, f, ph, off;        /* sine: amplitude, Hz, phase, offset;
+                                    const: a; step: a, at = f, rise = ph */
+    /* turns */
+    double angle, rate, rise, pause, start, dur;
+    long count;
+    int ccw, alternate;
+    /* recorded */
+    double lowpass, gain;        /* start in `start` */
+    sig_curve *curve;            /* NULL until bound */
+    double t_end;                /* recording time of the last sample */
+    double h;                    /* central-difference step (s) */
+    /* sum */
+    size_t n_terms;
+    trk_ref **terms;
+};
+
+static trk_ref *ref_new(enum ref_kind k)
+{
+    trk_ref *r = bf_calloc(1, sizeof *r);
+    r->kind = k;
+    return r;
+}
+
+trk_ref *trk_ref_sine(double amplitude, double freq, double phase,
+                      double offset)
+{
+    trk_ref *r = ref_new(REF_SINE);
+    r->a = amplitude, r->f = freq, r->ph = phase, r->off = offset;
+    return r;
+}
+
+trk_ref *trk_ref_constant(double value)
+{
+    trk_ref *r = ref_new(REF_CONST);
+    r->a = value;
+    return r;
+}
+
+trk_ref *trk_ref_step(double amplitude, double at, double rise)
+{
+    trk_ref *r = ref_new(REF_STEP);
+    r->a = amplitude, r->f = at, r->ph = rise;
+    return r;
+}
+
+trk_ref *trk_ref_turns(double angle, double rate, double rise, double pause,
+                       double start, long count, int ccw, int alternate)
+{
+    double a = fabs(angle);
+    if (!(rate > 0) || !(a > 0) || !(rise >= 0) || a / rate < rise)
+        return NULL;
+    trk_ref *r = ref_new(REF_TURNS);
+    r->angle = a, r->rate = rate, r->rise = rise, r->pause = pause;
+    r->start = start, r->count = count, r->ccw = ccw;
+    r->alternate = alternate;
+    r->dur = a / rate + rise; /* rise to end of fall: area rate * (dur -
+                                 rise) = |angle| (smoothstep edges each
+                                 contribute rate * rise / 2) */
+    return r;
+}
+
+trk_ref *trk_ref_recorded(double start, double lowpass, double gain)
+{
+    trk_ref *r = ref_new(REF_RECORDED);
+    r->start = start, r->lowpass = lowpass, r->gain = gain;
+    return r;
+}
+
+trk_ref *trk_ref_sum(trk_ref *const *terms, size_t n)
+{
+    trk_ref *r = ref_new(REF_SUM);
+    r->n_terms = n;
+    r->terms = bf_calloc(n ? n : 1, sizeof *r->terms);
+    memcpy(r->terms, terms, n * sizeof *terms);
+    return r;
+}
+
+void trk_ref_free(trk_ref *r)
+{
+    if (!r)
+        return;
+    for (size_t i = 0; i < r->n_terms; i++)
+        trk_ref_free(r->terms[i]);
+    free(r->terms);
+    sig_curve_free(r->curve);
+    free(r);
+}
+
+/* C1 smoothstep 3u^2 - 2u^3 on [0, 1] and its derivative. */
+static double smooth(double u, double *du)
+{
+    if (u <= 0) {
+        *du = 0;
+        return 0;
+    }
+    if (u >= 1) {
+        *du = 0;
+        return 1;
+    }
+    *du = 6 * u * (1 - u);
+    return u * u * (3 - 2 * u);
+}
+
+/* One turn pulse (unit height, duration dur, edges rise) at local time s. */
+static double pulse(const trk_ref *r, double s, double *d)
+{
+    double du;
+    *d = 0;
+    if (s < 0 || s > r->dur)
+        return 0;
+    if (r->rise <= 0)
+        return s < r->dur ? 1 : 0;
+    if (s < r->rise) {
+        double v = smooth(s / r->rise, &du);
+        *d = du / r->rise;
+        return v;
+    }
+    if (s > r->dur - r->rise) {
+        double v = smooth((r->dur - s) / r->rise, &du);
+        *d = -du / r->rise;
+        return v;
+    }
+    return 1;
+}
+
+double trk_ref_eval(const trk_ref *r, double t, double *deriv)
+{
+    double v = 0, d = 0, du;
+    switch (r->kind) {
+    case REF_SINE: { /* Eq. 12 */
+        double w = 2 * BF_PI * r->f;
+        v = r->a * sin(w * t + r->ph) + r->off;
+        d = r->a * w * cos(w * t + r->ph);
+        break;
+    }
+    case REF_CONST:
+        v = r->a;
+        break;
+    case REF_STEP:
+        if (r->ph > 0) {
+            v = r->a * smooth((t - r->f) / r->ph, &du);
+            d = r->a * du / r->ph;
+        } else {
+            v = t > r->f ? r->a : 0;
+        }
+        break;
+    case REF_TURNS: {
+        double period = r->dur + r->pause, s = t - r->start;
+        if (s < 0)
+            break;
+        long j = (long)floor(s / period);
+        if (r->count > 0 && j >= r->count)
+            break;
+        double sign = r->ccw ? 1 : -1;
+        if (r->alternate && (j & 1))
+            sign = -sign;
+        v = sign * r->rate * pulse(r, s - (double)j * period, &d);
+        d *= sign * r->rate;
+        break;
+    }
+    case REF_RECORDED:
+        if (r->curve) {
+            /* C1 cubic Hermite: central differences give its slope */
+            double tt = r->start + t + sig_curve_t0(r->curve);
+            v = r->gain * sig_curve_eval1(r->curve, 0, tt);
+            d = r->gain *
+                (sig_curve_eval1(r->curve, 0, tt + r->h) -
+                 sig_curve_eval1(r->curve, 0, tt - r->h)) / (2 * r->h);
+        }
+        break;
+    case REF_SUM:
+        for (size_t i = 0; i < r->n_terms; i++) {
+            double di;
+            v += trk_ref_eval(r->terms[i], t, &di);
+            d += di;
+        }
+        break;
+    }
+    if (deriv)
+        *deriv = d;
+    return v;
+}
+
+double trk_ref_span(const trk_ref *r)
+{
+    double s = INFINITY;
+    switch (r->kind) {
+    case REF_TURNS:
+        if (r->count > 0)
+            s = r->start + (double)r->count * (r->dur + r->pause) - r->pause;
+        break;
+    case REF_RECORDED:
+        if (r->curve)
+            s = sig_curve_t1(r->curve) - sig_curve_t0(r->curve) - r->start;
+        break;
+    case REF_SUM:
+        for (size_t i = 0; i < r->n_terms; i++) {
+            double si = trk_ref_span(r->terms[i]);
+            if (si < s)
+                s = si;
+        }
+        break;
+    default:
+        break;
+    }
+    return s;
+}
+
+int trk_ref_needs_recording(const trk_ref *r)
+{
+    if (r->kind == REF_RECORDED)
+        return 1;
+    for (size_t i = 0; i < r->n_terms; i++)
+        if (trk_ref_needs_recording(r->terms[i]))
+            return 1;
+    return 0;
+}
+
+static int bind_recorded(trk_ref *r, const double *t, const double *y,
+                         size_t n, const char *what, bf_err *e)
+{
+    double *yf = NULL;
+    int rc = 0;
+    if (n < 2)
+        return bf_fail(e, BF_EX_DATAERR,
+                       "%s: a recorded reference needs at least 2 samples, "
+                       "got %zu", what, n);
+    for (size_t k = 0; k < n; k++)
+        if (!isfinite(t[k]) || !isfinite(y[k]) || (k && !(t[k] > t[k - 1])))
+            return bf_fail(e, BF_EX_DATAERR,
+                           "%s: sample %zu: %s", what, k,
+                           !isfinite(y[k]) ? "the yaw rate is not finite"
+                                           : "times must be finite and "
+                                             "strictly increasing");
+    double span = t[n - 1] - t[0], dt = span / (double)(n - 1);
+    if (r->start >= span)
+        return bf_fail(e, BF_EX_DATAERR,
+                       "%s: the reference starts %g s into a recording of "
+                       "%g s", what, r->start, span);
+    yf = bf_malloc(n * sizeof *yf);
+    if (r->lowpass > 0) {
+        /* the filter assumes a uniform frame rate (Xsens recordings) */
+        for (size_t k = 1; k < n; k++)
+            if (fabs(t[k] - t[k - 1] - dt) > 0.01 * dt) {
+                rc = bf_fail(e, BF_EX_DATAERR,
+                             "%s: low-pass filtering needs uniformly "
+                             "sampled times (frame %zu is %g s after the "
+                             "previous one, the mean step is %g s)", what, k,
+                             t[k] - t[k - 1], dt);
+                goto done;
+            }
+        if (r->lowpass >= 0.5 / dt) {
+            rc = bf_fail(e, BF_EX_DATAERR,
+                         "%s: lowpass %g Hz must be below the Nyquist "
+                         "frequency %g Hz of the recording", what,
+                         r->lowpass, 0.5 / dt);
+            goto done;
+        }
+        if ((rc = sig_filtfilt(y, n, 1 / dt, r->lowpass, 2, yf, e)))
+            goto done;
+    } else {
+        memcpy(yf, y, n * sizeof *yf);
+    }
+    sig_curve_free(r->curve);
+    r->curve = NULL;
+    if ((rc = sig_curve_new(t, n, yf, 1, &r->curve, e)))
+        goto done;
+    r->h = 1e-3 * dt;
+done:
+    free(yf);
+    if (rc)
+        bf_context(e, "%s: ", what);
+    return rc;
+}
+
+int trk_ref_bind(trk_ref *r, const double *t, const double *y, size_t n,
+                 const char *what, bf_err *e)
+{
+    if (r->kind == REF_RECORDED)
+        return bind_recorded(r, t, y, n, what, e);
+    for (size_t i = 0; i < r->n_terms; i++)
+        if (trk_ref_bind(r->terms[i], t, y, n, what, e))
+            return e->code;
+    return 0;
+}
+
+/* --- parsing references ----------------------------------------------------- */
+
+static const char *const ref_forms[] = {"sine", "constant", "step", "turns",
+                                        "recorded", "sum"};
+
+static int parse_ref_sec(cfg_sec *rs, trk_ref **out, bf_err *e);
+
+static int parse_sum(cfg_sec *rs, trk_ref **out, bf_err *e)
+{
+    int n = cfg_seq_size(rs, "sum", e);
+    trk_ref **terms = NULL;
+    if (n < 0)
+        return e->code;
+    if (n == 0)
+        return bf_fail(e, BF_EX_USAGE, "%s: %s.sum: expected a non-empty "
+                       "list of references", cfg_where(rs, "sum"),
+                       cfg_name(rs));
+    terms = bf_calloc((size_t)n, sizeof *terms);
+    for (int i = 0; i < n; i++) {
+        cfg_sec *ts;
+        if (cfg_seq_entry(rs, "sum", (size_t)i, &ts, e) ||
+            parse_ref_sec(ts, &terms[i], e)) {
+            for (int j = 0; j < i; j++)
+                trk_ref_free(terms[j]);
+            free(terms);
+            return e->code;
+        }
+    }
+    *out = trk_ref_sum(terms, (size_t)n);
+    free(terms);
+    return 0;
+}
+
+static int parse_ref_sec(cfg_sec *rs, trk_ref **out, bf_err *e)
+{
+    int form = -1, nform = 0;
+    *out = NULL;
+    for (size_t i = 0; i < BF_LEN(ref_forms); i++)
+        if (cfg_kind(rs, ref_forms[i]) != CFG_ABSENT)
+            form = (int)i, nform++;
+    if (nform > 1)
+        return bf_fail(e, BF_EX_USAGE,
+                       "%s: %s: a reference has exactly one of sine, "
+                       "constant, step, turns, recorded, sum (use sum: [...] "
+                       "to add several)", cfg_where(rs, NULL), cfg_name(rs));
+    if (form < 0) {
+        /* absent = Eq. 12; an unknown form is caught by cfg_finish with a
+         * did-you-mean against the forms asked for below */
+        form = 0;
+    }
+    switch (form) {
+    case 0: {
+        double a, f, ph, off;
+        cfg_sec *s = cfg_sub(rs, "sine", "A sin(2 pi f t + phase) + offset "
+                                         "(Eq. 12)");
+        if (cfg_double(s, "amplitude", 3.5, -INFINITY, INFINITY,
+                       "amplitude (rad/s)", &a, e) ||
+            cfg_double(s, "frequency", 0.2, 0, 1e6, "frequency (Hz)", &f,
+                       e) ||
+            cfg_double(s, "phase", 0, -INFINITY, INFINITY, "phase (rad)",
+                       &ph, e) ||
+            cfg_double(s, "offset", 0, -INFINITY, INFINITY, "offset (rad/s)",
+                       &off, e))
+            return e->code;
+        *out = trk_ref_sine(a, f, ph, off);
+        return 0;
+    }
+    case 1: {
+        double v;
+        if (cfg_double(rs, "constant", 0, -INFINITY, INFINITY,
+                       "constant yaw rate (rad/s)", &v, e))
+            return e->code;
+        *out = trk_ref_constant(v);
+        return 0;
+    }
+    case 2: {
+        double a, at, rise;
+        cfg_sec *s = cfg_sub(rs, "step", "0 until `at`, then amplitude");
+        if (cfg_double(s, "amplitude", 1, -INFINITY, INFINITY,
+                       "yaw rate after the step (rad/s)", &a, e) ||
+            cfg_double(s, "at", 0, 0, INFINITY, "step time (s)", &at, e) ||
+            cfg_double(s, "rise", 0, 0, INFINITY,
+                       "C1 smoothstep rise time (s); 0 = a jump", &rise, e))
+            return e->code;
+        *out = trk_ref_step(a, at, rise);
+        return 0;
+    }
+    case 3: {
+        double ang, rate, rise, pause, start;
+        long count;
+        int alt;
+        cfg_sec *s = cfg_sub(rs, "turns", "square turns of a given angle");
+        if (cfg_double(s, "angle", 360, -1e6, 1e6,
+                       "turn angle (deg); the sign gives the first turn's "
+                       "direction (+ = counter-clockwise from above)", &ang,
+                       e) ||
+            cfg_double_gt(s, "rate", 3.5, 0, 1e3,
+                          "yaw rate on the plateau (rad/s)", &rate, e) ||
+            cfg_double(s, "rise", 0.2, 0, 1e3,
+                       "C1 smoothstep edge duration (s)", &rise, e) ||
+            cfg_double(s, "pause", 1, 0, 1e6, "pause between turns (s)",
+                       &pause, e) ||
+            cfg_double(s, "start", 0.5, 0, 1e6, "first turn starts (s)",
+                       &start, e) ||
+            cfg_int(s, "count", 0, 0, 1000000, "number of turns, 0 = no end",
+                    &count, e) ||
+            cfg_bool(s, "alternate", 1, "alternate the turn direction",
+                     &alt, e))
+            return e->code;
+        if (ang == 0)
+            return bf_fail(e, BF_EX_USAGE, "%s: %s.angle: a turn needs a "
+                           "nonzero angle", cfg_where(s, "angle"),
+                           cfg_name(s));
+        *out = trk_ref_turns(ang * BF_DEG, rate, rise, pause, start, count,
+                             ang > 0, alt);
+        if (!*out)
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: %s: a turn of %g deg at %g rad/s lasts %g s, "
+                           "shorter than its rise time %g s; lower rise or "
+                           "rate", cfg_where(s, NULL), cfg_name(s), ang, rate,
+                           fabs(ang) * BF_DEG / rate, rise);
+        return 0;
+    }
+    case 4: {
+        double start, lp, gain;
+        cfg_sec *s = cfg_sub(rs, "recorded",
+                             "the session's yaw rate (/euler/yaw_rate)");
+        if (cfg_kind(rs, "recorded") == CFG_SCALAR)
+            return bf_fail(e, BF_EX_USAGE, "%s: %s.recorded: expected a "
+                           "mapping {start, lowpass, gain} ({} for the "
+                           "defaults)", cfg_where(rs, "recorded"),
+                           cfg_name(rs));
+        if (cfg_double(s, "start", 0, 0, INFINITY,
+                       "seconds into the recording at t = 0", &start, e) ||
+            cfg_double(s, "lowpass", 2, 0, 1e6,
+                       "zero-phase low-pass cutoff (Hz), 0 = none", &lp,
+                       e) ||
+            cfg_double(s, "gain", 1, -INFINITY, INFINITY,
+                       "scale of the recorded profile", &gain, e))
+            return e->code;
+        *out = trk_ref_recorded(start, lp, gain);
+        return 0;
+    }
+    default:
+        return parse_sum(rs, out, e);
+    }
+}
+
+int trk_ref_parse(cfg_sec *s, const char *key, trk_ref **out, bf_err *e)
+{
+    enum cfg_kind k = cfg_kind(s, key);
+    *out = NULL;
+    if (k != CFG_ABSENT && k != CFG_NULL && k != CFG_MAP)
+        return bf_fail(e, BF_EX_USAGE,
+                       "%s: %s.%s: expected a reference mapping such as "
+                       "{sine: {amplitude: 3.5, frequency: 0.2}}",
+                       cfg_where(s, key), cfg_name(s), key);
+    cfg_sec *rs = cfg_sub(s, key, "yaw-rate reference (rad/s): one of sine, "
+                                  "constant, step, turns, recorded, sum");
+    return parse_ref_sec(rs, out, e);
+}
+
+/* --- metrics --------------------------------------------------------------- */
+
+double trk_rms_diff(const double *a, const double *b, size_t n)
+{
+    double s = 0;
+    for (size_t k = 0; k < n; k++)
+        s += (a[k] - b[k]) * (a[k] - b[k]);
+    return n ? sqrt(s / (double)n) : 0;
+}
+
+double trk_max_abs(const double *x, size_t n, size_t stride)
+{
+    double m = 0;
+    for (size_t k = 0; k < n; k++)
+        if (fabs(x[k * stride]) > m)
+            m = fabs(x[k * stride]);
+    return m;
+}
+
+/* Normalised cross-correlation at integer lag L (y shifted by L). */
+static double xcorr_at(const double *r, const double *y, size_t n, long L)
+{
+    size_t sh = (size_t)labs(L), m = n - sh;
+    const double *a = L >= 0 ? r : r + sh, *b = L >= 0 ? y + sh : y;
+    double ab = 0, aa = 0, bb = 0;
+    for (size_t k = 0; k < m; k++) {
+        ab += a[k] * b[k];
+        aa += a[k] * a[k];
+        bb += b[k] * b[k];
+    }
+    return aa > 0 && bb > 0 ? ab / sqrt(aa * bb) : 0;
+}
+
+int trk_xcorr_delay(const double *r, const double *y, size_t n, double dt,
+                    double max_lag, double *delay, double *peak, bf_err *e)
+{
+    *delay = NAN;
+    if (peak)
+        *peak = NAN;
+    if (!(dt > 0) || !(max_lag > 0))
+        return bf_fail(e, BF_EX_DATAERR, "delay: dt and max_lag must be > 0");
+    long lmax = (long)floor(max_lag / dt + 1e-9);
+    if (lmax < 2 || (size_t)lmax * 2 + 1 >= n)
+        return bf_fail(e, BF_EX_DATAERR,
+                       "delay: %zu samples and a search range of %ld steps "
+                       "are too few to estimate a delay (need a range of "
+                       ">= 2 steps and more samples than twice it)", n,
+                       lmax);
+    if (trk_max_abs(r, n, 1) == 0 || trk_max_abs(y, n, 1) == 0)
+        return bf_fail(e, BF_EX_DATAERR,
+                       "delay: the %s is identically zero",
+                       trk_max_abs(r, n, 1) == 0 ? "reference" : "response");
+    long best = 0;
+    double bv = -INFINITY;
+    double *c = bf_malloc((size_t)(2 * lmax + 1) * sizeof *c);
+    for (long L = -lmax; L <= lmax; L++) {
+        c[L + lmax] = xcorr_at(r, y, n, L);
+        if (c[L + lmax] > bv)
+            bv = c[L + lmax], best = L;
+    }
+    if (best == -lmax || best == lmax) {
+        free(c);
+        return bf_fail(e, BF_EX_DATAERR,
+                       "delay: the cross-correlation is largest at the edge "
+                       "of the search range (%+g s); the delay is at least "
+                       "max_lag = %g s (raise it)", (double)best * dt,
+                       max_lag);
+    }
+    double cm = c[best - 1 + lmax], c0 = c[best + lmax],
+           cp = c[best + 1 + lmax], den = cm - 2 * c0 + cp, off = 0;
+    free(c);
+    if (den < 0)
+        off = 0.5 * (cm - cp) / den; /* vertex of the parabola, |off| <= 1/2 */
+    *delay = ((double)best + off) * dt;
+    if (peak)
+        *peak = c0;
+    return 0;
+}
+
+/* --- the loop ---------------------------------------------------------------- */
+
+void trk_result_free(trk_result *res)
+{
+    free(res->t), free(res->ref), free(res->ref_rate), free(res->y);
+    free(res->err), free(res->alpha), free(res->alpha_rate);
+    free(res->horiz), free(res->tilt), free(res->limits), free(res->ch);
+    memset(res, 0, sizeof *res);
+}
+
+static int check_opts(const trk_law *laws, size_t n_ch, const trk_opts *o,
+                      bf_err *e)
+{
+    if (!(o->dt > 0) || !isfinite(o->dt) || !(o->duration > 0) ||
+        !isfinite(o->duration) || !(o->delay >= 0) || !isfinite(o->delay) ||
+        !(o->max_output > 0) || !(o->max_tilt > 0) ||
+        !(o->metrics_start >= 0) || !(o->max_lag > 0))
+        return bf_fail(e, BF_EX_USAGE,
+                       "track: options out of range (dt %g, duration %g, "
+                       "delay %g, max_output %g, max_tilt %g, metrics_start "
+                       "%g, max_lag %g)", o->dt, o->duration, o->delay,
+                       o->max_output, o->max_tilt, o->metrics_start,
+                       o->max_lag);
+    if (o->metrics_start >= o->duration)
+        return bf_fail(e, BF_EX_USAGE,
+                       "track: metrics_start %g s is not before the end of "
+                       "the run (%g s)", o->metrics_start, o->duration);
+    for (size_t c = 0; c < n_ch; c++) {
+        const trk_law *l = &laws[c];
+        if (!isfinite(l->kp) || !isfinite(l->kf) || !isfinite(l->kd))
+            return bf_fail(e, BF_EX_USAGE, "track: channel %zu: gains must "
+                           "be finite", c + 1);
+        if (!(l->angle_limit >= 0) || !(l->rate_limit >= 0))
+            return bf_fail(e, BF_EX_USAGE,
+                           "track: channel %zu: limits must be >= 0 (angle "
+                           "%g rad, rate %g rad/s)", c + 1, l->angle_limit,
+                           l->rate_limit);
+    }
+    return 0;
+}
+
+static void compute_metrics(const trk_opts *o, long n_any, trk_result *res)
+{
+    size_t n = res->n, k0 = 0;
+    while (k0 < n && res->t[k0] < o->metrics_start - 1e-9 * o->dt)
+        k0++;
+    size_t m = n - k0;
+    bf_err e;
+    bf_err_clear(&e);
+    res->m.rms_error = trk_rms_diff(res->ref + k0, res->y + k0, m);
+    res->m.max_abs_yaw_rate = trk_max_abs(res->y + k0, m, 1);
+    res->m.max_tilt = trk_max_abs(res->tilt + k0, m, 1);
+    double dmax = 0;
+    for (size_t k = 0; k < n; k++) {
+        double d = hypot(res->horiz[2 * k] - res->horiz[0],
+                         res->horiz[2 * k + 1] - res->horiz[1]);
+        if (d > dmax)
+            dmax = d;
+    }
+    res->m.horizontal_drift = dmax;
+    res->m.horizontal_drift_final =
+        hypot(res->horiz[2 * (n - 1)] - res->horiz[0],
+              res->horiz[2 * (n - 1) + 1] - res->horiz[1]);
+    for (size_t c = 0; c < res->n_ch; c++) {
+        const ctl_limit *l = &res->limits[c];
+        trk_channel_metrics *cm = &res->ch[c];
+        cm->max_abs_alpha = trk_max_abs(res->alpha + c * n + k0, m, 1);
+        cm->max_abs_alpha_rate =
+            trk_max_abs(res->alpha_rate + c * n + k0, m, 1);
+        cm->saturation = ctl_limit_saturation(l);
+        cm->angle_saturation =
+            l->n_updates ? (double)l->n_angle_sat / (double)l->n_updates : 0;
+        cm->rate_saturation =
+            l->n_updates ? (double)l->n_rate_sat / (double)l->n_updates : 0;
+    }
+    res->m.saturation =
+        res->n > 1 ? (double)n_any / (double)(res->n - 1) : 0;
+    res->metrics_ok = 1;
+    if (trk_xcorr_delay(res->ref + k0, res->y + k0, m, o->dt, o->max_lag,
+                        &res->m.delay, &res->m.delay_peak, &e)) {
+        res->metrics_ok = 0;
+        snprintf(res->metrics_note, sizeof res->metrics_note, "%s", e.msg);
+    }
+}
+
+int trk_run(const trk_plant *p, const trk_ref *ref, const trk_law *laws,
+            size_t n_ch, const trk_opts *o, trk_result *res, bf_err *e)
+{
+    ctl_hold *holds = NULL;
+    double *prev = NULL;
+    memset(res, 0, sizeof *res);
+    if (check_opts(laws, n_ch, o, e))
+        return e->code;
+    const double dt = o->dt;
+    const size_t N = (size_t)llround(o->duration / dt), n = N + 1;
+    res->n = n, res->n_ch = n_ch;
+    res->t = bf_malloc(n * sizeof *res->t);
+    res->ref = bf_malloc(n * sizeof *res->ref);
+    res->ref_rate = bf_malloc(n * sizeof *res->ref_rate);
+    res->y = bf_malloc(n * sizeof *res->y);
+    res->err = bf_malloc(n * sizeof *res->err);
+    res->alpha = bf_calloc(n * (n_ch ? n_ch : 1), sizeof *res->alpha);
+    res->alpha_rate = bf_calloc(n * (n_ch ? n_ch : 1), sizeof *res->alpha);
+    res->horiz = bf_malloc(2 * n * sizeof *res->horiz);
+    res->tilt = bf_malloc(n * sizeof *res->tilt);
+    res->limits = bf_calloc(n_ch ? n_ch : 1, sizeof *res->limits);
+    res->ch = bf_calloc(n_ch ? n_ch : 1, sizeof *res->ch);
+    holds = bf_calloc(n_ch ? n_ch : 1, sizeof *holds);
+    prev = bf_calloc(n_ch ? n_ch : 1, sizeof *prev);
+    for (size_t c = 0; c < n_ch; c++) {
+        ctl_limit_init(&res->limits[c], laws[c].angle_limit,
+                       laws[c].rate_limit);
+        ctl_hold_set(&holds[c], 0, dt, 0, 0);
+    }
+    if (p->ops->start(p->self, holds, n_ch, dt, e))
+        goto done;
+    /* sensing delay tau = (i + f) dt: y(t_k - tau) interpolated between
+     * samples k - i and k - i - 1 (clamped to sample 0, the trimmed state
+     * before the run) */
+    const double lag = o->delay / dt;
+    const size_t di = (size_t)floor(lag);
+    const double df = lag - (double)di;
+    long n_any = 0; /* updates with any bound of any channel active */
+    for (size_t k = 0; k <= N; k++) {
+        trk_sample s;
+        double tk = (double)k * dt, rd;
+        p->ops->sample(p->self, &s);
+        if (!s.finite || !isfinite(s.y)) {
+            bf_fail(e, BF_EX_DATAERR,
+                    "the closed loop diverged at t = %.3f s: the plant's "
+                    "state is not finite", tk);
+            goto done;
+        }
+        if (fabs(s.y) > o->max_output) {
+            bf_fail(e, BF_EX_DATAERR,
+                    "the closed loop diverged at t = %.3f s: |yaw rate| = "
+                    "%.3g rad/s exceeds max_yaw_rate = %g rad/s", tk,
+                    fabs(s.y), o->max_output);
+            goto done;
+        }
+        if (s.tilt > o->max_tilt) {
+            bf_fail(e, BF_EX_DATAERR,
+                    "the closed loop diverged at t = %.3f s: the body "
+                    "tilted %.1f deg from belly-to-earth (max_tilt %g deg)",
+                    tk, s.tilt / BF_DEG, o->max_tilt / BF_DEG);
+            goto done;
+        }
+        res->t[k] = tk;
+        res->y[k] = s.y;
+        res->horiz[2 * k] = s.horiz[0];
+        res->horiz[2 * k + 1] = s.horiz[1];
+        res->tilt[k] = s.tilt;
+        double r = trk_ref_eval(ref, tk, &rd);
+        res->ref[k] = r;
+        res->ref_rate[k] = rd;
+        res->err[k] = r - s.y;
+        if (k == N) {
+            for (size_t c = 0; c < n_ch; c++) {
+                res->alpha[c * n + k] = prev[c];
+                res->alpha_rate[c * n + k] =
+                    k ? res->alpha_rate[c * n + k - 1] : 0;
+            }
+            break;
+        }
+        double ys;
+        if (o->delay == 0) {
+            ys = s.y;
+        } else {
+            double y0 = k >= di ? res->y[k - di] : res->y[0];
+            double y1 = k >= di + 1 ? res->y[k - di - 1] : res->y[0];
+            ys = (1 - df) * y0 + df * y1;
+        }
+        int sat = 0;
+        for (size_t c = 0; c < n_ch; c++) {
+            const trk_law *l = &laws[c];
+            long before = res->limits[c].n_any_sat;
+            /* Eq. 13 and 16 */
+            double want = l->kp * (r - ys) + l->kf * r + l->kd * rd;
+            double a = ctl_limit_apply(&res->limits[c], prev[c], want, dt);
+            res->alpha[c * n + k] = prev[c];
+            res->alpha_rate[c * n + k] = (a - prev[c]) / dt;
+            ctl_hold_set(&holds[c], tk, dt, prev[c], a);
+            prev[c] = a;
+            sat |= res->limits[c].n_any_sat > before;
+        }
+        n_any += sat;
+        p->ops->step(p->self);
+    }
+    compute_metrics(o, n_any, res);
+done:
+    free(holds);
+    free(prev);
+    return e->code;
+}
+
+/* --- plants ------------------------------------------------------------------ */
+
+/* The hold's ramp as a line, not clamped to its step: dyn.h takes joint
+ * rates by central differences at t +- rate_h, which straddle the ends of
+ * the step; the line gives them the step's own slope there (a clamped
+ * hold would halve it). */
+static double hold_line(const ctl_hold *h, double t)
+{
+    return h->dt > 0 ? h->a0 + (h->a1 - h->a0) * (t - h->t0) / h->dt : h->a1;
+}
+
+/* Eq. 14 / 17 / 18: pose = neutral + sum_c pattern_c (alpha_c). */
+static void skydiver_pose(void *ctx, double t, double q[SK_NDOF])
+{
+    const trk_skydiver *sd = ctx;
+    memcpy(q, sd->neutral, sizeof sd->neutral);
+    for (size_t c = 0; c < sd->n_patterns; c++)
+        pose_pattern_apply(&sd->patterns[c], hold_line(&sd->holds[c], t), q);
+}
+
+static int skydiver_start(void *self, const ctl_hold *holds, size_t n,
+                          double dt, bf_err *e)
+{
+    trk_skydiver *sd = self;
+    if (n != sd->n_patterns)
+        return bf_fail(e, BF_EX_SOFTWARE, "track: %zu channels for %zu "
+                       "patterns", n, sd->n_patterns);
+    sd->holds = holds;
+    dyn_init(&sd->sim, sd->body, skydiver_pose, sd, dt);
+    return dyn_trim(&sd->sim, sd->trim, &sd->trim_report, e);
+}
+
+static void skydiver_step(void *self)
+{
+    dyn_step(&((trk_skydiver *)self)->sim);
+}
+
+static void skydiver_sample(void *self, trk_sample *out)
+{
+    trk_skydiver *sd = self;
+    dyn_out o;
+    dyn_output(&sd->sim, &o);
+    out->t = o.t;
+    out->y = o.yaw_rate;
+    out->horiz[0] = o.p[0];
+    out->horiz[1] = o.p[1];
+    /* B's Y axis (ventral) against the downward vertical */
+    double yb[3] = {0, 1, 0}, yi[3];
+    qt_rotate(o.q, yb, yi);
+    out->tilt = acos(fmax(-1.0, fmin(1.0, -yi[2])));
+    out->finite = 1;
+    for (int i = 0; i < 3; i++)
+        if (!isfinite(o.p[i]) || !isfinite(o.v[i]) ||
+            !isfinite(sd->sim.s.H[i]))
+            out->finite = 0;
+    for (int i = 0; i < 4; i++)
+        if (!isfinite(o.q[i]))
+            out->finite = 0;
+}
+
+static const trk_plant_ops skydiver_ops = {skydiver_start, skydiver_step,
+                                           skydiver_sample};
+
+void trk_plant_skydiver(trk_plant *p, trk_skydiver *sd)
+{
+    p->ops = &skydiver_ops;
+    p->self = sd;
+}
+
+static double tf_input(const void *ctx, double t)
+{
+    const trk_tfplant *tp = ctx;
+    double u = 0;
+    for (size_t c = 0; c < tp->n; c++)
+        u += hold_line(&tp->holds[c], t);
+    return u;
+}
+
+static int tfp_start(void *self, const ctl_hold *holds, size_t n, double dt,
+                     bf_err *e)
+{
+    trk_tfplant *tp = self;
+    tp->holds = holds;
+    tp->n = n;
+    tf_sim_init(&tp->sim, tp->m, dt, tf_input, tp);
+    return 0;
+}
+
+static void tfp_step(void *self)
+{
+    tf_sim_step(&((trk_tfplant *)self)->sim);
+}
+
+static void tfp_sample(void *self, trk_sample *out)
+{
+    trk_tfplant *tp = self;
+    memset(out, 0, sizeof *out);
+    out->t = tp->sim.t;
+    out->y = tf_sim_output(&tp->sim);
+    out->finite = 1;
+    for (int i = 0; i < tp->m->n; i++)
+        if (!isfinite(tp->sim.x[i]))
+            out->finite = 0;
+}
+
+static const trk_plant_ops tf_ops = {tfp_start, tfp_step, tfp_sample};
+
+void trk_plant_tf(trk_plant *p, trk_tfplant *tp, const tf_model *m)
+{
+    memset(tp, 0, sizeof *tp);
+    tp->m = m;
+    p->ops = &tf_ops;
+    p->self = tp;
+}

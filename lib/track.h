@@ -1,0 +1,259 @@
+/*
+ * track.h - closed-loop tracking of a yaw-rate profile (prefix trk_),
+ * paper Section 2.5 (the outer control loop of Fig. 2) and Section 4.4
+ * (Eq. 12-18):
+ *
+ *     reference Omega_ref(t) --> controller --> pattern angles alpha_c(t)
+ *         ^                                         |  (limits, Eq. 15)
+ *         |                                         v
+ *         +---- sensed yaw rate Omega(t - tau) <-- plant
+ *
+ * Each channel c drives one pattern (or a sign-switched pair) with
+ *
+ *     alpha_c = kp (Omega_ref - Omega) + kf Omega_ref + kd dOmega_ref/dt
+ *
+ * which is Eq. 13 (kp = 2.5, kf = 0.15 on PC1) and Eq. 16 (kd = 0.16 on
+ * the PC2/PC3 pair, the "Superposition" of Eq. 17) and, with a synergy
+ * pattern PC2 - k PC4 / PC3 - k PC6, Eq. 18.  The command is clipped by
+ * the actuation limits |alpha| <= angle, |d alpha/dt| <= rate (Eq. 15,
+ * ctl.h).
+ *
+ * Timing.  The controller updates once per integration step dt, at
+ * t_k = k dt, from the output sampled at t_k (or at t_k - tau, the
+ * sensing/reaction delay, read from a ring buffer with linear
+ * interpolation).  Its command a_k is reached at the end of the step:
+ * over [t_k, t_k + dt] the pattern angle ramps from a_(k-1) to a_k
+ * (first-order hold, ctl_hold), so the pose is continuous, piecewise
+ * linear and smooth within each step as dyn.h requires, and the ramp
+ * slope is the reported pattern rate.  The sampled loop therefore lags a
+ * continuous controller by one step (plus tau); its response converges
+ * to the continuous closed loop at first order in dt.
+ *
+ * A plant is anything that can advance one step given the channels'
+ * holds (trk_plant): the skydiver (dyn.h, poses neutral + sum_c
+ * pattern_c * alpha_c, pose.h) or a linear test plant G(s) (tf.h) driven
+ * by u = sum_c alpha_c.
+ */
+#ifndef BF_TRACK_H
+#define BF_TRACK_H
+
+#include <stddef.h>
+
+#include "bf.h"
+#include "body.h"
+#include "config.h"
+#include "ctl.h"
+#include "dyn.h"
+#include "pose.h"
+#include "tf.h"
+
+/* --- reference signals (yaw-rate profiles) ------------------------------ */
+
+/* A reference is a function of time with its time derivative (the
+ * feed-forward of Eq. 16 needs d ref/dt).  Immutable once bound; eval is
+ * pure and thread-safe. */
+typedef struct trk_ref trk_ref;
+
+/* amplitude sin(2 pi freq t + phase) + offset (Eq. 12: 3.5, 0.2 Hz). */
+trk_ref *trk_ref_sine(double amplitude, double freq, double phase,
+                      double offset);
+/* value */
+trk_ref *trk_ref_constant(double value);
+/* 0 up to `at`, `amplitude` after; rise > 0 makes the transition a C1
+ * smoothstep (3 s^2 - 2 s^3) over [at, at + rise].  With rise = 0 the
+ * derivative is 0 everywhere (the jump's impulse is not fed forward). */
+trk_ref *trk_ref_step(double amplitude, double at, double rise);
+/* Square turns: `count` turns (0 = no end), the first starting at
+ * `start`, each a yaw-rate pulse of height `rate` (rad/s, > 0) whose
+ * integral is |angle| (rad, > 0), with C1 smoothstep edges of `rise` s
+ * (the plateau lasts |angle| / rate - rise >= 0), `pause` s between turns;
+ * the first turn is counter-clockwise (positive yaw rate) when `ccw`,
+ * and successive turns alternate direction when `alternate`.  Returns
+ * NULL when |angle| / rate < rise. */
+trk_ref *trk_ref_turns(double angle, double rate, double rise, double pause,
+                       double start, long count, int ccw, int alternate);
+/* gain * a recorded yaw-rate profile (e.g. /euler/yaw_rate), t = 0 being
+ * `start` s into the recording, optionally zero-phase low-passed at
+ * `lowpass` Hz (0 = not filtered; a derivative fed forward usually needs
+ * it).  Unbound until trk_ref_bind gives it the samples. */
+trk_ref *trk_ref_recorded(double start, double lowpass, double gain);
+/* Sum of n references; takes ownership of terms[0..n-1] (the array is
+ * copied). */
+trk_ref *trk_ref_sum(trk_ref *const *terms, size_t n);
+
+/* Parse a reference under key of s: a mapping with one of
+ *   sine: {amplitude, frequency, phase, offset}
+ *   constant: VALUE
+ *   step: {amplitude, at, rise}
+ *   turns: {angle (deg), rate, rise, pause, start, count, alternate}
+ *   recorded: {start, lowpass, gain}        (/euler/yaw_rate)
+ *   sum: [REF, REF, ...]
+ * Units: rad/s, s, Hz, rad (phase); turn angles in degrees (human-facing;
+ * the sign of `angle` gives the first turn's direction).  *out owned by
+ * the caller. */
+int trk_ref_parse(cfg_sec *s, const char *key, trk_ref **out, bf_err *e);
+/* 1 if the reference contains a recorded term (needs trk_ref_bind). */
+int trk_ref_needs_recording(const trk_ref *r);
+/* Give every recorded term the profile y(t) sampled at strictly
+ * increasing times t[0..n-1] (n >= 2; copied, filtered and interpolated
+ * by cubic Hermite).  `what` names the source in messages.  Errors
+ * (BF_EX_DATAERR): times not increasing, non-finite samples, a start
+ * beyond the recording, a lowpass at or above the Nyquist frequency. */
+int trk_ref_bind(trk_ref *r, const double *t, const double *y, size_t n,
+                 const char *what, bf_err *e);
+/* Value and time derivative at t (rad/s, rad/s^2); deriv may be NULL. */
+double trk_ref_eval(const trk_ref *r, double t, double *deriv);
+/* Duration the reference is defined for (s): the recorded span after
+ * `start` for recorded terms (the shortest), the turns' end for a finite
+ * number of turns, else INFINITY. */
+double trk_ref_span(const trk_ref *r);
+void trk_ref_free(trk_ref *r);
+
+/* --- metrics ------------------------------------------------------------ */
+
+/* RMS of a[k] - b[k] over k < n (0 for n = 0). */
+double trk_rms_diff(const double *a, const double *b, size_t n);
+/* max |x[k * stride]| over k < n (0 for n = 0). */
+double trk_max_abs(const double *x, size_t n, size_t stride);
+
+/* Tracking delay: the lag L (s) at which the normalised cross-correlation
+ *     rho(L) = sum_k r[k] y[k+L] / sqrt(sum r[k]^2 sum y[k+L]^2)
+ * (sums over the overlap) is largest, searched over |L| <= max_lag on the
+ * sample grid dt and refined to sub-sample precision by the vertex of the
+ * parabola through the best lag and its two neighbours.  L > 0: y lags r.
+ * *peak = rho at the best sample lag (may be NULL).  Errors
+ * (BF_EX_DATAERR): fewer than 3 lags to search, a signal identically
+ * zero, or the maximum on the edge of the search range (the delay is
+ * then at least max_lag: raise it). */
+int trk_xcorr_delay(const double *r, const double *y, size_t n, double dt,
+                    double max_lag, double *delay, double *peak, bf_err *e);
+
+/* --- plants ------------------------------------------------------------- */
+
+/* What the loop reads from a plant at a sample time. */
+typedef struct trk_sample {
+    double t;           /* s */
+    double y;           /* controlled output: yaw rate (rad/s) */
+    double horiz[2];    /* horizontal CG position (m); 0 without one */
+    double tilt;        /* angle of B's ventral axis from the downward
+                           vertical (rad); 0 without one */
+    int finite;         /* 0 if any state variable is not finite */
+} trk_sample;
+
+/* A plant: start() at t = 0 reading the n channels' holds (owned by the
+ * loop, updated between steps; within a step they are pure functions of
+ * t), step() advances one dt, sample() reports the current state. */
+typedef struct trk_plant_ops {
+    int (*start)(void *self, const ctl_hold *holds, size_t n, double dt,
+                 bf_err *e);
+    void (*step)(void *self);
+    void (*sample)(void *self, trk_sample *out);
+} trk_plant_ops;
+
+typedef struct trk_plant {
+    const trk_plant_ops *ops;
+    void *self;
+} trk_plant;
+
+/* The skydiver: pose(t) = neutral + sum_c pattern_c applied with
+ * alpha_c(t) (Eq. 14, 17, 18; pose_pattern_apply), flown by dyn.h after
+ * a trim of `trim` s in the neutral pose.  Fill the first block, then
+ * trk_plant_skydiver(); patterns (one per channel) and body must outlive
+ * the plant.  The run state (dyn_sim) is inside. */
+typedef struct trk_skydiver {
+    const body_model *body;
+    double neutral[SK_NDOF];
+    const pose_pattern *patterns;
+    size_t n_patterns;
+    double trim;                 /* s */
+    /* set by start(): */
+    dyn_trim_report trim_report;
+    const ctl_hold *holds;
+    dyn_sim sim;
+} trk_skydiver;
+
+void trk_plant_skydiver(trk_plant *p, trk_skydiver *sd);
+
+/* A linear test plant G(s) (tf.h) driven by u(t) = sum_c alpha_c(t),
+ * from x = 0; y = G's output.  m must outlive the plant. */
+typedef struct trk_tfplant {
+    const tf_model *m;
+    const ctl_hold *holds;
+    size_t n;
+    tf_sim sim;
+} trk_tfplant;
+
+void trk_plant_tf(trk_plant *p, trk_tfplant *tp, const tf_model *m);
+
+/* --- the loop ----------------------------------------------------------- */
+
+/* One channel's control law and actuation limits. */
+typedef struct trk_law {
+    double kp;            /* proportional gain on Omega_ref - Omega */
+    double kf;            /* feed-forward of Omega_ref (Eq. 13) */
+    double kd;            /* feed-forward of d Omega_ref/dt (Eq. 16) */
+    double angle_limit;   /* |alpha| bound (rad), INFINITY = none */
+    double rate_limit;    /* |d alpha/dt| bound (rad/s), INFINITY = none */
+} trk_law;
+
+typedef struct trk_opts {
+    double dt;            /* s, > 0 */
+    double duration;      /* s, > 0 */
+    double delay;         /* sensing/reaction delay tau (s), >= 0 */
+    double max_output;    /* divergence: |y| beyond this (rad/s) */
+    double max_tilt;      /* divergence: tilt beyond this (rad) */
+    double metrics_start; /* metrics use samples with t >= this (s) */
+    double max_lag;       /* delay search range (s) */
+} trk_opts;
+
+/* Per-channel metrics. */
+typedef struct trk_channel_metrics {
+    double max_abs_alpha;       /* rad */
+    double max_abs_alpha_rate;  /* rad/s */
+    double saturation;          /* fraction of updates with a bound active */
+    double angle_saturation;    /* ... the angle bound */
+    double rate_saturation;     /* ... the rate bound */
+} trk_channel_metrics;
+
+typedef struct trk_metrics {
+    double rms_error;           /* RMS of Omega_ref - Omega (rad/s) */
+    double delay;               /* tracking delay (s), trk_xcorr_delay */
+    double delay_peak;          /* its correlation coefficient */
+    double max_abs_yaw_rate;    /* rad/s */
+    double saturation;          /* fraction of updates in which any bound
+                                   of any channel was active */
+    double horizontal_drift;    /* max horizontal CG distance from t = 0
+                                   (m) */
+    double horizontal_drift_final; /* that distance at the end (m) */
+    double max_tilt;            /* rad */
+} trk_metrics;
+
+/* Time series and metrics of a run.  Sample k is at t_k = k dt, k <= N =
+ * round(duration / dt): the state after k steps, the reference, the
+ * channel angles alpha_c(t_k) and the rate of the step starting at t_k
+ * (the last sample repeats the rate of the last step). */
+typedef struct trk_result {
+    size_t n, n_ch;
+    double *t, *ref, *ref_rate, *y, *err;   /* n each; err = ref - y */
+    double *alpha, *alpha_rate;             /* n_ch x n, row = channel */
+    double *horiz;                          /* n x 2 */
+    double *tilt;                           /* n */
+    ctl_limit *limits;                      /* n_ch, with counters */
+    trk_channel_metrics *ch;                /* n_ch */
+    trk_metrics m;
+    int metrics_ok;        /* 0 if the delay could not be estimated */
+    char metrics_note[2048];/* why, when metrics_ok = 0 */
+} trk_result;
+
+/* Fly the closed loop of laws[0..n_ch-1] on plant p tracking ref, fill
+ * res (free with trk_result_free, also after an error).  Errors:
+ * BF_EX_USAGE for bad options or limits (negative, NaN); BF_EX_DATAERR
+ * when the loop diverges (non-finite state, |y| > max_output or tilt >
+ * max_tilt), the message giving the time and value.  A delay that cannot
+ * be estimated (e.g. a zero reference) is not an error: metrics_ok = 0,
+ * delay = NaN and metrics_note says why. */
+int trk_run(const trk_plant *p, const trk_ref *ref, const trk_law *laws,
+            size_t n_ch, const trk_opts *o, trk_result *res, bf_err *e);
+void trk_result_free(trk_result *res);
+
+#endif
