@@ -560,13 +560,14 @@ static int check_opts(const trk_law *laws, size_t n_ch, const trk_opts *o,
     if (!(o->dt > 0) || !isfinite(o->dt) || !(o->duration > 0) ||
         !isfinite(o->duration) || !(o->delay >= 0) || !isfinite(o->delay) ||
         !(o->max_output > 0) || !(o->max_tilt > 0) ||
-        !(o->metrics_start >= 0) || !(o->max_lag > 0))
+        !(o->metrics_start >= 0) || !(o->max_lag > 0) ||
+        !(o->sense_lowpass >= 0) || !isfinite(o->sense_lowpass))
         return bf_fail(e, BF_EX_USAGE,
                        "track: options out of range (dt %g, duration %g, "
-                       "delay %g, max_output %g, max_tilt %g, metrics_start "
-                       "%g, max_lag %g)", o->dt, o->duration, o->delay,
-                       o->max_output, o->max_tilt, o->metrics_start,
-                       o->max_lag);
+                       "delay %g, sense_lowpass %g, max_output %g, max_tilt "
+                       "%g, metrics_start %g, max_lag %g)", o->dt,
+                       o->duration, o->delay, o->sense_lowpass, o->max_output,
+                       o->max_tilt, o->metrics_start, o->max_lag);
     if (o->metrics_start >= o->duration)
         return bf_fail(e, BF_EX_USAGE,
                        "track: metrics_start %g s is not before the end of "
@@ -667,6 +668,11 @@ int trk_run(const trk_plant *p, const trk_ref *ref, const trk_law *laws,
     const size_t di = (size_t)floor(lag);
     const double df = lag - (double)di;
     long n_any = 0; /* updates with any bound of any channel active */
+    /* first-order sensing low-pass, exact for a sample-and-hold input */
+    const double beta =
+        o->sense_lowpass > 0 ? 1 - exp(-2 * BF_PI * o->sense_lowpass * dt)
+                             : 1;
+    double sensed = 0;
     for (size_t k = 0; k <= N; k++) {
         trk_sample s;
         double tk = (double)k * dt, rd;
@@ -716,6 +722,8 @@ int trk_run(const trk_plant *p, const trk_ref *ref, const trk_law *laws,
             double y1 = k >= di + 1 ? res->y[k - di - 1] : res->y[0];
             ys = (1 - df) * y0 + df * y1;
         }
+        sensed = k == 0 ? ys : sensed + beta * (ys - sensed);
+        ys = sensed;
         int sat = 0;
         for (size_t c = 0; c < n_ch; c++) {
             const trk_law *l = &laws[c];

@@ -29,6 +29,16 @@
  * continuous controller by one step (plus tau); its response converges
  * to the continuous closed loop at first order in dt.
  *
+ * Sensing.  The skydiver's yaw rate responds instantly to the limbs'
+ * rates (angular momentum, model.md 4): Omega = Omega_slow - c dalpha/dt
+ * with c of a few ms for PC1.  Fed back unfiltered through kp, that path
+ * has a loop gain of about kp c / dt at the sampling frequency, so for
+ * small dt or large kp the sampled loop oscillates at the step rate (the
+ * continuous loop has a fast unstable mode of time constant kp c).  A
+ * human senses yaw rate with a limited bandwidth (vision, vestibular
+ * system, the "sensing" block of Fig. 2); `sense_lowpass` models it as a
+ * first-order low-pass, which bounds that gain by kp c 2 pi f_c.
+ *
  * A plant is anything that can advance one step given the channels'
  * holds (trk_plant): the skydiver (dyn.h, poses neutral + sum_c
  * pattern_c * alpha_c, pose.h) or a linear test plant G(s) (tf.h) driven
@@ -200,6 +210,9 @@ typedef struct trk_opts {
     double dt;            /* s, > 0 */
     double duration;      /* s, > 0 */
     double delay;         /* sensing/reaction delay tau (s), >= 0 */
+    double sense_lowpass; /* sensing bandwidth (Hz): the sensed output is
+                             first-order low-passed at this cutoff; 0 =
+                             sensed as is (see "Sensing" above) */
     double max_output;    /* divergence: |y| beyond this (rad/s) */
     double max_tilt;      /* divergence: tilt beyond this (rad) */
     double metrics_start; /* metrics use samples with t >= this (s) */

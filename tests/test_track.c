@@ -277,7 +277,8 @@ static void first_order(tf_model *m)
 
 static trk_opts opts(double dt, double duration)
 {
-    trk_opts o = {dt, duration, 0, 100, BF_PI / 2, 0, 1.0};
+    trk_opts o = {.dt = dt, .duration = duration, .max_output = 100,
+                  .max_tilt = BF_PI / 2, .max_lag = 1.0};
     return o;
 }
 

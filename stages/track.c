@@ -1,0 +1,680 @@
+/*
+ * track - closed-loop tracking of yaw-rate profiles (paper Section 4.4,
+ * Eq. 12-18; track.h):
+ *
+ *   track [options] SESSION.h5
+ *
+ * For each case under `track.cases.<name>`: a reference (sine, square
+ * turns, the session's recorded yaw rate, sums), a controller of one or
+ * more channels (alpha_c = kp (ref - yaw rate) + kf ref + kd d ref/dt, each
+ * driving a pattern, a sign-switched pair or an Eq. 18 synergy), actuation
+ * limits (Eq. 15), optional sensing delay and bandwidth, and a plant: the
+ * skydiver (default) or a linear test plant `plant: {tf: {num, den}}`.
+ * Writes /track/<case> (schema/track.yaml): time, reference, yaw rate,
+ * error, each channel's pattern angle and rate, horizontal position, tilt,
+ * and metrics (RMS error, tracking delay, max |alpha|, max |d alpha/dt|,
+ * saturation fractions, horizontal drift).  A case that diverges fails
+ * the stage (exit 65) and nothing is written.
+ *
+ * Thin: parse, read (pose_env, /euler/yaw_rate), fly (track.h), write.
+ */
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bf.h"
+#include "body.h"
+#include "cli.h"
+#include "config.h"
+#include "pose.h"
+#include "session.h"
+#include "tf.h"
+#include "track.h"
+
+/* One channel of a case. */
+typedef struct channel {
+    const char *name;
+    cfg_sec *sec;
+    pose_pattern_spec *pat;          /* pattern: (or NULL) */
+    pose_pattern_spec *syn[4];       /* synergy: neg base, neg extra, pos
+                                        base, pos extra */
+    double k;                        /* synergy parameter (Eq. 18) */
+    trk_law law;
+    pose_pattern bound;
+} channel;
+
+typedef struct tcase {
+    const char *name;
+    cfg_sec *sec;
+    const char *description;
+    int is_tf;
+    tf_model tf;
+    pose_neutral_spec *neutral;
+    double neutral_q[SK_NDOF];
+    trk_ref *ref;
+    trk_opts o;
+    double trim, rho;
+    size_t n_ch;
+    channel *ch;
+    trk_result res;
+    double trim_settled, trim_rate;
+} tcase;
+
+static void case_free(tcase *c)
+{
+    for (size_t i = 0; i < c->n_ch; i++) {
+        pose_pattern_spec_free(c->ch[i].pat);
+        for (int j = 0; j < 4; j++)
+            pose_pattern_spec_free(c->ch[i].syn[j]);
+    }
+    free(c->ch);
+    pose_neutral_spec_free(c->neutral);
+    trk_ref_free(c->ref);
+    trk_result_free(&c->res);
+}
+
+/* --- settings ------------------------------------------------------------ */
+
+static int read_plant(cfg_sec *cs, tcase *c, bf_err *e)
+{
+    enum cfg_kind k = cfg_kind(cs, "plant");
+    if (k == CFG_MAP) {
+        cfg_sec *p = cfg_sub(cs, "plant", "linear test plant");
+        cfg_sec *t = cfg_sub(p, "tf", "G(s) = num(s) / den(s), coefficients "
+                                      "in descending powers of s");
+        const double *num, *den;
+        size_t nn, nd;
+        char what[600];
+        if (cfg_kind(p, "tf") != CFG_MAP)
+            return bf_fail(e, BF_EX_USAGE, "%s: %s.plant: expected skydiver "
+                           "or {tf: {num: [...], den: [...]}}",
+                           cfg_where(cs, "plant"), cfg_name(cs));
+        if (cfg_doubles(t, "num", NULL, 0, "numerator coefficients", &num,
+                        &nn, e) ||
+            cfg_doubles(t, "den", NULL, 0, "denominator coefficients", &den,
+                        &nd, e))
+            return e->code;
+        snprintf(what, sizeof what, "%s: %s", cfg_where(p, "tf"),
+                 cfg_name(t));
+        c->is_tf = 1;
+        return tf_init(&c->tf, num, nn, den, nd, what, e);
+    }
+    static const char *const plants[] = {"skydiver", NULL};
+    int which;
+    return cfg_enum(cs, "plant", plants, 0,
+                    "skydiver, or {tf: {num: [...], den: [...]}} for a "
+                    "linear test plant", &which, e);
+}
+
+static int read_channel(cfg_sec *s, channel *ch, int is_tf, bf_err *e)
+{
+    int has_pat = cfg_kind(s, "pattern") != CFG_ABSENT,
+        has_syn = cfg_kind(s, "synergy") != CFG_ABSENT;
+    cfg_sec *lim;
+    ch->sec = s;
+    if (cfg_double(s, "kp", 0, -INFINITY, INFINITY,
+                   "proportional gain on ref - yaw rate (rad per rad/s, "
+                   "Eq. 13)", &ch->law.kp, e) ||
+        cfg_double(s, "kf", 0, -INFINITY, INFINITY,
+                   "feed-forward gain of ref (rad per rad/s, Eq. 13)",
+                   &ch->law.kf, e) ||
+        cfg_double(s, "kd", 0, -INFINITY, INFINITY,
+                   "feed-forward gain of d ref/dt (rad per rad/s^2, Eq. 16)",
+                   &ch->law.kd, e))
+        return e->code;
+    lim = cfg_sub(s, "limit", "actuation limits (Eq. 15)");
+    if (cfg_double(lim, "angle", INFINITY, 0, INFINITY,
+                   "max |alpha| (rad); .inf = none", &ch->law.angle_limit,
+                   e) ||
+        cfg_double(lim, "rate", INFINITY, 0, INFINITY,
+                   "max |d alpha/dt| (rad/s); .inf = none",
+                   &ch->law.rate_limit, e))
+        return e->code;
+    if (is_tf) {
+        if (has_pat || has_syn)
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: %s: a tf plant is driven by the sum of the "
+                           "channel angles; remove the pattern",
+                           cfg_where(s, has_pat ? "pattern" : "synergy"),
+                           cfg_name(s));
+        return 0;
+    }
+    if (has_pat == has_syn)
+        return bf_fail(e, BF_EX_USAGE,
+                       "%s: %s: a channel drives exactly one of `pattern` "
+                       "(e.g. {file: F, name: elite.PC1}, or a switch: pair, "
+                       "Eq. 17) or `synergy` (Eq. 18)", cfg_where(s, NULL),
+                       cfg_name(s));
+    if (has_pat)
+        return pose_pattern_spec_parse(s, "pattern", &ch->pat, e);
+    cfg_sec *sy = cfg_sub(s, "synergy",
+                          "Eq. 18: |alpha| (neg.base - k neg.extra) when "
+                          "alpha < 0, alpha (pos.base - k pos.extra) "
+                          "otherwise");
+    if (cfg_double(sy, "k", 0.8, -INFINITY, INFINITY,
+                   "weight of the extra patterns", &ch->k, e))
+        return e->code;
+    const char *side[2] = {"negative", "positive"};
+    for (int i = 0; i < 2; i++) {
+        cfg_sec *ss = cfg_sub(sy, side[i], i ? "used when alpha >= 0 "
+                                               "(e.g. base PC3, extra PC6)"
+                                             : "used with |alpha| when alpha "
+                                               "< 0 (e.g. base PC2, extra "
+                                               "PC4)");
+        if (cfg_kind(sy, side[i]) != CFG_MAP)
+            return bf_fail(e, BF_EX_USAGE, "%s: %s.%s: expected {base: "
+                           "PATTERN, extra: PATTERN}", cfg_where(sy, side[i]),
+                           cfg_name(sy), side[i]);
+        if (pose_pattern_spec_parse(ss, "base", &ch->syn[2 * i], e) ||
+            pose_pattern_spec_parse(ss, "extra", &ch->syn[2 * i + 1], e))
+            return e->code;
+    }
+    return 0;
+}
+
+static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
+{
+    c->sec = cs;
+    if (cfg_string(cs, "description", NULL, "what the case shows",
+                   &c->description, e) ||
+        read_plant(cs, c, e))
+        return e->code;
+    if (!c->is_tf &&
+        pose_neutral_spec_parse(cs, "neutral", &c->neutral, e))
+        return e->code;
+    double tilt_deg;
+    if (trk_ref_parse(cs, "reference", &c->ref, e) ||
+        cfg_double_gt(cs, "dt", 1.0 / 240, 0, 1,
+                      "integration and controller step (s)", &c->o.dt, e) ||
+        cfg_double(cs, "duration", 0, 0, 86400,
+                   "simulated time (s); 0 = the reference's span, or 20 s",
+                   &c->o.duration, e) ||
+        cfg_double(cs, "delay", 0, 0, 10,
+                   "sensing/reaction delay of the fed-back yaw rate (s)",
+                   &c->o.delay, e) ||
+        cfg_double(cs, "sense_lowpass", c->is_tf ? 0 : 5, 0, 1e6,
+                   "sensing bandwidth (Hz), first-order; 0 = none (track.h "
+                   "\"Sensing\")", &c->o.sense_lowpass, e) ||
+        cfg_double_gt(cs, "max_yaw_rate", 20, 0, INFINITY,
+                      "divergence bound on |yaw rate| (rad/s)",
+                      &c->o.max_output, e) ||
+        cfg_double_gt(cs, "max_tilt", 90, 0, 180,
+                      "divergence bound on the tilt from belly-to-earth "
+                      "(deg)", &tilt_deg, e) ||
+        cfg_double(cs, "metrics_start", 0, 0, 86400,
+                   "metrics use t >= this (s)", &c->o.metrics_start, e) ||
+        cfg_double_gt(cs, "max_lag", 2, 0, 100,
+                      "tracking-delay search range (s)", &c->o.max_lag, e))
+        return e->code;
+    c->o.max_tilt = tilt_deg * BF_DEG;
+    if (!c->is_tf &&
+        (cfg_double(cs, "trim", 20, 0, 3600,
+                    "seconds the neutral pose is held to settle first",
+                    &c->trim, e) ||
+         cfg_double(cs, "rho", 0, 0, 10,
+                    "air density override (kg/m^3); 0 = the subject's",
+                    &c->rho, e)))
+        return e->code;
+    cfg_sec *chs = cfg_sub(cs, "channels",
+                           "controller channels by name, in order");
+    int n = cfg_map_size(chs, e);
+    if (n < 0)
+        return e->code;
+    if (n == 0)
+        return bf_fail(e, BF_EX_USAGE, "%s: %s.channels: a case needs at "
+                       "least one channel, e.g. pc1: {pattern: {file: F, "
+                       "name: elite.PC1}, kp: 2.5, kf: 0.15}",
+                       cfg_where(cs, "channels"), cfg_name(cs));
+    c->ch = bf_calloc((size_t)n, sizeof *c->ch);
+    c->n_ch = (size_t)n;
+    for (int i = 0; i < n; i++) {
+        cfg_sec *s;
+        c->ch[i].name = cfg_map_key(chs, (size_t)i);
+        if (cfg_map_entry(chs, (size_t)i, &s, e) ||
+            read_channel(s, &c->ch[i], c->is_tf, e))
+            return e->code;
+    }
+    return 0;
+}
+
+static int read_settings(cli_stage *st, tcase **out, size_t *n_out)
+{
+    bf_err *e = &st->err;
+    cfg_sec *cases = cfg_sub(cli_section(st), "cases",
+                             "tracking cases by name (written under "
+                             "/track/<name>)");
+    int n = cfg_map_size(cases, e);
+    if (n < 0)
+        return e->code;
+    if (n == 0) {
+        if (st->print_config)
+            return 0;
+        return bf_fail(e, BF_EX_USAGE,
+                       "%s: track.cases: no cases configured; see "
+                       "configs/track/elite_eq14.yaml",
+                       cfg_where(cli_section(st), NULL));
+    }
+    tcase *c = bf_calloc((size_t)n, sizeof *c);
+    *out = c;
+    *n_out = (size_t)n;
+    for (int i = 0; i < n; i++) {
+        cfg_sec *cs;
+        c[i].name = cfg_map_key(cases, (size_t)i);
+        if (strchr(c[i].name, '/') || c[i].name[0] == '.')
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: track.cases: case name '%s' may not contain "
+                           "'/' or start with '.'",
+                           cfg_where(cases, c[i].name), c[i].name);
+        if (cfg_map_entry(cases, (size_t)i, &cs, e) ||
+            read_case(cs, &c[i], e))
+            return e->code;
+    }
+    return 0;
+}
+
+/* --- inputs ---------------------------------------------------------------- */
+
+static void add_input(const char ***v, size_t *n, const char *name)
+{
+    for (size_t i = 0; i < *n; i++)
+        if (strcmp((*v)[i], name) == 0)
+            return;
+    *v = bf_realloc(*v, (*n + 1) * sizeof **v);
+    (*v)[(*n)++] = name;
+}
+
+static void add_spec(const char ***v, size_t *n, unsigned *needs,
+                     const pose_pattern_spec *ps)
+{
+    const char *const *files;
+    if (!ps)
+        return;
+    *needs |= pose_pattern_spec_needs(ps);
+    size_t nf = pose_pattern_spec_files(ps, &files);
+    for (size_t j = 0; j < nf; j++)
+        add_input(v, n, files[j]);
+}
+
+/* Datasets and files the cases read; only existing datasets are listed
+ * (a missing one is reported when binding, naming the config key). */
+static size_t collect_inputs(const char *path, const tcase *c, size_t nc,
+                             int *has_pca, const char ***out)
+{
+    const char **v = NULL, *names[6];
+    size_t n = 0;
+    unsigned needs = 0;
+    int yaw = 0;
+    ss_file *s = NULL;
+    bf_err e;
+    bf_err_clear(&e);
+    for (size_t i = 0; i < nc; i++) {
+        if (c[i].neutral)
+            needs |= pose_neutral_spec_needs(c[i].neutral);
+        yaw |= trk_ref_needs_recording(c[i].ref);
+        for (size_t j = 0; j < c[i].n_ch; j++) {
+            add_spec(&v, &n, &needs, c[i].ch[j].pat);
+            for (int k = 0; k < 4; k++)
+                add_spec(&v, &n, &needs, c[i].ch[j].syn[k]);
+        }
+    }
+    *has_pca = 0;
+    if (ss_open_read(path, &s, &e) == 0) {
+        *has_pca = ss_exists(s, "/pca/pc") && ss_exists(s, "/pca/neutral_pose");
+        size_t k = pose_needs_datasets(needs, *has_pca, names);
+        for (size_t j = 0; j < k; j++)
+            if (ss_exists(s, names[j]))
+                add_input(&v, &n, names[j]);
+        if (yaw && ss_exists(s, "/euler/yaw_rate") &&
+            ss_exists(s, "/euler/time")) {
+            add_input(&v, &n, "/euler/yaw_rate");
+            add_input(&v, &n, "/euler/time");
+        }
+        ss_close(s);
+    }
+    *out = v;
+    return n;
+}
+
+/* --- binding and flying ------------------------------------------------------ */
+
+static int bind_channel(channel *ch, const pose_env *env, bf_err *e)
+{
+    if (ch->pat)
+        return pose_pattern_spec_bind(ch->pat, env, &ch->bound, e);
+    pose_pattern p[4];
+    for (int j = 0; j < 4; j++) {
+        if (pose_pattern_spec_bind(ch->syn[j], env, &p[j], e))
+            return e->code;
+        if (p[j].switched)
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: %s.synergy: base and extra patterns must be "
+                           "single patterns, not switch pairs",
+                           cfg_where(ch->sec, "synergy"), cfg_name(ch->sec));
+    }
+    /* Eq. 18: neg = base - k extra (used with |alpha|), pos likewise */
+    memset(&ch->bound, 0, sizeof ch->bound);
+    ch->bound.switched = 1;
+    for (int k = 0; k < SK_NDOF; k++) {
+        ch->bound.neg[k] = p[0].v[k] - ch->k * p[1].v[k];
+        ch->bound.v[k] = p[2].v[k] - ch->k * p[3].v[k];
+    }
+    return 0;
+}
+
+static int prepare(cli_stage *st, tcase *c, size_t nc)
+{
+    bf_err *e = &st->err;
+    pose_env env;
+    double *yr = NULL, *yt = NULL;
+    int need_yaw = 0;
+    pose_env_init(&env);
+    for (size_t i = 0; i < nc; i++)
+        need_yaw |= trk_ref_needs_recording(c[i].ref);
+    if (pose_env_load(st->session, &env, e))
+        goto done;
+    size_t rows = 0, cols, tr, tc;
+    if (need_yaw) {
+        if (!ss_exists(st->session, "/euler/yaw_rate")) {
+            for (size_t i = 0; i < nc; i++)
+                if (trk_ref_needs_recording(c[i].ref)) {
+                    bf_fail(e, BF_EX_NOINPUT,
+                            "%s: %s.reference: a recorded reference needs "
+                            "/euler/yaw_rate, but %s has none; run the euler "
+                            "stage first", cfg_where(c[i].sec, "reference"),
+                            cfg_name(c[i].sec), ss_path(st->session));
+                    goto done;
+                }
+        }
+        if (ss_read_matrix(st->session, "/euler/yaw_rate", 0, 1, &rows,
+                           &cols, &yr, e) ||
+            ss_read_matrix(st->session, "/euler/time", rows, 1, &tr, &tc,
+                           &yt, e))
+            goto done;
+    }
+    for (size_t i = 0; i < nc; i++) {
+        tcase *cs = &c[i];
+        if (trk_ref_needs_recording(cs->ref)) {
+            char what[700];
+            snprintf(what, sizeof what, "%s: %s.reference (/euler/yaw_rate)",
+                     cfg_where(cs->sec, "reference"), cfg_name(cs->sec));
+            if (trk_ref_bind(cs->ref, yt, yr, rows, what, e))
+                goto done;
+        }
+        if (cs->o.duration == 0) {
+            double span = trk_ref_span(cs->ref);
+            cs->o.duration = isfinite(span) ? span : 20;
+        }
+        if (cs->o.metrics_start >= cs->o.duration) {
+            bf_fail(e, BF_EX_USAGE, "%s: %s.metrics_start: %g s is not "
+                    "before the end of the case (%g s)",
+                    cfg_where(cs->sec, "metrics_start"), cfg_name(cs->sec),
+                    cs->o.metrics_start, cs->o.duration);
+            goto done;
+        }
+        if (cs->is_tf)
+            continue;
+        if (pose_neutral_spec_bind(cs->neutral, &env, cs->neutral_q, e))
+            goto done;
+        for (size_t j = 0; j < cs->n_ch; j++)
+            if (bind_channel(&cs->ch[j], &env, e))
+                goto done;
+    }
+done:
+    free(yr);
+    free(yt);
+    pose_env_free(&env);
+    return e->code;
+}
+
+static int fly(cli_stage *st, const body_model *body0, tcase *c)
+{
+    bf_err *e = &st->err;
+    trk_law *laws = bf_calloc(c->n_ch, sizeof *laws);
+    pose_pattern *pats = bf_calloc(c->n_ch, sizeof *pats);
+    trk_skydiver *sd = NULL;
+    trk_tfplant tp;
+    trk_plant p;
+    body_model body = *body0;
+    for (size_t j = 0; j < c->n_ch; j++) {
+        laws[j] = c->ch[j].law;
+        pats[j] = c->ch[j].bound;
+    }
+    if (c->is_tf) {
+        trk_plant_tf(&p, &tp, &c->tf);
+    } else {
+        if (c->rho > 0)
+            body.rho = c->rho;
+        sd = bf_calloc(1, sizeof *sd);
+        sd->body = &body;
+        memcpy(sd->neutral, c->neutral_q, sizeof sd->neutral);
+        sd->patterns = pats;
+        sd->n_patterns = c->n_ch;
+        sd->trim = c->trim;
+        trk_plant_skydiver(&p, sd);
+    }
+    cli_verbose(st, "case %s: %zu channel(s), %g s at dt %g s", c->name,
+                c->n_ch, c->o.duration, c->o.dt);
+    if (trk_run(&p, c->ref, laws, c->n_ch, &c->o, &c->res, e)) {
+        bf_context(e, "%s: %s: ", cfg_where(c->sec, NULL), cfg_name(c->sec));
+    } else if (sd) {
+        c->trim_settled = sd->trim_report.settled;
+        c->trim_rate = sd->trim_report.residual_rate;
+    }
+    free(sd);
+    free(laws);
+    free(pats);
+    return e->code;
+}
+
+/* --- output ------------------------------------------------------------------ */
+
+static int write_scalar(ss_file *s, const char *g, const char *name,
+                        double v, const char *units, bf_err *e)
+{
+    char d[700];
+    snprintf(d, sizeof d, "%s/metrics/%s", g, name);
+    return ss_write_vector(s, d, 1, &v, units, e) ||
+           ss_write_attr_double(s, g, name, v, e);
+}
+
+static int write_case(ss_file *s, const tcase *c, bf_err *e)
+{
+    char g[600], d[700], t[700], cn[700];
+    const trk_result *r = &c->res;
+    const size_t n = r->n, nc = r->n_ch;
+    snprintf(g, sizeof g, "/track/%s", c->name);
+    snprintf(t, sizeof t, "%s/time", g);
+    snprintf(cn, sizeof cn, "%s/channel_names", g);
+    const char **names = bf_calloc(nc, sizeof *names);
+    double *v = bf_calloc(nc, sizeof *v);
+    for (size_t j = 0; j < nc; j++)
+        names[j] = c->ch[j].name;
+    if (ss_write_vector(s, t, n, r->t, "s", e) ||
+        ss_write_strings(s, cn, nc, names, e))
+        goto done;
+    struct {
+        const char *name;
+        const double *data;
+        size_t cols;
+        const char *units;
+    } ts[] = {
+        {"reference", r->ref, 1, "rad/s"},
+        {"reference_rate", r->ref_rate, 1, "rad/s^2"},
+        {"yaw_rate", r->y, 1, "rad/s"},
+        {"error", r->err, 1, "rad/s"},
+        {"horizontal_position", r->horiz, 2, "m"},
+        {"tilt", r->tilt, 1, "rad"},
+    };
+    for (size_t i = 0; i < BF_LEN(ts); i++) {
+        if (c->is_tf && ts[i].cols == 2)
+            continue;
+        snprintf(d, sizeof d, "%s/%s", g, ts[i].name);
+        if ((ts[i].cols == 1
+                 ? ss_write_vector(s, d, n, ts[i].data, ts[i].units, e)
+                 : ss_write_matrix(s, d, n, ts[i].cols, ts[i].data,
+                                   ts[i].units, e)) ||
+            ss_attach_scale(s, d, 0, t, "time", e))
+            goto done;
+    }
+    const char *am[2] = {"alpha", "alpha_rate"};
+    const double *ad[2] = {r->alpha, r->alpha_rate};
+    const char *au[2] = {"rad", "rad/s"};
+    for (int i = 0; i < 2; i++) {
+        snprintf(d, sizeof d, "%s/%s", g, am[i]);
+        if (ss_write_matrix(s, d, nc, n, ad[i], au[i], e) ||
+            ss_attach_scale(s, d, 0, cn, "channel", e) ||
+            ss_attach_scale(s, d, 1, t, "time", e))
+            goto done;
+    }
+    /* per-channel settings and metrics, one value per channel */
+    struct {
+        const char *name, *units;
+        size_t off;
+        int law;
+    } pc[] = {
+        {"kp", "rad/(rad/s)", offsetof(trk_law, kp), 1},
+        {"kf", "rad/(rad/s)", offsetof(trk_law, kf), 1},
+        {"kd", "rad/(rad/s^2)", offsetof(trk_law, kd), 1},
+        {"angle_limit", "rad", offsetof(trk_law, angle_limit), 1},
+        {"rate_limit", "rad/s", offsetof(trk_law, rate_limit), 1},
+        {"max_abs_alpha", "rad",
+         offsetof(trk_channel_metrics, max_abs_alpha), 0},
+        {"max_abs_alpha_rate", "rad/s",
+         offsetof(trk_channel_metrics, max_abs_alpha_rate), 0},
+        {"channel_saturation_fraction", "1",
+         offsetof(trk_channel_metrics, saturation), 0},
+        {"channel_angle_saturation_fraction", "1",
+         offsetof(trk_channel_metrics, angle_saturation), 0},
+        {"channel_rate_saturation_fraction", "1",
+         offsetof(trk_channel_metrics, rate_saturation), 0},
+    };
+    /* a dimension scale must live in its dataset's group */
+    char cn_m[700], cn_c[700];
+    snprintf(cn_m, sizeof cn_m, "%s/metrics/channel_names", g);
+    snprintf(cn_c, sizeof cn_c, "%s/channel/channel_names", g);
+    if (ss_write_strings(s, cn_m, nc, names, e) ||
+        ss_write_strings(s, cn_c, nc, names, e))
+        goto done;
+    for (size_t i = 0; i < BF_LEN(pc); i++) {
+        for (size_t j = 0; j < nc; j++)
+            v[j] = pc[i].law
+                       ? *(const double *)((const char *)&c->ch[j].law +
+                                           pc[i].off)
+                       : *(const double *)((const char *)&r->ch[j] +
+                                           pc[i].off);
+        snprintf(d, sizeof d, "%s/%s/%s", g, pc[i].law ? "channel" : "metrics",
+                 pc[i].name);
+        if (ss_write_vector(s, d, nc, v, pc[i].units, e) ||
+            ss_attach_scale(s, d, 0, pc[i].law ? cn_c : cn_m, "channel", e))
+            goto done;
+    }
+    if (write_scalar(s, g, "rms_error", r->m.rms_error, "rad/s", e) ||
+        write_scalar(s, g, "delay", r->m.delay, "s", e) ||
+        write_scalar(s, g, "delay_correlation", r->m.delay_peak, "1", e) ||
+        write_scalar(s, g, "max_abs_yaw_rate", r->m.max_abs_yaw_rate,
+                     "rad/s", e) ||
+        write_scalar(s, g, "saturation_fraction", r->m.saturation, "1", e) ||
+        (!c->is_tf &&
+         (write_scalar(s, g, "horizontal_drift", r->m.horizontal_drift, "m",
+                       e) ||
+          write_scalar(s, g, "horizontal_drift_final",
+                       r->m.horizontal_drift_final, "m", e) ||
+          write_scalar(s, g, "max_tilt", r->m.max_tilt, "rad", e))))
+        goto done;
+    if (ss_write_attr_string(s, g, "plant", c->is_tf ? "tf" : "skydiver",
+                             e) ||
+        ss_write_attr_double(s, g, "dt", c->o.dt, e) ||
+        ss_write_attr_double(s, g, "duration", c->o.duration, e) ||
+        ss_write_attr_double(s, g, "delay_setting", c->o.delay, e) ||
+        ss_write_attr_double(s, g, "sense_lowpass", c->o.sense_lowpass, e) ||
+        ss_write_attr_double(s, g, "metrics_start", c->o.metrics_start, e) ||
+        (c->description &&
+         ss_write_attr_string(s, g, "description", c->description, e)) ||
+        (!r->metrics_ok &&
+         ss_write_attr_string(s, g, "metrics_note", r->metrics_note, e)) ||
+        (!c->is_tf &&
+         (ss_write_attr_double(s, g, "trim_seconds", c->trim, e) ||
+          ss_write_attr_double(s, g, "trim_settled", c->trim_settled, e) ||
+          ss_write_attr_double(s, g, "trim_residual_rate", c->trim_rate,
+                               e))))
+        goto done;
+done:
+    free(names);
+    free(v);
+    return e->code;
+}
+
+/* --- main -------------------------------------------------------------------- */
+
+int main(int argc, char **argv)
+{
+    static const cli_spec spec = {
+        "track", "track [options] SESSION.h5",
+        "closed-loop tracking of yaw-rate profiles (/track/<case>)", 1, 0,
+        NULL};
+    cli_stage st;
+    cfg_doc *subject = NULL;
+    body_model body;
+    tcase *cases = NULL;
+    size_t nc = 0;
+    const char **inputs = NULL;
+    int has_pca = 0;
+
+    if (cli_start(&st, argc, argv, &spec) || st.done)
+        goto done;
+    const char *subject_path = NULL;
+    if (cfg_path(cfg_root(st.config), "subject", NULL,
+                 "subject file (configs/subjects/); absent = the default "
+                 "subject", &subject_path, &st.err))
+        goto done;
+    if (subject_path) {
+        if (cfg_load(subject_path, &subject, &st.err) ||
+            body_from_config(cfg_root(subject), &body, &st.err) ||
+            cfg_finish(cfg_root(subject), &st.err))
+            goto done;
+        char *text = cfg_emit(cfg_root(subject), 0);
+        cli_hash_text(&st, text);
+        free(text);
+    } else {
+        body_default(&body);
+    }
+    if (read_settings(&st, &cases, &nc) || cli_settings_done(&st) || st.done)
+        goto done;
+    size_t n_in = collect_inputs(st.session_path, cases, nc, &has_pca,
+                                 &inputs);
+    if (cli_open(&st, inputs, n_in) || st.up_to_date)
+        goto done;
+    if (prepare(&st, cases, nc))
+        goto done;
+    for (size_t i = 0; i < nc; i++) {
+        if (fly(&st, &body, &cases[i]))
+            goto done;
+        cli_progress(&st, "cases", i + 1, nc);
+    }
+    for (size_t i = 0; i < nc; i++) {
+        const tcase *c = &cases[i];
+        const trk_result *r = &c->res;
+        if (!c->is_tf && !c->trim_settled)
+            cli_info(&st, "case %s: the neutral pose did not settle in the "
+                     "%g s trim (|w| = %.3g rad/s); written with "
+                     "trim_settled = 0", c->name, c->trim, c->trim_rate);
+        cli_info(&st, "case %s: RMS error %.4f rad/s, delay %.4f s, "
+                 "saturated %.1f%% of the time", c->name, r->m.rms_error,
+                 r->m.delay, 100 * r->m.saturation);
+        if (!r->metrics_ok)
+            cli_info(&st, "case %s: no tracking delay: %s", c->name,
+                     r->metrics_note);
+        if (write_case(st.session, c, &st.err))
+            goto done;
+    }
+    cli_commit(&st);
+done:
+    for (size_t i = 0; i < nc; i++)
+        case_free(&cases[i]);
+    free(cases);
+    free(inputs);
+    cfg_free(subject);
+    return cli_end(&st);
+}
