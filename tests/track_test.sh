@@ -130,6 +130,47 @@ t_ok "both bounds active, reached, respected" awk '
 sat=$(attr "$S" /track/fast saturation_fraction)
 t_awk "saturated most of the time" 's > 0.5' -v s="$sat"
 
+# --- Eq. 18 synergy channel: k = 0 is the plain switched pair ---------------
+# syn K NAME: |a| (PC2 - K PC1) for a < 0, a (PC3 - K PC1) otherwise
+syn() {
+    cat <<EOF
+    syn$2:
+      neutral: box
+      trim: 10
+      duration: 8
+      reference: {sine: {amplitude: 0.3, frequency: 0.2}}
+      channels:
+        s:
+          kp: 2
+          kf: 1
+          limit: {angle: 1.5, rate: 3.5}
+          synergy:
+            k: $1
+            negative: {base: {file: $PP, name: elite.PC2}, extra: {file: $PP, name: elite.PC1}}
+            positive: {base: {file: $PP, name: elite.PC3}, extra: {file: $PP, name: elite.PC1}}
+EOF
+}
+{ echo "track:"; echo "  cases:"; syn 0 a; syn 0.8 b; cat <<EOF
+    switched:
+      neutral: box
+      trim: 10
+      duration: 8
+      reference: {sine: {amplitude: 0.3, frequency: 0.2}}
+      channels:
+        s:
+          kp: 2
+          kf: 1
+          limit: {angle: 1.5, rate: 3.5}
+          pattern: {switch: {negative: {file: $PP, name: elite.PC2}, positive: {file: $PP, name: elite.PC3}}}
+EOF
+} > "$T/syn.yaml"
+S=$T/syn.h5; cp "$S0" "$S"
+t_ok "synergy cases" "$X" --config "$T/syn.yaml" "$S"
+ra=$(attr "$S" /track/syna rms_error); rb=$(attr "$S" /track/synb rms_error)
+rw=$(attr "$S" /track/switched rms_error)
+t_awk "synergy k = 0 is the switched pair" 'a == w' -v a="$ra" -v w="$rw"
+t_awk "synergy k = 0.8 differs" 'b != w' -v b="$rb" -v w="$rw"
+
 # --- bad input: clear message, nothing written ------------------------------
 S=$T/bad.h5; cp "$S0" "$S"; cp "$S" "$T/bad.orig"
 bad() { # bad CODE WHAT PATTERN YAML
@@ -188,10 +229,25 @@ bad 64 "improper tf" "improper|degree" "track:
       channels:
         u: {kp: 1}"
 bad 64 "no cases" "no cases" "track: {}"
+bad 66 "recorded reference without /euler" "euler stage" "track:
+  cases:
+    c:
+      neutral: box
+      reference: {recorded: {lowpass: 2}}
+      channels:
+        pc1: {pattern: {file: $PP, name: elite.PC1}, kp: 1}"
 bad 64 "typo in a channel" "did you mean 'kp'" "track:
   cases:
     c:
       plant: {tf: {num: [1], den: [1, 1]}}
       channels:
         u: {kpp: 1}"
+
+# --- the written groups follow schema/track.yaml ------------------------------
+mkdir -p "$T/schema" && cp schema/session.yaml schema/track.yaml "$T/schema/"
+for f in "$T/tf.h5" "$S17" "$T/syn.h5"; do
+    "$BF_BIN/h5check" "$f" "$T/schema" > "$T/check.txt" 2>&1
+    t_true "$(basename "$f"): /track conforms to schema/track.yaml" \
+        sh -c "! grep -qE ': /track(/|:| )' '$T/check.txt'"
+done
 t_done
