@@ -237,14 +237,32 @@ int fr_sine(const fr_plant *p, double omega, double A, long N,
             goto done;
         for (long k = 0; k < N; k++)
             if (!isfinite(buf[k])) {
-                rc = bf_fail(e, BF_EX_DATAERR, "the plant's output became "
-                             "%g at t = %g s (w = %g rad/s, A = %g): the "
-                             "simulation diverged", buf[k],
-                             ((double)(per * N + k + 1)) * dt, omega, A);
+                out->omega = omega;
+                out->amplitude = A;
+                out->diverged = 1;
+                out->steps_per_period = N;
+                out->dt = dt;
+                out->sim_seconds = (double)(per * N + k + 1) * dt;
+                out->cost = p->ops->cost(run);
                 goto done;
             }
         integrate_period(buf, y_first, N, cs, sn, dt, &rec[per]);
         y_first = buf[N - 1];
+        int finite = isfinite(rec[per].acmax);
+        for (int h = 0; h < 4; h++)
+            finite &= isfinite(rec[per].ys[h]) && isfinite(rec[per].yc[h]);
+        if (!finite || (per > 0 && !isfinite(cabs(rec[per].ys[1] +
+                                                  I * rec[per].yc[1]) *
+                                             (double)o->periods * 4))) {
+            out->omega = omega;
+            out->amplitude = A;
+            out->diverged = 1;
+            out->steps_per_period = N;
+            out->dt = dt;
+            out->sim_seconds = (double)((per + 1) * N) * dt;
+            out->cost = p->ops->cost(run);
+            goto done;
+        }
         long s_try = per - n + 1; /* window = the last n periods */
         if (s_try < o->transient_min_periods || s_try < 1)
             continue;
@@ -303,6 +321,15 @@ static void halving_change(const fr_point *a, const fr_point *b, double *db,
         *db = *deg = 0;
 }
 
+static int diverged(const fr_point *pt, bf_err *e)
+{
+    return bf_fail(e, BF_EX_DATAERR, "the plant's output became non-finite "
+                   "after %.4g s at w = %g rad/s, A = %g (step %.3g s): the "
+                   "simulation diverged; is the plant stable around its "
+                   "operating point?", pt->sim_seconds, pt->omega,
+                   pt->amplitude, pt->dt);
+}
+
 int fr_frequency(const fr_plant *p, double omega, const double *amps,
                  size_t n_amp, const fr_opts *o, fr_freq *out, bf_err *e)
 {
@@ -321,15 +348,31 @@ int fr_frequency(const fr_plant *p, double omega, const double *amps,
     if (p->dt_max > 0 && ceil(T / p->dt_max) > (double)N)
         N = (long)ceil(T / p->dt_max);
     fr_point coarse, fine;
-    if ((rc = fr_sine(p, omega, amps[imax], N, o, &coarse, e)))
-        goto done;
-    out->sim_seconds += coarse.sim_seconds;
-    out->cost += coarse.cost;
+    int n_div = 0;
+    for (;;) {
+        if ((rc = fr_sine(p, omega, amps[imax], N, o, &coarse, e)))
+            goto done;
+        out->sim_seconds += coarse.sim_seconds;
+        out->cost += coarse.cost;
+        if (!coarse.diverged)
+            break;
+        /* RK4 unstable at this step: halve, at most 8 times (a plant that
+         * still diverges is unstable itself) */
+        if (2 * N > o->steps_max || ++n_div > 8) {
+            rc = diverged(&coarse, e);
+            goto done;
+        }
+        N *= 2;
+    }
     for (;;) {
         if ((rc = fr_sine(p, omega, amps[imax], 2 * N, o, &fine, e)))
             goto done;
         out->sim_seconds += fine.sim_seconds;
         out->cost += fine.cost;
+        if (fine.diverged) {
+            rc = diverged(&fine, e);
+            goto done;
+        }
         halving_change(&coarse, &fine, &out->halving_db, &out->halving_deg);
         if (out->halving_db < o->halving_db &&
             out->halving_deg < o->halving_deg) {
@@ -353,6 +396,10 @@ int fr_frequency(const fr_plant *p, double omega, const double *amps,
             continue;
         if ((rc = fr_sine(p, omega, amps[i], N, o, &out->pt[i], e)))
             goto done;
+        if (out->pt[i].diverged) {
+            rc = diverged(&out->pt[i], e);
+            goto done;
+        }
         out->sim_seconds += out->pt[i].sim_seconds;
         out->cost += out->pt[i].cost;
     }
@@ -604,19 +651,31 @@ int fr_sweep_interp(const fr_sweep *s, size_t a, double w, double *gain_db,
 
 /* --- multisine ---------------------------------------------------------------- */
 
+/* The multisine input: tabulated at every half step (the RK4 stage
+ * times) over one base period with its derivative, and evaluated by cubic
+ * Hermite interpolation (exact at the nodes, C1; between them, where
+ * dyn's central-difference rates look, the error is ~(dt/2)^4 |u^(4)| /
+ * 384). */
 typedef struct ms_in {
-    size_t n;
-    const double *w, *phi;
-    double a;
+    long n2;             /* table length: 2 M */
+    double hh;           /* dt / 2 */
+    double a;            /* tone amplitude */
+    const double *u, *du;/* unit-amplitude sum and its time derivative */
 } ms_in;
 
 static double ms_u(const void *ctx, double t)
 {
     const ms_in *m = ctx;
-    double u = 0;
-    for (size_t i = 0; i < m->n; i++)
-        u += sin(m->w[i] * t + m->phi[i]);
-    return m->a * u;
+    double x = t / m->hh, fl = floor(x), f = x - fl;
+    long i0 = (long)fmod(fl, (double)m->n2);
+    if (i0 < 0)
+        i0 += m->n2;
+    long i1 = i0 + 1 == m->n2 ? 0 : i0 + 1;
+    double f2 = f * f, f3 = f2 * f;
+    return m->a * ((2 * f3 - 3 * f2 + 1) * m->u[i0] +
+                   (f3 - 2 * f2 + f) * m->hh * m->du[i0] +
+                   (-2 * f3 + 3 * f2) * m->u[i1] +
+                   (f3 - f2) * m->hh * m->du[i1]);
 }
 
 /* Peak of sum_i sin(2 pi k_i m / M + phi_i) over m = 0..M-1 (tables
@@ -724,6 +783,7 @@ int fr_multisine_run(const fr_plant *p, const double *omega, size_t n_w,
     double *cs = NULL, *sn = NULL, *buf = NULL;
     double complex *rec = NULL, *acc = NULL;
     long *idx = NULL;
+    double *ut = NULL, *dut = NULL;
     void *run = NULL;
     double t0 = now_s();
     memset(out, 0, sizeof *out);
@@ -766,16 +826,41 @@ int fr_multisine_run(const fr_plant *p, const double *omega, size_t n_w,
         cs[k] = cos(ph);
         sn[k] = sin(ph);
     }
-    /* peak of the unit-amplitude sum on the simulation grid */
+    /* the unit-amplitude input and its rate at every half step; its peak */
     idx = bf_calloc(n, sizeof *idx);
-    double *cp = bf_malloc(n * sizeof *cp), *sp = bf_malloc(n * sizeof *sp);
-    double peak = ms_peak(out->harmonic, n, out->phi, M, cs, sn, cp, sp, idx,
-                          NULL);
-    free(cp);
-    free(sp);
+    long M2 = 2 * M;
+    ut = bf_malloc((size_t)M2 * sizeof *ut);
+    dut = bf_calloc((size_t)M2, sizeof *dut);
+    {
+        double *c2 = bf_malloc((size_t)M2 * sizeof *c2);
+        double *s2 = bf_malloc((size_t)M2 * sizeof *s2);
+        double *cp = bf_malloc(n * sizeof *cp), *sp = bf_malloc(n * sizeof *sp);
+        for (long k = 0; k < M2; k++) {
+            c2[k] = cos(2 * BF_PI * (double)k / (double)M2);
+            s2[k] = sin(2 * BF_PI * (double)k / (double)M2);
+        }
+        ms_peak(out->harmonic, n, out->phi, M2, c2, s2, cp, sp, idx, ut);
+        /* d/dt sin(a + phi) = w (cos a cos phi - sin a sin phi) */
+        for (size_t i = 0; i < n; i++) {
+            long q = 0;
+            for (long m = 0; m < M2; m++) {
+                dut[m] += out->omega[i] * (c2[q] * cp[i] - s2[q] * sp[i]);
+                q += out->harmonic[i];
+                if (q >= M2)
+                    q -= M2;
+            }
+        }
+        free(c2);
+        free(s2);
+        free(cp);
+        free(sp);
+    }
+    double peak = 0;
+    for (long m = 0; m < M2; m++)
+        peak = fmax(peak, fabs(ut[m]));
     out->crest = peak / sqrt((double)n / 2.0);
     out->a = o->amplitude / peak;
-    ms_in in = { n, out->omega, out->phi, out->a };
+    ms_in in = { M2, 0.5 * dt, out->a, ut, dut };
     double y_first;
     if ((rc = p->ops->start(p->ctx, dt, ms_u, &in, &run, &y_first, e)))
         goto done;
@@ -861,6 +946,8 @@ done:
     free(rec);
     free(acc);
     free(idx);
+    free(ut);
+    free(dut);
     out->wall_seconds = now_s() - t0;
     return rc;
 }
