@@ -13,6 +13,8 @@
 #   matrix is 45 rows (DOFs) x N columns (frames).  45-DOF axes carry the
 #   DOF labels as a dimension scale (a sibling string dataset, usually
 #   `dof_names`); time axes carry a `time` dimension scale (seconds).
+# * A dataset may carry a one-line `description` attribute (what it is, for
+#   a reader in HDFView or h5py), declared in its stage's schema.
 # * Strings are variable-length UTF-8.  String attributes are scalar.
 # * Object timestamps are not stored, so identical content gives identical
 #   bytes; large datasets are chunked (whole rows where they fit in
