@@ -2,48 +2,228 @@
 # plants (paper Sec. 2.5, Eq. 9), stability margins of the open loop
 # kp x G (negative feedback) and step responses.  One group per plant
 # configured under freqresp.plants.<plant>.  W = grid frequencies, A =
-# amplitudes, G / P = gain / phase crossovers (all amplitudes), S = step
-# samples, K = multisine tones.  Units below are those of a pattern
-# angle (rad) -> yaw rate (rad/s) plant; tf test plants are written as
-# such.  Plants with a velocity output (fall_rate, forward_velocity,
-# lateral_velocity, horizontal_speed) write m/s where rad/s stands
-# (response, mean_output, step response and final value).
-#
-# Attributes of each /freqresp/<plant> group: plant ("skydiver" or "tf"),
-# output (skydiver plants: yaw_rate, roll_rate, pitch_rate, fall_rate,
-# forward_velocity, lateral_velocity, horizontal_speed), feedback
-# ("negative": the sense the margins are stated for), trim_settled
-# (skydiver plants: 1 when the neutral pose settled in the trim).
+# amplitudes, M = margin rows (A; 1 for method multisine), G / P = gain /
+# phase crossovers (all amplitudes), S = step samples, K = multisine
+# tones.  Units are those of a pattern angle (rad) -> yaw rate (rad/s)
+# plant (tf test plants are written as such); plants with a velocity
+# output (fall_rate, forward_velocity, lateral_velocity,
+# horizontal_speed) write m/s where rad/s stands (response, mean_output,
+# step response and final value), hence the unit lists below.
 stage: freqresp
 group: /freqresp
 meaning: Frequency responses by the correlation method, margins and step
   responses of each configured plant.
 
+reads:
+  - /pca/pc                # skydiver plants with pc: patterns
+  - /pca/neutral_pose      # ... and the session's neutral pose
+  - pattern files, recorded as "file:<path> <hash>"
+  - subject file (root key `subject`; its canonical YAML is in the config hash)
+
+config:
+  omega:
+    type: list of rad/s, or {min, max, per_decade}
+    default: "{min: 0.01, max: 100, per_decade: 10}"
+    units: rad/s
+    meaning: The frequency grid - a list, or a logarithmic grid.
+  omega.min:
+    type: number > 0
+    default: 0.01
+    units: rad/s
+    meaning: Lowest frequency of the logarithmic grid.
+  omega.max:
+    type: number > 0
+    default: 100
+    units: rad/s
+    meaning: Highest frequency of the logarithmic grid.
+  omega.per_decade:
+    type: number (0, 1000]
+    default: 10
+    meaning: Points per decade of the logarithmic grid.
+  amplitudes:
+    type: list of numbers (at least one)
+    default: [0.1, 0.3]
+    units: rad
+    meaning: Input amplitudes A of the pattern angle, measured at every
+      frequency.
+  periods:
+    type: integer [2, 10000]
+    default: 10
+    meaning: n of Eq. 9, periods integrated after periodic steady state.
+  method:
+    type: sine, multisine or both
+    default: sine
+    meaning: sine = Eq. 9 per frequency; multisine = all frequencies in one
+      run (a quick look); both = compared.
+  threads:
+    type: integer [0, 1024]
+    default: 0
+    meaning: Worker threads; 0 = all cores.
+  steady_tol:
+    type: number (0, 0.1]
+    default: 0.0001
+    meaning: Periodic steady state - transient left in the window, relative
+      to the response.
+  transient_max:
+    type: number >= 0
+    default: 300
+    units: s
+    meaning: Give up waiting for steady state after this long (and
+      transient_max_periods periods).
+  transient_max_periods:
+    type: integer [1, 1000000]
+    default: 20
+    meaning: See transient_max.
+  steps_min:
+    type: integer [8, 2^20]
+    default: 64
+    meaning: Fewest integration steps per period.
+  steps_max:
+    type: integer [16, 2^26]
+    default: 1048576
+    meaning: Most steps per period the step halving may reach.
+  halving_db:
+    type: number (0, 10]
+    default: 0.05
+    units: dB
+    meaning: A step is accepted when halving it changes the gain by less ...
+  halving_deg:
+    type: number (0, 90]
+    default: 0.5
+    units: deg
+    meaning: ... and the phase by less.
+  trim:
+    type: number [0, 3600]
+    default: 60
+    units: s
+    meaning: Seconds the neutral pose is held to settle (model.md 4).
+  trim_dt:
+    type: number (0, 1]
+    default: 0.004166666666666667
+    units: s
+    meaning: Integration step of the trim.
+  multisine.amplitude:
+    type: number
+    default: 0.3
+    units: rad
+    meaning: Peak of the multisine input.
+  multisine.resolution:
+    type: integer [1, 1000]
+    default: 3
+    meaning: Base frequency = lowest grid frequency / resolution.
+  multisine.periods:
+    type: integer [1, 100]
+    default: 1
+    meaning: Base periods measured.
+  multisine.steps_min:
+    type: integer [4, 4096]
+    default: 16
+    meaning: Steps per period of the highest tone.
+  multisine.tol_db:
+    type: number > 0
+    default: 1
+    units: dB
+    meaning: Report tones where the multisine differs from the sine method
+      by more ...
+  multisine.tol_deg:
+    type: number > 0
+    default: 10
+    units: deg
+    meaning: ... or by more.
+  step.enabled:
+    type: boolean
+    default: true
+    meaning: Compute the step response (Figs. 11, 12).
+  step.amplitude:
+    type: number
+    default: 0.1
+    units: rad
+    meaning: Step of the pattern angle.
+  step.duration:
+    type: number (0, 1e5]
+    default: 20
+    units: s
+    meaning: Seconds simulated.
+  step.dt:
+    type: number (0, 1]
+    default: 0.01
+    units: s
+    meaning: Integration step.
+  step.ramp:
+    type: number [0, 100]
+    default: 0.1
+    units: s
+    meaning: The step rises with a cosine over this time (a pose cannot
+      jump); 0 = ideal step.
+  step.band:
+    type: number (0, 1]
+    default: 0.02
+    meaning: Settling band, fraction of the change.
+  select:
+    type: list of plant names
+    default: []
+    meaning: Plants to measure; empty = all of plants.
+  plants:
+    type: map (plant name -> plant)
+    default: "{}"
+    meaning: Plants by name (letters, digits and _ . - +), each written
+      under /freqresp/<plant>.
+  plants.<plant>.pattern:
+    type: pattern (configs/README.md "Patterns")
+    default: "-"
+    meaning: A skydiver plant - the movement pattern driven by the input
+      (give pattern or tf).
+  plants.<plant>.neutral:
+    type: neutral pose (configs/README.md "The neutral pose")
+    default: auto
+    meaning: The pose the pattern moves around.
+  plants.<plant>.output:
+    type: yaw_rate, roll_rate, pitch_rate, fall_rate, forward_velocity,
+      lateral_velocity or horizontal_speed
+    default: yaw_rate
+    meaning: The skydiver plant's output.
+  plants.<plant>.tf:
+    type: "{num: [...], den: [...]}"
+    default: "-"
+    meaning: A linear test plant G(s) = num / den, coefficients in
+      descending powers of s.
+  plants.<plant>.kp:
+    type: number, non-zero
+    default: 1
+    meaning: Proportional gain of the open loop kp x G (negative feedback).
+  plants.<plant>.delay:
+    type: number >= 0
+    default: 0
+    units: s
+    meaning: Pure delay in the open loop.
+  plants.<plant>.dt_max:
+    type: number
+    default: 0.2 (skydiver), 0 (tf - from the poles)
+    units: s
+    meaning: Coarsest integration step tried; halving refines it per
+      frequency.
+
 datasets:
   - path: /freqresp/<plant>/omega
-    producer: freqresp
     shape: [W]
     dtype: float64
     units: rad/s
     optional: true
     meaning: The frequency grid, increasing.
   - path: /freqresp/<plant>/amplitude
-    producer: freqresp
     shape: [A]
     dtype: float64
     units: rad
     optional: true
     meaning: Input amplitudes A of u(t) = A sin(w t) on the pattern.
   - path: /freqresp/<plant>/response
-    producer: freqresp
     shape: [A, W, 2]
     dtype: float64
-    units: rad/s/rad
+    units: [rad/s/rad, m/s/rad]
     optional: true
     meaning: Complex response H = 2 (y_s + j y_c) / (A n T) (Eq. 9
       normalised by the integration length), last axis (real, imaginary).
   - path: /freqresp/<plant>/gain_db
-    producer: freqresp
     shape: [A, W]
     dtype: float64
     units: dB
@@ -51,7 +231,6 @@ datasets:
     scales: [amplitude, omega]
     meaning: 20 log10 |H|.
   - path: /freqresp/<plant>/phase_deg
-    producer: freqresp
     shape: [A, W]
     dtype: float64
     units: deg
@@ -59,7 +238,6 @@ datasets:
     scales: [amplitude, omega]
     meaning: arg H = atan2(y_c, y_s), unwrapped from the lowest frequency.
   - path: /freqresp/<plant>/steady
-    producer: freqresp
     shape: [A, W]
     dtype: float64
     units: "1"
@@ -67,126 +245,108 @@ datasets:
     meaning: 1 when periodic steady state was detected before the n
       measured periods, 0 when transient_max was reached first.
   - path: /freqresp/<plant>/transient_periods
-    producer: freqresp
     shape: [A, W]
     dtype: float64
     units: "1"
     optional: true
     meaning: Periods simulated before the measured window.
   - path: /freqresp/<plant>/linearity/gain_spread_db
-    producer: freqresp
     shape: [W]
     dtype: float64
     units: dB
     optional: true
     meaning: Max - min of the gain across amplitudes (0 for a linear plant).
   - path: /freqresp/<plant>/linearity/phase_spread_deg
-    producer: freqresp
     shape: [W]
     dtype: float64
     units: deg
     optional: true
     meaning: Max - min of the phase across amplitudes (modulo 360 deg).
   - path: /freqresp/<plant>/linearity/harmonic2
-    producer: freqresp
     shape: [A, W]
     dtype: float64
     units: "1"
     optional: true
     meaning: Output amplitude at 2w over the amplitude at w.
   - path: /freqresp/<plant>/linearity/harmonic3
-    producer: freqresp
     shape: [A, W]
     dtype: float64
     units: "1"
     optional: true
     meaning: Output amplitude at 3w over the amplitude at w.
   - path: /freqresp/<plant>/linearity/mean_output
-    producer: freqresp
     shape: [A, W]
     dtype: float64
-    units: rad/s
+    units: [rad/s, m/s]
     optional: true
     meaning: Mean output over the measured window.
   - path: /freqresp/<plant>/steps/dt
-    producer: freqresp
     shape: [W]
     dtype: float64
     units: s
     optional: true
     meaning: Integration step used at each frequency (T / steps_per_period).
   - path: /freqresp/<plant>/steps/steps_per_period
-    producer: freqresp
     shape: [W]
     dtype: int64
     units: "1"
     optional: true
     meaning: Steps per period N.
   - path: /freqresp/<plant>/steps/halving_db
-    producer: freqresp
     shape: [W]
     dtype: float64
     units: dB
     optional: true
     meaning: Gain change when the step is halved (largest amplitude).
   - path: /freqresp/<plant>/steps/halving_deg
-    producer: freqresp
     shape: [W]
     dtype: float64
     units: deg
     optional: true
     meaning: Phase change when the step is halved.
   - path: /freqresp/<plant>/steps/dt_ok
-    producer: freqresp
     shape: [W]
     dtype: int64
     units: "1"
     optional: true
     meaning: 1 when the halving criterion (halving_db, halving_deg) was met.
   - path: /freqresp/<plant>/cost/sim_seconds
-    producer: freqresp
     shape: [W]
     dtype: float64
     units: s
     optional: true
     meaning: Simulated time of all runs at each frequency.
   - path: /freqresp/<plant>/cost/wall_seconds
-    producer: freqresp
     shape: [W]
     dtype: float64
     units: s
     optional: true
     meaning: Wall time spent at each frequency (one worker).
   - path: /freqresp/<plant>/cost/rhs_evals
-    producer: freqresp
     shape: [W]
     dtype: int64
     units: "1"
     optional: true
     meaning: Right-hand-side evaluations of the simulator.
   - path: /freqresp/<plant>/cost/total_wall_seconds
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
     optional: true
     meaning: Wall time of the whole sweep.
   - path: /freqresp/<plant>/cost/total_sim_seconds
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
     optional: true
     meaning: Simulated time of the whole sweep.
   - path: /freqresp/<plant>/cost/threads
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: "1"
     optional: true
     meaning: Worker threads of the sweep.
   - path: /freqresp/<plant>/margins/gain_margin_db
-    producer: freqresp
     shape: [M]
     dtype: float64
     units: dB
@@ -195,14 +355,12 @@ datasets:
       of kp x G at the phase crossover closest to instability; inf when the
       phase never reaches -180 deg on the grid.
   - path: /freqresp/<plant>/margins/w_phase_crossover
-    producer: freqresp
     shape: [M]
     dtype: float64
     units: rad/s
     optional: true
     meaning: Its frequency (NaN when none).
   - path: /freqresp/<plant>/margins/phase_margin_deg
-    producer: freqresp
     shape: [M]
     dtype: float64
     units: deg
@@ -211,14 +369,12 @@ datasets:
       instability; inf when |L| < 1 on the whole grid, NaN (undefined) when
       |L| > 1 on the whole grid.
   - path: /freqresp/<plant>/margins/w_gain_crossover
-    producer: freqresp
     shape: [M]
     dtype: float64
     units: rad/s
     optional: true
     meaning: Its frequency (NaN when none).
   - path: /freqresp/<plant>/margins/gain_crossovers
-    producer: freqresp
     shape: [G, 3]
     dtype: float64
     units: "1"
@@ -226,7 +382,6 @@ datasets:
     meaning: Every gain crossover, rows (amplitude index, w rad/s, phase
       margin deg); interpolated between grid points, never extrapolated.
   - path: /freqresp/<plant>/margins/phase_crossovers
-    producer: freqresp
     shape: [P, 3]
     dtype: float64
     units: "1"
@@ -234,21 +389,18 @@ datasets:
     meaning: Every phase crossover, rows (amplitude index, w rad/s, gain
       margin dB).
   - path: /freqresp/<plant>/margins/kp
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: "1"
     optional: true
     meaning: Proportional gain of the open loop.
   - path: /freqresp/<plant>/margins/delay
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
     optional: true
     meaning: Pure delay of the open loop.
   - path: /freqresp/<plant>/multisine/omega
-    producer: freqresp
     shape: [K]
     dtype: float64
     units: rad/s
@@ -256,42 +408,36 @@ datasets:
     meaning: Tone frequencies, harmonics of w0 = min(omega) / resolution
       nearest the grid.
   - path: /freqresp/<plant>/multisine/harmonic
-    producer: freqresp
     shape: [K]
     dtype: int64
     units: "1"
     optional: true
     meaning: Harmonic numbers of the tones.
   - path: /freqresp/<plant>/multisine/input_phase
-    producer: freqresp
     shape: [K]
     dtype: float64
     units: rad
     optional: true
     meaning: Tone phases (Schroeder or equal phases, improved by clipping).
   - path: /freqresp/<plant>/multisine/response
-    producer: freqresp
     shape: [K, 2]
     dtype: float64
-    units: rad/s/rad
+    units: [rad/s/rad, m/s/rad]
     optional: true
     meaning: Complex response at the tones (real, imaginary).
   - path: /freqresp/<plant>/multisine/gain_db
-    producer: freqresp
     shape: [K]
     dtype: float64
     units: dB
     optional: true
     meaning: Gain at the tones.
   - path: /freqresp/<plant>/multisine/phase_deg
-    producer: freqresp
     shape: [K]
     dtype: float64
     units: deg
     optional: true
     meaning: Phase at the tones, unwrapped from the lowest.
   - path: /freqresp/<plant>/multisine/sine_gain_db
-    producer: freqresp
     shape: [K]
     dtype: float64
     units: dB
@@ -299,114 +445,98 @@ datasets:
     meaning: The sine method's gain (first amplitude) interpolated at the
       tones (method both).
   - path: /freqresp/<plant>/multisine/sine_phase_deg
-    producer: freqresp
     shape: [K]
     dtype: float64
     units: deg
     optional: true
     meaning: The sine method's phase at the tones (method both).
   - path: /freqresp/<plant>/multisine/disagree
-    producer: freqresp
     shape: [K]
     dtype: int64
     units: "1"
     optional: true
     meaning: 1 where the two methods differ by more than tol_db or tol_deg.
   - path: /freqresp/<plant>/multisine/tone_amplitude
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: rad
     optional: true
     meaning: Amplitude of each tone.
   - path: /freqresp/<plant>/multisine/crest_factor
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: "1"
     optional: true
     meaning: Peak over RMS of the input.
   - path: /freqresp/<plant>/multisine/steady
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: "1"
     optional: true
     meaning: 1 when periodic steady state was detected.
   - path: /freqresp/<plant>/multisine/dt
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
     optional: true
     meaning: Integration step.
   - path: /freqresp/<plant>/multisine/sim_seconds
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
     optional: true
     meaning: Simulated time.
   - path: /freqresp/<plant>/multisine/wall_seconds
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
     optional: true
     meaning: Wall time.
   - path: /freqresp/<plant>/step/time
-    producer: freqresp
     shape: [S]
     dtype: float64
     units: s
     optional: true
     meaning: Time from the start of the step (Figs. 11, 12).
   - path: /freqresp/<plant>/step/response
-    producer: freqresp
     shape: [S]
     dtype: float64
-    units: rad/s
+    units: [rad/s, m/s]
     optional: true
     scales: [time]
     meaning: Output after a step of the pattern angle from the trimmed
       neutral pose.
   - path: /freqresp/<plant>/step/amplitude
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: rad
     optional: true
     meaning: Step size.
   - path: /freqresp/<plant>/step/ramp
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
     optional: true
     meaning: Rise of the step (cosine ramp; 0 = ideal step).
   - path: /freqresp/<plant>/step/final_value
-    producer: freqresp
     shape: [1]
     dtype: float64
-    units: rad/s
+    units: [rad/s, m/s]
     optional: true
     meaning: Mean of the last 5 % of the record.
   - path: /freqresp/<plant>/step/rise_time
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
     optional: true
     meaning: 10 % to 90 % of the change (NaN if never reached).
   - path: /freqresp/<plant>/step/overshoot
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: "1"
     optional: true
     meaning: Extreme beyond the final value over the change.
   - path: /freqresp/<plant>/step/undershoot
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: "1"
@@ -414,7 +544,6 @@ datasets:
     meaning: Extreme on the wrong side of the start before rising, over
       the change (non-minimum phase).
   - path: /freqresp/<plant>/step/settling_time
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
@@ -422,9 +551,32 @@ datasets:
     meaning: Last time outside the band (2 %) around the final value; NaN
       when not settled within the record.
   - path: /freqresp/<plant>/step/peak_time
-    producer: freqresp
     shape: [1]
     dtype: float64
     units: s
     optional: true
     meaning: Time of the extreme in the direction of the change.
+
+groups:
+  - path: /freqresp/<plant>
+    meaning: One plant (config key plants.<plant>).
+    attributes:
+      - name: plant
+        dtype: string
+        meaning: '"skydiver" (a pattern driving the simulator) or "tf" (a
+          linear test plant).'
+      - name: output
+        dtype: string
+        optional: true
+        meaning: "Skydiver plants: the output measured (yaw_rate, roll_rate,
+          pitch_rate, fall_rate, forward_velocity, lateral_velocity,
+          horizontal_speed)."
+      - name: feedback
+        dtype: string
+        meaning: '"negative": the sense the margins are stated for.'
+      - name: trim_settled
+        dtype: float64
+        units: "1"
+        optional: true
+        meaning: "Skydiver plants: 1 when the neutral pose settled in the
+          trim."

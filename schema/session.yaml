@@ -97,14 +97,18 @@ provenance_attributes:
 #       meaning: ...
 #   datasets:
 #     - path: /euler/angles # may contain <placeholders> matching one path
-#                           # component: /sim/<run>/angles
+#                           # component: /sim/<run>/angles.  An object
+#                           # matched by several entries takes the one with
+#                           # the fewest placeholders.
 #       shape: [45, N]      # integers, or symbols (identifiers).  A symbol
 #                           # used by a dataset without placeholders has
 #                           # one value in the whole group; otherwise one
 #                           # value per placeholder values (per run)
 #       dtype: float64
 #       units: rad          # required for numeric datasets (the `units`
-#                           # attribute), none for strings
+#                           # attribute), none for strings; a list
+#                           # [rad/s, m/s] accepts any of its values (units
+#                           # that follow a configured output)
 #       scales: [dof_names, time]   # per dimension, the sibling dataset
 #                           # attached as its dimension scale, or ~ for
 #                           # none; missing trailing entries are ~.

@@ -5,21 +5,138 @@
 # config order.  Sample k is the state after k steps; alpha and alpha_rate
 # at sample k are the pattern angle at t_k and the slope of the
 # first-order hold over [t_k, t_k + dt] (the last sample repeats the last
-# step's slope).  Metrics use the samples with t >= metrics_start.
-#
-# Attributes of /track/<case> (not checked by h5check, which checks the
-# stage group's only): plant ("skydiver" or "tf"), description (when
-# configured), dt, duration, delay_setting (the sensing delay, s),
-# sense_lowpass (Hz), metrics_start (s); the scalar metrics repeated as
-# attributes (rms_error, delay, delay_correlation, max_abs_yaw_rate,
-# saturation_fraction, and for the skydiver horizontal_drift,
-# horizontal_drift_final, max_tilt); metrics_note (why the delay is NaN,
-# when it is); skydiver only: trim_seconds, trim_settled,
-# trim_residual_rate.
+# step's slope).  Metrics use the samples with t >= metrics_start.  See
+# configs/track/README.md for the control law.
 stage: track
 group: /track
 meaning: Closed-loop tracking of yaw-rate profiles by controllers driving
   movement patterns through actuation limits (paper Eq. 12-18).
+
+reads:
+  - /pca/pc                # channels with pc: patterns
+  - /pca/neutral_pose      # ... and the session's neutral pose
+  - /pca/control_signals   # patterns or references using recorded signals
+  - /pca/time
+  - /euler/angles          # replaying the recorded joint angles
+  - /euler/time
+  - /euler/yaw_rate        # references taken from the recording
+  - pattern files, recorded as "file:<path> <hash>"
+  - subject file (root key `subject`; its canonical YAML is in the config hash)
+
+config:
+  cases:
+    type: map (case name -> case)
+    default: "{}"
+    meaning: Tracking cases by name, each written under /track/<case>
+      (examples in configs/track/).
+  cases.<case>.description:
+    type: string
+    default: none
+    meaning: What the case shows (the group's description attribute).
+  cases.<case>.plant:
+    type: "skydiver, or {tf: {num: [...], den: [...]}}"
+    default: skydiver
+    meaning: The plant - the simulated skydiver, or a linear test plant
+      G(s) = num / den (coefficients in descending powers of s) driven by
+      the sum of the channel angles.
+  cases.<case>.neutral:
+    type: neutral pose (configs/README.md "The neutral pose")
+    default: auto
+    meaning: Skydiver plants - the pose the patterns move around.
+  cases.<case>.reference:
+    type: signal (configs/README.md "Signals") or the recorded yaw rate
+    default: "-"
+    meaning: The yaw-rate reference Omega_ref (Eq. 12), rad/s.
+  cases.<case>.dt:
+    type: number (0, 1]
+    default: 0.004166666666666667
+    units: s
+    meaning: Integration and controller step.
+  cases.<case>.duration:
+    type: number [0, 86400]
+    default: 0
+    units: s
+    meaning: Simulated time; 0 = the reference's span, or 20 s.
+  cases.<case>.delay:
+    type: number [0, 10]
+    default: 0
+    units: s
+    meaning: Sensing / reaction delay of the fed-back yaw rate.
+  cases.<case>.sense_lowpass:
+    type: number [0, 1e6]
+    default: 5 (skydiver), 0 (tf)
+    units: Hz
+    meaning: Sensing bandwidth, first order; 0 = none.
+  cases.<case>.max_yaw_rate:
+    type: number > 0
+    default: 20
+    units: rad/s
+    meaning: Divergence bound on |yaw rate|.
+  cases.<case>.max_tilt:
+    type: number (0, 180]
+    default: 90
+    units: deg
+    meaning: Divergence bound on the tilt from belly-to-earth.
+  cases.<case>.metrics_start:
+    type: number [0, 86400]
+    default: 0
+    units: s
+    meaning: Metrics use the samples with t >= this.
+  cases.<case>.max_lag:
+    type: number (0, 100]
+    default: 2
+    units: s
+    meaning: Tracking-delay search range.
+  cases.<case>.trim:
+    type: number [0, 3600]
+    default: 20
+    units: s
+    meaning: Skydiver plants - seconds the neutral pose is held to settle
+      first.
+  cases.<case>.rho:
+    type: number [0, 10]
+    default: 0
+    units: kg/m^3
+    meaning: Skydiver plants - air density override; 0 = the subject's.
+  cases.<case>.channels:
+    type: map (channel name -> channel), at least one
+    default: "-"
+    meaning: Controller channels by name, in order.
+  cases.<case>.channels.<channel>.kp:
+    type: number
+    default: 0
+    units: rad/(rad/s)
+    meaning: Proportional gain on Omega_ref - Omega (Eq. 13).
+  cases.<case>.channels.<channel>.kf:
+    type: number
+    default: 0
+    units: rad/(rad/s)
+    meaning: Feed-forward gain of Omega_ref (Eq. 13).
+  cases.<case>.channels.<channel>.kd:
+    type: number
+    default: 0
+    units: rad/(rad/s^2)
+    meaning: Feed-forward gain of d Omega_ref / dt (Eq. 16).
+  cases.<case>.channels.<channel>.limit.angle:
+    type: number >= 0
+    default: .inf
+    units: rad
+    meaning: Bound on |alpha| (Eq. 15); .inf = none.
+  cases.<case>.channels.<channel>.limit.rate:
+    type: number >= 0
+    default: .inf
+    units: rad/s
+    meaning: Bound on |d alpha / dt| (Eq. 15); .inf = none.
+  cases.<case>.channels.<channel>.pattern:
+    type: pattern (configs/README.md "Patterns"), e.g. a switch pair
+    default: "-"
+    meaning: Skydiver plants - the pattern the channel drives (give pattern
+      or synergy).
+  cases.<case>.channels.<channel>.synergy:
+    type: "{k, negative: {base, extra}, positive: {base, extra}}"
+    default: "k: 0.8"
+    meaning: Eq. 18 - |alpha| (negative.base - k negative.extra) when alpha
+      < 0, alpha (positive.base - k positive.extra) otherwise.
 
 datasets:
   - path: /track/<case>/time
@@ -200,3 +317,48 @@ datasets:
     units: rad
     optional: true
     meaning: Largest tilt from belly-to-earth (skydiver only).
+
+groups:
+  - path: /track/<case>
+    meaning: One case (config key cases.<case>); the scalar metrics are
+      repeated as attributes.
+    attributes:
+      - name: plant
+        dtype: string
+        meaning: '"skydiver" or "tf".'
+      - {name: dt, dtype: float64, units: s, meaning: Controller and
+          integration step.}
+      - {name: duration, dtype: float64, units: s, meaning: Simulated time.}
+      - {name: delay_setting, dtype: float64, units: s, meaning: The
+          configured sensing delay.}
+      - {name: sense_lowpass, dtype: float64, units: Hz, meaning: The
+          configured sensing bandwidth (0 = none).}
+      - {name: metrics_start, dtype: float64, units: s, meaning: Metrics
+          use t >= this.}
+      - {name: description, dtype: string, optional: true, meaning: The
+          configured description.}
+      - {name: metrics_note, dtype: string, optional: true, meaning: "Why
+          the delay is NaN, when it is."}
+      - {name: rms_error, dtype: float64, units: rad/s, meaning: As
+          metrics/rms_error.}
+      - {name: delay, dtype: float64, units: s, meaning: As metrics/delay.}
+      - {name: delay_correlation, dtype: float64, units: "1", meaning: As
+          metrics/delay_correlation.}
+      - {name: max_abs_yaw_rate, dtype: float64, units: rad/s, meaning: As
+          metrics/max_abs_yaw_rate.}
+      - {name: saturation_fraction, dtype: float64, units: "1", meaning: As
+          metrics/saturation_fraction.}
+      - {name: horizontal_drift, dtype: float64, units: m, optional: true,
+          meaning: Skydiver only - as metrics/horizontal_drift.}
+      - {name: horizontal_drift_final, dtype: float64, units: m, optional:
+          true, meaning: Skydiver only - as metrics/horizontal_drift_final.}
+      - {name: max_tilt, dtype: float64, units: rad, optional: true,
+          meaning: Skydiver only - as metrics/max_tilt.}
+      - {name: trim_seconds, dtype: float64, units: s, optional: true,
+          meaning: Skydiver only - the trim time.}
+      - {name: trim_settled, dtype: float64, units: "1", optional: true,
+          meaning: Skydiver only - 1 when the neutral pose settled in the
+          trim.}
+      - {name: trim_residual_rate, dtype: float64, units: rad/s, optional:
+          true, meaning: Skydiver only - body rate left at the end of the
+          trim.}

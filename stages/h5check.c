@@ -28,6 +28,7 @@
 #include "session.h"
 
 #define HC_MAXDIM 8
+#define HC_MAXUNITS 4
 
 typedef struct hc_attr {
     char *name, *dtype, *pattern;
@@ -36,7 +37,9 @@ typedef struct hc_attr {
 } hc_attr;
 
 typedef struct hc_dset {
-    char *path, *dtype, *units;
+    char *path, *dtype;
+    char *units[HC_MAXUNITS]; /* accepted values of `units` (nunits) */
+    int nunits;
     int rank, nscales, optional, matches;
     char *shape[HC_MAXDIM], *scales[HC_MAXDIM];
     hc_attr *attrs;
@@ -339,6 +342,26 @@ static int shape_entry_ok(const char *v)
     return 1;
 }
 
+/* units: a string, or a list of the values accepted ([rad/s, m/s] for a
+ * dataset whose units follow a configured output). */
+static int load_units(hc_yaml *y, yaml_node_t *n, hc_dset *d)
+{
+    if (!n)
+        return 0;
+    size_t k = n->type == YAML_SEQUENCE_NODE ? yitems(n) : 1;
+    if (k == 0 || k > HC_MAXUNITS)
+        return yfail(y, n, "units: a string or a list of 1 to %d strings",
+                     HC_MAXUNITS);
+    for (size_t i = 0; i < k; i++) {
+        const char *v = yscalar(n->type == YAML_SEQUENCE_NODE
+                                    ? yitem(y, n, i) : n);
+        if (!v || !*v)
+            return yfail(y, n, "units must be non-empty strings");
+        d->units[d->nunits++] = bf_strdup(v);
+    }
+    return 0;
+}
+
 static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
 {
     static const char *const keys[] = {"path", "shape", "dtype", "units",
@@ -360,8 +383,8 @@ static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
             return y->e->code;
         d->path = ystr(y, m, "path", 1);
         d->dtype = ystr(y, m, "dtype", 1);
-        d->units = ystr(y, m, "units", 0);
-        if (y->e->code || ybool(y, m, "optional", &d->optional) ||
+        if (y->e->code || load_units(y, yget(y, m, "units"), d) ||
+            ybool(y, m, "optional", &d->optional) ||
             check_dtype(y, yget(y, m, "dtype"), d->dtype))
             return y->e->code;
         if (!inside(d->path, st->group))
@@ -370,9 +393,9 @@ static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
         for (size_t j = 0; j < i; j++)
             if (!strcmp(st->dsets[j].path, d->path))
                 return yfail(y, m, "dataset %s declared twice", d->path);
-        if (strcmp(d->dtype, "string") && !d->units)
+        if (strcmp(d->dtype, "string") && !d->nunits)
             return yfail(y, m, "numeric dataset %s needs units", d->path);
-        if (!strcmp(d->dtype, "string") && d->units)
+        if (!strcmp(d->dtype, "string") && d->nunits)
             return yfail(y, yget(y, m, "units"), "string dataset %s cannot "
                          "have units", d->path);
         yaml_node_t *sh = yget(y, m, "shape");
@@ -659,7 +682,8 @@ static void free_schema(hc_schema *s)
             free_attrs(d->attrs, d->nattrs);
             free(d->path);
             free(d->dtype);
-            free(d->units);
+            for (int k = 0; k < d->nunits; k++)
+                free(d->units[k]);
         }
         for (size_t j = 0; j < st->nsubs; j++) {
             free_attrs(st->subs[j].attrs, st->subs[j].nattrs);
@@ -972,19 +996,26 @@ static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
         for (int i = 0; i < rank; i++)
             check_scales(c, ds, path, d, i);
     }
-    if (d->units) {
-        char *units = attr_text_by_name(ds, "units");
+    if (d->nunits) {
+        char *units = attr_text_by_name(ds, "units"), want[256];
+        int ok = 0;
+        size_t o = 0;
+        for (int i = 0; i < d->nunits; i++) {
+            ok |= units && !strcmp(units, d->units[i]);
+            if (o < sizeof want)
+                o += (size_t)snprintf(want + o, sizeof want - o, "%s'%s'",
+                                      i ? " or " : "", d->units[i]);
+        }
         if (H5Aexists(ds, "units") <= 0)
-            problem(c, path, "no units attribute (schema says '%s')",
-                    d->units);
+            problem(c, path, "no units attribute (schema says %s)", want);
         else if (!units)
             problem(c, path, "units attribute is not a string");
-        else if (strcmp(units, d->units))
-            problem(c, path, "units '%s', schema says '%s'", units, d->units);
+        else if (!ok)
+            problem(c, path, "units '%s', schema says %s", units, want);
         free(units);
     }
     check_attrs(c, ds, path, st->file, d->attrs, d->nattrs, NULL, 0,
-                d->units ? DS_IMPLICIT : DS_IMPLICIT + 1);
+                d->nunits ? DS_IMPLICIT : DS_IMPLICIT + 1);
     H5Eclear2(H5E_DEFAULT);
     H5Sclose(sp);
     H5Tclose(t);
@@ -1019,6 +1050,17 @@ static herr_t collect(hid_t o, const char *name, const H5O_info_t *info,
     if (strcmp(name, "."))
         objs_add(data, name, (int)info->type);
     return 0;
+}
+
+/* Number of <placeholders> in a path pattern: an object matched by
+ * several entries takes the one with the fewest (the most specific), so
+ * /runs/ref is not taken for a /runs/<run> group. */
+static int placeholders(const char *pat)
+{
+    int n = 0;
+    for (; *pat; pat++)
+        n += *pat == '<';
+    return n;
 }
 
 /* Every dataset the group's `inputs` attribute names must be in reads:. */
@@ -1066,15 +1108,23 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
         snprintf(path, sizeof path, "%s/%s", st->group, objs.name[i]);
         int found = 0;
         if (objs.type[i] == H5O_TYPE_DATASET) {
-            for (size_t j = 0; j < st->ndsets && !found; j++)
-                if (match(st->dsets[j].path, path, 0, scope, sizeof scope)) {
-                    check_dataset(c, fid, path, st, &st->dsets[j], scope);
-                    found = 1;
-                }
+            hc_dset *d = NULL; /* the most specific entry matching */
+            for (size_t j = 0; j < st->ndsets; j++)
+                if (match(st->dsets[j].path, path, 0, NULL, 0) &&
+                    (!d || placeholders(st->dsets[j].path) <
+                               placeholders(d->path)))
+                    d = &st->dsets[j];
+            if (d) {
+                match(d->path, path, 0, scope, sizeof scope);
+                check_dataset(c, fid, path, st, d, scope);
+                found = 1;
+            }
         } else if (objs.type[i] == H5O_TYPE_GROUP) {
             hc_sub *sub = NULL;
-            for (size_t j = 0; j < st->nsubs && !sub; j++)
-                if (match(st->subs[j].path, path, 0, NULL, 0))
+            for (size_t j = 0; j < st->nsubs; j++)
+                if (match(st->subs[j].path, path, 0, NULL, 0) &&
+                    (!sub || placeholders(st->subs[j].path) <
+                                 placeholders(sub->path)))
                     sub = &st->subs[j];
             found = sub != NULL;
             for (size_t j = 0; j < st->ndsets && !found; j++)
@@ -1199,7 +1249,7 @@ static int template_group(const char *out, const hc_stage *st, bf_err *e)
             free(v);
         } else if (!strcmp(d->dtype, "float64") && d->rank <= 3) {
             double *v = bf_calloc(total ? total : 1, sizeof *v);
-            rc = ss_write(f, path, d->rank, dims, v, d->units, e);
+            rc = ss_write(f, path, d->rank, dims, v, d->units[0], e);
             free(v);
         } else {
             rc = bf_fail(e, BF_EX_SOFTWARE, "%s: %s: --template cannot write "

@@ -69,6 +69,23 @@ bad dtype; sed -i '/path: \/xsens\/frame_index/,/meaning/ s/dtype: int64/dtype: 
 made dtype
 t_grep "wrong dtype named" "/xsens/frame_index: dtype is float64, schema says int64" "$T_LOG"
 
+# units lists: any of the values is accepted, others are named
+bad ulist; sed -i '/path: \/freqresp\/<plant>\/step\/response/,/meaning/ s/units: \[rad\/s, m\/s\]/units: [m\/s, rad\/s]/' "$T/s_ulist/freqresp.yaml"
+rm -f "$T/ulist.h5"
+t_ok "units list: template (first value, m/s)" "$H" --template "$T/ulist.h5" "$T/s_ulist"
+t_ok "units list: m/s accepted by [rad/s, m/s]" "$H" "$T/ulist.h5" $S
+sed -i '/path: \/freqresp\/<plant>\/step\/response/,/meaning/ s/units: \[m\/s, rad\/s\]/units: [rad\/s, deg\/s]/' "$T/s_ulist/freqresp.yaml"
+t_code 65 "units list: m/s refused by [rad/s, deg/s]" "$H" "$T/ulist.h5" "$T/s_ulist"
+t_grep "units list named" "/freqresp/example/step/response: units 'm/s', schema says 'rad/s' or 'deg/s'" "$T_LOG"
+
+# the most specific entry wins: /similarity/n is not taken for <x>
+bad specific; sed -i 's|^datasets:$|datasets:\n  - path: /similarity/<x>\n    shape: [2]\n    dtype: string\n    meaning: Any other dataset.|' "$T/s_specific/similarity.yaml"
+rm -f "$T/specific.h5"
+t_ok "specific: template" "$H" --template "$T/specific.h5" "$T/s_specific"
+t_ok "specific: /similarity/n checked as itself, not as <x>" "$H" "$T/specific.h5" "$T/s_specific"
+t_code 65 "specific: /similarity/example is undeclared in the real schema" "$H" "$T/specific.h5" $S
+t_grep "specific: named" "/similarity/example: dataset is not in the schema" "$T_LOG"
+
 bad missing; sed -i '/path: \/euler\/heading/,$d' "$T/s_missing/euler.yaml"
 made missing
 t_grep "missing dataset named" "/euler/heading: missing \(required by .*euler.yaml\)" "$T_LOG"

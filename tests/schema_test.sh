@@ -76,6 +76,33 @@ sim:
       duration: 2
       trim: 1
       record_segments: true
+freqresp:
+  omega: [1, 3]
+  amplitudes: [0.05]
+  periods: 3
+  method: both
+  trim: 2
+  step: {duration: 2}
+  plants:
+    L: {tf: {num: [24], den: [1, 6, 11, 6]}}
+    fall: {pattern: {pc: 1}, output: fall_rate}
+track:
+  cases:
+    tf_step:
+      plant: {tf: {num: [1], den: [1, 1]}}
+      reference: {constant: 1}
+      dt: 0.01
+      duration: 2
+      channels:
+        u: {kp: 2}
+    sky:
+      description: PC1 tracking a slow sine
+      neutral: pca
+      reference: {sine: {amplitude: 0.5, frequency: 0.5}}
+      duration: 2
+      trim: 1
+      channels:
+        pc1: {pattern: {pc: 1}, kp: 1, limit: {angle: 1}}
 YAML
 G=$T/gen.h5
 t_ok "synthetic MVNX (test_joints)" "$BF_TESTS/test_joints" --write-recording "$T/gen.mvnx" - 2400
@@ -88,8 +115,11 @@ t_ok "pca synthetic" "$BF_BIN/pca" -q "$G"
 t_ok "similarity synthetic" "$BF_BIN/similarity" -q --config "$T/config.yaml" "$G"
 t_ok "dofrank synthetic" "$BF_BIN/dofrank" -q --config "$T/config.yaml" "$G"
 t_ok "sim synthetic" "$BF_BIN/sim" -q --config "$T/config.yaml" "$G"
+t_ok "freqresp synthetic (tf and skydiver fall-rate plants)" "$BF_BIN/freqresp" -q --config "$T/config.yaml" "$G"
+t_ok "track synthetic (tf and skydiver cases)" "$BF_BIN/track" -q --config "$T/config.yaml" "$G"
 conforms "synthetic recording, all stages" "$G"
-t_grep "all six groups checked" "\(6 groups, [0-9]+ datasets\)" "$T_LOG"
+t_grep "all eight groups checked" "\(8 groups, [0-9]+ datasets\)" "$T_LOG"
+t_true "a velocity plant writes m/s (schema's unit list)" [ "$("$Q" attr "$G" /freqresp/fall/step/response units)" = m/s ]
 
 # --- 5. the synthetic turning session of test_pca_stages ----------------
 # (its /euler and root are written by the fixture, not by the stages:
@@ -128,9 +158,16 @@ for f in $S/*.yaml; do
     undoc=$(while read -r p; do
         echo "$p" | grep -q -x -E -f "$T/$stage.re" || echo "$p"; done < "$T/$stage.printed")
     t_true "$stage: every printed config key is documented in $f (missing:$undoc)" [ -z "$undoc" ]
+    # a documented key is printed, has printed keys under it, or lies
+    # under a printed leaf (plants: {} documents plants.<plant>.kp)
     stale=$(while read -r d; do
         re=$(echo "$d" | sed 's/\./\\./g; s/<[^>]*>/[^.]+/g')
-        grep -q -E "^$re(\.|\$)" "$T/$stage.printed" || echo "$d"; done < "$T/$stage.documented")
+        grep -q -E "^$re(\.|\$)" "$T/$stage.printed" && continue
+        under=0
+        while read -r p; do
+            case "$d" in "$p".*) under=1 ;; esac
+        done < "$T/$stage.printed"
+        [ $under = 1 ] || echo "$d"; done < "$T/$stage.documented")
     t_true "$stage: every documented config key is printed by --print-config (stale:$stale)" [ -z "$stale" ]
 done
 t_done
