@@ -43,3 +43,52 @@ synth:
       pattern: {dofs: {RightShoulder.theta: 15, LeftShoulder.theta: 15}, normalize: true}
     kp: 0.05
     kd: 0.4
+
+# --- the analysis (every stage's section; --print-config shows all keys) ---
+pipeline:
+  stages: [xsens2h5, euler, pca, sim, similarity, dofrank, freqresp, track]
+xsens2h5: {}
+euler: {}
+pca: {}
+similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)
+sim:
+  runs:
+    recorded: {recorded: true}
+    pc1_animation:
+      program: ../programs/eq04_animation.yaml
+      duration: 3
+      record_segments: true
+dofrank:
+  runs:
+    pc1: {component: 1, top: 12}
+freqresp:
+  plants:                               # Fig. 10, 15 (published Table 2 patterns)
+    pc1: {pattern: {file: ../patterns/published.yaml, name: elite.PC1}}
+    pc2_pc3:                            # Eq. 11
+      pattern:
+        switch:
+          negative: {file: ../patterns/published.yaml, name: elite.PC2}
+          positive: {file: ../patterns/published.yaml, name: elite.PC3}
+track:                                  # Fig. 13, 14 (configs/track/README.md: gains for our model)
+  cases:
+    eq14_pc1_only:
+      neutral: box
+      reference: {sine: {amplitude: 0.41, frequency: 0.2}}
+      duration: 20
+      metrics_start: 5
+      channels:
+        pc1: {pattern: {file: ../patterns/published.yaml, name: elite.PC1}, kp: 5, kf: 1.28, limit: {angle: 1.5, rate: 3.5}}
+    eq17_superposition:
+      neutral: box
+      reference: {sine: {amplitude: 0.41, frequency: 0.2}}
+      duration: 20
+      metrics_start: 5
+      channels:
+        pc1: {pattern: {file: ../patterns/published.yaml, name: elite.PC1}, kp: 5, kf: 1.28, limit: {angle: 1.5, rate: 3.5}}
+        pc23:
+          pattern:
+            switch:
+              negative: {file: ../patterns/published.yaml, name: elite.PC2}
+              positive: {file: ../patterns/published.yaml, name: elite.PC3}
+          kd: 1.37
+          limit: {angle: 1.5, rate: 3.5}

@@ -36,3 +36,45 @@ synth:
       pattern: {dofs: {RightShoulder.theta: 15, LeftShoulder.theta: 15}, normalize: true}
     kp: 0.05
     kd: 0.4
+
+# --- the analysis (every stage's section; --print-config shows all keys) ---
+pipeline:
+  stages: [xsens2h5, euler, pca, sim, similarity, dofrank, freqresp, track]
+xsens2h5: {}
+euler: {}
+pca: {}
+similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)
+sim:
+  runs:
+    recorded: {recorded: true}          # model validation: replay, compare yaw rate
+    pc1_sine:                           # PC1 alone, 1.2 sin(2 pi 0.2 t): orbits (Fig. 5)
+      program:
+        neutral: pca
+        terms:
+          - pattern: {pc: 1}
+            signal: {sine: {amplitude: 1.2, frequency: 0.2}}
+      duration: 30
+    eq10_anti_orbit:                    # Eq. 10: PC4 in anti-phase against orbiting
+      program: ../programs/eq10_anti_orbit.yaml
+      duration: 30
+    pc1_animation:                      # Eq. 4 (A = 1 rad, f = 1 Hz), segments for the stick figure
+      program: ../programs/eq04_animation.yaml
+      duration: 3
+      record_segments: true
+dofrank:
+  runs:
+    pc1: {component: 1, top: 12}                              # Eq. 8, m = 1..12
+    head_and_hips: {component: 1, engage: ["Neck.*", "*Hip.*"]}
+    pc1_without_head: {component: 1, exclude: ["Neck.*"]}
+freqresp:
+  plants:
+    pc1: {pattern: {pc: 1}}                                   # Fig. 6
+track:
+  cases:
+    pc1_sine:                           # Eq. 13-14 on the instructor's PC1
+      neutral: pca
+      reference: {sine: {amplitude: 0.5, frequency: 0.1}}
+      duration: 30
+      metrics_start: 5
+      channels:
+        pc1: {pattern: {pc: 1}, kp: 2, kf: 1, limit: {angle: 1.5, rate: 3.5}}

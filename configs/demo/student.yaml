@@ -50,3 +50,62 @@ synth:
       pattern: {dofs: {RightShoulder.theta: 15, LeftShoulder.theta: 15}, normalize: true}
     kp: 0.05
     kd: 0.4
+
+# --- the analysis (every stage's section; --print-config shows all keys) ---
+pipeline:
+  stages: [xsens2h5, euler, pca, sim, similarity, dofrank, freqresp, track]
+xsens2h5: {}
+euler: {}
+pca: {}
+similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)
+sim:
+  runs:
+    recorded: {recorded: true}
+    pc6_animation:
+      program:
+        neutral: pca
+        terms:
+          - pattern: {pc: 6}
+            signal: {sine: {amplitude: 1.0, frequency: 1.0}}
+      duration: 3
+      record_segments: true
+dofrank:
+  runs:
+    pc1: {component: 1, top: 12}
+freqresp:
+  plants:                               # Fig. 6, 7, 9: the student's plants and the Sec. 4.3 edits
+    pc1: {pattern: {pc: 1}}
+    pc6: {pattern: {pc: 6}}
+    pc6a:
+      pattern:
+        pc: 6
+        edits:
+          - {dof: Lumbar.theta, set: 2.5}
+          - {dof: Lumbar.psi, set: 0}
+          - {dof: Thorax.theta, set: 0.5}
+          - {dof: Thorax.psi, set: 0}
+        normalize: true
+    pc6c:
+      neutral:
+        from: pca
+        edits:
+          - {dof: RightShoulder.psi, add: -35}
+          - {dof: LeftShoulder.psi, add: 35}
+      pattern:
+        pc: 6
+        edits:
+          - {dof: Lumbar.theta, set: 1.5}
+          - {dof: Lumbar.psi, set: 0}
+          - {dof: Thorax.theta, set: 2}
+          - {dof: Thorax.psi, set: 0}
+          - {dof: "*Elbow.phi", scale: 1.7}
+        normalize: true
+track:
+  cases:
+    pc1_sine:
+      neutral: pca
+      reference: {sine: {amplitude: 0.5, frequency: 0.1}}
+      duration: 30
+      metrics_start: 5
+      channels:
+        pc1: {pattern: {pc: 1}, kp: 2, kf: 1, limit: {angle: 1.5, rate: 3.5}}

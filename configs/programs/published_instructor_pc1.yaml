@@ -4,5 +4,5 @@
 description: "Published Instructor PC1 (Table 1), 1 rad step around the box pose"
 neutral: box
 terms:
-  - pattern: {file: ../../tests/data/published_patterns.yaml, name: instructor.PC1, normalize: true}
+  - pattern: {file: ../patterns/published.yaml, name: instructor.PC1, normalize: true}
     signal: {step: {amplitude: 1.0, at: 1.0, rise: 0.2}}

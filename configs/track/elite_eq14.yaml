@@ -29,7 +29,7 @@ track:
       metrics_start: 5
       channels:
         pc1:
-          pattern: {file: ../../tests/data/published_patterns.yaml, name: elite.PC1}
+          pattern: {file: ../patterns/published.yaml, name: elite.PC1}
           kp: 2.5
           kf: 0.15
           limit: {angle: 1.5, rate: 3.5}
@@ -41,7 +41,7 @@ track:
       metrics_start: 5
       channels:
         pc1:
-          pattern: {file: ../../tests/data/published_patterns.yaml, name: elite.PC1}
+          pattern: {file: ../patterns/published.yaml, name: elite.PC1}
           kp: 5
           kf: 1.28
           limit: {angle: 1.5, rate: 3.5}

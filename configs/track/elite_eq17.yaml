@@ -20,15 +20,15 @@ track:
       metrics_start: 5
       channels:
         pc1:
-          pattern: {file: ../../tests/data/published_patterns.yaml, name: elite.PC1}
+          pattern: {file: ../patterns/published.yaml, name: elite.PC1}
           kp: 2.5
           kf: 0.15
           limit: {angle: 1.5, rate: 3.5}
         pc23:
           pattern:
             switch:
-              negative: {file: ../../tests/data/published_patterns.yaml, name: elite.PC2}
-              positive: {file: ../../tests/data/published_patterns.yaml, name: elite.PC3}
+              negative: {file: ../patterns/published.yaml, name: elite.PC2}
+              positive: {file: ../patterns/published.yaml, name: elite.PC3}
           kd: 0.16
           limit: {angle: 1.5, rate: 3.5}
     eq17_normalised:
@@ -39,14 +39,14 @@ track:
       metrics_start: 5
       channels:
         pc1:
-          pattern: {file: ../../tests/data/published_patterns.yaml, name: elite.PC1}
+          pattern: {file: ../patterns/published.yaml, name: elite.PC1}
           kp: 5
           kf: 1.28
           limit: {angle: 1.5, rate: 3.5}
         pc23:
           pattern:
             switch:
-              negative: {file: ../../tests/data/published_patterns.yaml, name: elite.PC2}
-              positive: {file: ../../tests/data/published_patterns.yaml, name: elite.PC3}
+              negative: {file: ../patterns/published.yaml, name: elite.PC2}
+              positive: {file: ../patterns/published.yaml, name: elite.PC3}
           kd: 1.37
           limit: {angle: 1.5, rate: 3.5}
