@@ -1370,6 +1370,45 @@ int ss_list_groups(ss_file *s, size_t *n, char ***names, bf_err *e)
     return 0;
 }
 
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+int ss_list_children(ss_file *s, const char *group, size_t *n, char ***names,
+                     bf_err *e)
+{
+    name_list l = {0};
+    H5O_info_t info;
+    hid_t g = H5I_INVALID_HID;
+    int rc = 0;
+    *n = 0;
+    *names = NULL;
+    if (!path_exists(s->old_fid, group))
+        return missing(s, group, e);
+    if (H5Oget_info_by_name2(s->old_fid, group, &info, H5O_INFO_BASIC,
+                             H5P_DEFAULT) < 0 || info.type != H5O_TYPE_GROUP) {
+        H5Eclear2(H5E_DEFAULT);
+        return bf_fail(e, BF_EX_DATAERR, "%s: %s: not a group", s->path, group);
+    }
+    g = H5Gopen2(s->old_fid, group, H5P_DEFAULT);
+    if (g < 0 || H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, NULL, collect_link,
+                            &l) < 0)
+        rc = h5_fail(s, e, BF_EX_DATAERR, group, "cannot list the group");
+    close_id(&g, H5Gclose);
+    if (rc) {
+        nl_free(&l);
+        return rc;
+    }
+    qsort(l.v, l.n, sizeof *l.v, cmp_str);
+    *n = l.n;
+    *names = l.n ? l.v : bf_calloc(1, sizeof **names);
+    if (!l.n)
+        free(l.v);
+    free(l.kind);
+    return 0;
+}
+
 /* Open attribute `name` of `obj` in the old file. */
 static int open_attr(ss_file *s, const char *obj, const char *name, hid_t *a,
                      bf_err *e)

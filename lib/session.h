@@ -123,6 +123,13 @@ int ss_read_ints(ss_file *s, const char *dset, size_t *n, long long **data,
  * ss_free_strings. */
 int ss_list_groups(ss_file *s, size_t *n, char ***names, bf_err *e);
 
+/* Names of the links directly under `group` ("/sim" -> "a", "b"; groups
+ * and datasets alike), sorted (strcmp); free with ss_free_strings.  An
+ * empty group gives n = 0.  Missing group = BF_EX_NOINPUT, an object that
+ * is not a group = BF_EX_DATAERR. */
+int ss_list_children(ss_file *s, const char *group, size_t *n, char ***names,
+                     bf_err *e);
+
 /* Read a string / double attribute of an object ("/" for root).  A string
  * array attribute (history) reads as its lines joined by '\n'.  *value is
  * malloc'd, caller frees.  Missing object or attribute = BF_EX_NOINPUT. */
