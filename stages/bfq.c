@@ -12,6 +12,8 @@
  *   bfq dump SESSION SPEC...         datasets as whitespace columns
  *   bfq attr SESSION OBJECT NAME     print an attribute
  *   bfq has SESSION OBJECT           exit 0 if the object exists, else 1
+ *   bfq ls SESSION GROUP             names directly under GROUP ("/" for
+ *                                    the top level), sorted, one a line
  *
  * dump SPECs: DSET (1-D: one column; 2-D: printed as stored, a line per
  * row), DSET:T (2-D transposed: a line per column), DSET:rowK and
@@ -37,7 +39,8 @@ typedef struct column_set {
 static int usage(void)
 {
     fputs("usage: bfq get|path CONFIG KEY [DEFAULT] | keys|kind|list CONFIG KEY |\n"
-          "       dump SESSION SPEC... | attr SESSION OBJECT NAME | has SESSION OBJECT\n",
+          "       dump SESSION SPEC... | attr SESSION OBJECT NAME | has SESSION OBJECT |\n"
+          "       ls SESSION GROUP\n",
           stderr);
     return BF_EX_USAGE;
 }
@@ -181,6 +184,15 @@ static int cmd_session(const char *cmd, int argc, char **argv, bf_err *e)
         return rc;
     if (strcmp(cmd, "has") == 0) {
         rc = ss_exists(s, argv[1]) ? 0 : 1;
+    } else if (strcmp(cmd, "ls") == 0) {
+        size_t n = 0;
+        char **names = NULL;
+        if (argc != 2)
+            rc = usage();
+        else if ((rc = ss_list_children(s, argv[1], &n, &names, e)) == 0)
+            for (size_t i = 0; i < n; i++)
+                printf("%s\n", names[i]);
+        ss_free_strings(names, n);
     } else if (strcmp(cmd, "attr") == 0) {
         double v;
         if (argc != 3) {
@@ -222,7 +234,8 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "get") || !strcmp(cmd, "path") || !strcmp(cmd, "keys") || !strcmp(cmd, "kind") ||
         !strcmp(cmd, "list"))
         rc = cmd_config(cmd, argc - 2, argv + 2, &e);
-    else if (!strcmp(cmd, "dump") || !strcmp(cmd, "attr") || !strcmp(cmd, "has"))
+    else if (!strcmp(cmd, "dump") || !strcmp(cmd, "attr") || !strcmp(cmd, "has") ||
+             !strcmp(cmd, "ls"))
         rc = cmd_session(cmd, argc - 2, argv + 2, &e);
     else
         return usage();

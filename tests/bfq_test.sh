@@ -25,4 +25,16 @@ t_code 64 "missing key without default is an error" $Q get "$C" nope
 t_grep "the error names the file and key" "c.yaml: key 'nope'" "$T_LOG"
 t_code 64 "unknown command" $Q frobnicate "$C" x
 t_code 66 "dump of a missing session" $Q dump "$T/none.h5" /x
+# ls: the children of a group, sorted
+S=$T/s.h5
+t_ok "make a session" "${BF_TESTS:-build/tests}/test_pca_stages" --make-session "$S" 2 60
+t_ok "pca on it" "$BF_BIN/pca" "$S"
+t_true "ls / lists the stage groups" [ "$($Q ls "$S" / | tr '\n' ' ')" = "euler pca " ]
+t_true "ls of a subgroup, sorted" [ "$($Q ls "$S" /pca/synergy | tr '\n' ' ')" = "correlation lag " ]
+t_true "ls lists datasets and groups" [ "$($Q ls "$S" /pca | grep -c -x -E 'pc|synergy|time')" = 3 ]
+t_code 66 "ls of a missing group" $Q ls "$S" /sim
+t_grep "the error names the group" "/sim: no such" "$T_LOG"
+t_code 65 "ls of a dataset" $Q ls "$S" /pca/pc
+t_grep "the error says it is not a group" "/pca/pc: not a group" "$T_LOG"
+t_code 64 "ls without a group" $Q ls "$S"
 t_done
