@@ -1,0 +1,145 @@
+/*
+ * stickfig - joint positions of a movement component for the animated
+ * stick figure (plots/stickfig.gp; the paper's online-resource
+ * animations).
+ *
+ *   stickfig SESSION PC A F FRAMES > figure.dat
+ *
+ * Poses Eq. 4, pose(t) = N_pose + A sin(2 pi F t) PC_i, with N_pose =
+ * /pca/neutral_pose and PC_i = column PC (1-based) of /pca/pc, at FRAMES
+ * instants t_k = k / (F FRAMES), k = 0..FRAMES-1 (one period, so the
+ * animation loops), A in rad, F in Hz.  Each pose goes through sk_forward
+ * (1.80 m subject) and is printed as 3-D line segments in metres, in a
+ * belly-to-earth display frame fixed to the pelvis: x = B's X (to the
+ * skydiver's right), y = B's Z (toward the head), z = -B's Y (up, the
+ * back, when flying belly-to-earth).  Per frame: the 15 bones (parent
+ * joint centre -> child joint centre; the upper arms from the neck base,
+ * i.e. the shoulder girdle) and 5 extremities (top of the head,
+ * hands, feet: model.md 3 lengths along each segment's own axes), each
+ * segment two lines "x y z", segments separated by a blank line, frames
+ * by two (gnuplot's `index`).  A comment line before each frame gives
+ * k, t (s) and the pattern angle (rad).
+ * Exit codes as the stages: 64 usage, 65 bad data, 66 missing input.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bf.h"
+#include "session.h"
+#include "skel.h"
+
+static int usage(void)
+{
+    fputs("usage: stickfig SESSION PC A F FRAMES\n"
+          "  PC      movement component, 1..45 (column of /pca/pc)\n"
+          "  A       amplitude of the pattern angle (rad)\n"
+          "  F       frequency (Hz, > 0); FRAMES instants cover one period\n"
+          "  FRAMES  number of frames, 1..10000\n",
+          stderr);
+    return BF_EX_USAGE;
+}
+
+static int parse_num(const char *s, double *v)
+{
+    char *end;
+    errno = 0;
+    *v = strtod(s, &end);
+    return errno || end == s || *end || !isfinite(*v) ? -1 : 0;
+}
+
+/* A point of B in the display frame: (X, Y, Z) -> (X, Z, -Y). */
+static void put_point(const double p[3])
+{
+    printf("%.5f %.5f %.5f\n", p[0], p[2], -p[1]);
+}
+
+static void put_segment(const double a[3], const double b[3])
+{
+    put_point(a);
+    put_point(b);
+    printf("\n");
+}
+
+/* Point at offset d (segment frame) from joint centre of seg, in B. */
+static void along(const sk_pose *ps, int seg, const double d[3], double out[3])
+{
+    const double *R = ps->R[seg];
+    for (int i = 0; i < 3; i++)
+        out[i] = ps->joint[seg][i] + R[3 * i] * d[0] + R[3 * i + 1] * d[1] +
+                 R[3 * i + 2] * d[2];
+}
+
+/* One frame: 15 bones and the 5 extremities. */
+static void put_pose(const sk_pose *ps)
+{
+    /* model.md 3: head 0.251 m up from the neck; hand 0.19 m and foot
+     * (0, 0.26, -0.07) m (ventral, down) from the wrist / ankle. */
+    static const double head[3] = {0, 0, 0.251}, hand[3] = {0, 0, -0.19},
+                        foot[3] = {0, 0.26, -0.07};
+    static const struct { int seg; const double *d; } ends[] = {
+        {SK_HEAD, head}, {SK_R_HAND, hand}, {SK_L_HAND, hand},
+        {SK_R_FOOT, foot}, {SK_L_FOOT, foot}};
+    /* the arms hang from the neck base (the shoulder girdle: both points
+     * are fixed in the thorax), the rest from the parent's joint centre */
+    for (int s = 1; s < SK_NSEG; s++) {
+        int from = s == SK_R_UPPERARM || s == SK_L_UPPERARM ? SK_HEAD : sk_parent(s);
+        put_segment(ps->joint[from], ps->joint[s]);
+    }
+    for (size_t i = 0; i < sizeof ends / sizeof ends[0]; i++) {
+        double p[3];
+        along(ps, ends[i].seg, ends[i].d, p);
+        put_segment(ps->joint[ends[i].seg], p);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    bf_err e;
+    ss_file *s = NULL;
+    double *neutral = NULL, *pc = NULL;
+    double pcv, A, F, frames;
+    size_t r, c;
+    int rc;
+    bf_err_clear(&e);
+    if (argc != 6 || parse_num(argv[2], &pcv) || parse_num(argv[3], &A) ||
+        parse_num(argv[4], &F) || parse_num(argv[5], &frames))
+        return usage();
+    if (pcv != floor(pcv) || pcv < 1 || pcv > SK_NDOF || !(F > 0) ||
+        frames != floor(frames) || frames < 1 || frames > 10000) {
+        fprintf(stderr, "stickfig: PC must be 1..45, F > 0, FRAMES 1..10000\n");
+        return BF_EX_USAGE;
+    }
+    int i = (int)pcv - 1;
+    long nf = (long)frames;
+    if ((rc = ss_open_read(argv[1], &s, &e)) != 0 ||
+        (rc = ss_read_matrix(s, "/pca/neutral_pose", SK_NDOF, 1, &r, &c,
+                             &neutral, &e)) != 0 ||
+        (rc = ss_read_matrix(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c, &pc,
+                             &e)) != 0)
+        goto done;
+    printf("# stickfig %s: pose = N_pose + %g sin(2 pi %g t) PC%d "
+           "(Eq. 4); display frame x right, y head, z back (m)\n",
+           argv[1], A, F, i + 1);
+    for (long k = 0; k < nf; k++) {
+        double t = (double)k / (F * (double)nf);
+        double alpha = A * sin(2 * M_PI * F * t), ang[SK_NDOF];
+        sk_pose ps;
+        for (int d = 0; d < SK_NDOF; d++)
+            ang[d] = neutral[d] + alpha * pc[d * SK_NDOF + i];
+        sk_forward(ang, 1.0, &ps);
+        printf("%s# frame %ld t %.6f alpha %.6f\n", k ? "\n\n" : "", k, t, alpha);
+        put_pose(&ps);
+    }
+    if (fflush(stdout) != 0 || ferror(stdout))
+        rc = bf_fail(&e, BF_EX_IOERR, "stickfig: cannot write the output");
+done:
+    if (e.code)
+        fprintf(stderr, "stickfig: %s\n", e.msg);
+    free(neutral);
+    free(pc);
+    ss_close(s);
+    return rc;
+}
