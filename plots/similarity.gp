@@ -1,0 +1,26 @@
+# similarity.gp - Fig. 4 (top): the yaw rate Omega_n(t) flown with the
+# first n movement components (Eq. 5) against Omega_45 (the recorded
+# pose), and Sim_n (Eq. 7).
+#   omega: time Omega_45 Omega_n1 Omega_n2 ... (rad/s; header = titles)
+#   sim:   n Sim_n Err_n (rad)
+W = 1000; H = 800
+load 'common.gp'
+set multiplot layout 2, 1 title ttl('yaw rate reconstructed with the first n PCs (Eq. 5-7)') font ',12'
+set lmargin 10; set rmargin at screen 0.76
+set xlabel 'time (s)'
+set ylabel 'yaw rate Ω (rad/s)'
+set key at screen 0.99, graph 1 right top vertical
+ncol = int(system(sprintf("awk 'NR == 2 {print NF; exit}' '%s'", omega)))
+plot 0 with lines @HELP notitle, \
+     omega using 1:2 with lines @REF title columnheader(2), \
+     for [c = 3:ncol] '' using 1:c with lines lt c - 2 title columnheader(c)
+
+set xlabel 'number of principal components n'
+set ylabel 'similarity Sim_n (1)'
+set yrange [* < -0.05 : 1.12]
+set boxwidth 0.7
+set style fill solid 0.85 border -1
+unset key
+plot sim using 0:2:xtic(1) with boxes lt 1 notitle, \
+     '' using 0:($2 >= 0 ? $2 + 0.04 : $2 - 0.04):(sprintf('%.2f', $2)) with labels font ',8' notitle
+unset multiplot
