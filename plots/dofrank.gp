@@ -9,6 +9,7 @@ load 'common.gp'
 set multiplot layout 2, 1 title ttl(sprintf('PC%d flown with a subset of its DOFs (Eq. 8), run %s', pc, run)) font ',12'
 set lmargin 10; set rmargin at screen 0.76
 set xlabel 'time (s)'
+set autoscale xfix
 set ylabel 'yaw rate Ω (rad/s)'
 set key at screen 0.99, graph 1 right top vertical
 ncol = int(system(sprintf("awk 'NR == 2 {print NF; exit}' '%s'", omega)))

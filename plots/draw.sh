@@ -60,7 +60,7 @@ plot() {
             echo "draw: $name.$f failed ($gp):" >&2; sed 's/^/  /' "$D/$name.$f.log" >&2
             fail=1; return 0
         fi
-        grep -i -E 'warning|error' "$D/$name.$f.log" | sed "s/^/draw: $name.$f: /" >&2
+        grep -i -E 'warning|error' "$D/$name.$f.log" | grep -v 'no valid points' | sed "s/^/draw: $name.$f: /" >&2
     done
     drawn=$((drawn + 1))
 }
@@ -179,7 +179,17 @@ draw_freqresp() {
                   awk -v rad=$([ "${ph##*/}" = phase ] && echo 1 || echo 0) '{print $1, $2, rad ? $3 * 45 / atan2(1, 1) : $3}'
             } >"$D/bode_$p.dat" || return 1
             list+=("$D/bode_$p.dat"); titles+=("$(esc "$p")")
-            echo "$(margin $p w_gain_crossover) $(margin $p phase_margin_deg) $(margin $p w_phase_crossover) $(margin $p gain_margin_db) $(margin $p kp)" >>"$D/bode_margins.dat"
+            # the plant's phase at w_gc, gain and phase at w_pc (log-linear
+            # interpolation of the sampled curve) place the margin arrows
+            echo "$(margin $p w_gain_crossover) $(margin $p phase_margin_deg) $(margin $p w_phase_crossover) $(margin $p gain_margin_db) $(margin $p kp)" |
+                awk -v f="$D/bode_$p.dat" '
+                    function at(w, c,   i) { if (!(w > 0)) return "NaN"
+                        for (i = 2; i <= n; i++) if ((x[i-1] - w) * (x[i] - w) <= 0) {
+                            u = (log(w) - log(x[i-1])) / (log(x[i]) - log(x[i-1]))
+                            return (c == 2 ? g[i-1] + u * (g[i] - g[i-1]) : p[i-1] + u * (p[i] - p[i-1])) }
+                        return "NaN" }
+                    BEGIN { getline < f; while ((getline l < f) > 0) { split(l, a); n++; x[n] = a[1]; g[n] = a[2]; p[n] = a[3] } }
+                    { print $0, at($1, 3), at($3, 2), at($3, 3) }' >>"$D/bode_margins.dat"
         fi
         if has /freqresp/$p/step/time && has /freqresp/$p/step/yaw_rate; then
             { header time yaw_rate; q dump "$S" /freqresp/$p/step/time /freqresp/$p/step/yaw_rate; } >"$D/step_$p.dat" || return 1

@@ -29,7 +29,7 @@ plot eig using 1:(first15($2)) with boxes lt 1 title 'eigenvalue', \
 # --- right: six control signals, stacked, shared time axis ---------------
 unset title; unset ylabel; unset key
 set xtics autofreq
-set autoscale xy
+set autoscale xy; set autoscale xfix
 stats ctl using 1 nooutput
 set xrange [STATS_min:STATS_max]
 set style textbox opaque noborder

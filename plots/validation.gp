@@ -3,6 +3,7 @@
 #   dat: time measured simulated (rad/s); rms, rms_meas (rad/s)
 W = 1000; H = 760
 load 'common.gp'
+set autoscale xfix
 set multiplot layout 2, 1 margins 0.09, 0.76, 0.08, 0.92 spacing 0, 0.1 title ttl(sprintf('measured vs simulated yaw rate, run %s', run)) font ',12'
 set xlabel 'time after the trim (s)'
 set ylabel 'yaw rate Ω (rad/s)'
