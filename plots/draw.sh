@@ -101,7 +101,7 @@ draw_similarity() {
     { header time 'Ω_{45} (recorded pose)' "${titles[@]}"
       q dump "$S" /similarity/time /similarity/reference "${rows[@]}"
     } >"$D/similarity_omega.dat" || return 1
-    { header n sim err; q dump "$S" /similarity/n /similarity/sim /similarity/err; } >"$D/similarity_sim.dat" || return 1
+    { header i n sim err; q dump "$S" /similarity/n /similarity/sim /similarity/err | awk '{print NR - 1, $0}'; } >"$D/similarity_sim.dat" || return 1
     plot similarity.gp similarity "omega='$D/similarity_omega.dat'; sim='$D/similarity_sim.dat'"
 }
 

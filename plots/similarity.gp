@@ -2,7 +2,7 @@
 # first n movement components (Eq. 5) against Omega_45 (the recorded
 # pose), and Sim_n (Eq. 7).
 #   omega: time Omega_45 Omega_n1 Omega_n2 ... (rad/s; header = titles)
-#   sim:   n Sim_n Err_n (rad)
+#   sim:   i (0, 1, ...) n Sim_n Err_n (rad)
 W = 1000; H = 800
 load 'common.gp'
 set multiplot layout 2, 1 title ttl('yaw rate reconstructed with the first n PCs (Eq. 5-7)') font ',12'
@@ -24,6 +24,6 @@ set yrange [* < -0.05 : 1.12]
 set boxwidth 0.7
 set style fill solid 0.85 border -1
 unset key
-plot sim using 0:2:xtic(1) with boxes lt 1 notitle, \
-     '' using 0:($2 >= 0 ? $2 + 0.04 : $2 - 0.04):(sprintf('%.2f', $2)) with labels font ',8' notitle
+plot sim using 1:3:xtic(2) with boxes lt 1 notitle, \
+     '' using 1:($3 >= 0 ? $3 + 0.04 : $3 - 0.04):(sprintf('%.2f', $3)) with labels font ',8' notitle
 unset multiplot
