@@ -15,9 +15,10 @@
  * back, when flying belly-to-earth).  Per frame: the 15 bones (parent
  * joint centre -> child joint centre; the upper arms from the neck base,
  * i.e. the shoulder girdle) and 5 extremities (top of the head,
- * hands, feet: model.md 3 lengths along each segment's own axes), each
- * segment two lines "x y z", segments separated by a blank line, frames
- * by two (gnuplot's `index`).  A comment line before each frame gives
+ * hands, feet: model.md 3 lengths along each segment's own axes), one
+ * line "x1 y1 z1 x2 y2 z2" per segment (plot `with vectors`: a blank-line
+ * separated form would be read by splot as a grid and cross-linked),
+ * frames separated by two blank lines (gnuplot's `index`).  A comment line before each frame gives
  * k, t (s) and the pattern angle (rad).
  * Exit codes as the stages: 64 usage, 65 bad data, 66 missing input.
  */
@@ -50,17 +51,12 @@ static int parse_num(const char *s, double *v)
     return errno || end == s || *end || !isfinite(*v) ? -1 : 0;
 }
 
-/* A point of B in the display frame: (X, Y, Z) -> (X, Z, -Y). */
-static void put_point(const double p[3])
-{
-    printf("%.5f %.5f %.5f\n", p[0], p[2], -p[1]);
-}
-
+/* One segment a -> b of B as a line "x1 y1 z1 x2 y2 z2" of the display
+ * frame: (X, Y, Z) -> (X, Z, -Y). */
 static void put_segment(const double a[3], const double b[3])
 {
-    put_point(a);
-    put_point(b);
-    printf("\n");
+    printf("%.5f %.5f %.5f %.5f %.5f %.5f\n", a[0], a[2], -a[1], b[0], b[2],
+           -b[1]);
 }
 
 /* Point at offset d (segment frame) from joint centre of seg, in B. */
