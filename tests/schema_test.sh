@@ -133,24 +133,24 @@ t_ok "sim (recorded and a program)" "$BF_BIN/sim" -q --config "$T/config.yaml" "
 conforms "turning session" "$P" -g /pca -g /similarity -g /dofrank -g /sim
 
 # --- 6. config: documents exactly what --print-config prints ------------
-# leaves FILE PREFIX: the dotted leaf keys under PREFIX, without its first
-# component (the stage); an empty map is a leaf (`weights: {}`).
+# leaves FILE: the dotted leaf keys of a --print-config section (2 spaces
+# per level), without the stage's own key; a map written on one line is a
+# leaf (`weights: {}`).
 leaves() {
-    for k in $("$Q" keys "$1" "$2"); do
-        if [ "$("$Q" kind "$1" "$2.$k")" = map ] && [ -n "$("$Q" keys "$1" "$2.$k")" ]; then
-            leaves "$1" "$2.$k"
-        else
-            full=$2.$k
-            echo "${full#*.}"
-        fi
-    done
+    awk '/^ *(#|$)/ { next }
+         { match($0, /^ */); d = RLENGTH / 2; line = substr($0, RLENGTH + 1)
+           key = line; sub(/:.*/, "", key); path[d] = key
+           val = line; sub(/^[^:]*: */, "", val)
+           if (d == 0 || val == "") next
+           full = path[1]; for (i = 2; i <= d; i++) full = full "." path[i]
+           print full }' "$1"
 }
 for f in $S/*.yaml; do
     stage=$(basename "$f" .yaml)
     [ "$stage" = session ] && continue
     [ -x "$BF_BIN/$stage" ] || { t_failmsg "$f: no stage $BF_BIN/$stage"; continue; }
     "$BF_BIN/$stage" --print-config > "$T/$stage.cfg" 2>"$T_LOG" || { t_failmsg "$stage --print-config"; continue; }
-    leaves "$T/$stage.cfg" "$stage" > "$T/$stage.printed"
+    leaves "$T/$stage.cfg" > "$T/$stage.printed"
     t_true "$stage: --print-config has keys" [ -s "$T/$stage.printed" ]
     "$Q" keys "$f" config > "$T/$stage.documented" 2>/dev/null
     # documented keys as anchored regexes (<x> = one key component)
