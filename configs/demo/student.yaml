@@ -108,4 +108,4 @@ track:
       duration: 30
       metrics_start: 5
       channels:
-        pc1: {pattern: {pc: 1}, kp: 2, kf: 1, limit: {angle: 1.5, rate: 3.5}}
+        pc1: {pattern: {pc: 1}, kp: 0.3, kf: 0.5, limit: {angle: 1.5, rate: 3.5}}

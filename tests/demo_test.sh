@@ -1,0 +1,81 @@
+#!/bin/sh
+# End to end on the embedded demo (issue "Demo sessions"): pipeline.sh
+# generates the three synthetic sessions, runs every stage and draws every
+# figure; then the analysis must recover what the generator planted, a
+# rerun must do no work and change no byte, and a changed setting must
+# rerun that stage and the ones downstream of it only.
+#
+# Runs the optimised stages (build/bin): the sanitizer build of every stage
+# is exercised by the stage tests; the whole demo under ASan would take
+# most of CI's time.
+. tests/lib.sh
+BIN=${BF_DEMO_BIN:-build/bin}
+Q=$BIN/bfq
+OUT=$T/out
+PIPE="env BF_BIN=$(cd "$BIN" && pwd) ./pipeline.sh -o $OUT"
+
+t_ok "the demo pipeline runs" $PIPE
+cp "$T_LOG" "$T/first.log"
+for n in instructor student elite; do
+    d=$OUT/$n
+    for f in pca similarity validation_recorded trajectory bode step; do
+        t_true "$n: $f figure (PNG and PDF)" [ -s "$d/$f.png" -a -s "$d/$f.pdf" ]
+    done
+    t_true "$n: a tracking figure" ls "$d"/track_*.png
+    t_true "$n: an animated stick figure" ls "$d"/stickfig_pc1.gif
+    # the model replays the recording: simulated vs measured yaw rate
+    rms=$($Q dump "$d/session.h5" /sim/recorded/yaw_rate_rms)
+    t_true "$n: simulated vs measured yaw rate RMS $rms < 0.05 rad/s" \
+        awk -v x="$rms" 'BEGIN { exit !(x < 0.05) }'
+done
+
+# cosine of the session's PC1 with a published pattern (degrees per rad)
+cosine() { # SESSION WHO PATTERN
+    h5dump -d /pca/dof_names -y "$1" | tr -s ' ,"' '\n' | grep '\.' | grep -v '^/' > "$T/names"
+    $Q dump "$1" /pca/pc:col0 > "$T/pc1"
+    awk -v who="$2:" -v pat="  $3:" '
+        $0 == who { w = 1; next } /^[a-z]/ { w = 0 }
+        w && $0 == pat { p = 1; next } w && /^  [A-Z]/ { p = 0 }
+        w && p && /^    / { sub(":", "", $1); v[$1] = $2 }
+        END { for (k in v) print k, v[k] }' configs/patterns/published.yaml > "$T/pub"
+    paste -d' ' "$T/names" "$T/pc1" | awk 'NR == FNR { v[$1] = $2; next }
+        { a = ($1 in v) ? v[$1] : 0; s += a * $2; na += a * a; nb += $2 * $2 }
+        END { c = s / sqrt(na * nb); print (c < 0 ? -c : c) }' "$T/pub" -
+}
+c=$(cosine "$OUT/instructor/session.h5" instructor PC1)
+t_true "instructor: PC1 recovers the planted published PC1 (|cos| $c > 0.95)" \
+    awk -v x="$c" 'BEGIN { exit !(x > 0.95) }'
+s1=$($Q dump "$OUT/instructor/session.h5" /similarity/n /similarity/sim | awk '$1 == 1 { print $2 }')
+t_true "instructor: Sim_1 = $s1 > 0.8" awk -v x="$s1" 'BEGIN { exit !(x > 0.8) }'
+# components needed to reach Sim_n >= 0.75
+needed() { $Q dump "$1" /similarity/n /similarity/sim | awk '$2 >= 0.75 { print $1; exit }'; }
+ni=$(needed "$OUT/instructor/session.h5"); ns=$(needed "$OUT/student/session.h5")
+t_true "the student needs more components ($ns) than the instructor ($ni)" [ "${ns:-99}" -gt "${ni:-99}" ]
+
+# rerun: nothing to do, nothing changed
+sha() { for n in instructor student elite; do sha256sum "$OUT/$n/session.h5" "$OUT/$n/recording.mvnx"; done; }
+sha > "$T/sha1"
+t_ok "the pipeline reruns" $PIPE
+cp "$T_LOG" "$T/second.log"
+t_true "a rerun does no stage work" sh -c "! cat $OUT/*/log/*.log | grep -E ': wrote '"
+for s in synth xsens2h5 euler pca sim similarity dofrank freqresp track; do
+    t_true "a rerun: $s up to date in every session" \
+        sh -c "[ \$(grep -l 'up to date' $OUT/*/log/$s.log | wc -l) = 3 ]"
+done
+sha > "$T/sha2"
+t_true "a rerun leaves sessions and recordings byte-identical" cmp -s "$T/sha1" "$T/sha2"
+
+# a changed pca setting reruns pca and what reads /pca, not the importer
+mkdir -p "$T/cfg/demo"
+for d in subjects patterns programs track; do ln -sfn "$(pwd)/configs/$d" "$T/cfg/$d"; done
+sed 's/^pca: {}/pca: {window: {duration: 100}}/' configs/demo/instructor.yaml > "$T/cfg/demo/instructor.yaml"
+t_ok "the pipeline runs with a changed pca window" env BF_BIN="$(cd "$BIN" && pwd)" ./pipeline.sh -o "$OUT" "$T/cfg/demo/instructor.yaml"
+cp "$T_LOG" "$T/third.log"
+L=$OUT/instructor/log
+for s in pca sim similarity dofrank freqresp track; do
+    t_grep "changed pca window: $s reran" "^$s: wrote /$s" "$L/$s.log"
+done
+for s in xsens2h5 euler; do
+    t_grep "changed pca window: $s is up to date" "^$s: .*up to date" "$L/$s.log"
+done
+t_done
