@@ -803,6 +803,30 @@ static void test_plate_forces(th_state *t)
     }
 }
 
+/* The benchmark figure behind `make bench`: `test_dyn --bench SECONDS`
+ * flies the box pose with two sine-driven 45-DOF patterns for SECONDS at
+ * dt = 1/240 on one core and prints RHS evaluations per second and the
+ * real-time factor. */
+static int bench(double seconds)
+{
+    static body_model b;
+    prog p;
+    unsigned long long seed = 77;
+    double v[SK_NDOF];
+    dyn_bench_result r;
+    body_default(&b);
+    prog_box(&p);
+    random_pattern(&seed, 0.2, v);
+    prog_add(&p, SIG_SINE, 1.0, 0.7, v);
+    random_pattern(&seed, 0.2, v);
+    prog_add(&p, SIG_SINE, 1.0, 1.9, v);
+    dyn_bench(&b, prog_cb, &p, seconds, 1.0 / 240, &r);
+    printf("sim, %.0f s at dt = 1/240 on one core: %.3f CPU s, %.0f x real time, "
+           "%.0f RHS evaluations/s (%ld steps)\n", seconds, r.cpu_s,
+           r.realtime_factor, r.rhs_per_s, r.steps);
+    return 0;
+}
+
 static void test_bench_info(th_state *t)
 {
     static body_model b;
@@ -824,8 +848,10 @@ static void test_bench_info(th_state *t)
     TH_EQ(t, r.props_evals, 2 * r.steps + 1); /* 2 per step, cache works */
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (argc == 3 && strcmp(argv[1], "--bench") == 0)
+        return bench(atof(argv[2]));
     th_state t = TH_INIT("test_dyn");
     TH_RUN(&t, test_vacuum_momentum);
     TH_RUN(&t, test_falling_cat);
