@@ -305,6 +305,13 @@ void dyn_output(dyn_sim *sim, dyn_out *o)
     body_rate(R, s->H, bp, o->w_body);
     mv(R, o->w_body, o->w_inertial);
     o->yaw_rate = o->w_inertial[2];
+    {
+        double hb[3], wl[3], wi[3];
+        mtv(R, s->H, hb);
+        mv(bp->inertia_inv, hb, wl);
+        mv(R, wl, wi);
+        o->yaw_rate_body = wi[2];
+    }
     o->pitch_rate = o->w_body[0];
     o->roll_rate = o->w_body[2];
     /* heading: azimuth of B's Z axis (column 2), unwrapped (model.md 2) */

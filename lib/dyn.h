@@ -92,6 +92,10 @@ typedef struct dyn_out {
     /* Added: */
     double pitch_rate, roll_rate; /* w_body X (lateral) and Z (cranial) */
     double horiz_speed;   /* |(v_x, v_y)| (m/s) */
+    double yaw_rate_body; /* inertial z of the whole body's angular
+                             velocity I^-1 H (rad/s): the locked-body rate,
+                             without the pelvis' counter-rotation to limb
+                             motion (the h_rel term of model.md 4) */
 } dyn_out;
 
 /* Set up a simulation at rest, belly-to-earth (B's Y axis pointing down,

@@ -7,11 +7,12 @@
 
 const char *const skp_output_names[] = {
     "yaw_rate",         "roll_rate",        "pitch_rate",       "fall_rate",
-    "forward_velocity", "lateral_velocity", "horizontal_speed", NULL};
+    "forward_velocity", "lateral_velocity", "horizontal_speed",
+    "body_yaw_rate", NULL};
 
 const char *skp_output_units(int output)
 {
-    return output <= SKP_PITCH_RATE ? "rad/s" : "m/s";
+    return output <= SKP_PITCH_RATE || output == SKP_BODY_YAW_RATE ? "rad/s" : "m/s";
 }
 
 double skp_output_value(int output, const dyn_out *o)
@@ -32,6 +33,8 @@ double skp_output_value(int output, const dyn_out *o)
         return output == SKP_FORWARD_VEL ? c * o->v[0] + s * o->v[1]
                                          : -s * o->v[0] + c * o->v[1];
     }
+    case SKP_BODY_YAW_RATE:
+        return o->yaw_rate_body;
     default:
         return o->horiz_speed;
     }

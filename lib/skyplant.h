@@ -26,6 +26,7 @@ enum skp_output {
     SKP_FORWARD_VEL,    /* horizontal velocity along the heading (m/s) */
     SKP_LATERAL_VEL,    /* horizontal velocity to the left of it (m/s) */
     SKP_HORIZ_SPEED,    /* |horizontal velocity| (m/s; not linear) */
+    SKP_BODY_YAW_RATE,  /* whole-body (locked) yaw rate, z of I^-1 H (rad/s) */
     SKP_N_OUTPUTS
 };
 
