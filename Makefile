@@ -14,6 +14,7 @@
 #   tests/*.sh         stage and end-to-end tests (tests/lib.sh)
 
 PREFIX  ?= /usr/local
+NPROC   := $(shell nproc 2>/dev/null || echo 2)
 CC      ?= cc
 PKGS    := hdf5 yaml-0.1 libxml-2.0 lapacke openblas libxxhash
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
@@ -65,7 +66,7 @@ deps:
 # Full suite: optimised build (what users run) and the sanitizer build;
 # unit and stage tests run under ASan+UBSan.
 test: deps
-	$(MAKE) all $(SAN_BIN) $(SAN_TEST)
+	$(MAKE) -j$(NPROC) all $(SAN_BIN) $(SAN_TEST)
 	@BF_BIN=build/san/bin BF_TESTS=build/san/tests ./tests/run.sh
 
 # Same tests against the optimised build, for quick iteration.
@@ -73,11 +74,11 @@ test-fast: all $(OPT_TEST)
 	@BF_BIN=build/bin BF_TESTS=build/tests ./tests/run.sh
 
 demo: deps
-	$(MAKE) all
+	$(MAKE) -j$(NPROC) all
 	./pipeline.sh
 
 bench: deps
-	$(MAKE) all
+	$(MAKE) -j$(NPROC) all
 	@./tests/bench.sh
 
 install: all
@@ -85,6 +86,8 @@ install: all
 	install -m 755 $(BIN) $(DESTDIR)$(PREFIX)/bin/
 	install -m 644 plots/* $(DESTDIR)$(PREFIX)/share/bodyflight/plots/
 	install -m 755 pipeline.sh $(DESTDIR)$(PREFIX)/share/bodyflight/
+	install -d $(DESTDIR)$(PREFIX)/share/bodyflight/schema
+	install -m 644 schema/*.yaml $(DESTDIR)$(PREFIX)/share/bodyflight/schema/
 
 clean:
 	rm -rf build bin out
