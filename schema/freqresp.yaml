@@ -179,9 +179,10 @@ config:
     meaning: The pose the pattern moves around.
   plants.<plant>.output:
     type: yaw_rate, roll_rate, pitch_rate, fall_rate, forward_velocity,
-      lateral_velocity or horizontal_speed
+      lateral_velocity, horizontal_speed or body_yaw_rate
     default: yaw_rate
-    meaning: The skydiver plant's output.
+    meaning: The skydiver plant's output (body_yaw_rate - inertial z of the
+      whole body's angular velocity I^-1 H, the locked-body rate, rad/s).
   plants.<plant>.tf:
     type: "{num: [...], den: [...]}"
     default: "-"
@@ -570,7 +571,7 @@ groups:
         optional: true
         meaning: "Skydiver plants: the output measured (yaw_rate, roll_rate,
           pitch_rate, fall_rate, forward_velocity, lateral_velocity,
-          horizontal_speed)."
+          horizontal_speed, body_yaw_rate)."
       - name: feedback
         dtype: string
         meaning: '"negative": the sense the margins are stated for.'
