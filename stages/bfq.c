@@ -14,6 +14,10 @@
  *   bfq has SESSION OBJECT           exit 0 if the object exists, else 1
  *   bfq ls SESSION GROUP             names directly under GROUP ("/" for
  *                                    the top level), sorted, one a line
+ *   bfq strings SESSION DSET         a 1-D string dataset (DOF or channel
+ *                                    names), one string a line; a line
+ *                                    break or tab inside a string prints
+ *                                    as a space
  *
  * dump SPECs: DSET (1-D: one column; 2-D: printed as stored, a line per
  * row), DSET:T (2-D transposed: a line per column), DSET:rowK and
@@ -40,7 +44,7 @@ static int usage(void)
 {
     fputs("usage: bfq get|path CONFIG KEY [DEFAULT] | keys|kind|list CONFIG KEY |\n"
           "       dump SESSION SPEC... | attr SESSION OBJECT NAME | has SESSION OBJECT |\n"
-          "       ls SESSION GROUP\n",
+          "       ls SESSION GROUP | strings SESSION DSET\n",
           stderr);
     return BF_EX_USAGE;
 }
@@ -193,6 +197,19 @@ static int cmd_session(const char *cmd, int argc, char **argv, bf_err *e)
             for (size_t i = 0; i < n; i++)
                 printf("%s\n", names[i]);
         ss_free_strings(names, n);
+    } else if (strcmp(cmd, "strings") == 0) {
+        size_t n = 0;
+        char **strs = NULL;
+        if (argc != 2)
+            rc = usage();
+        else if ((rc = ss_read_strings(s, argv[1], &n, &strs, e)) == 0)
+            for (size_t i = 0; i < n; i++) {
+                for (char *c = strs[i]; *c; c++)
+                    if (*c == '\n' || *c == '\r' || *c == '\t')
+                        *c = ' ';
+                printf("%s\n", strs[i]);
+            }
+        ss_free_strings(strs, n);
     } else if (strcmp(cmd, "attr") == 0) {
         double v;
         if (argc != 3) {
@@ -235,7 +252,7 @@ int main(int argc, char **argv)
         !strcmp(cmd, "list"))
         rc = cmd_config(cmd, argc - 2, argv + 2, &e);
     else if (!strcmp(cmd, "dump") || !strcmp(cmd, "attr") || !strcmp(cmd, "has") ||
-             !strcmp(cmd, "ls"))
+             !strcmp(cmd, "ls") || !strcmp(cmd, "strings"))
         rc = cmd_session(cmd, argc - 2, argv + 2, &e);
     else
         return usage();

@@ -37,4 +37,12 @@ t_grep "the error names the group" "/sim: no such" "$T_LOG"
 t_code 65 "ls of a dataset" $Q ls "$S" /pca/pc
 t_grep "the error says it is not a group" "/pca/pc: not a group" "$T_LOG"
 t_code 64 "ls without a group" $Q ls "$S"
+# strings: a 1-D string dataset, one a line, in stored order
+t_true "strings prints the 45 DOF names" [ "$($Q strings "$S" /pca/dof_names | wc -l)" = 45 ]
+t_true "... distinct, Segment.angle each" sh -c "$Q strings '$S' /pca/dof_names | grep -E '^[A-Za-z]+[.](phi|theta|psi)\$' | sort -u | wc -l | grep -q -x 45"
+t_true "... the order of /euler/dof_names" sh -c "[ \"\$($Q strings '$S' /pca/dof_names)\" = \"\$($Q strings '$S' /euler/dof_names)\" ]"
+t_code 65 "strings of a numeric dataset" $Q strings "$S" /pca/explained
+t_grep "the error names the dataset" "/pca/explained: is not a string dataset" "$T_LOG"
+t_code 66 "strings of a missing dataset" $Q strings "$S" /pca/nope
+t_code 64 "strings without a dataset" $Q strings "$S"
 t_done
