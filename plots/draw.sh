@@ -130,7 +130,10 @@ draw_dofrank() {
         { header time 'Ω_{45} (recorded pose)' "${titles[@]}"
           q dump "$S" /dofrank/time /dofrank/reference "${rows[@]}"
         } >"$D/dofrank_${r}_omega.dat" || return 1
-        { header m sim; q dump "$S" /dofrank/$r/m /dofrank/$r/sim; } >"$D/dofrank_${r}_sim.dat" || return 1
+        { header m sim DOF; q dump "$S" /dofrank/$r/m /dofrank/$r/sim |
+              awk -v names="$(q strings "$S" /dofrank/$r/dofs 2>/dev/null | tr '\n' ' ')" \
+                  'BEGIN { split(names, d, " ") } { print $0, ($1 in d ? d[$1] : "-") }'
+        } >"$D/dofrank_${r}_sim.dat" || return 1
         plot dofrank.gp "dofrank_$r" "omega='$D/dofrank_${r}_omega.dat'; sim='$D/dofrank_${r}_sim.dat'; subsets='$D/dofrank_subsets.dat'; run='$(esc "$r")'; pc=$(num /dofrank/$r component NaN); nsub=${#sub[@]}"
     done
 }
@@ -162,46 +165,130 @@ draw_sim() {
 }
 
 # --- /freqresp: Bode plots with margins, step responses --------------------
-# Margins of a plant: a dataset /freqresp/<p>/margins/NAME or an attribute
-# NAME of /freqresp/<p> (NaN when absent).
-margin() { local v; v=$(q dump "$S" /freqresp/$1/margins/$2 2>/dev/null || q attr "$S" /freqresp/$1 "$2" 2>/dev/null) && echo "$v" | head -n 1 || echo NaN; }
+# The first value of a dataset (the first amplitude's margin), or NaN.
+first() { local v; v=$(q dump "$S" "$1" 2>/dev/null | head -n 1) && [ -n "$v" ] && echo "$v" || echo NaN; }
+# gpstr TEXT: TEXT as a single-quoted gnuplot string.
+gpstr() { printf "'%s'" "${1//\'/\'\'}"; }
+# Output name and unit of a plant (schema/freqresp.yaml: tf plants and
+# angular outputs are rad/s, velocity outputs m/s).
+plant_output() {
+    local o u
+    o=$(q attr "$S" /freqresp/$1 output 2>/dev/null) || o=
+    u=$(q attr "$S" /freqresp/$1/step/response units 2>/dev/null) ||
+        case $o in fall_rate|*velocity|horizontal_speed) u=m/s ;; *) u=rad/s ;; esac
+    echo "${o:-y} $u"
+}
 draw_freqresp() {
-    local plants p list=() titles=() steps=() stitles=() ph
+    local plants p list=() steps=() np=0 ns=0 na a om gd ph cols hdr tau kp note o u amps=() outs=() units=() alist=()
     plants=$(q ls "$S" /freqresp) || return 1
-    : >"$D/bode_margins.dat"
+    local P=$D/bode_params.gp SP=$D/step_params.gp
+    : >"$P.tmp"; : >"$SP.tmp"
     for p in $plants; do
-        if has /freqresp/$p/omega && has /freqresp/$p/gain_db; then
-            if has /freqresp/$p/phase_deg; then ph=/freqresp/$p/phase_deg
-            elif has /freqresp/$p/phase; then ph=/freqresp/$p/phase  # rad
-            else continue; fi
-            { header omega gain_db phase_deg
-              q dump "$S" /freqresp/$p/omega /freqresp/$p/gain_db "$ph" |
-                  awk -v rad=$([ "${ph##*/}" = phase ] && echo 1 || echo 0) '{print $1, $2, rad ? $3 * 45 / atan2(1, 1) : $3}'
-            } >"$D/bode_$p.dat" || return 1
-            list+=("$D/bode_$p.dat"); titles+=("$(esc "$p")")
-            # the plant's phase at w_gc, gain and phase at w_pc (log-linear
-            # interpolation of the sampled curve) place the margin arrows
-            echo "$(margin $p w_gain_crossover) $(margin $p phase_margin_deg) $(margin $p w_phase_crossover) $(margin $p gain_margin_db) $(margin $p kp)" |
-                awk -v f="$D/bode_$p.dat" '
-                    function at(w, c,   i) { if (!(w > 0)) return "NaN"
-                        for (i = 2; i <= n; i++) if ((x[i-1] - w) * (x[i] - w) <= 0) {
-                            u = (log(w) - log(x[i-1])) / (log(x[i]) - log(x[i-1]))
-                            return (c == 2 ? g[i-1] + u * (g[i] - g[i-1]) : p[i-1] + u * (p[i] - p[i-1])) }
-                        return "NaN" }
-                    BEGIN { getline < f; while ((getline l < f) > 0) { split(l, a); n++; x[n] = a[1]; g[n] = a[2]; p[n] = a[3] } }
-                    { print $0, at($1, 3), at($3, 2), at($3, 3) }' >>"$D/bode_margins.dat"
+        read -r o u <<<"$(plant_output $p)"
+        # the sine sweep (A x W), else the multisine tones (one curve)
+        if has /freqresp/$p/omega && has /freqresp/$p/gain_db && has /freqresp/$p/phase_deg; then
+            om=/freqresp/$p/omega gd=/freqresp/$p/gain_db ph=/freqresp/$p/phase_deg
+            na=$(q dump "$S" /freqresp/$p/amplitude | wc -l) || return 1
+        elif has /freqresp/$p/multisine/omega && has /freqresp/$p/multisine/gain_db; then
+            om=/freqresp/$p/multisine/omega gd=/freqresp/$p/multisine/gain_db ph=/freqresp/$p/multisine/phase_deg na=0
+        else continue; fi
+        tau=$(first /freqresp/$p/margins/delay); kp=$(first /freqresp/$p/margins/kp)
+        note=; [ "$(q attr "$S" /freqresp/$p trim_settled 2>/dev/null)" = 0 ] && note="; trim not settled"
+        # every gain crossover of the first amplitude: w (rad/s), PM (deg)
+        q dump "$S" /freqresp/$p/margins/gain_crossovers 2>/dev/null | awk '$1 == 0 {print $2, $3}' >"$D/bode_${p}_gc.dat"
+        case $tau in NaN|nan|-nan) tau=0 ;; esac
+        case $kp in NaN|nan|-nan|0) kp=1 ;; esac
+        # columns: omega, then per amplitude gain (dB), phase of G (deg),
+        # phase of the loop kp G e^{-j w delay} (deg)
+        cols=() hdr=(omega)
+        if [ "$na" = 0 ]; then
+            cols=("$gd" "$ph"); hdr+=("multisine tones" phase loop_phase); amps=("tones")
+        else
+            mapfile -t amps < <(q dump "$S" /freqresp/$p/amplitude)
+            for ((a = 0; a < na; a++)); do
+                cols+=("$gd:row$a" "$ph:row$a"); hdr+=("A = ${amps[a]} rad" phase loop_phase)
+            done
         fi
-        if has /freqresp/$p/step/time && has /freqresp/$p/step/yaw_rate; then
-            { header time yaw_rate; q dump "$S" /freqresp/$p/step/time /freqresp/$p/step/yaw_rate; } >"$D/step_$p.dat" || return 1
-            steps+=("$D/step_$p.dat"); stitles+=("$(esc "$p")")
+        { header "${hdr[@]}"
+          q dump "$S" "$om" "${cols[@]}" |
+              awk -v tau="$tau" '{ printf "%s", $1; for (c = 2; c < NF; c += 2) printf " %s %s %.9g", $c, $(c+1), $(c+1) - $1 * tau * 45 / atan2(1, 1); print "" }'
+        } >"$D/bode_$p.dat" || return 1
+        np=$((np + 1)); list+=("$D/bode_$p.dat"); outs+=("$o"); units+=("$u"); alist+=("${amps[*]}")
+        # the margins of the first amplitude, placed on the curves by
+        # log-linear interpolation (the stage interpolates the same way)
+        { echo "$(first /freqresp/$p/margins/w_gain_crossover) $(first /freqresp/$p/margins/phase_margin_deg)" \
+               "$(first /freqresp/$p/margins/w_phase_crossover) $(first /freqresp/$p/margins/gain_margin_db) $kp $tau" \
+               "$([ "$na" = 0 ] && echo tones || echo "${amps[0]}")"
+        } | awk -v f="$D/bode_$p.dat" -v i=$np -v name="$(esc "$p")" -v na="$na" -v amps="${amps[*]}" -v note="$note" '
+            function isnum(x) { return x ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ }
+            function g(x) { return isnum(x) ? x : "NaN" }
+            function rnd(x) { return x < 0 ? -int(-x + 0.5) : int(x + 0.5) }
+            function at(w, c,   k, u) { if (!isnum(w) || !(w > 0)) return "NaN"
+                for (k = 2; k <= n; k++) if ((x[k-1] - w) * (x[k] - w) <= 0) {
+                    u = (log(w) - log(x[k-1])) / (log(x[k]) - log(x[k-1]))
+                    return y[c, k-1] + u * (y[c, k] - y[c, k-1]) }
+                return "NaN" }
+            BEGIN { getline < f; while ((getline l < f) > 0) { split(l, v); n++; x[n] = v[1]; y[2, n] = v[2]; y[4, n] = v[4] } }
+            { wgc = $1; pm = $2; wpc = $3; gm = $4; kp = $5; tau = $6; g0 = -20 * log(kp) / log(10)
+              gmt = isnum(gm) ? sprintf("GM %.1f dB at %.3g rad/s", gm, wpc) : \
+                    gm ~ /inf/ ? "GM ∞ (phase above -180° on the grid)" : "GM undefined"
+              pmt = isnum(pm) ? sprintf("PM %.0f° at %.3g rad/s", pm, wgc) : \
+                    pm ~ /inf/ ? "PM ∞ (|L| < 1 on the grid)" : "PM undefined (|L| > 1 on the grid)"
+              lt = (kp != 1 ? sprintf(", k_p = %.3g", kp) : "") (tau > 0 ? sprintf(", delay %.3g s", tau) : "")
+              at_ = na == 0 ? "multisine" : sprintf("A = %s rad", $7)
+              gsub(/\047/, "\047\047", name)
+              uns = (isnum(gm) && gm < 0) || (isnum(pm) && pm < 0) ? " — closed loop unstable" : ""
+              printf "LEG[%d] = \047%s (%s%s%s): %s, %s%s\047\n", i, name, at_, lt, note, gmt, pmt, uns
+              printf "NA[%d] = %d; G0[%d] = %.9g; TAU[%d] = %.9g\n", i, na == 0 ? 1 : na, i, g0, i, tau
+              # the markers sit on the values of the stage: arg L = -180 deg
+              # (mod 360, the branch nearest the sampled curve) at w_pc,
+              # -180 + PM at w_gc, |k_p G| = 1 / GM at w_pc
+              ppc = at(wpc, 4); pgc = at(wgc, 4)
+              if (ppc != "NaN") ppc = -180 + 360 * rnd((ppc + 180) / 360)
+              if (pgc != "NaN" && isnum(pm)) pgc = -180 + pm + 360 * rnd((pgc + 180 - pm) / 360)
+              printf "WGC[%d] = %s; PGC[%d] = %s; PM[%d] = %s\n", i, g(wgc), i, isnum(pm) ? pgc : "NaN", i, g(pm)
+              printf "WPC[%d] = %s; GPC[%d] = %s; PPC[%d] = %s; GM[%d] = %s\n", i, g(wpc), i, isnum(gm) ? g0 - gm : "NaN", i, ppc, i, g(gm)
+              printf "AMPS[%d] = \047%s\047\n", i, na == 0 ? "multisine" : amps }' >>"$P.tmp" || return 1
+        if has /freqresp/$p/step/time && has /freqresp/$p/step/response; then
+            { header time response; q dump "$S" /freqresp/$p/step/time /freqresp/$p/step/response; } >"$D/step_$p.dat" || return 1
+            ns=$((ns + 1)); steps+=("$D/step_$p.dat")
+            echo "$(first /freqresp/$p/step/amplitude) $(first /freqresp/$p/step/rise_time) $(first /freqresp/$p/step/settling_time)" \
+                 "$(first /freqresp/$p/step/overshoot) $(first /freqresp/$p/step/undershoot) $(first /freqresp/$p/step/final_value) $(first /freqresp/$p/step/ramp)" |
+            awk -v i=$ns -v name="$(esc "$p")" -v u="$u" -v note="$note" '
+                function isnum(x) { return x ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ }
+                { s = sprintf("%s (step %.3g rad", name, $1) ($7 > 0 ? sprintf(", %.2g s ramp", $7) : "") note "): "
+                  s = s (isnum($2) ? sprintf("rise %.2f s", $2) : "no 10-90 % rise")
+                  s = s ", " (isnum($3) ? sprintf("settled (2 %%) %.2f s", $3) : "not settled")
+                  s = s sprintf(", overshoot %.0f %%", 100 * $4)
+                  if ($5 > 0.005) s = s sprintf(", undershoot %.0f %%", 100 * $5)
+                  s = s sprintf(", final %.3g %s", $6, u)
+                  gsub(/\047/, "\047\047", s)
+                  printf "SLEG[%d] = \047%s\047; SFIN[%d] = %s\n", i, s, i, isnum($6) ? $6 : "NaN" }' >>"$SP.tmp" || return 1
         fi
     done
-    if [ ${#list[@]} -gt 0 ]; then
-        plot bode.gp bode "files='${list[*]}'; titles='${titles[*]}'; margins='$D/bode_margins.dat'"
-    else skip bode "no /freqresp plant has omega, gain_db and phase_deg"; fi
-    if [ ${#steps[@]} -gt 0 ]; then
-        plot step.gp step "files='${steps[*]}'; titles='${stitles[*]}'"
-    else skip step "no /freqresp plant has a step response (step/time, step/yaw_rate)"; fi
+    # one axis label for the figure: the outputs and units the plants share
+    local ulab olab
+    ulab=$(printf '%s\n' "${units[@]}" | sort -u | paste -s -d/ -)
+    olab=$(printf '%s\n' "${outs[@]}" | sort -u | paste -s -d, - | sed 's/^yaw_rate$/yaw rate Ω/; s/^y$/output y/; s/_/ /g')
+    { echo "n = $np"; echo "array LEG[n]; array NA[n]; array G0[n]; array TAU[n]; array WGC[n]; array PGC[n]; array PM[n]"
+      echo "array WPC[n]; array GPC[n]; array PPC[n]; array GM[n]; array AMPS[n]"
+      echo "unit = $(gpstr "$ulab"); output = $(gpstr "$olab")"
+      # the amplitudes, named when every plant has the same
+      if [ $np -gt 0 ] && [ "$(printf '%s\n' "${alist[@]}" | sort -u | wc -l)" = 1 ] && [ "${alist[0]}" != tones ]; then
+          echo "ALAB = $(gpstr "$(awk -v a="${alist[0]}" 'BEGIN { n = split(a, v, " "); s = "solid: A = " v[1] " rad (margins)"
+              if (n > 1) { s = s "; dashed: A = " v[2]; for (k = 3; k <= n; k++) s = s ", " v[k]; s = s " rad" }; print s }')")"
+      else echo "ALAB = 'solid: the first amplitude (margins); dashed: the other amplitudes'"; fi
+      cat "$P.tmp"; } >"$P"
+    { echo "n = $ns"; echo "array SLEG[n > 0 ? n : 1]; array SFIN[n > 0 ? n : 1]"
+      echo "unit = $(gpstr "$ulab"); output = $(gpstr "$olab")"
+      cat "$SP.tmp"; } >"$SP"
+    rm -f "$P.tmp" "$SP.tmp"
+    if [ $np -gt 0 ]; then
+        plot bode.gp bode "files='${list[*]}'; params='$P'"
+    else skip bode "no /freqresp plant has omega, gain_db and phase_deg (or multisine tones)"; fi
+    if [ $ns -gt 0 ]; then
+        plot step.gp step "files='${steps[*]}'; params='$SP'"
+    else skip step "no /freqresp plant has a step response (step/time, step/response)"; fi
 }
 
 # --- /track: Figs 13-14 --------------------------------------------------
