@@ -292,23 +292,60 @@ draw_freqresp() {
 }
 
 # --- /track: Figs 13-14 --------------------------------------------------
+# A metric of a case: /track/<case>/metrics/NAME, else the attribute, else NaN.
+tmetric() { local v; v=$(q dump "$S" /track/$1/metrics/$2 2>/dev/null | head -n 1) && [ -n "$v" ] && echo "$v" || num /track/$1 "$2" NaN; }
 draw_track() {
-    local cases c ch chs cols=() titles=()
+    local cases c k nc names=() cols=() P
     cases=$(q ls "$S" /track) || return 1
     for c in $cases; do
         has /track/$c/time && has /track/$c/reference && has /track/$c/yaw_rate || continue
-        cols=() titles=()
-        if has /track/$c/channels; then
-            chs=$(q ls "$S" /track/$c/channels)
-            for ch in $chs; do
-                has /track/$c/channels/$ch/alpha || continue
-                cols+=(/track/$c/channels/$ch/alpha); titles+=("$(esc "$ch")")
-            done
+        names=() cols=()
+        if has /track/$c/alpha && has /track/$c/channel_names; then
+            mapfile -t names < <(q strings "$S" /track/$c/channel_names) || return 1
+            for ((k = 0; k < ${#names[@]}; k++)); do cols+=("/track/$c/alpha:row$k"); done
         fi
-        { header time reference yaw_rate "${titles[@]}"
-          q dump "$S" /track/$c/time /track/$c/reference /track/$c/yaw_rate "${cols[@]}"
+        nc=${#names[@]}
+        { header time reference yaw_rate error "${names[@]}"
+          q dump "$S" /track/$c/time /track/$c/reference /track/$c/yaw_rate "${cols[@]}" |
+              awk '{ printf "%s %s %s %.9g", $1, $2, $3, $2 - $3; for (k = 4; k <= NF; k++) printf " %s", $k; print "" }'
         } >"$D/track_$c.dat" || return 1
-        plot track.gp "track_$c" "dat='$D/track_$c.dat'; case_='$(esc "$c")'; rms=$(num /track/$c rms_error NaN); delay=$(num /track/$c delay NaN)"
+        # the channels' settings (Eq. 13, 15, 16) and saturation, the metrics
+        P=$D/track_$c.gp
+        { echo "nc = $nc"; echo "array CH[nc > 0 ? nc : 1]; array LIM[nc > 0 ? nc : 1]"
+          for ((k = 0; k < nc; k++)); do
+              echo "$(esc "${names[k]}")" \
+                   $(for f in kp kf kd angle_limit rate_limit; do q dump "$S" /track/$c/channel/$f 2>/dev/null | sed -n "$((k + 1))p" | grep . || echo NaN; done) \
+                   "$(q dump "$S" /track/$c/metrics/channel_saturation_fraction 2>/dev/null | sed -n "$((k + 1))p" | grep . || echo NaN)" |
+              awk -v k=$((k + 1)) '
+                  function isnum(x) { return x ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ }
+                  { g = ""
+                    if (isnum($2) && $2 != 0) g = g sprintf(", k_p %.3g", $2)
+                    if (isnum($3) && $3 != 0) g = g sprintf(", k_f %.3g", $3)
+                    if (g != "") g = g " rad/(rad/s)"
+                    if (isnum($4) && $4 != 0) g = g sprintf(", k_d %.3g rad/(rad/s^2)", $4)
+                    s = $1 ": " (g == "" ? "no gains" : substr(g, 3))
+                    s = s (isnum($5) ? sprintf(", |α| ≤ %.3g rad", $5) : "") (isnum($6) ? sprintf(", |dα/dt| ≤ %.3g rad/s", $6) : "")
+                    if (isnum($7)) s = s sprintf(", limited %.1f %% of updates", 100 * $7)
+                    gsub(/\047/, "\047\047", s)
+                    printf "CH[%d] = \047%s\047; LIM[%d] = %s\n", k, s, k, isnum($5) ? $5 : "NaN" }'
+          done
+          echo "$(tmetric $c rms_error) $(tmetric $c delay) $(tmetric $c delay_correlation) $(tmetric $c saturation_fraction)" \
+               "$(tmetric $c max_tilt) $(tmetric $c horizontal_drift) $(num /track/$c metrics_start NaN) $(num /track/$c delay_setting NaN)" \
+               "$(q attr "$S" /track/$c plant 2>/dev/null || echo '?')" |
+          awk -v note="$(q attr "$S" /track/$c metrics_note 2>/dev/null)" '
+              function isnum(x) { return x ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ }
+              { m = isnum($1) ? sprintf("RMS error %.3f rad/s", $1) : ""
+                m = m (isnum($2) ? sprintf(", delay %.3f s (correlation %.3f)", $2, $3) : note != "" ? ", delay: " note : ", no delay estimate")
+                if (isnum($4)) m = m sprintf(", a limit active in %.1f %% of updates", 100 * $4)
+                m2 = "plant " $9
+                if (isnum($8) && $8 > 0) m2 = m2 sprintf(", sensing delay %.3g s", $8)
+                if (isnum($5)) m2 = m2 sprintf(", max tilt %.1f°", $5 * 45 / atan2(1, 1))
+                if (isnum($6)) m2 = m2 sprintf(", horizontal drift %.1f m", $6)
+                if (isnum($7) && $7 > 0) m2 = m2 sprintf("; metrics from t = %g s (shaded: before)", $7)
+                gsub(/\047/, "\047\047", m); gsub(/\047/, "\047\047", m2)
+                printf "mstart = %s\nmetrics = \047%s\047\nmetrics2 = \047%s\047\n", isnum($7) ? $7 : 0, m, m2 }'
+        } >"$P" || return 1
+        plot track.gp "track_$c" "dat='$D/track_$c.dat'; case_='$(esc "$c")'; params='$P'"
     done
 }
 
