@@ -22,7 +22,7 @@ plot 0 with lines @HELP notitle, \
      omega using 1:2 with lines @REF title columnheader(2), \
      for [c = 3:2 + nm] '' using 1:c with lines lt c - 2 title columnheader(c) @SUBS
 
-set xlabel sprintf('number of engaged DOFs m, and the DOF flight m adds (largest |PC%d[k]| first)', pc) offset 0, -0.5
+set xlabel sprintf('number of engaged DOFs m, and the DOF flight m adds (largest |PC%d[k]| first)', pc)
 set ylabel 'similarity Sim (1)'
 set yrange [* < -0.05 : 1.12]
 mmax = real(system(sprintf("awk 'END {print $1}' '%s'", sim)))

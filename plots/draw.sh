@@ -222,6 +222,7 @@ draw_freqresp() {
         } | awk -v f="$D/bode_$p.dat" -v i=$np -v name="$(esc "$p")" -v na="$na" -v amps="${amps[*]}" -v note="$note" '
             function isnum(x) { return x ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ }
             function g(x) { return isnum(x) ? x : "NaN" }
+            function f9(x) { return x == "NaN" ? x : sprintf("%.9g", x) }
             function rnd(x) { return x < 0 ? -int(-x + 0.5) : int(x + 0.5) }
             function at(w, c,   k, u) { if (!isnum(w) || !(w > 0)) return "NaN"
                 for (k = 2; k <= n; k++) if ((x[k-1] - w) * (x[k] - w) <= 0) {
@@ -246,8 +247,8 @@ draw_freqresp() {
               ppc = at(wpc, 4); pgc = at(wgc, 4)
               if (ppc != "NaN") ppc = -180 + 360 * rnd((ppc + 180) / 360)
               if (pgc != "NaN" && isnum(pm)) pgc = -180 + pm + 360 * rnd((pgc + 180 - pm) / 360)
-              printf "WGC[%d] = %s; PGC[%d] = %s; PM[%d] = %s\n", i, g(wgc), i, isnum(pm) ? pgc : "NaN", i, g(pm)
-              printf "WPC[%d] = %s; GPC[%d] = %s; PPC[%d] = %s; GM[%d] = %s\n", i, g(wpc), i, isnum(gm) ? g0 - gm : "NaN", i, ppc, i, g(gm)
+              printf "WGC[%d] = %s; PGC[%d] = %s; PM[%d] = %s\n", i, g(wgc), i, isnum(pm) ? f9(pgc) : "NaN", i, g(pm)
+              printf "WPC[%d] = %s; GPC[%d] = %s; PPC[%d] = %s; GM[%d] = %s\n", i, g(wpc), i, isnum(gm) ? f9(g0 - gm) : "NaN", i, f9(ppc), i, g(gm)
               printf "AMPS[%d] = \047%s\047\n", i, na == 0 ? "multisine" : amps }' >>"$P.tmp" || return 1
         if has /freqresp/$p/step/time && has /freqresp/$p/step/response; then
             { header time response; q dump "$S" /freqresp/$p/step/time /freqresp/$p/step/response; } >"$D/step_$p.dat" || return 1

@@ -45,11 +45,12 @@ do for [i = 1:6] {
     f = real(system(sprintf("awk '$1 == %d {print $4}' '%s'", i, eig)))
     x = real(system(sprintf("awk '$1 == %d {print $2}' '%s'", i, eig)))
     lbl = sprintf('PC%d: %.1f %% of variance', i, 100 * x).((f == f) ? sprintf(', dominant %.2f Hz', f) : '')
-    set label 1 lbl at graph 0.01, graph 0.85 left front boxed
+    # the label above the signal (head room in the y range), never on it
+    set label 1 lbl at graph 0.01, graph 0.86 left front
     stats ctl using (column(i + 1)) nooutput
     m = (abs(STATS_min) > abs(STATS_max) ? abs(STATS_min) : abs(STATS_max))
     if (!(m > 0)) { m = 1 }
-    set yrange [-1.15 * m:1.15 * m]; set ytics nice(m) format '%g'
+    set yrange [-1.1 * m:1.75 * m]; set ytics -nice(m), nice(m), nice(m) format '%g'
     plot ctl using 1:(column(i + 1)) with lines lt i notitle
     unset label 100
 }

@@ -4,7 +4,7 @@
 W = 1000; H = 760
 load 'common.gp'
 set autoscale xfix
-set multiplot layout 2, 1 margins 0.09, 0.76, 0.08, 0.92 spacing 0, 0.1 title ttl(sprintf('measured vs simulated yaw rate, run %s', run)) font ',12'
+set multiplot layout 2, 1 margins 0.09, 0.76, 0.08, 0.92 spacing 0, 0.1 title ttl(sprintf('simulator validation: measured vs simulated yaw rate, run %s (recorded pose replayed)', run)) font ',12'
 set xlabel 'time after the trim (s)'
 set ylabel 'yaw rate Ω (rad/s)'
 set key at screen 0.99, graph 1 right top vertical
@@ -14,5 +14,5 @@ plot 0 with lines @HELP notitle, \
 set ylabel 'simulated - measured (rad/s)'
 plot 0 with lines @HELP notitle, \
      dat using 1:($3 - $2) with lines lt 1 \
-     title (rms == rms ? sprintf('RMS %.3f rad/s (measured RMS %.3f)', rms, rms_meas) : 'difference')
+     title (rms == rms ? sprintf('difference, RMS %.3f rad/s (measured yaw rate RMS %.3f rad/s)', rms, rms_meas) : 'difference')
 unset multiplot

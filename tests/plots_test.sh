@@ -1,8 +1,9 @@
 #!/bin/sh
-# plots: draw.sh on a small generated session (pca, similarity, dofrank),
-# the figure scripts of stages not yet in the session (bode, step, track)
-# on analytic data files, missing data skipped with a message, a missing
-# gnuplot or session is an error.  gnuplot-nox is a project dependency:
+# plots: draw.sh on a small generated session (pca, similarity, dofrank)
+# and on the real freqresp and track stages' output (tf plants: exported
+# data against analytic answers and the stage's margins and metrics), the
+# /sim scripts on analytic data files, missing data skipped with a
+# message, a missing gnuplot or session is an error.  gnuplot-nox is a project dependency:
 # without it this test fails.
 . tests/lib.sh
 BF_TESTS=${BF_TESTS:-build/tests}
@@ -76,28 +77,78 @@ t_grep "sim skipped" "skipping the /sim figures" "$T_LOG"
 t_true "pca drawn" is_fmt "$T/out2/pca.png" png
 t_true "no similarity figure" [ ! -e "$T/out2/similarity.png" ]
 
-# 4. scripts of /sim, /freqresp and /track on analytic data
-D=$T/dat; mkdir -p "$D"
-# G1 = 2 / (s (s+1) (s+2)): GM = 20 log10 3 = 9.54 dB at sqrt(2) rad/s
-awk 'BEGIN { print "\"omega\" \"gain_db\" \"phase_deg\""; pi = atan2(0, -1)
-    for (k = 0; k <= 120; k++) { w = 10^(-2 + 4 * k / 120)
-        print w, 20 * log(2 / (w * sqrt(1 + w*w) * sqrt(4 + w*w))) / log(10), -90 - (atan2(w, 1) + atan2(w, 2)) * 180 / pi } }' >"$D/g1.dat"
-awk 'BEGIN { print "\"omega\" \"gain_db\" \"phase_deg\""; pi = atan2(0, -1)
-    for (k = 0; k <= 120; k++) { w = 10^(-2 + 4 * k / 120)
-        print w, 20 * log(3 / sqrt(1 + w*w)) / log(10), -(atan2(w, 1) + 0.5 * w) * 180 / pi } }' >"$D/g2.dat"
-printf '%s\n' "0.7494 32.6 1.41421 9.542 1 -147.4 -9.542 -180" "2.828 -92 1.9 -4.7 1 -272 4.7 -180" >"$D/m.dat"
-gp() { GNUPLOT_LIB=$P gnuplot -e "$1" "$P/$2" >"$T_LOG" 2>&1 && ! grep -v 'no valid points' "$T_LOG" | grep -q -i -E 'warning|error'; }
-for f in png pdf; do
-    t_true "bode.$f" gp "out='$D/bode'; fmt='$f'; session='t'; files='$D/g1.dat $D/g2.dat'; titles='G1 G2'; margins='$D/m.dat'" bode.gp
-    t_true "bode.$f is valid" is_fmt "$D/bode.$f" $f
+# 4. the real freqresp and track stages (tf plants, coarse grids) on a new
+# session: Bode and step figures with the margins, tracking figures
+cat >"$T/ft.yaml" <<'YAML'
+freqresp:
+  amplitudes: [0.3]
+  omega: {min: 0.1, max: 10, per_decade: 5}
+  step: {ramp: 0, dt: 0.01, duration: 10}
+  plants:
+    L: {tf: {num: [24], den: [1, 6, 11, 6]}}
+    Lkd: {tf: {num: [24], den: [1, 6, 11, 6]}, kp: 0.5, delay: 0.2}
+track:
+  cases:
+    pf:
+      plant: {tf: {num: [1], den: [1, 1]}}
+      reference: {sine: {amplitude: 3.5, frequency: 0.2}}
+      dt: 0.01
+      duration: 10
+      channels:
+        u: {kp: 2, kf: 1, limit: {angle: 5}}
+YAML
+F=$T/ft.h5
+t_ok "freqresp on tf plants" "$BF_BIN/freqresp" --config "$T/ft.yaml" "$F"
+t_ok "track on a tf plant" "$BF_BIN/track" --config "$T/ft.yaml" "$F"
+t_ok "draw.sh on the freqresp and track output" "$P/draw.sh" "$F" "$T/ft"
+cp "$T_LOG" "$T/ft.log"
+for f in bode step track_pf; do
+    t_true "$f.png is a PNG" is_fmt "$T/ft/$f.png" png
+    t_true "$f.pdf is a PDF" is_fmt "$T/ft/$f.pdf" pdf
 done
-awk 'BEGIN { print "\"time\" \"yaw_rate\""; for (k = 0; k <= 200; k++) { t = k * 0.05; print t, 1 - exp(-t) } }' >"$D/st.dat"
-t_true "step.png" gp "out='$D/step'; fmt='png'; session='t'; files='$D/st.dat'; titles='PC1'" step.gp
-t_true "step.png is valid" is_fmt "$D/step.png" png
-awk 'BEGIN { print "\"time\" \"reference\" \"yaw_rate\" \"PC1\""; for (k = 0; k <= 400; k++) { t = k * 0.025
-    r = 3.5 * sin(1.2566 * t); y = 3.2 * sin(1.2566 * (t - 0.5)); print t, r, y, 0.15 * r + 2.5 * (r - y) } }' >"$D/tr.dat"
-t_true "track.png" gp "out='$D/track'; fmt='png'; session='t'; dat='$D/tr.dat'; case_='eq14'; rms=0.4; delay=0.5" track.gp
-t_true "track.png is valid" is_fmt "$D/track.png" png
+t_true "no gnuplot warnings" sh -c "! grep -q -i -E 'warning|error' '$T/ft.log'"
+FD=$T/ft/data
+Q=$BF_BIN/bfq
+t_true "bode data: the amplitude row named in the header" [ "$(head -n 1 "$FD/bode_L.dat")" = '"omega" "A = 0.3 rad" "phase" "loop_phase"' ]
+t_true "... 11 frequencies (0.1 to 10 rad/s, 5 a decade)" [ "$(grep -c -v '^"' "$FD/bode_L.dat")" = 11 ]
+t_ok "exported gain and phase of L = 24/((s+1)(s+2)(s+3)) within 0.05 dB, 0.5 deg" awk 'NR > 1 { w = $1
+    g = 20 * log(24 / sqrt((6 - 6*w*w)^2 + (11*w - w^3)^2)) / log(10)
+    p = -(atan2(w, 1) + atan2(w, 2) + atan2(w, 3)) * 45 / atan2(1, 1)
+    if ((d = $2 - g) < 0) d = -d; if (d > 0.05) bad = 1
+    if ((d = $3 - p) < 0) d = -d; if (d > 0.5) bad = 1 } END { exit bad || NR != 12 }' "$FD/bode_L.dat"
+t_ok "loop phase of Lkd = arg G - w 0.2 s" awk 'NR > 1 { d = $4 - ($3 - $1 * 0.2 * 45 / atan2(1, 1)); if (d < 0) d = -d; if (d > 1e-6) bad = 1 } END { exit bad }' "$FD/bode_Lkd.dat"
+t_ok "... and without a delay the loop phase is the plant's" awk 'NR > 1 && $3 != $4 { bad = 1 } END { exit bad }' "$FD/bode_L.dat"
+gm=$($Q dump "$F" /freqresp/L/margins/gain_margin_db | head -n 1); wpc=$($Q dump "$F" /freqresp/L/margins/w_phase_crossover | head -n 1)
+pm=$($Q dump "$F" /freqresp/L/margins/phase_margin_deg | head -n 1); wgc=$($Q dump "$F" /freqresp/L/margins/w_gain_crossover | head -n 1)
+t_true "the stage's margins of L near 7.96 dB at 3.32 rad/s, 35.4 deg at 2.06 rad/s" awk -v a="$gm" -v b="$wpc" -v c="$pm" -v d="$wgc" \
+    'BEGIN { exit !((a - 7.96)^2 < 0.3^2 && (b - 3.32)^2 < 0.05^2 && (c - 35.4)^2 < 2^2 && (d - 2.06)^2 < 0.05^2) }'
+t_true "the legend states them" grep -q -F -- "LEG[1] = 'L (A = 0.3 rad): $(printf 'GM %.1f dB at %.3g rad/s, PM %.0f° at %.3g rad/s' "$gm" "$wpc" "$pm" "$wgc")'" "$FD/bode_params.gp"
+t_true "... and the loop gain and delay of Lkd" grep -q -F -- "LEG[2] = 'Lkd (A = 0.3 rad, k_p = 0.5, delay 0.2 s): GM" "$FD/bode_params.gp"
+# the markers: GM arrow from |G| at w_pc to 1/kp, on arg L = -180 (mod 360)
+gpv() { gnuplot -e "load '$FD/bode_params.gp'; print $1" 2>&1; }
+t_true "gain-margin arrow of Lkd ends on |k_p G| = 1 (G0 = 6.02 dB)" awk -v g0="$(gpv 'G0[2]')" -v gpc="$(gpv 'GPC[2]')" -v gm="$(gpv 'GM[2]')" \
+    'BEGIN { exit !((g0 - 6.0206)^2 < 1e-6 && (gpc + gm - g0)^2 < 1e-12) }'
+t_true "phase crossover marker on -180 deg (mod 360)" awk -v p="$(gpv 'PPC[2]')" 'BEGIN { k = (p + 180) / 360; exit !(k == int(k)) }'
+t_true "phase-margin arrow of L from -180 deg to arg L" awk -v p="$(gpv 'PGC[1]')" -v pm="$(gpv 'PM[1]')" 'BEGIN { d = p - pm + 180; exit !(d * d < 1e-12) }'
+t_true "step data: every sample of the stage" [ "$(grep -c -v '^"' "$FD/step_L.dat")" = "$($Q dump "$F" /freqresp/L/step/time | wc -l)" ]
+t_true "step final value G(0) x 0.1 rad = 0.4 rad/s" awk -v f="$(gnuplot -e "load '$FD/step_params.gp'; print SFIN[1]" 2>&1)" 'BEGIN { exit !((f - 0.4)^2 < 0.005^2) }'
+t_grep "the step legend names the step and its metrics" "SLEG\\[1\\] = 'L \\(step 0\\.1 rad\\): rise [0-9.]+ s, settled \\(2 %\\) [0-9.]+ s, overshoot 0 %, final 0\\.4 rad/s'" "$FD/step_params.gp"
+t_true "track data: time, reference, yaw rate, error, then the channels by name" [ "$(head -n 1 "$FD/track_pf.dat")" = '"time" "reference" "yaw_rate" "error" "u"' ]
+t_true "... N = 10 s / 0.01 s + 1 samples" [ "$(grep -c -v '^"' "$FD/track_pf.dat")" = 1001 ]
+track_cols_ok() {
+    grep -v '^"' "$FD/track_pf.dat" >"$T/tpf.txt"
+    awk '{ d = $4 - ($2 - $3); if (d < 0) d = -d; if (d > 1e-8) exit 1 }' "$T/tpf.txt" &&
+        awk '{ print $5 }' "$T/tpf.txt" | cmp -s - "$T/alpha.txt"
+}
+$Q dump "$F" /track/pf/alpha:row0 >"$T/alpha.txt"
+t_true "... error = reference - yaw rate; alpha as the stage wrote it" track_cols_ok
+t_true "the channel legend: gains and limit" grep -q -F -- "CH[1] = 'u: k_p 2, k_f 1 rad/(rad/s), |α| ≤ 5 rad, limited $(awk -v f="$($Q dump "$F" /track/pf/metrics/channel_saturation_fraction)" 'BEGIN { printf "%.1f", 100 * f }') % of updates'; LIM[1] = 5" "$FD/track_pf.gp"
+t_true "the metrics of the stage in the title" grep -q -F -- "metrics = 'RMS error $(printf '%.3f' "$($Q dump "$F" /track/pf/metrics/rms_error)") rad/s, delay" "$FD/track_pf.gp"
+t_true "the trajectory figure is skipped (no /sim group)" grep -q "skipping the /sim figures" "$T/ft.log"
+
+# 5. scripts of /sim on analytic data
+D=$T/dat; mkdir -p "$D"
+gp() { GNUPLOT_LIB=$P gnuplot -e "$1" "$P/$2" >"$T_LOG" 2>&1 && ! grep -v 'no valid points' "$T_LOG" | grep -q -i -E 'warning|error'; }
 awk 'BEGIN { print "\"time\" \"measured\" \"simulated\""; for (k = 0; k <= 200; k++) { t = k * 0.05; print t, sin(t), 0.9 * sin(t - 0.1) } }' >"$D/v.dat"
 t_true "validation.png" gp "out='$D/v'; fmt='png'; session='t'; dat='$D/v.dat'; run='rec'; rms=0.1; rms_meas=0.7" validation.gp
 t_true "validation.png is valid" is_fmt "$D/v.png" png
@@ -105,7 +156,7 @@ awk 'BEGIN { for (k = 0; k <= 200; k++) { t = k * 0.05; print cos(t), sin(t) } }
 t_true "trajectory.png" gp "out='$D/xy'; fmt='png'; session='t'; files='$D/xy.dat'; titles='circle'" trajectory.gp
 t_true "trajectory.png is valid" is_fmt "$D/xy.png" png
 
-# 5. errors
+# 6. errors
 t_code 1 "a missing session fails" "$P/draw.sh" "$T/none.h5" "$T/out3"
 t_grep "... naming it" "none.h5: cannot read the session" "$T_LOG"
 t_code 64 "usage" "$P/draw.sh" "$S"
