@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 void bf_err_clear(bf_err *e)
 {
@@ -42,6 +43,13 @@ int bf_context(bf_err *e, const char *fmt, ...)
     memcpy(e->msg + np, old, no < room ? no : room);
     e->msg[np + (no < room ? no : room)] = '\0';
     return e->code;
+}
+
+double bf_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static void *oom(size_t n)

@@ -45,6 +45,10 @@ int bf_fail(bf_err *e, int code, const char *fmt, ...)
 int bf_context(bf_err *e, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
+/* Seconds on a monotonic clock (CLOCK_MONOTONIC): for durations and
+ * deadlines only, not a date. */
+double bf_now(void);
+
 /* Allocation that never returns NULL: aborts with a message on failure
  * (out of memory is not a recoverable input error here). */
 void *bf_malloc(size_t n);

@@ -8,15 +8,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void fr_opts_default(fr_opts *o)
 {
@@ -334,7 +326,7 @@ int fr_frequency(const fr_plant *p, double omega, const double *amps,
                  size_t n_amp, const fr_opts *o, fr_freq *out, bf_err *e)
 {
     int rc = 0;
-    double t0 = now_s();
+    double t0 = bf_now();
     memset(out, 0, sizeof *out);
     out->omega = omega;
     out->n_amp = n_amp;
@@ -404,7 +396,7 @@ int fr_frequency(const fr_plant *p, double omega, const double *amps,
         out->cost += out->pt[i].cost;
     }
 done:
-    out->wall_seconds = now_s() - t0;
+    out->wall_seconds = bf_now() - t0;
     return rc;
 }
 
@@ -526,7 +518,7 @@ int fr_sweep_run(const fr_plant *p, const double *omega, size_t n_w,
         if (!isfinite(amps[i]) || amps[i] == 0)
             return bf_fail(e, BF_EX_USAGE, "amplitude %zu is %g; amplitudes "
                            "must be non-zero (rad)", i + 1, amps[i]);
-    double t0 = now_s();
+    double t0 = bf_now();
     out->n_w = n_w;
     out->n_amp = n_amp;
     out->omega = bf_malloc(n_w * sizeof *out->omega);
@@ -578,7 +570,7 @@ int fr_sweep_run(const fr_plant *p, const double *omega, size_t n_w,
         out->sim_seconds += out->f[i].sim_seconds;
         out->cost += out->f[i].cost;
     }
-    out->wall_seconds = now_s() - t0;
+    out->wall_seconds = bf_now() - t0;
     return 0;
 }
 
@@ -785,7 +777,7 @@ int fr_multisine_run(const fr_plant *p, const double *omega, size_t n_w,
     long *idx = NULL;
     double *ut = NULL, *dut = NULL;
     void *run = NULL;
-    double t0 = now_s();
+    double t0 = bf_now();
     memset(out, 0, sizeof *out);
     if ((rc = fr_check_grid(omega, n_w, "multisine grid", e)))
         return rc;
@@ -948,7 +940,7 @@ done:
     free(idx);
     free(ut);
     free(dut);
-    out->wall_seconds = now_s() - t0;
+    out->wall_seconds = bf_now() - t0;
     return rc;
 }
 

@@ -38,7 +38,6 @@
 
 #include "bf.h"
 #include "body.h"
-#include "cli.h"
 #include "config.h"
 #include "dyn.h"
 #include "session.h"
@@ -216,12 +215,6 @@ typedef struct pca_sim_opts {
  * defaults: 1 substep, 20 s trim (model.md 4), 2 threads).  body is set
  * separately. */
 int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
-
-/* The subject of a stage run: the root key `subject` of the config (a
- * subject YAML file, relative to the config's directory), or the default
- * subject when absent; its canonical YAML is added to the config hash.
- * Errors are the config's (64) or a missing file (66). */
-int pca_load_subject(cli_stage *st, body_model *body);
 
 /* Run the jobs (each its own track and dyn_sim, in parallel on
  * o->threads threads): simulate from a trim in the t = 0 pose for n

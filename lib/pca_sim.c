@@ -138,34 +138,6 @@ int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e)
     return 0;
 }
 
-int pca_load_subject(cli_stage *st, body_model *body)
-{
-    bf_err *e = &st->err;
-    const char *path = NULL;
-    cfg_doc *d = NULL;
-    if (cfg_path(cfg_root(st->config), "subject", NULL,
-                 "subject body file (YAML); absent = the default subject",
-                 &path, e))
-        return e->code;
-    if (!path) {
-        body_default(body);
-        cli_hash_text(st, "subject: default\n");
-        return 0;
-    }
-    int rc = cfg_load(path, &d, e);
-    if (!rc)
-        rc = body_from_config(cfg_root(d), body, e);
-    if (!rc) {
-        char *y = cfg_emit(cfg_root(d), 0);
-        cli_hash_text(st, y);
-        free(y);
-    }
-    cfg_free(d);
-    if (rc)
-        bf_context(e, "subject %s: ", path);
-    return rc;
-}
-
 void pca_model_free(pca_model *md)
 {
     if (!md)

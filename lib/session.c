@@ -147,13 +147,6 @@ static void utc_now(char buf[32])
     strftime(buf, 32, "%Y-%m-%dT%H:%M:%SZ", &tm);
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void hex16(uint64_t h, char out[17])
 {
     snprintf(out, 17, "%016llx", (unsigned long long)h);
@@ -222,7 +215,7 @@ static int lock_until(int fd, int op, double deadline)
             continue;
         if (errno != EWOULDBLOCK)
             return errno;
-        if (now_s() >= deadline)
+        if (bf_now() >= deadline)
             return EWOULDBLOCK;
         struct timespec ts = {0, LOCK_POLL_NS};
         nanosleep(&ts, NULL);
@@ -236,7 +229,7 @@ static int lock_until(int fd, int op, double deadline)
 static int open_locked(const char *path, int op, double wait_s, int *fd,
                        struct stat *st, bf_err *e)
 {
-    double deadline = now_s() + (wait_s > 0 ? wait_s : 0);
+    double deadline = bf_now() + (wait_s > 0 ? wait_s : 0);
     *fd = -1;
     for (;;) {
         int f = open(path, O_RDONLY | O_CLOEXEC);
@@ -1770,6 +1763,31 @@ int ss_attach_scale(ss_file *s, const char *dset, unsigned dim,
         rc = h5_fail(s, e, BF_EX_IOERR, dset, "cannot attach dimension scale");
     close_id(&c, H5Dclose);
     close_id(&d, H5Dclose);
+    return rc;
+}
+
+int ss_write_series(ss_file *s, const char *group, size_t n,
+                    const ss_series *ts, size_t n_ts, bf_err *e)
+{
+    size_t lg = strlen(group) + 2;
+    char *t = bf_malloc(lg + 4), *d = NULL;
+    int rc = 0;
+    snprintf(t, lg + 4, "%s/time", group);
+    for (size_t i = 0; i < n_ts && !rc; i++) {
+        if (!ts[i].data)
+            continue;
+        size_t ld = lg + strlen(ts[i].name);
+        d = bf_realloc(d, ld);
+        snprintf(d, ld, "%s/%s", group, ts[i].name);
+        rc = ts[i].cols == 1
+                 ? ss_write_vector(s, d, n, ts[i].data, ts[i].units, e)
+                 : ss_write_matrix(s, d, n, ts[i].cols, ts[i].data,
+                                   ts[i].units, e);
+        if (!rc)
+            rc = ss_attach_scale(s, d, 0, t, "time", e);
+    }
+    free(t);
+    free(d);
     return rc;
 }
 

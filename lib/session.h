@@ -169,6 +169,20 @@ int ss_write_attr_double(ss_file *s, const char *obj, const char *name,
 int ss_attach_scale(ss_file *s, const char *dset, unsigned dim,
                     const char *scale, const char *label, bf_err *e);
 
+/* One time series of a group: n rows of `cols` values (row-major). */
+typedef struct ss_series {
+    const char *name;    /* dataset name in the group, e.g. "yaw_rate" */
+    const double *data;  /* n x cols; NULL = not written */
+    size_t cols;         /* 1 = a vector of length n, else an n x cols matrix */
+    const char *units;   /* units attribute ("rad/s", "m", "1", ...) */
+} ss_series;
+
+/* Write each series with data as GROUP/NAME (n rows) and attach GROUP/time
+ * (written before, 1-D of length n) as its dimension scale "time" on
+ * dimension 0.  Returns 0 or the first error. */
+int ss_write_series(ss_file *s, const char *group, size_t n,
+                    const ss_series *ts, size_t n_ts, bf_err *e);
+
 /* --- provenance and incremental reruns (design.md) ------------------- */
 
 /* 64-bit content hash (xxh3) of a dataset: dtype, shape and data, in the

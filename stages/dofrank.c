@@ -17,7 +17,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "bf.h"
 #include "body.h"
@@ -26,6 +25,7 @@
 #include "pca.h"
 #include "session.h"
 #include "skel.h"
+#include "subject.h"
 
 enum { M = SK_NDOF };
 
@@ -46,13 +46,6 @@ typedef struct run {
     size_t first_job, n_jobs;
     int order[M];            /* ranked: DOF indices by |PC| (filled later) */
 } run;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void progress(void *ctx, size_t done, size_t total)
 {
@@ -253,7 +246,7 @@ int main(int argc, char **argv)
     bf_err *e = &st.err;
     if (read_runs(&st, &runs, &n_runs) ||
         pca_sim_settings(cli_section(&st), &so, e) ||
-        pca_load_subject(&st, &body) || cli_settings_done(&st) || st.done)
+        subj_load(&st, &body) || cli_settings_done(&st) || st.done)
         goto done;
     static const char *const inputs[] = {PCA_MODEL_INPUTS};
     if (cli_open(&st, inputs, BF_LEN(inputs)) || st.up_to_date)
@@ -290,12 +283,12 @@ int main(int argc, char **argv)
     so.body = &body;
     so.progress = progress;
     so.progress_ctx = &st;
-    double t0 = now();
+    double t0 = bf_now();
     if (pca_simulate(&md, &so, jobs, n_jobs, e)) {
         bf_context(e, "%s: ", ss_path(st.session));
         goto done;
     }
-    double t1 = now();
+    double t1 = bf_now();
 
     double dt = (md.time[N - 1] - md.time[0]) / (double)(N - 1);
     const double *o45 = jobs[0].omega;
@@ -326,7 +319,7 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < n_runs; i++)
         if (write_run(s, &runs[i], jobs, o45, N, dt, err0, e))
             goto done;
-    double t2 = now();
+    double t2 = bf_now();
     if (cli_commit(&st))
         goto done;
     double simulated = (double)n_jobs * (md.time[N - 1] - md.time[0] + so.trim_s);

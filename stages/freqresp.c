@@ -28,6 +28,7 @@
 #include "pose.h"
 #include "session.h"
 #include "skyplant.h"
+#include "subject.h"
 #include "tf.h"
 
 enum { M_SINE, M_MULTISINE, M_BOTH };
@@ -380,15 +381,6 @@ static int read_settings(cli_stage *st, settings *S)
 
 /* --- inputs ---------------------------------------------------------------- */
 
-static void add_input(const char ***v, size_t *n, const char *name)
-{
-    for (size_t i = 0; i < *n; i++)
-        if (strcmp((*v)[i], name) == 0)
-            return;
-    *v = bf_realloc(*v, (*n + 1) * sizeof **v);
-    (*v)[(*n)++] = name;
-}
-
 /* Datasets the skydiver plants need that exist (a missing one is reported
  * when binding, with the key that needs it), and the files they read. */
 static size_t collect_inputs(const settings *S, const char *path,
@@ -413,10 +405,10 @@ static size_t collect_inputs(const settings *S, const char *path,
         size_t k = pose_needs_datasets(needs, has_pca, names);
         for (size_t j = 0; j < k; j++)
             if (s && ss_exists(s, names[j]))
-                add_input(&v, &n, names[j]);
+                cli_add_input(&v, &n, names[j]);
         size_t nf = pose_pattern_spec_files(p->pattern, &files);
         for (size_t j = 0; j < nf; j++)
-            add_input(&v, &n, files[j]);
+            cli_add_input(&v, &n, files[j]);
     }
     ss_close(s);
     *out = v;
@@ -900,7 +892,6 @@ int main(int argc, char **argv)
         1, 1, NULL};
     cli_stage st;
     settings S;
-    cfg_doc *subject = NULL;
     body_model body;
     const char **inputs = NULL;
     pose_env env;
@@ -909,11 +900,7 @@ int main(int argc, char **argv)
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
-    const char *subject_path = NULL;
-    if (cfg_path(cfg_root(st.config), "subject", NULL,
-                 "subject file (configs/subjects/); absent = the default "
-                 "subject", &subject_path, &st.err) ||
-        read_settings(&st, &S) || cli_settings_done(&st) || st.done)
+    if (read_settings(&st, &S) || cli_settings_done(&st) || st.done)
         goto done;
     size_t n_sky = 0, n_run = 0;
     for (size_t i = 0; i < S.n_pl; i++) {
@@ -927,19 +914,8 @@ int main(int argc, char **argv)
                 cfg_where(cli_section(&st), "plants"));
         goto done;
     }
-    if (n_sky) {
-        if (subject_path) {
-            if (cfg_load(subject_path, &subject, &st.err) ||
-                body_from_config(cfg_root(subject), &body, &st.err) ||
-                cfg_finish(cfg_root(subject), &st.err))
-                goto done;
-            char *text = cfg_emit(cfg_root(subject), 0);
-            cli_hash_text(&st, text);
-            free(text);
-        } else {
-            body_default(&body);
-        }
-    }
+    if (n_sky && subj_load(&st, &body)) /* tf plants need no subject */
+        goto done;
     size_t n_in = collect_inputs(&S, st.session_path, &inputs);
     if (cli_open(&st, inputs, n_in) || st.up_to_date)
         goto done;
@@ -958,6 +934,5 @@ done:
     settings_free(&S);
     free(inputs);
     pose_env_free(&env);
-    cfg_free(subject);
     return cli_end(&st);
 }

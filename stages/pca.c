@@ -10,7 +10,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "bf.h"
 #include "cli.h"
@@ -38,13 +37,6 @@ typedef struct settings {
     long n_synergy;             /* top components for lag correlation */
     double max_lag;             /* s */
 } settings;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* DOFs matching a name or glob; error (located) if none. */
 static int match_dofs(cfg_sec *s, const char *key, const char *pat,
@@ -176,7 +168,7 @@ static int write_all(cli_stage *st, const settings *o, const pca_result *r,
     const char *names[M];
     for (int k = 0; k < M; k++)
         names[k] = sk_dof_name(k);
-    double t0 = now();
+    double t0 = bf_now();
 
     /* sampling rate, checked for even sampling */
     double fs = (double)(n - 1) / (time[n - 1] - time[0]);
@@ -223,7 +215,7 @@ static int write_all(cli_stage *st, const settings *o, const pca_result *r,
     pca_lag_correlation(r->control, ms, n, maxlag, lag, corr);
     for (size_t i = 0; i < ms * ms; i++)
         lag_s[i] = (double)lag[i] / fs;
-    double t1 = now();
+    double t1 = bf_now();
 
     size_t dims2[2];
     int rc = 0;
@@ -269,7 +261,7 @@ static int write_all(cli_stage *st, const settings *o, const pca_result *r,
 
     cli_verbose(st, "spectra, coherence (%zu segments of %zu frames) and lag "
                 "correlations: %.3f s; writing the datasets: %.3f s", K, L,
-                t1 - t0, now() - t1);
+                t1 - t0, bf_now() - t1);
     cli_info(st, "45 DOFs x %zu frames (%.1f s at %.4g Hz), rank %zu, %zu "
              "constant DOFs; yaw rate at %.3f Hz", n, time[n - 1] - time[0],
              fs, r->rank, r->n_constant, fyaw);
@@ -304,7 +296,7 @@ int main(int argc, char **argv)
 
     bf_err *e = &st.err;
     size_t rows, n, nt, ny, c1;
-    double t0 = now();
+    double t0 = bf_now();
     if (ss_read_matrix(st.session, "/euler/angles", M, 0, &rows, &n, &angles, e) ||
         ss_read_matrix(st.session, "/euler/time", n, 1, &nt, &c1, &time, e) ||
         ss_read_matrix(st.session, "/euler/yaw_rate", n, 1, &ny, &c1, &yaw, e))
@@ -337,7 +329,7 @@ int main(int argc, char **argv)
     win = bf_malloc(M * nw * sizeof *win);
     for (size_t k = 0; k < M; k++)
         memcpy(win + k * nw, angles + k * n + j0, nw * sizeof *win);
-    double t1 = now();
+    double t1 = bf_now();
     const char *names[M];
     for (int k = 0; k < M; k++)
         names[k] = sk_dof_name(k);
@@ -346,16 +338,16 @@ int main(int argc, char **argv)
         bf_context(e, "%s: /euler/angles: ", ss_path(st.session));
         goto done;
     }
-    double t2 = now();
+    double t2 = bf_now();
     cli_verbose(&st, "read /euler: %.3f s; PCA (SVD of the centred 45 x %zu "
                 "data, control signals): %.3f s", t1 - t0, nw, t2 - t1);
     if (write_all(&st, &o, &r, time + j0, yaw + j0))
         goto done;
-    double t3 = now();
+    double t3 = bf_now();
     if (cli_commit(&st))
         goto done;
-    cli_verbose(&st, "write and commit: %.3f s; total %.3f s", now() - t3,
-                now() - t0);
+    cli_verbose(&st, "write and commit: %.3f s; total %.3f s", bf_now() - t3,
+                bf_now() - t0);
 done:
     pca_free(&r);
     free(angles);

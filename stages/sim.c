@@ -35,6 +35,7 @@
 #include "session.h"
 #include "signals.h"
 #include "skel.h"
+#include "subject.h"
 
 /* One run: settings, program, and the time series it produced. */
 typedef struct run {
@@ -156,16 +157,6 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out)
 
 /* --- inputs ------------------------------------------------------------ */
 
-/* Add name to the list unless present. */
-static void add_input(const char ***v, size_t *n, const char *name)
-{
-    for (size_t i = 0; i < *n; i++)
-        if (strcmp((*v)[i], name) == 0)
-            return;
-    *v = bf_realloc(*v, (*n + 1) * sizeof **v);
-    (*v)[(*n)++] = name;
-}
-
 /* Which of the session's datasets exist (before the transaction; the
  * transaction then hashes exactly these). */
 typedef struct probe {
@@ -209,15 +200,15 @@ static size_t collect_inputs(const run *r, size_t n_runs, const probe *p,
                              ? p->control
                              : p->pca;
             if (exists)
-                add_input(&v, &n, d);
+                cli_add_input(&v, &n, d);
         }
         if (r[i].validate && p->yaw) {
-            add_input(&v, &n, "/euler/yaw_rate");
-            add_input(&v, &n, "/euler/time");
+            cli_add_input(&v, &n, "/euler/yaw_rate");
+            cli_add_input(&v, &n, "/euler/time");
         }
         size_t nf = pose_program_files(r[i].prog, &files);
         for (size_t j = 0; j < nf; j++)
-            add_input(&v, &n, files[j]);
+            cli_add_input(&v, &n, files[j]);
     }
     *out = v;
     return n;
@@ -395,12 +386,7 @@ static int write_run(ss_file *s, const run *r, bf_err *e)
 {
     char g[512], d[600];
     const size_t n = r->n;
-    struct {
-        const char *name;
-        const double *data;
-        size_t cols;
-        const char *units;
-    } ts[] = {
+    const ss_series ts[] = {
         {"position", r->pos, 3, "m"},
         {"velocity", r->vel, 3, "m/s"},
         {"quaternion", r->quat, 4, "1"},
@@ -415,21 +401,9 @@ static int write_run(ss_file *s, const run *r, bf_err *e)
     };
     snprintf(g, sizeof g, "/sim/%s", r->name);
     snprintf(d, sizeof d, "%s/time", g);
-    if (ss_write_vector(s, d, n, r->time, "s", e))
+    if (ss_write_vector(s, d, n, r->time, "s", e) ||
+        ss_write_series(s, g, n, ts, BF_LEN(ts), e))
         return e->code;
-    for (size_t i = 0; i < BF_LEN(ts); i++) {
-        char t[600];
-        if (!ts[i].data)
-            continue;
-        snprintf(d, sizeof d, "%s/%s", g, ts[i].name);
-        snprintf(t, sizeof t, "%s/time", g);
-        if ((ts[i].cols == 1 ? ss_write_vector(s, d, n, ts[i].data,
-                                               ts[i].units, e)
-                             : ss_write_matrix(s, d, n, ts[i].cols,
-                                               ts[i].data, ts[i].units, e)) ||
-            ss_attach_scale(s, d, 0, t, "time", e))
-            return e->code;
-    }
     if (r->record_segments) {
         const char *seg[SK_NSEG], *dof[SK_NDOF];
         char t[600], sn[600], dn[600];
@@ -554,7 +528,6 @@ int main(int argc, char **argv)
         .creates_session = 0,
         .group = NULL};
     cli_stage st;
-    cfg_doc *subject = NULL;
     body_model body;
     run *runs = NULL;
     size_t n_runs = 0;
@@ -564,22 +537,8 @@ int main(int argc, char **argv)
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
-    const char *subject_path = NULL;
-    if (cfg_path(cfg_root(st.config), "subject", NULL,
-                 "subject file (configs/subjects/); absent = the default "
-                 "subject", &subject_path, &st.err))
+    if (subj_load(&st, &body))
         goto done;
-    if (subject_path) {
-        if (cfg_load(subject_path, &subject, &st.err) ||
-            body_from_config(cfg_root(subject), &body, &st.err) ||
-            cfg_finish(cfg_root(subject), &st.err))
-            goto done;
-        char *text = cfg_emit(cfg_root(subject), 0);
-        cli_hash_text(&st, text);
-        free(text);
-    } else {
-        body_default(&body);
-    }
     if (read_settings(&st, &runs, &n_runs) || cli_settings_done(&st) ||
         st.done)
         goto done;
@@ -616,6 +575,5 @@ done:
     free(runs);
     free(inputs);
     sig_curve_free(yaw);
-    cfg_free(subject);
     return cli_end(&st);
 }

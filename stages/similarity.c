@@ -16,7 +16,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "bf.h"
 #include "body.h"
@@ -25,6 +24,7 @@
 #include "pca.h"
 #include "session.h"
 #include "skel.h"
+#include "subject.h"
 
 enum { M = SK_NDOF };
 
@@ -36,13 +36,6 @@ static const cli_spec spec = {
     .n_positional = 1,
     .creates_session = 0,
 };
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void progress(void *ctx, size_t done, size_t total)
 {
@@ -101,7 +94,7 @@ int main(int argc, char **argv)
     bf_err *e = &st.err;
     cfg_sec *sec = cli_section(&st);
     if (read_counts(sec, &ns, &count, e) || pca_sim_settings(sec, &so, e) ||
-        pca_load_subject(&st, &body) || cli_settings_done(&st) || st.done)
+        subj_load(&st, &body) || cli_settings_done(&st) || st.done)
         goto done;
     static const char *const inputs[] = {PCA_MODEL_INPUTS};
     if (cli_open(&st, inputs, BF_LEN(inputs)) || st.up_to_date)
@@ -127,12 +120,12 @@ int main(int argc, char **argv)
     so.body = &body;
     so.progress = progress;
     so.progress_ctx = &st;
-    double t0 = now();
+    double t0 = bf_now();
     if (pca_simulate(&md, &so, jobs, n_jobs, e)) {
         bf_context(e, "%s: ", ss_path(st.session));
         goto done;
     }
-    double t1 = now();
+    double t1 = bf_now();
 
     /* Eq. 6-7 */
     double dt = (md.time[N - 1] - md.time[0]) / (double)(N - 1);
@@ -190,7 +183,7 @@ int main(int argc, char **argv)
             "of the recorded pose (all 45 components); n = 0 per Eq. 7 "
             "(sim 0), its omega row is the simulated neutral pose", e))
         goto done;
-    double t2 = now();
+    double t2 = bf_now();
     if (cli_commit(&st))
         goto done;
     double simulated = (double)n_jobs * (md.time[N - 1] - md.time[0] + so.trim_s);

@@ -37,6 +37,7 @@
 #include "quat.h"
 #include "session.h"
 #include "skel.h"
+#include "subject.h"
 
 #define MAX_TURNING 12
 #define N_SINES 5 /* sinusoids per DOF of physiological variability */
@@ -648,28 +649,13 @@ int main(int argc, char **argv)
     synth *sy = bf_calloc(1, sizeof *sy);
     pose_env env;
     mw_writer *w = NULL;
-    cfg_doc *subject = NULL;
     char tag[64], comment[256];
     memset(&env, 0, sizeof env);
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
-    const char *subject_path = NULL;
-    cfg_sec *root = cfg_root(st.config);
-    if (cfg_path(root, "subject", NULL, "subject file", &subject_path, &st.err))
-        goto done;
-    if (subject_path) {
-        if (cfg_load(subject_path, &subject, &st.err) ||
-            body_from_config(cfg_root(subject), &sy->body, &st.err) ||
-            cfg_finish(cfg_root(subject), &st.err))
-            goto done;
-        char *text = cfg_emit(cfg_root(subject), 0);
-        cli_hash_text(&st, text);
-        free(text);
-    } else {
-        body_default(&sy->body);
-    }
-    if (read_settings(&st, sy, &env) || cli_settings_done(&st) || st.done)
+    if (subj_load(&st, &sy->body) ||
+        read_settings(&st, sy, &env) || cli_settings_done(&st) || st.done)
         goto done;
 
     unsigned long long h = ss_hash_bytes(st.config_yaml, strlen(st.config_yaml));
@@ -699,7 +685,6 @@ int main(int argc, char **argv)
         cli_info(&st, "wrote %s", st.session_path);
 done:
     mw_abort(w);
-    cfg_free(subject);
     free(sy);
     return cli_end(&st);
 }

@@ -30,6 +30,7 @@
 #include "config.h"
 #include "pose.h"
 #include "session.h"
+#include "subject.h"
 #include "tf.h"
 #include "track.h"
 
@@ -276,15 +277,6 @@ static int read_settings(cli_stage *st, tcase **out, size_t *n_out)
 
 /* --- inputs ---------------------------------------------------------------- */
 
-static void add_input(const char ***v, size_t *n, const char *name)
-{
-    for (size_t i = 0; i < *n; i++)
-        if (strcmp((*v)[i], name) == 0)
-            return;
-    *v = bf_realloc(*v, (*n + 1) * sizeof **v);
-    (*v)[(*n)++] = name;
-}
-
 static void add_spec(const char ***v, size_t *n, unsigned *needs,
                      const pose_pattern_spec *ps)
 {
@@ -294,7 +286,7 @@ static void add_spec(const char ***v, size_t *n, unsigned *needs,
     *needs |= pose_pattern_spec_needs(ps);
     size_t nf = pose_pattern_spec_files(ps, &files);
     for (size_t j = 0; j < nf; j++)
-        add_input(v, n, files[j]);
+        cli_add_input(v, n, files[j]);
 }
 
 /* Datasets and files the cases read; only existing datasets are listed
@@ -325,11 +317,11 @@ static size_t collect_inputs(const char *path, const tcase *c, size_t nc,
         size_t k = pose_needs_datasets(needs, *has_pca, names);
         for (size_t j = 0; j < k; j++)
             if (ss_exists(s, names[j]))
-                add_input(&v, &n, names[j]);
+                cli_add_input(&v, &n, names[j]);
         if (yaw && ss_exists(s, "/euler/yaw_rate") &&
             ss_exists(s, "/euler/time")) {
-            add_input(&v, &n, "/euler/yaw_rate");
-            add_input(&v, &n, "/euler/time");
+            cli_add_input(&v, &n, "/euler/yaw_rate");
+            cli_add_input(&v, &n, "/euler/time");
         }
         ss_close(s);
     }
@@ -494,30 +486,16 @@ static int write_case(ss_file *s, const tcase *c, bf_err *e)
     if (ss_write_vector(s, t, n, r->t, "s", e) ||
         ss_write_strings(s, cn, nc, names, e))
         goto done;
-    struct {
-        const char *name;
-        const double *data;
-        size_t cols;
-        const char *units;
-    } ts[] = {
+    const ss_series ts[] = {
         {"reference", r->ref, 1, "rad/s"},
         {"reference_rate", r->ref_rate, 1, "rad/s^2"},
         {"yaw_rate", r->y, 1, "rad/s"},
         {"error", r->err, 1, "rad/s"},
-        {"horizontal_position", r->horiz, 2, "m"},
+        {"horizontal_position", c->is_tf ? NULL : r->horiz, 2, "m"},
         {"tilt", r->tilt, 1, "rad"},
     };
-    for (size_t i = 0; i < BF_LEN(ts); i++) {
-        if (c->is_tf && ts[i].cols == 2)
-            continue;
-        snprintf(d, sizeof d, "%s/%s", g, ts[i].name);
-        if ((ts[i].cols == 1
-                 ? ss_write_vector(s, d, n, ts[i].data, ts[i].units, e)
-                 : ss_write_matrix(s, d, n, ts[i].cols, ts[i].data,
-                                   ts[i].units, e)) ||
-            ss_attach_scale(s, d, 0, t, "time", e))
-            goto done;
-    }
+    if (ss_write_series(s, g, n, ts, BF_LEN(ts), e))
+        goto done;
     const char *am[2] = {"alpha", "alpha_rate"};
     const double *ad[2] = {r->alpha, r->alpha_rate};
     const char *au[2] = {"rad", "rad/s"};
@@ -615,7 +593,6 @@ int main(int argc, char **argv)
         "closed-loop tracking of yaw-rate profiles (/track/<case>)", 1, 0,
         NULL};
     cli_stage st;
-    cfg_doc *subject = NULL;
     body_model body;
     tcase *cases = NULL;
     size_t nc = 0;
@@ -624,22 +601,8 @@ int main(int argc, char **argv)
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
-    const char *subject_path = NULL;
-    if (cfg_path(cfg_root(st.config), "subject", NULL,
-                 "subject file (configs/subjects/); absent = the default "
-                 "subject", &subject_path, &st.err))
+    if (subj_load(&st, &body))
         goto done;
-    if (subject_path) {
-        if (cfg_load(subject_path, &subject, &st.err) ||
-            body_from_config(cfg_root(subject), &body, &st.err) ||
-            cfg_finish(cfg_root(subject), &st.err))
-            goto done;
-        char *text = cfg_emit(cfg_root(subject), 0);
-        cli_hash_text(&st, text);
-        free(text);
-    } else {
-        body_default(&body);
-    }
     if (read_settings(&st, &cases, &nc) || cli_settings_done(&st) || st.done)
         goto done;
     size_t n_in = collect_inputs(st.session_path, cases, nc, &has_pca,
@@ -675,6 +638,5 @@ done:
         case_free(&cases[i]);
     free(cases);
     free(inputs);
-    cfg_free(subject);
     return cli_end(&st);
 }

@@ -13,7 +13,6 @@
 #include <stdint.h>
 #include <sys/resource.h>
 #include <sys/time.h>
-#include <time.h>
 
 #include "bf.h"
 #include "mvnx.h"
@@ -172,13 +171,6 @@ static long peak_rss_kb(void)
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     return ru.ru_maxrss;
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 /* --- real files ------------------------------------------------------ */
@@ -353,9 +345,9 @@ static void expect_fail(th_state *t, const char *path, const mvnx_opts *o,
     mvnx_header h;
     coll c;
     bf_err e;
-    double t0 = now_s();
+    double t0 = bf_now();
     int rc = read_mvnx(path, o, &h, &c, &e);
-    double dt = now_s() - t0;
+    double dt = bf_now() - t0;
     TH_EQ(t, rc, code);
     TH_CHECK(t, contains(e.msg, path));
     if (what)
@@ -579,12 +571,12 @@ static void test_hostile(th_state *t)
         }
         fputs("]>\n<mvnx version=\"4\"><comment>&lol9;</comment></mvnx>\n", f);
         fclose(f);
-        double t0 = now_s();
+        double t0 = bf_now();
         long rss0 = peak_rss_kb();
         expect_fail(t, p, NULL, BF_EX_DATAERR, NULL, NULL);
         /* information only: time and memory of the refusal */
         printf("  billion laughs refused in %.4f s, peak RSS +%ld kB\n",
-               now_s() - t0, peak_rss_kb() - rss0);
+               bf_now() - t0, peak_rss_kb() - rss0);
     }
     /* external entity (XXE) */
     {
@@ -731,9 +723,9 @@ static void test_streaming(th_state *t)
     bf_err e;
     bf_err_clear(&e);
     long rss0 = peak_rss_kb();
-    double t0 = now_s();
+    double t0 = bf_now();
     int rc = mvnx_read(p, NULL, &h, collect_cb, &c, &e);
-    double dt = now_s() - t0;
+    double dt = bf_now() - t0;
     TH_EQ(t, rc, 0);
     if (rc)
         fprintf(stderr, "     %s\n", e.msg);
@@ -759,9 +751,9 @@ static int bench(long n)
     bf_err e;
     bf_err_clear(&e);
     long rss0 = peak_rss_kb();
-    double t0 = now_s();
+    double t0 = bf_now();
     int rc = mvnx_read(p, NULL, &h, collect_cb, &c, &e);
-    double dt = now_s() - t0;
+    double dt = bf_now() - t0;
     if (rc)
         fprintf(stderr, "%s\n", e.msg);
     printf("mvnx bench: %zu frames (full v4 layout), %.1f MB in %.2f s = "

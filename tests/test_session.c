@@ -317,6 +317,65 @@ static void test_round_trip(th_state *t)
     unsetenv("SOURCE_DATE_EPOCH");
 }
 
+/* ss_write_series: every series with data written n x cols with its
+ * units, GROUP/time attached as scale "time" on dimension 0; NULL data
+ * skipped; a series whose length does not match the time scale fails. */
+static void test_series(th_state *t)
+{
+    char path[512];
+    bf_err e;
+    ss_file *s;
+    bf_err_clear(&e);
+    fresh(path, sizeof path, "series.h5");
+    enum { N = 5 };
+    double tm[N], y[N], p[N * 3];
+    for (int i = 0; i < N; i++) {
+        tm[i] = 0.1 * i, y[i] = sin(i);
+        for (int k = 0; k < 3; k++)
+            p[3 * i + k] = 10 * i + k;
+    }
+    const ss_series ts[] = {{"yaw_rate", y, 1, "rad/s"},
+                            {"skipped", NULL, 2, "m"},
+                            {"position", p, 3, "m"}};
+    TH_EQ(t, ss_begin(path, "sim", SS_CREATE_YES, 0, &s, &e), 0);
+    TH_EQ(t, ss_write_vector(s, "/sim/a/time", N, tm, "s", &e), 0);
+    TH_EQ(t, ss_write_series(s, "/sim/a", N, ts, BF_LEN(ts), &e), 0);
+    /* a time scale of another length: the first series fails, named */
+    TH_EQ(t, ss_write_vector(s, "/sim/b/time", N - 1, tm, "s", &e), 0);
+    TH_CHECK(t, ss_write_series(s, "/sim/b", N, ts, 1, &e) != 0);
+    TH_CHECK(t, strstr(e.msg, "/sim/b/yaw_rate") != NULL);
+    bf_err_clear(&e);
+    TH_EQ(t, ss_commit(s, "test", &e), 0);
+    ss_close(s);
+
+    TH_EQ(t, ss_open_read(path, &s, &e), 0);
+    size_t r, c;
+    double *d = NULL;
+    char *u = NULL;
+    TH_EQ(t, ss_read_matrix(s, "/sim/a/position", N, 3, &r, &c, &d, &e), 0);
+    TH_CHECK(t, d && !memcmp(d, p, sizeof p));
+    free(d);
+    d = NULL;
+    TH_EQ(t, ss_read_matrix(s, "/sim/a/yaw_rate", N, 1, &r, &c, &d, &e), 0);
+    TH_CHECK(t, d && !memcmp(d, y, sizeof y));
+    free(d);
+    TH_EQ(t, ss_read_attr_string(s, "/sim/a/yaw_rate", "units", &u, &e), 0);
+    TH_CHECK(t, u && !strcmp(u, "rad/s"));
+    free(u);
+    TH_EQ(t, ss_exists(s, "/sim/a/skipped"), 0);
+    ss_close(s);
+    hid_t f = raw_open(path, H5F_ACC_RDONLY);
+    hid_t a = H5Dopen2(f, "/sim/a/position", H5P_DEFAULT);
+    hid_t tt = H5Dopen2(f, "/sim/a/time", H5P_DEFAULT);
+    char l[32] = "";
+    TH_CHECK(t, a >= 0 && tt >= 0 && H5DSis_attached(a, tt, 0) > 0 &&
+                    H5DSget_scale_name(tt, l, sizeof l) > 0 &&
+                    !strcmp(l, "time"));
+    H5Dclose(tt);
+    H5Dclose(a);
+    H5Fclose(f);
+}
+
 /* ---- errors ----------------------------------------------------------- */
 
 static void test_errors(th_state *t)
@@ -1150,13 +1209,6 @@ static void test_up_to_date(th_state *t)
 
 /* "test_session bench FILE": time the transactions of a realistic
  * session (2 min at 240 Hz: N = 28800 frames) and print the figures. */
-static double mono_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static int bench(const char *path)
 {
     enum { N = 28800 };
@@ -1172,32 +1224,32 @@ static int bench(const char *path)
         a[i] = 0.3 * sin(2 * BF_PI * 0.7 * (double)(i % N) / 240.0 +
                          (double)(i / N));
     size_t d3[3] = {N, 23, 4};
-    double t0 = mono_s();
+    double t0 = bf_now();
     int rc = ss_begin(path, "xsens", SS_CREATE_YES, 0, &s, &e);
     if (!rc) rc = ss_write(s, "/xsens/orientation", 3, d3, q, "1", &e);
     d3[2] = 3;
     if (!rc) rc = ss_write(s, "/xsens/position", 3, d3, q, "m", &e);
     if (!rc) rc = ss_commit(s, "bench", &e);
     ss_close(s);
-    double t1 = mono_s();
+    double t1 = bf_now();
     if (!rc) rc = ss_begin(path, "euler", SS_CREATE_NO, 0, &s, &e);
     if (!rc) rc = ss_write_matrix(s, "/euler/angles", 45, N, a, "rad", &e);
     if (!rc) rc = ss_commit(s, "bench", &e);
     ss_close(s);
-    double t2 = mono_s();
+    double t2 = bf_now();
     uint64_t h = 0;
     size_t r, c;
     double *back = NULL;
     if (!rc) rc = ss_begin(path, "pca", SS_CREATE_NO, 0, &s, &e);
-    double t3 = mono_s();
+    double t3 = bf_now();
     if (!rc) rc = ss_read_matrix(s, "/euler/angles", 45, N, &r, &c, &back, &e);
-    double t4 = mono_s();
+    double t4 = bf_now();
     if (!rc) rc = ss_hash_dataset(s, "/euler/angles", &h, &e);
-    double t5 = mono_s();
+    double t5 = bf_now();
     if (!rc) rc = ss_write_matrix(s, "/pca/pc", 45, 45, a, "1", &e);
     if (!rc) rc = ss_commit(s, "bench", &e);
     ss_close(s);
-    double t6 = mono_s();
+    double t6 = bf_now();
     free(back);
     free(q);
     free(a);
@@ -1227,6 +1279,7 @@ int main(int argc, char **argv)
         return child_main(argv[2], argv[3], atoi(argv[4]));
     th_state t = TH_INIT("test_session");
     TH_RUN(&t, test_round_trip);
+    TH_RUN(&t, test_series);
     TH_RUN(&t, test_errors);
     TH_RUN(&t, test_failed_stage);
     TH_RUN(&t, test_sigkill);
