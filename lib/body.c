@@ -300,28 +300,6 @@ void body_default(body_model *out)
 
 /* ---- forward kinematics with rates, mass properties ------------------ */
 
-static inline void mm(const double A[9], const double B[9], double C[9])
-{
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            C[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] +
-                           A[3 * i + 2] * B[6 + j];
-}
-
-static inline void mv(const double A[9], const double v[3], double r[3])
-{
-    r[0] = A[0] * v[0] + A[1] * v[1] + A[2] * v[2];
-    r[1] = A[3] * v[0] + A[4] * v[1] + A[5] * v[2];
-    r[2] = A[6] * v[0] + A[7] * v[1] + A[8] * v[2];
-}
-
-static inline void cross(const double a[3], const double b[3], double r[3])
-{
-    r[0] = a[1] * b[2] - a[2] * b[1];
-    r[1] = a[2] * b[0] - a[0] * b[2];
-    r[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* R = Rz(psi) Ry(theta) Rx(phi) (skel.h convention; test_body checks it
  * against sk_euler_to_R) and, if w, the joint's angular velocity in the
  * joint reference frame (parent R0):
@@ -378,15 +356,15 @@ void body_mass_props(const body_model *b, const double q[SK_NDOF],
         double Mp[9], Rj[9], wj[3], off[3];
         euler_R(&q[3 * (s - 1)], qdot ? &qdot[3 * (s - 1)] : zero3, Rj,
                 qdot ? wj : NULL);
-        mm(P->R[p], b->R0[s], Mp);
-        mm(Mp, Rj, P->R[s]);
-        mv(P->R[p], b->offset[s], off);
+        qt_mat_mul(P->R[p], b->R0[s], Mp);
+        qt_mat_mul(Mp, Rj, P->R[s]);
+        qt_mat_vec(P->R[p], b->offset[s], off);
         for (int i = 0; i < 3; i++)
             P->joint[s][i] = P->joint[p][i] + off[i];
         if (qdot) {
             double wb[3], c[3];
-            mv(Mp, wj, wb);
-            cross(o->seg_w_rel[p], off, c);
+            qt_mat_vec(Mp, wj, wb);
+            qt_cross(o->seg_w_rel[p], off, c);
             for (int i = 0; i < 3; i++) {
                 o->seg_w_rel[s][i] = o->seg_w_rel[p][i] + wb[i];
                 jrate[s][i] = jrate[p][i] + c[i];
@@ -402,10 +380,10 @@ void body_mass_props(const body_model *b, const double q[SK_NDOF],
         const body_segment *sg = &b->seg[s];
         const double *R = P->R[s], *w = o->seg_w_rel[s];
         double rc[3], ra[3], c1[3], c2[3];
-        mv(R, sg->cg, rc);
-        mv(R, sg->aero_centre, ra);
-        cross(w, rc, c1);
-        cross(w, ra, c2);
+        qt_mat_vec(R, sg->cg, rc);
+        qt_mat_vec(R, sg->aero_centre, ra);
+        qt_cross(w, rc, c1);
+        qt_cross(w, ra, c2);
         for (int i = 0; i < 3; i++) {
             o->seg_cg[s][i] = P->joint[s][i] + rc[i];
             o->seg_ac[s][i] = P->joint[s][i] + ra[i];
@@ -417,7 +395,7 @@ void body_mass_props(const body_model *b, const double q[SK_NDOF],
         M += sg->mass;
         /* J = R I R^T (symmetric) */
         double T[9];
-        mm(R, sg->inertia, T);
+        qt_mat_mul(R, sg->inertia, T);
         for (int i = 0; i < 3; i++)
             for (int j = i; j < 3; j++)
                 J[s][3 * i + j] = J[s][3 * j + i] =
@@ -439,8 +417,8 @@ void body_mass_props(const body_model *b, const double q[SK_NDOF],
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++)
                 I[3 * i + j] += J[s][3 * i + j] + m * ((i == j) * n2 - d[i] * d[j]);
-        mv(J[s], o->seg_w_rel[s], Jw);
-        cross(d, dd, x);
+        qt_mat_vec(J[s], o->seg_w_rel[s], Jw);
+        qt_cross(d, dd, x);
         for (int i = 0; i < 3; i++)
             h[i] += Jw[i] + m * x[i];
     }

@@ -10,32 +10,6 @@
 
 /* ---- small inline helpers (hot path) --------------------------------- */
 
-static inline void mv(const double A[9], const double v[3], double r[3])
-{
-    r[0] = A[0] * v[0] + A[1] * v[1] + A[2] * v[2];
-    r[1] = A[3] * v[0] + A[4] * v[1] + A[5] * v[2];
-    r[2] = A[6] * v[0] + A[7] * v[1] + A[8] * v[2];
-}
-
-static inline void mtv(const double A[9], const double v[3], double r[3])
-{
-    r[0] = A[0] * v[0] + A[3] * v[1] + A[6] * v[2];
-    r[1] = A[1] * v[0] + A[4] * v[1] + A[7] * v[2];
-    r[2] = A[2] * v[0] + A[5] * v[1] + A[8] * v[2];
-}
-
-static inline void cross(const double a[3], const double b[3], double r[3])
-{
-    r[0] = a[1] * b[2] - a[2] * b[1];
-    r[1] = a[2] * b[0] - a[0] * b[2];
-    r[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static inline double dot(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 /* Rotation matrix of q / |q| (stage quaternions are slightly off unit). */
 static inline void quat_R(const double q[4], double R[9])
 {
@@ -126,18 +100,18 @@ static void aero_R(const dyn_sim *sim, const double R[9], const double v[3],
         return;
     for (int i = 0; i < 3; i++)
         vr[i] = v[i] - sim->wind[i];
-    mtv(R, vr, u); /* CG velocity through the air, B axes */
+    qt_mat_tvec(R, vr, u); /* CG velocity through the air, B axes */
     for (int k = 0; k < SK_NSEG; k++) {
         const body_segment *sg = &b->seg[k];
         const double *Rk = bp->pose.R[k];
         double d[3], vb[3], wd[3], vk[3];
         for (int i = 0; i < 3; i++)
             d[i] = bp->seg_ac[k][i] - bp->cg[i];
-        cross(w, d, wd);
+        qt_cross(w, d, wd);
         for (int i = 0; i < 3; i++)
             vb[i] = u[i] + wd[i] + bp->seg_ac_rate[k][i] - bp->cg_rate[i];
-        mtv(Rk, vb, vk); /* segment axes */
-        double V2 = dot(vk, vk);
+        qt_mat_tvec(Rk, vb, vk); /* segment axes */
+        double V2 = qt_dot(vk, vk);
         if (V2 <= 1e-24)
             continue;
         double V = sqrt(V2), e[3], n[3], fk[3], mk[3], Fb[3], Mb[3], x[3];
@@ -146,16 +120,16 @@ static void aero_R(const dyn_sim *sim, const double R[9], const double v[3],
             e[i] = vk[i] / V;
             n[i] = sg->area[i] * e[i]; /* n = S e */
         }
-        double D = dot(e, n);      /* exposed area along the flow */
+        double D = qt_dot(e, n);      /* exposed area along the flow */
         for (int i = 0; i < 3; i++) /* drag along -e, lift the rest */
             fk[i] = -qd * (b->C_D * D * e[i] + b->C_L * (n[i] - D * e[i]));
-        cross(n, e, mk);           /* turns the segment broadside */
+        qt_cross(n, e, mk);           /* turns the segment broadside */
         double cm = qd * b->C_M * sg->length;
         for (int i = 0; i < 3; i++)
             mk[i] *= cm;
-        mv(Rk, fk, Fb);
-        mv(Rk, mk, Mb);
-        cross(d, Fb, x);
+        qt_mat_vec(Rk, fk, Fb);
+        qt_mat_vec(Rk, mk, Mb);
+        qt_cross(d, Fb, x);
         for (int i = 0; i < 3; i++) {
             F[i] += Fb[i];
             Mo[i] += x[i] + Mb[i];
@@ -163,7 +137,7 @@ static void aero_R(const dyn_sim *sim, const double R[9], const double v[3],
     }
     /* Damping: -q S l (l / 2V) diag(C_pitch, C_yaw, C_roll) w, q and V of
      * the CG: = -rho V S l^2 / 4 (...) w. */
-    double V = sqrt(dot(u, u)), c = 0.25 * rho * V * b->S_ref * b->l_ref *
+    double V = sqrt(qt_dot(u, u)), c = 0.25 * rho * V * b->S_ref * b->l_ref *
                                     b->l_ref;
     Mo[0] -= c * b->C_pitch * w[0];
     Mo[1] -= c * b->C_yaw * w[1];
@@ -189,10 +163,10 @@ static void body_rate(const double R[9], const double H[3],
                       const body_props *bp, double w[3])
 {
     double hb[3];
-    mtv(R, H, hb);
+    qt_mat_tvec(R, H, hb);
     for (int i = 0; i < 3; i++)
         hb[i] -= bp->h_rel[i];
-    mv(bp->inertia_inv, hb, w);
+    qt_mat_vec(bp->inertia_inv, hb, w);
 }
 
 static void rhs(dyn_sim *sim, const dyn_state *s, const body_props *bp,
@@ -202,8 +176,8 @@ static void rhs(dyn_sim *sim, const dyn_state *s, const body_props *bp,
     quat_R(s->q, R);
     body_rate(R, s->H, bp, w);
     aero_R(sim, R, s->v, bp, w, F, Mo);
-    mv(R, F, f);
-    mv(R, Mo, m);
+    qt_mat_vec(R, F, f);
+    qt_mat_vec(R, Mo, m);
     double im = 1 / bp->mass;
     for (int i = 0; i < 3; i++) {
         d->p[i] = s->v[i];
@@ -303,7 +277,7 @@ void dyn_output(dyn_sim *sim, dyn_out *o)
     memcpy(o->v, s->v, sizeof o->v);
     memcpy(o->q, s->q, sizeof o->q);
     body_rate(R, s->H, bp, o->w_body);
-    mv(R, o->w_body, o->w_inertial);
+    qt_mat_vec(R, o->w_body, o->w_inertial);
     o->yaw_rate = o->w_inertial[2];
     o->pitch_rate = o->w_body[0];
     o->roll_rate = o->w_body[2];
@@ -322,13 +296,13 @@ void dyn_output(dyn_sim *sim, dyn_out *o)
     double vr[3], u[3], d[3], wd[3];
     for (int i = 0; i < 3; i++)
         vr[i] = s->v[i] - sim->wind[i];
-    mtv(R, vr, u);
+    qt_mat_tvec(R, vr, u);
     for (int i = 0; i < 3; i++)
         d[i] = -bp->cg[i];
-    cross(o->w_body, d, wd);
+    qt_cross(o->w_body, d, wd);
     for (int i = 0; i < 3; i++)
         u[i] += wd[i] - bp->cg_rate[i];
-    double V = sqrt(dot(u, u));
+    double V = sqrt(qt_dot(u, u));
     if (V > 0) {
         o->alpha = atan2(u[2], u[1]);
         o->beta = asin(fmax(-1.0, fmin(1.0, u[0] / V)));
@@ -344,15 +318,15 @@ void dyn_segment_view(dyn_sim *sim, dyn_segments *o)
     body_rate(R, s->H, bp, w);
     for (int i = 0; i < 3; i++)
         vr[i] = s->v[i] - sim->wind[i];
-    mtv(R, vr, u);
+    qt_mat_tvec(R, vr, u);
     for (int k = 0; k < SK_NSEG; k++) {
         double a[3], b[3], d[3], wd[3], vb[3];
         for (int i = 0; i < 3; i++) {
             a[i] = bp->pose.joint[k][i] - bp->cg[i];
             b[i] = bp->seg_cg[k][i] - bp->cg[i];
         }
-        mv(R, a, o->pos[k]);
-        mv(R, b, o->cg[k]);
+        qt_mat_vec(R, a, o->pos[k]);
+        qt_mat_vec(R, b, o->cg[k]);
         for (int i = 0; i < 3; i++) {
             o->pos[k][i] += s->p[i];
             o->cg[k][i] += s->p[i];
@@ -366,12 +340,12 @@ void dyn_segment_view(dyn_sim *sim, dyn_segments *o)
             }
         for (int i = 0; i < 3; i++)
             d[i] = bp->seg_ac[k][i] - bp->cg[i];
-        cross(w, d, wd);
+        qt_cross(w, d, wd);
         for (int i = 0; i < 3; i++)
             vb[i] = u[i] + wd[i] + bp->seg_ac_rate[k][i] - bp->cg_rate[i];
         double vk[3];
-        mtv(bp->pose.R[k], vb, vk);
-        double V = sqrt(dot(vk, vk));
+        qt_mat_tvec(bp->pose.R[k], vb, vk);
+        double V = sqrt(qt_dot(vk, vk));
         o->speed[k] = V;
         for (int i = 0; i < 3; i++)
             o->e[k][i] = V > 0 ? vk[i] / V : 0;
@@ -398,8 +372,8 @@ int dyn_trim(dyn_sim *sim, double seconds, dyn_trim_report *rep, bf_err *e)
     dyn_output(sim, &o);
     rhs(sim, &sim->s, props_now(sim), &d);
     memset(rep, 0, sizeof *rep);
-    rep->residual_rate = sqrt(dot(o.w_body, o.w_body));
-    rep->residual_accel = sqrt(dot(d.v, d.v));
+    rep->residual_rate = sqrt(qt_dot(o.w_body, o.w_body));
+    rep->residual_accel = sqrt(qt_dot(d.v, d.v));
     rep->residual_yaw_rate = o.yaw_rate;
     rep->fall_rate = o.fall_rate;
     {

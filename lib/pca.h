@@ -38,6 +38,7 @@
 
 #include "bf.h"
 #include "body.h"
+#include "cli.h"
 #include "config.h"
 #include "dyn.h"
 #include "session.h"
@@ -224,6 +225,32 @@ int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
 int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
                  size_t n_jobs, bf_err *e);
 void pca_jobs_free(pca_job *jobs, size_t n_jobs);
+
+/* What pca_fly measured for a Sim stage. */
+typedef struct pca_flights {
+    double dt;                /* mean frame interval of the model (s) */
+    const double *reference;  /* yaw rate of the reference flight (rad/s),
+                                 md->n values, owned by its job */
+    double err0;              /* Err_0 of the reference (rad, Eq. 6-7) */
+    double t_start, t_end;    /* bf_now() around the flights (s) */
+} pca_flights;
+
+/* The flights of a Sim stage (similarity, dofrank): set o->body = body and
+ * progress lines on st ("simulations"), run pca_simulate, and measure
+ * Err_0 of jobs[ref] (the recorded pose).  Says a warning when Err_0 = 0
+ * (Sim undefined) and a note naming how many flights did not settle in
+ * the trim (followed by `note_tail`, e.g. "; see /similarity/trim_settled",
+ * or ""). Returns 0 or st->err's code (prefixed with the session path). */
+int pca_fly(cli_stage *st, const pca_model *md, pca_sim_opts *o,
+            const body_model *body, pca_job *jobs, size_t n_jobs,
+            size_t ref, const char *note_tail, pca_flights *out);
+
+/* The -v line after the commit: flights, frames, substeps, threads, wall
+ * and simulated seconds, and the write time t_written - f->t_end (s;
+ * t_written = bf_now() when the outputs were written). */
+void pca_fly_report(const cli_stage *st, const pca_model *md,
+                    const pca_sim_opts *o, size_t n_jobs,
+                    const pca_flights *f, double t_written);
 
 /* Eq. 6 (in pca.c): Err = sum_k |ref_k - x_k| * dt (rad); x = NULL means zero
  * (Err_0 of Eq. 7). */

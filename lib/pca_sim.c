@@ -138,6 +138,61 @@ int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e)
     return 0;
 }
 
+static void fly_progress(void *ctx, size_t done, size_t total)
+{
+    cli_progress((const cli_stage *)ctx, "simulations", done, total);
+}
+
+int pca_fly(cli_stage *st, const pca_model *md, pca_sim_opts *o,
+            const body_model *body, pca_job *jobs, size_t n_jobs,
+            size_t ref, const char *note_tail, pca_flights *out)
+{
+    bf_err *e = &st->err;
+    size_t N = md->n;
+    memset(out, 0, sizeof *out);
+    o->body = body;
+    o->progress = fly_progress;
+    o->progress_ctx = st;
+    out->t_start = bf_now();
+    if (pca_simulate(md, o, jobs, n_jobs, e))
+        return bf_context(e, "%s: ", ss_path(st->session));
+    out->t_end = bf_now();
+    out->dt = (md->time[N - 1] - md->time[0]) / (double)(N - 1);
+    out->reference = jobs[ref].omega;
+    out->err0 = pca_err(out->reference, NULL, N, out->dt); /* Eq. 7 */
+    if (!(out->err0 > 0))
+        cli_info(st, "warning: the recorded pose gives no yaw rate at all "
+                 "(Err_0 = 0): Sim is undefined (NaN)");
+    int unsettled = 0;
+    double wmax = 0;
+    for (size_t j = 0; j < n_jobs; j++)
+        if (!jobs[j].trim.settled) {
+            unsettled++;
+            wmax = fmax(wmax, jobs[j].trim.residual_rate);
+        }
+    if (unsettled)
+        cli_info(st, "note: %d of %zu flights still rotate after the %.3g s "
+                 "trim (largest |w| %.3g rad/s): their t = 0 poses are not "
+                 "at rest (normal for an asymmetric, turning pose; else "
+                 "lengthen the trim)%s", unsettled, n_jobs, o->trim_s, wmax,
+                 note_tail);
+    return 0;
+}
+
+void pca_fly_report(const cli_stage *st, const pca_model *md,
+                    const pca_sim_opts *o, size_t n_jobs,
+                    const pca_flights *f, double t_written)
+{
+    size_t N = md->n;
+    double wall = f->t_end - f->t_start;
+    double simulated = (double)n_jobs * (md->time[N - 1] - md->time[0] +
+                                         o->trim_s);
+    cli_verbose(st, "%zu simulations of %zu frames (%d substeps, %d "
+                "threads): %.2f s wall, %.0f simulated s, %.1fx real time; "
+                "write %.3f s", n_jobs, N, o->substeps, o->threads, wall,
+                simulated, simulated / wall, t_written - f->t_end);
+}
+
 void pca_model_free(pca_model *md)
 {
     if (!md)

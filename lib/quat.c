@@ -96,14 +96,6 @@ void qt_from_axis_angle(const double axis[3], double angle, double q[4])
     q[3] = axis[2] * s;
 }
 
-void qt_mat_mul(const double A[9], const double B[9], double C[9])
-{
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            C[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] +
-                           A[3 * i + 2] * B[6 + j];
-}
-
 void qt_mat_tmul(const double A[9], const double B[9], double C[9])
 {
     for (int i = 0; i < 3; i++)
@@ -118,18 +110,6 @@ void qt_mat_mult(const double A[9], const double B[9], double C[9])
         for (int j = 0; j < 3; j++)
             C[3 * i + j] = A[3 * i] * B[3 * j] + A[3 * i + 1] * B[3 * j + 1] +
                            A[3 * i + 2] * B[3 * j + 2];
-}
-
-void qt_mat_vec(const double A[9], const double v[3], double r[3])
-{
-    for (int i = 0; i < 3; i++)
-        r[i] = A[3 * i] * v[0] + A[3 * i + 1] * v[1] + A[3 * i + 2] * v[2];
-}
-
-void qt_mat_tvec(const double A[9], const double v[3], double r[3])
-{
-    for (int i = 0; i < 3; i++)
-        r[i] = A[i] * v[0] + A[3 + i] * v[1] + A[6 + i] * v[2];
 }
 
 void qt_identity(double R[9])
@@ -159,15 +139,3 @@ void qt_rz(double a, double R[9])
     memcpy(R, M, sizeof M);
 }
 
-double qt_dot(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-void qt_cross(const double a[3], const double b[3], double r[3])
-{
-    double x = a[1] * b[2] - a[2] * b[1];
-    double y = a[2] * b[0] - a[0] * b[2];
-    double z = a[0] * b[1] - a[1] * b[0];
-    r[0] = x, r[1] = y, r[2] = z;
-}

@@ -47,11 +47,6 @@ typedef struct run {
     int order[M];            /* ranked: DOF indices by |PC| (filled later) */
 } run;
 
-static void progress(void *ctx, size_t done, size_t total)
-{
-    cli_progress((const cli_stage *)ctx, "simulations", done, total);
-}
-
 /* Set hit[k] = v for DOFs matching any pattern of list key of s. */
 static int apply_globs(cfg_sec *s, const char *key, const char *doc,
                        unsigned char *hit, unsigned char v, bf_err *e)
@@ -280,34 +275,10 @@ int main(int argc, char **argv)
                 memcpy(jb->mask, r->mask, M);
         }
     }
-    so.body = &body;
-    so.progress = progress;
-    so.progress_ctx = &st;
-    double t0 = bf_now();
-    if (pca_simulate(&md, &so, jobs, n_jobs, e)) {
-        bf_context(e, "%s: ", ss_path(st.session));
+    pca_flights fl;
+    if (pca_fly(&st, &md, &so, &body, jobs, n_jobs, 0, "", &fl))
         goto done;
-    }
-    double t1 = bf_now();
-
-    double dt = (md.time[N - 1] - md.time[0]) / (double)(N - 1);
-    const double *o45 = jobs[0].omega;
-    double err0 = pca_err(o45, NULL, N, dt);
-    if (!(err0 > 0))
-        cli_info(&st, "warning: the recorded pose gives no yaw rate at all "
-                 "(Err_0 = 0): Sim is undefined (NaN)");
-    int unsettled = 0;
-    double wmax = 0;
-    for (size_t j = 0; j < n_jobs; j++)
-        if (!jobs[j].trim.settled) {
-            unsettled++;
-            wmax = fmax(wmax, jobs[j].trim.residual_rate);
-        }
-    if (unsettled)
-        cli_info(&st, "note: %d of %zu flights still rotate after the %.3g s "
-                 "trim (largest |w| %.3g rad/s): their t = 0 poses are not "
-                 "at rest (normal for an asymmetric, turning pose; else "
-                 "lengthen the trim)", unsettled, n_jobs, so.trim_s, wmax);
+    const double dt = fl.dt, err0 = fl.err0, *o45 = fl.reference;
     ss_file *s = st.session;
     if (ss_write_vector(s, "/dofrank/time", N, md.time, "s", e) ||
         ss_write_vector(s, "/dofrank/reference", N, o45, "rad/s", e) ||
@@ -319,14 +290,10 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < n_runs; i++)
         if (write_run(s, &runs[i], jobs, o45, N, dt, err0, e))
             goto done;
-    double t2 = bf_now();
+    double t_written = bf_now();
     if (cli_commit(&st))
         goto done;
-    double simulated = (double)n_jobs * (md.time[N - 1] - md.time[0] + so.trim_s);
-    cli_verbose(&st, "%zu simulations of %zu frames (%d substeps, %d threads):"
-                " %.2f s wall, %.0f simulated s, %.1fx real time; write %.3f s",
-                n_jobs, N, so.substeps, so.threads, t1 - t0, simulated,
-                simulated / (t1 - t0), t2 - t1);
+    pca_fly_report(&st, &md, &so, n_jobs, &fl, t_written);
     for (size_t i = 0; i < n_runs; i++) {
         const run *r = &runs[i];
         for (size_t j = 0; j < r->n_jobs; j++) {

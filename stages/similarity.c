@@ -37,11 +37,6 @@ static const cli_spec spec = {
     .creates_session = 0,
 };
 
-static void progress(void *ctx, size_t done, size_t total)
-{
-    cli_progress((const cli_stage *)ctx, "simulations", done, total);
-}
-
 /* The list of n: integers in [0, 45], each once. */
 static int read_counts(cfg_sec *sec, long **out, size_t *count, bf_err *e)
 {
@@ -117,36 +112,21 @@ int main(int argc, char **argv)
             jobs[j].mask[i] = 1;
         }
     }
-    so.body = &body;
-    so.progress = progress;
-    so.progress_ctx = &st;
-    double t0 = bf_now();
-    if (pca_simulate(&md, &so, jobs, n_jobs, e)) {
-        bf_context(e, "%s: ", ss_path(st.session));
+    pca_flights fl;
+    if (pca_fly(&st, &md, &so, &body, jobs, n_jobs, ref,
+                "; see /similarity/trim_settled", &fl))
         goto done;
-    }
-    double t1 = bf_now();
 
     /* Eq. 6-7 */
-    double dt = (md.time[N - 1] - md.time[0]) / (double)(N - 1);
-    const double *o45 = jobs[ref].omega;
-    double err0 = pca_err(o45, NULL, N, dt), sim_neutral = NAN;
-    if (!(err0 > 0))
-        cli_info(&st, "warning: the recorded pose gives no yaw rate at all "
-                 "(Err_0 = 0): Sim is undefined (NaN)");
+    const double dt = fl.dt, err0 = fl.err0, *o45 = fl.reference;
+    double sim_neutral = NAN;
     omega = bf_malloc(count * N * sizeof *omega);
     sim = bf_malloc(count * sizeof *sim);
     err = bf_malloc(count * sizeof *err);
     nll = bf_malloc(count * sizeof *nll);
     settled = bf_malloc(n_jobs * sizeof *settled);
-    int unsettled = 0;
-    double wmax = 0;
-    for (size_t j = 0; j < n_jobs; j++) {
+    for (size_t j = 0; j < n_jobs; j++)
         settled[j] = jobs[j].trim.settled;
-        unsettled += !jobs[j].trim.settled;
-        if (!jobs[j].trim.settled)
-            wmax = fmax(wmax, jobs[j].trim.residual_rate);
-    }
     for (size_t i = 0; i < count; i++) {
         memcpy(omega + i * N, jobs[i].omega, N * sizeof *omega);
         nll[i] = ns[i];
@@ -155,12 +135,6 @@ int main(int argc, char **argv)
         if (ns[i] == 0 && err0 > 0)
             sim_neutral = 1.0 - pca_err(o45, jobs[i].omega, N, dt) / err0;
     }
-    if (unsettled)
-        cli_info(&st, "note: %d of %zu flights still rotate after the %.3g s "
-                 "trim (largest |w| %.3g rad/s): their t = 0 poses are not "
-                 "at rest (normal for an asymmetric, turning pose; else "
-                 "lengthen the trim); see /similarity/trim_settled",
-                 unsettled, n_jobs, so.trim_s, wmax);
 
     ss_file *s = st.session;
     size_t tsn = count + (ref == count);
@@ -183,14 +157,10 @@ int main(int argc, char **argv)
             "of the recorded pose (all 45 components); n = 0 per Eq. 7 "
             "(sim 0), its omega row is the simulated neutral pose", e))
         goto done;
-    double t2 = bf_now();
+    double t_written = bf_now();
     if (cli_commit(&st))
         goto done;
-    double simulated = (double)n_jobs * (md.time[N - 1] - md.time[0] + so.trim_s);
-    cli_verbose(&st, "%zu simulations of %zu frames (%d substeps, %d threads):"
-                " %.2f s wall, %.0f simulated s, %.1fx real time; write %.3f s",
-                n_jobs, N, so.substeps, so.threads, t1 - t0, simulated,
-                simulated / (t1 - t0), t2 - t1);
+    pca_fly_report(&st, &md, &so, n_jobs, &fl, t_written);
     cli_info(&st, "Err_0 = %.4g rad", err0);
     for (size_t i = 0; i < count; i++)
         cli_info(&st, "  Sim_%-2ld = %6.3f", ns[i], sim[i]);
