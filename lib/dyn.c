@@ -281,9 +281,9 @@ void dyn_output(dyn_sim *sim, dyn_out *o)
     o->yaw_rate = o->w_inertial[2];
     {
         double hb[3], wl[3], wi[3];
-        mtv(R, s->H, hb);
-        mv(bp->inertia_inv, hb, wl);
-        mv(R, wl, wi);
+        qt_mat_tvec(R, s->H, hb);
+        qt_mat_vec(bp->inertia_inv, hb, wl);
+        qt_mat_vec(R, wl, wi);
         o->yaw_rate_body = wi[2];
     }
     o->pitch_rate = o->w_body[0];
