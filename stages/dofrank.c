@@ -17,7 +17,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "bf.h"
 #include "body.h"
@@ -26,6 +25,7 @@
 #include "pca.h"
 #include "session.h"
 #include "skel.h"
+#include "subject.h"
 
 enum { M = SK_NDOF };
 
@@ -46,18 +46,6 @@ typedef struct run {
     size_t first_job, n_jobs;
     int order[M];            /* ranked: DOF indices by |PC| (filled later) */
 } run;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void progress(void *ctx, size_t done, size_t total)
-{
-    cli_progress((const cli_stage *)ctx, "simulations", done, total);
-}
 
 /* Set hit[k] = v for DOFs matching any pattern of list key of s. */
 static int apply_globs(cfg_sec *s, const char *key, const char *doc,
@@ -253,7 +241,7 @@ int main(int argc, char **argv)
     bf_err *e = &st.err;
     if (read_runs(&st, &runs, &n_runs) ||
         pca_sim_settings(cli_section(&st), &so, e) ||
-        pca_load_subject(&st, &body) || cli_settings_done(&st) || st.done)
+        subj_load(&st, &body) || cli_settings_done(&st) || st.done)
         goto done;
     static const char *const inputs[] = {PCA_MODEL_INPUTS};
     if (cli_open(&st, inputs, BF_LEN(inputs)) || st.up_to_date)
@@ -287,34 +275,10 @@ int main(int argc, char **argv)
                 memcpy(jb->mask, r->mask, M);
         }
     }
-    so.body = &body;
-    so.progress = progress;
-    so.progress_ctx = &st;
-    double t0 = now();
-    if (pca_simulate(&md, &so, jobs, n_jobs, e)) {
-        bf_context(e, "%s: ", ss_path(st.session));
+    pca_flights fl;
+    if (pca_fly(&st, &md, &so, &body, jobs, n_jobs, 0, "", &fl))
         goto done;
-    }
-    double t1 = now();
-
-    double dt = (md.time[N - 1] - md.time[0]) / (double)(N - 1);
-    const double *o45 = jobs[0].omega;
-    double err0 = pca_err(o45, NULL, N, dt);
-    if (!(err0 > 0))
-        cli_info(&st, "warning: the recorded pose gives no yaw rate at all "
-                 "(Err_0 = 0): Sim is undefined (NaN)");
-    int unsettled = 0;
-    double wmax = 0;
-    for (size_t j = 0; j < n_jobs; j++)
-        if (!jobs[j].trim.settled) {
-            unsettled++;
-            wmax = fmax(wmax, jobs[j].trim.residual_rate);
-        }
-    if (unsettled)
-        cli_info(&st, "note: %d of %zu flights still rotate after the %.3g s "
-                 "trim (largest |w| %.3g rad/s): their t = 0 poses are not "
-                 "at rest (normal for an asymmetric, turning pose; else "
-                 "lengthen the trim)", unsettled, n_jobs, so.trim_s, wmax);
+    const double dt = fl.dt, err0 = fl.err0, *o45 = fl.reference;
     ss_file *s = st.session;
     if (ss_write_vector(s, "/dofrank/time", N, md.time, "s", e) ||
         ss_write_vector(s, "/dofrank/reference", N, o45, "rad/s", e) ||
@@ -326,14 +290,10 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < n_runs; i++)
         if (write_run(s, &runs[i], jobs, o45, N, dt, err0, e))
             goto done;
-    double t2 = now();
+    double t_written = bf_now();
     if (cli_commit(&st))
         goto done;
-    double simulated = (double)n_jobs * (md.time[N - 1] - md.time[0] + so.trim_s);
-    cli_verbose(&st, "%zu simulations of %zu frames (%d substeps, %d threads):"
-                " %.2f s wall, %.0f simulated s, %.1fx real time; write %.3f s",
-                n_jobs, N, so.substeps, so.threads, t1 - t0, simulated,
-                simulated / (t1 - t0), t2 - t1);
+    pca_fly_report(&st, &md, &so, n_jobs, &fl, t_written);
     for (size_t i = 0; i < n_runs; i++) {
         const run *r = &runs[i];
         for (size_t j = 0; j < r->n_jobs; j++) {
