@@ -84,7 +84,8 @@ bench: deps
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/bodyflight/plots
 	install -m 755 $(BIN) $(DESTDIR)$(PREFIX)/bin/
-	install -m 644 plots/* $(DESTDIR)$(PREFIX)/share/bodyflight/plots/
+	install -m 644 plots/*.gp $(DESTDIR)$(PREFIX)/share/bodyflight/plots/
+	install -m 755 plots/draw.sh $(DESTDIR)$(PREFIX)/share/bodyflight/plots/
 	install -m 755 pipeline.sh $(DESTDIR)$(PREFIX)/share/bodyflight/
 	install -d $(DESTDIR)$(PREFIX)/share/bodyflight/schema
 	install -m 644 schema/*.yaml $(DESTDIR)$(PREFIX)/share/bodyflight/schema/

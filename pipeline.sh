@@ -91,10 +91,19 @@ run_session() {
         fi
         sed "s/^/  $n: /" "$dir/log/$s.log" | grep -v '^\s*$' | tail -n 3
     done
+    # figures: redrawn only when the session or the plot scripts changed
+    local stamp
+    stamp=$(cat "$ses" "$here"/plots/* 2>/dev/null | sha256sum | cut -c1-64)
+    if [ -z "$FORCE" ] && [ -f "$dir/.figures" ] && [ "$(cat "$dir/.figures")" = "$stamp" ]; then
+        echo "pipeline: $n: figures in $dir/ are up to date"
+        return 0
+    fi
+    rm -f "$dir/.figures"
     if ! "$here/plots/draw.sh" "$ses" "$dir" >"$dir/log/plots.log" 2>&1; then
         echo "pipeline: $n: drawing figures failed; see $dir/log/plots.log" >&2
         tail -n 5 "$dir/log/plots.log" >&2; return 1
     fi
+    echo "$stamp" > "$dir/.figures"
     echo "pipeline: $n: figures in $dir/"
 }
 

@@ -62,6 +62,7 @@ for s in synth xsens2h5 euler pca sim similarity dofrank freqresp track; do
     t_true "a rerun: $s up to date in every session" \
         sh -c "[ \$(grep -l 'up to date' $OUT/*/log/$s.log | wc -l) = 3 ]"
 done
+t_grep "a rerun does not redraw unchanged figures" "figures in .* are up to date" "$T/second.log"
 sha > "$T/sha2"
 t_true "a rerun leaves sessions and recordings byte-identical" cmp -s "$T/sha1" "$T/sha2"
 
