@@ -89,6 +89,7 @@ install: all
 	install -m 755 pipeline.sh $(DESTDIR)$(PREFIX)/share/bodyflight/
 	install -d $(DESTDIR)$(PREFIX)/share/bodyflight/schema
 	install -m 644 schema/*.yaml $(DESTDIR)$(PREFIX)/share/bodyflight/schema/
+	cp -r configs $(DESTDIR)$(PREFIX)/share/bodyflight/
 
 clean:
 	rm -rf build bin out

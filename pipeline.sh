@@ -17,7 +17,11 @@
 # and its log.
 set -u -o pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-BIN=${BF_BIN:-$here/build/bin}
+# stages: $BF_BIN, else the build tree beside this script, else PATH
+# (an installed copy)
+if [ -n "${BF_BIN:-}" ]; then BIN=$BF_BIN
+elif [ -x "$here/build/bin/euler" ]; then BIN=$here/build/bin
+else BIN=$(dirname "$(command -v euler 2>/dev/null || echo ./euler)"); fi
 OUT=out
 JOBS=$(nproc 2>/dev/null || echo 2)
 FORCE=
