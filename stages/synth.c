@@ -107,15 +107,26 @@ typedef struct synth {
     int hold_ok;             /* position holding is on */
     double H_inv[4];         /* inverse of the 2x2 map (hold.forward,
                                 hold.side) -> horizontal acceleration */
+    int n_chan;              /* every channel: the turning ones, then ff,
+                                fall, stop, hold[0], hold[1] */
+    channel *chan[MAX_TURNING + 5];
 } synth;
 
+/* Fill sy->chan once the turning patterns are known. */
+static void index_channels(synth *sy)
+{
+    channel *rest[] = {&sy->ff, &sy->fall, &sy->stop, &sy->hold[0], &sy->hold[1]};
+    sy->n_chan = 0;
+    for (int i = 0; i < sy->n_turning; i++)
+        sy->chan[sy->n_chan++] = &sy->turn[i].ch;
+    for (size_t i = 0; i < BF_LEN(rest); i++)
+        sy->chan[sy->n_chan++] = rest[i];
+}
+
+/* Channel i (0 .. n_chan - 1), or NULL past the last. */
 static channel *all_channels(synth *sy, int i)
 {
-    if (i < sy->n_turning)
-        return &sy->turn[i].ch;
-    channel *rest[] = {&sy->ff, &sy->fall, &sy->stop, &sy->hold[0], &sy->hold[1]};
-    i -= sy->n_turning;
-    return i < 5 ? rest[i] : NULL;
+    return i < sy->n_chan ? sy->chan[i] : NULL;
 }
 
 /* dyn_pose_fn: neutral + sum of held commands x patterns + variability. */
@@ -247,6 +258,7 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
                             "second-order lag (Hz), the inner proprioception loop of Fig. 2",
                             &sy->act_bw, e)))
         return rc;
+    index_channels(sy);
     channel *c;
     for (int i = 0; (c = all_channels(sy, i)) != NULL; i++)
         ctl_limit_init(&c->lim, lim_angle, lim_rate);
@@ -564,8 +576,6 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
         }
         double wr, psr, dwr;
         turn_ref(t - plan[cur].start, sy->turn_time, plan[cur].dir, &wr, &psr, &dwr);
-        if (t < plan[cur].start)
-            psr = 0;
         double w_cmd = wr + sy->heading_gain * (psi_done + psr - o.heading);
 
         /* commands for the next step: the yaw rate wanted from the
