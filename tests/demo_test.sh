@@ -31,7 +31,7 @@ done
 
 # cosine of the session's PC1 with a published pattern (degrees per rad)
 cosine() { # SESSION WHO PATTERN
-    h5dump -d /pca/dof_names -y "$1" | tr -s ' ,"' '\n' | grep -E '^[A-Za-z]+\.(phi|theta|psi)$' > "$T/names"
+    $Q strings "$1" /pca/dof_names > "$T/names"
     $Q dump "$1" /pca/pc:col0 > "$T/pc1"
     awk -v who="$2:" -v pat="  $3:" '
         $0 == who { w = 1; next } /^[a-z]/ { w = 0 }
