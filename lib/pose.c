@@ -79,6 +79,23 @@ static int req_double_gt(cfg_sec *s, const char *key, double min_excl,
     return cfg_double_gt(s, key, 0, min_excl, max, doc, out, e);
 }
 
+/* A required mapping under key: absent or not a mapping is an error that
+ * shows an example ("a pattern such as {pc: 1}").  *out = the section. */
+static int req_map(cfg_sec *s, const char *key, const char *what,
+                   const char *example, const char *also, const char *doc,
+                   cfg_sec **out, bf_err *e)
+{
+    enum cfg_kind k = cfg_kind(s, key);
+    if (k == CFG_ABSENT)
+        return fail_key(e, s, NULL, "missing key '%s' (a %s such as %s)", key,
+                        what, example);
+    if (k != CFG_MAP)
+        return fail_key(e, s, key, "expected a %s mapping such as %s%s", what,
+                        example, also);
+    *out = cfg_sub(s, key, doc);
+    return 0;
+}
+
 static int in_list(const char *word, const char *const *list)
 {
     for (size_t i = 0; list[i]; i++)
@@ -663,15 +680,13 @@ fail:
 int pose_pattern_spec_parse(cfg_sec *s, const char *key,
                             pose_pattern_spec **out, bf_err *e)
 {
+    cfg_sec *node = NULL;
     *out = NULL;
-    enum cfg_kind k = cfg_kind(s, key);
-    if (k == CFG_ABSENT)
-        return fail_key(e, s, NULL, "missing key '%s' (a pattern such as "
-                        "{pc: 1})", key);
-    if (k != CFG_MAP)
-        return fail_key(e, s, key, "expected a pattern mapping such as "
-                        "{pc: 1} or {file: F, name: instructor.PC1}");
-    return parse_pattern_node(cfg_sub(s, key, "movement pattern"), 1, out, e);
+    if (req_map(s, key, "pattern", "{pc: 1}",
+                " or {file: F, name: instructor.PC1}", "movement pattern",
+                &node, e))
+        return e->code;
+    return parse_pattern_node(node, 1, out, e);
 }
 
 unsigned pose_pattern_spec_needs(const pose_pattern_spec *ps)
@@ -1200,15 +1215,12 @@ fail:
 int pose_signal_spec_parse(cfg_sec *s, const char *key,
                            pose_signal_spec **out, bf_err *e)
 {
+    cfg_sec *node = NULL;
     *out = NULL;
-    enum cfg_kind k = cfg_kind(s, key);
-    if (k == CFG_ABSENT)
-        return fail_key(e, s, NULL, "missing key '%s' (a signal such as "
-                        "{sine: {amplitude: 1, frequency: 1}})", key);
-    if (k != CFG_MAP)
-        return fail_key(e, s, key, "expected a signal mapping such as "
-                        "{sine: {amplitude: 1, frequency: 1}}");
-    return parse_signal_node(cfg_sub(s, key, "control signal (rad)"), out, e);
+    if (req_map(s, key, "signal", "{sine: {amplitude: 1, frequency: 1}}", "",
+                "control signal (rad)", &node, e))
+        return e->code;
+    return parse_signal_node(node, out, e);
 }
 
 unsigned pose_signal_spec_needs(const pose_signal_spec *ss)
