@@ -1,6 +1,7 @@
 /* cli.c - what every stage executable shares (see cli.h). */
 #include "cli.h"
 
+#include <signal.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -132,6 +133,9 @@ int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec)
     memset(st, 0, sizeof *st);
     st->spec = spec;
     bf_err_clear(&st->err);
+    /* Past the file size limit (ulimit -f) a write fails with EFBIG, which
+     * the stage reports like a full disk, instead of SIGXFSZ killing it. */
+    signal(SIGXFSZ, SIG_IGN);
     st->stderr_tty = isatty(STDERR_FILENO);
     st->command_line = join_command_line(argc, argv);
     sets = bf_calloc((size_t)argc + 1, sizeof *sets);

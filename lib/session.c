@@ -18,6 +18,8 @@
 #include <hdf5_hl.h>
 #include <xxhash.h>
 
+#include "sfd.h"
+
 #define CHUNK_MIN_BYTES (64u << 10)   /* smaller datasets are contiguous */
 #define CHUNK_BYTES (256u << 10)      /* target size of one chunk */
 #define DEFLATE_LEVEL 4
@@ -36,6 +38,7 @@ struct ss_file {
     int creating;     /* no session existed at ss_begin */
     int committed;
     mode_t mode;      /* permissions for the new file */
+    sfd_status io;    /* write errors of the new file (sfd.h) */
 };
 
 /* ---------------------------------------------------------------------- */
@@ -199,6 +202,21 @@ static int missing(const ss_file *s, const char *obj, bf_err *e)
     return bf_fail(e, BF_EX_NOINPUT,
                    "%s: %s: no such dataset or group (written by the '%s' "
                    "stage: run it first)", s->path, obj, st);
+}
+
+/* A write of the new file failed (full disk, file size limit, I/O
+ * error; sfd.h): the transaction cannot go on. */
+static int io_check(const ss_file *s, bf_err *e)
+{
+    if (!s->io.err)
+        return 0;
+    return bf_fail(e, BF_EX_IOERR,
+                   "%s: cannot write the new session file beside it: %s; "
+                   "%s (free some space on that file system, or raise the "
+                   "file size limit, and run again)", s->path,
+                   strerror(s->io.err),
+                   s->creating ? "no session was created"
+                               : "the session is unchanged");
 }
 
 /* ---------------------------------------------------------------------- */
@@ -833,7 +851,14 @@ static int copy_session(ss_file *s, bf_err *e)
         if (!strcmp(nm, s->stage))
             continue;
         if (links.kind[i] == H5L_TYPE_HARD) {
-            rc = copy_tree(s, nm, e);
+            rc = io_check(s, e);
+            if (rc == 0)
+                rc = copy_tree(s, nm, e);
+            if (s->io.err) { /* HDF5's error after a failed write: */
+                if (rc)        /* name the write error instead */
+                    bf_err_clear(e);
+                rc = io_check(s, e);
+            }
             continue;
         }
         H5L_info_t li;
@@ -918,7 +943,8 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
         goto done;
     fcpl = make_gcpl(H5P_FILE_CREATE);
     fapl = make_fapl();
-    s->new_fid = H5Fcreate(s->tmp_path, H5F_ACC_TRUNC, fcpl, fapl);
+    if (fapl >= 0 && sfd_set_fapl(fapl, &s->io) == 0)
+        s->new_fid = H5Fcreate(s->tmp_path, H5F_ACC_TRUNC, fcpl, fapl);
     if (s->new_fid < 0) {
         rc = h5_fail(s, e, BF_EX_CANTCREAT, NULL,
                      "cannot create the new session file");
@@ -939,6 +965,8 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
     } else {
         rc = copy_session(s, e);
     }
+    if (rc == 0)
+        rc = io_check(s, e);
 done:
     close_id(&root, H5Gclose);
     close_id(&fapl, H5Pclose);
@@ -1012,11 +1040,17 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
     if (!s->stage || s->committed || s->new_fid < 0)
         return bf_fail(e, BF_EX_SOFTWARE, "%s: no open transaction to commit",
                        s->path);
-    rc = write_history(s, command_line, e);
+    rc = io_check(s, e);
+    if (rc == 0)
+        rc = write_history(s, command_line, e);
+    if (rc == 0)
+        rc = io_check(s, e);
     if (rc)
         return rc;
     herr_t r = H5Fclose(s->new_fid);
     s->new_fid = H5I_INVALID_HID;
+    if (s->io.err)
+        return io_check(s, e);
     if (r < 0)
         return h5_fail(s, e, BF_EX_IOERR, NULL,
                        "cannot finish writing the new session file; the "
@@ -1055,6 +1089,7 @@ void ss_close(ss_file *s)
 {
     if (!s)
         return;
+    s->io.discard = 1; /* an uncommitted new file is removed: no more I/O */
     if (s->new_fid >= 0 && H5Fclose(s->new_fid) < 0)
         H5Eclear2(H5E_DEFAULT);
     if (s->tmp_path)
@@ -1492,6 +1527,8 @@ static int check_write(ss_file *s, const char *obj, int allow_group,
     if (!s->stage || s->committed || s->new_fid < 0)
         return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: not in an open write "
                        "transaction", s->path, obj ? obj : "(null)");
+    if (s->io.err)
+        return io_check(s, e);
     size_t g = strlen(s->group);
     if (!obj || strncmp(obj, s->group, g) != 0 ||
         (obj[g] != '/' && obj[g] != '\0') || (obj[g] == '\0' && !allow_group))
@@ -1611,6 +1648,11 @@ static int write_dset(ss_file *s, const char *dset, hid_t ft, hid_t mt,
     close_id(&d, H5Dclose);
     close_id(&dcpl, H5Pclose);
     close_id(&sp, H5Sclose);
+    if (s->io.err) { /* report the failed write, not HDF5's consequence */
+        if (rc)
+            bf_err_clear(e);
+        return io_check(s, e);
+    }
     return rc;
 }
 
