@@ -392,6 +392,13 @@ int cli_commit(cli_stage *st)
     cli_info(st, "wrote /%s to %s",
              st->spec->group ? st->spec->group : st->spec->stage,
              st->session_path);
+    /* damaged groups left out: said even with -q (data was dropped) */
+    for (const char *n = ss_notes(st->session); *n;) {
+        size_t k = strcspn(n, "\n");
+        fprintf(stderr, "%s: %s: %.*s\n", st->spec->stage, st->session_path,
+                (int)k, n);
+        n += k + (n[k] == '\n');
+    }
     return 0;
 }
 

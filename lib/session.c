@@ -18,6 +18,7 @@
 #include <hdf5_hl.h>
 #include <xxhash.h>
 
+#include "h5probe.h"
 #include "sfd.h"
 
 #define CHUNK_MIN_BYTES (64u << 10)   /* smaller datasets are contiguous */
@@ -25,6 +26,7 @@
 #define DEFLATE_LEVEL 4
 #define HASH_BLOCK_BYTES (1u << 20)   /* ss_hash_dataset reads this much */
 #define LOCK_POLL_NS 20000000L        /* lock retry interval: 20 ms */
+#define PROBE_TIMEOUT_S 10.0          /* per top-level group (h5probe.h) */
 
 struct ss_file {
     char *path;
@@ -39,6 +41,9 @@ struct ss_file {
     int committed;
     mode_t mode;      /* permissions for the new file */
     sfd_status io;    /* write errors of the new file (sfd.h) */
+    hp_report damage; /* damaged top-level groups of the old file */
+    char *notes;      /* ss_notes: damaged groups left out, or NULL */
+    size_t n_dropped; /* groups left out of the new file */
 };
 
 /* ---------------------------------------------------------------------- */
@@ -180,28 +185,57 @@ static int path_exists(hid_t fid, const char *path)
     return ok;
 }
 
-/* Stage whose group holds an object ("/euler/angles" -> "euler"). */
-static void first_component(const char *obj, char *out, size_t n)
+/* Top-level group holding an object ("/euler/angles" -> "euler"),
+ * malloc'd. */
+static char *top_name(const char *obj)
 {
     const char *p = obj[0] == '/' ? obj + 1 : obj;
     size_t k = strcspn(p, "/");
-    if (k >= n)
-        k = n - 1;
+    char *out = bf_malloc(k + 1);
     memcpy(out, p, k);
     out[k] = '\0';
+    return out;
 }
 
 static int missing(const ss_file *s, const char *obj, bf_err *e)
 {
-    char st[128];
     if (s->old_fid < 0)
         return bf_fail(e, BF_EX_NOINPUT,
                        "%s: %s: not found (the session is being created "
                        "by this transaction)", s->path, obj);
-    first_component(obj, st, sizeof st);
-    return bf_fail(e, BF_EX_NOINPUT,
-                   "%s: %s: no such dataset or group (written by the '%s' "
-                   "stage: run it first)", s->path, obj, st);
+    char *st = top_name(obj);
+    bf_fail(e, BF_EX_NOINPUT, "%s: %s: no such dataset or group (written "
+            "by the '%s' stage: run it first)", s->path, obj, st);
+    free(st);
+    return e->code;
+}
+
+/* What is wrong with the top-level group holding obj, or NULL. */
+static const char *damage_of(const ss_file *s, const char *obj)
+{
+    if (s->old_fid < 0 || !obj || !s->damage.n)
+        return NULL;
+    char *g = top_name(obj);
+    const char *why = hp_damage(&s->damage, g);
+    free(g);
+    return why;
+}
+
+/* BF_EX_DATAERR for obj of a damaged group, naming what rewrites it. */
+static int damaged(const ss_file *s, const char *obj, const char *why,
+                   bf_err *e)
+{
+    char *g = top_name(obj);
+    if (!strcmp(g, "xsens"))
+        bf_fail(e, BF_EX_DATAERR, "%s: %s: the group /%s is damaged (%s); "
+                "import the recording again (xsens2h5 --force)", s->path, obj,
+                g, why);
+    else
+        bf_fail(e, BF_EX_DATAERR, "%s: %s: the group /%s is damaged (%s); "
+                "run the '%s' stage again to rewrite it", s->path, obj, g,
+                why, g);
+    free(g);
+    return e->code;
 }
 
 /* A write of the new file failed (full disk, file size limit, I/O
@@ -343,6 +377,20 @@ static int open_h5(ss_file *s, int fd, const struct stat *st, bf_err *e)
         goto done;
     }
     fapl = make_fapl();
+    /* libhdf5 crashes on some damaged metadata: find the damage in a
+     * child process first, then never touch it (h5probe.h). */
+    if (hp_probe(s->path, fapl, PROBE_TIMEOUT_S, &s->damage) != 0) {
+        rc = bf_fail(e, BF_EX_IOERR, "%s: cannot start a process to check "
+                     "the file: %s", s->path, strerror(errno));
+        goto done;
+    }
+    if (s->damage.file_damaged) {
+        rc = bf_fail(e, BF_EX_DATAERR,
+                     "%s: damaged, cannot be read (%s); restore it from a "
+                     "copy, or import the recording again into a new "
+                     "session", s->path, s->damage.why);
+        goto done;
+    }
     s->old_fid = H5Fopen(s->path, H5F_ACC_RDONLY, fapl);
     if (s->old_fid < 0) {
         rc = h5_fail(s, e, BF_EX_DATAERR, NULL,
@@ -647,9 +695,15 @@ static int copy_attrs(hid_t src, hid_t dst, const char *skip)
                                  H5P_DEFAULT, H5P_DEFAULT);
         hid_t ft = H5I_INVALID_HID, mt = H5I_INVALID_HID;
         hid_t sp = H5I_INVALID_HID, da = H5I_INVALID_HID;
-        char name[256];
+        char *name = NULL;
         void *buf = NULL;
-        if (a < 0 || H5Aget_name(a, sizeof name, name) < 0) {
+        ssize_t nl = a >= 0 ? H5Aget_name(a, 0, NULL) : -1;
+        if (nl < 0) {
+            bad = 1;
+            goto next;
+        }
+        name = bf_malloc((size_t)nl + 1); /* names of any length, kept */
+        if (H5Aget_name(a, (size_t)nl + 1, name) < 0) {
             bad = 1;
             goto next;
         }
@@ -680,6 +734,7 @@ static int copy_attrs(hid_t src, hid_t dst, const char *skip)
             bad = 1;
         H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, buf);
     next:
+        free(name);
         free(buf);
         close_id(&da, H5Aclose);
         close_id(&mt, H5Tclose);
@@ -735,15 +790,21 @@ static herr_t collect_obj(hid_t o, const char *name, const H5O_info_t *info,
     return 0;
 }
 
-typedef struct scale_ctx { char name[1024]; } scale_ctx;
+typedef struct scale_ctx { char *name; } scale_ctx; /* malloc'd or NULL */
 
 static herr_t scale_name(hid_t did, unsigned dim, hid_t sid, void *data)
 {
     scale_ctx *c = data;
     (void)did;
     (void)dim;
-    if (H5Iget_name(sid, c->name, sizeof c->name) <= 0)
-        c->name[0] = '\0';
+    ssize_t n = H5Iget_name(sid, NULL, 0); /* paths of any length */
+    if (n > 0) {
+        c->name = bf_malloc((size_t)n + 1);
+        if (H5Iget_name(sid, c->name, (size_t)n + 1) <= 0) {
+            free(c->name);
+            c->name = NULL;
+        }
+    }
     return 1; /* visit one scale at a time (see reattach_scales) */
 }
 
@@ -758,17 +819,20 @@ static int reattach_scales(hid_t old_fid, hid_t new_fid, const char *path)
     for (int d = 0; d < rank && rc == 0; d++) {
         int ns = H5DSget_num_scales(so, (unsigned)d);
         for (int k = 0; k < ns && rc == 0; k++) {
-            scale_ctx c = {""};
+            scale_ctx c = {NULL};
             int idx = k;
             if (H5DSiterate_scales(so, (unsigned)d, &idx, scale_name, &c) < 0 ||
-                !c.name[0] || !path_exists(new_fid, c.name))
+                !c.name || !path_exists(new_fid, c.name)) {
+                free(c.name);
                 continue; /* scale not in the new file (stage's own group) */
+            }
             if (sn < 0)
                 sn = H5Dopen2(new_fid, path, H5P_DEFAULT);
             hid_t sc = H5Dopen2(new_fid, c.name, H5P_DEFAULT);
             if (sn < 0 || sc < 0 || H5DSattach_scale(sn, sc, (unsigned)d) < 0)
                 rc = -1;
             close_id(&sc, H5Dclose);
+            free(c.name);
         }
     }
     H5Eclear2(H5E_DEFAULT);
@@ -787,8 +851,9 @@ static int copy_tree(ss_file *s, const char *name, bf_err *e)
     int rc = 0;
     name_list objs = {0};
     hid_t ocp = H5Pcreate(H5P_OBJECT_COPY), top = H5I_INVALID_HID;
-    char path[1024], what[1100];
-    snprintf(what, sizeof what, "/%s", name);
+    size_t nw = strlen(name) + 2;
+    char *path = NULL, *what = bf_malloc(nw); /* paths of any length */
+    snprintf(what, nw, "/%s", name);
     if (ocp < 0 || H5Pset_copy_object(ocp, H5O_COPY_WITHOUT_ATTR_FLAG) < 0 ||
         H5Ocopy(s->old_fid, name, s->new_fid, name, ocp, H5P_DEFAULT) < 0) {
         rc = h5_fail(s, e, BF_EX_IOERR, what, "cannot copy into the new file");
@@ -802,10 +867,12 @@ static int copy_tree(ss_file *s, const char *name, bf_err *e)
     }
     for (int pass = 0; pass < 2 && rc == 0; pass++) {
         for (size_t i = 0; i < objs.n && rc == 0; i++) {
+            size_t np = nw + strlen(objs.v[i]) + 1;
+            path = bf_realloc(path, np);
             if (!strcmp(objs.v[i], "."))
-                snprintf(path, sizeof path, "/%s", name);
+                snprintf(path, np, "/%s", name);
             else
-                snprintf(path, sizeof path, "/%s/%s", name, objs.v[i]);
+                snprintf(path, np, "/%s/%s", name, objs.v[i]);
             if (pass == 0) {
                 hid_t a = H5Oopen(s->old_fid, path, H5P_DEFAULT);
                 hid_t b = H5Oopen(s->new_fid, path, H5P_DEFAULT);
@@ -822,14 +889,31 @@ static int copy_tree(ss_file *s, const char *name, bf_err *e)
         }
     }
 done:
+    free(path);
+    free(what);
     nl_free(&objs);
     close_id(&top, H5Oclose);
     close_id(&ocp, H5Pclose);
     return rc;
 }
 
+/* Record that damaged top-level object `name` is left out of the new
+ * file (ss_notes). */
+static void note_dropped(ss_file *s, const char *name, const char *why)
+{
+    size_t old = s->notes ? strlen(s->notes) : 0;
+    size_t add = strlen(name) * 2 + strlen(why) + 200;
+    s->notes = bf_realloc(s->notes, old + add);
+    snprintf(s->notes + old, add,
+             "%s/%s is damaged (%s): it is left out of the new file, and "
+             "the damaged file is kept beside it; run the '%s' stage to "
+             "write it again", old ? "\n" : "", name, why,
+             strcmp(name, "xsens") ? name : "xsens2h5");
+    s->n_dropped++;
+}
+
 /* Fill the new file: root attributes and every top-level link of the old
- * file except the stage's own group. */
+ * file except the stage's own group and damaged groups. */
 static int copy_session(ss_file *s, bf_err *e)
 {
     int rc = 0;
@@ -850,6 +934,11 @@ static int copy_session(ss_file *s, bf_err *e)
         const char *nm = links.v[i];
         if (!strcmp(nm, s->stage))
             continue;
+        const char *why = hp_damage(&s->damage, nm);
+        if (why) { /* cannot be copied; the stage's own rerun rewrites it */
+            note_dropped(s, nm, why);
+            continue;
+        }
         if (links.kind[i] == H5L_TYPE_HARD) {
             rc = io_check(s, e);
             if (rc == 0)
@@ -1034,6 +1123,38 @@ static int fsync_dir(const char *path)
     return r;
 }
 
+/* Before replacing a session whose damaged groups were left out: keep
+ * the old file under a new name, PATH.damaged (or .damaged.N), a hard
+ * link to its inode, so that nothing is lost that a repair tool might
+ * still read. */
+static int keep_damaged(ss_file *s, bf_err *e)
+{
+    size_t n = strlen(s->path) + 32;
+    char *p = bf_malloc(n);
+    int rc = 0;
+    for (int i = 0;; i++) {
+        if (i)
+            snprintf(p, n, "%s.damaged.%d", s->path, i);
+        else
+            snprintf(p, n, "%s.damaged", s->path);
+        if (link(s->path, p) == 0)
+            break;
+        if (errno != EEXIST || i >= 999) {
+            rc = bf_fail(e, BF_EX_CANTCREAT,
+                         "%s: cannot keep the damaged file as %s: %s; the "
+                         "session is unchanged", s->path, p, strerror(errno));
+            break;
+        }
+    }
+    if (rc == 0) {
+        size_t old = strlen(s->notes), add = strlen(p) + 64;
+        s->notes = bf_realloc(s->notes, old + add);
+        snprintf(s->notes + old, add, "\nthe damaged file is kept as %s", p);
+    }
+    free(p);
+    return rc;
+}
+
 int ss_commit(ss_file *s, const char *command_line, bf_err *e)
 {
     int rc;
@@ -1070,6 +1191,8 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
                            s->path, strerror(err));
         }
         unlink(s->tmp_path);
+    } else if (s->n_dropped && keep_damaged(s, e)) {
+        return e->code;
     } else if (rename(s->tmp_path, s->path) != 0) {
         return bf_fail(e, BF_EX_IOERR,
                        "%s: cannot replace the session file: %s; it is "
@@ -1104,6 +1227,8 @@ void ss_close(ss_file *s)
     free(s->group);
     free(s->stage);
     free(s->path);
+    free(s->notes);
+    hp_report_free(&s->damage);
     free(s);
 }
 
@@ -1112,11 +1237,23 @@ const char *ss_path(const ss_file *s)
     return s->path;
 }
 
+const char *ss_damage(const ss_file *s, const char *group)
+{
+    return hp_damage(&s->damage, group[0] == '/' ? group + 1 : group);
+}
+
+const char *ss_notes(const ss_file *s)
+{
+    return s->notes ? s->notes : "";
+}
+
 /* ---------------------------------------------------------------------- */
 /* reading                                                                  */
 
 int ss_exists(ss_file *s, const char *obj)
 {
+    if (damage_of(s, obj)) /* reading it says what is wrong */
+        return 1;
     return path_exists(s->old_fid, obj);
 }
 
@@ -1124,6 +1261,9 @@ int ss_exists(ss_file *s, const char *obj)
 static int open_dset(ss_file *s, const char *dset, hid_t *did, bf_err *e)
 {
     *did = H5I_INVALID_HID;
+    const char *why = damage_of(s, dset);
+    if (why)
+        return damaged(s, dset, why, e);
     if (!path_exists(s->old_fid, dset))
         return missing(s, dset, e);
     H5O_info_t info;
@@ -1390,9 +1530,11 @@ int ss_list_groups(ss_file *s, size_t *n, char ***names, bf_err *e)
     size_t k = 0;
     for (size_t i = 0; i < l.n && rc == 0; i++) {
         H5O_info_t info;
-        if (H5Oget_info_by_name2(s->old_fid, l.v[i], &info, H5O_INFO_BASIC,
-                                 H5P_DEFAULT) >= 0 &&
-            info.type == H5O_TYPE_GROUP)
+        if (hp_damage(&s->damage, l.v[i])) /* listed; reading it fails */
+            v[k++] = bf_strdup(l.v[i]);
+        else if (H5Oget_info_by_name2(s->old_fid, l.v[i], &info,
+                                      H5O_INFO_BASIC, H5P_DEFAULT) >= 0 &&
+                 info.type == H5O_TYPE_GROUP)
             v[k++] = bf_strdup(l.v[i]);
         H5Eclear2(H5E_DEFAULT);
     }
@@ -1420,6 +1562,9 @@ int ss_list_children(ss_file *s, const char *group, size_t *n, char ***names,
     int rc = 0;
     *n = 0;
     *names = NULL;
+    const char *why = damage_of(s, group);
+    if (why)
+        return damaged(s, group, why, e);
     if (!path_exists(s->old_fid, group))
         return missing(s, group, e);
     if (H5Oget_info_by_name2(s->old_fid, group, &info, H5O_INFO_BASIC,
@@ -1450,6 +1595,9 @@ static int open_attr(ss_file *s, const char *obj, const char *name, hid_t *a,
                      bf_err *e)
 {
     *a = H5I_INVALID_HID;
+    const char *why = damage_of(s, obj);
+    if (why)
+        return damaged(s, obj, why, e);
     if (!path_exists(s->old_fid, obj))
         return missing(s, obj, e);
     if (H5Aexists_by_name(s->old_fid, obj, name, H5P_DEFAULT) <= 0) {
@@ -2004,7 +2152,8 @@ static int same_attr_str(ss_file *s, const char *obj, const char *name,
 
 int ss_up_to_date(ss_file *s, const ss_prov *p)
 {
-    if (!s->stage || s->old_fid < 0 || !path_exists(s->old_fid, s->group))
+    if (!s->stage || s->old_fid < 0 || damage_of(s, s->group) ||
+        !path_exists(s->old_fid, s->group))
         return 0;
     hid_t g = H5Gopen2(s->old_fid, s->group, H5P_DEFAULT);
     long long complete = 0;

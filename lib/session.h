@@ -91,6 +91,27 @@ void ss_close(ss_file *s);
 /* Path the session was opened with. */
 const char *ss_path(const ss_file *s);
 
+/* Damage.  libhdf5 crashes on some damaged metadata, so before this
+ * process opens a session with HDF5, a child process reads the metadata
+ * of every top-level group (h5probe.h; call ss_open_read / ss_begin
+ * before starting threads).  Damage in the superblock, the root group or
+ * the root attributes: opening fails with BF_EX_DATAERR.  A damaged
+ * group: NULL is returned here for an intact group ("sim" or "/sim"),
+ * else what is wrong; every read of it fails with BF_EX_DATAERR naming
+ * the group and the stage that rewrites it (ss_exists says 1), and a
+ * stage's own damaged group is never up to date.  A write transaction
+ * leaves damaged groups other than its own out of the new file (their
+ * stage writes them again) and, when it commits, keeps the old file as
+ * PATH.damaged (or PATH.damaged.N: a hard link, no copy), so damage in
+ * one group never blocks the other stages and nothing readable is
+ * thrown away. */
+const char *ss_damage(const ss_file *s, const char *group);
+
+/* What the transaction has to tell the user (damaged groups left out,
+ * where the damaged file is kept), lines joined by '\n'; "" if nothing.
+ * Valid until ss_close. */
+const char *ss_notes(const ss_file *s);
+
 /* --- reading (inputs: the file as it was) --------------------------- */
 
 /* 1 if the object (group or dataset) exists, else 0. */

@@ -822,10 +822,16 @@ static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
     if (H5Oget_info2(obj, &info, H5O_INFO_NUM_ATTRS) < 0)
         return;
     for (hsize_t i = 0; i < info.num_attrs; i++) {
-        char name[256];
-        if (H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, name,
-                               sizeof name, H5P_DEFAULT) < 0)
+        ssize_t nl = H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC,
+                                        i, NULL, 0, H5P_DEFAULT);
+        if (nl < 0)
             continue;
+        char *name = bf_malloc((size_t)nl + 1); /* any length */
+        if (H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, name,
+                               (size_t)nl + 1, H5P_DEFAULT) < 0) {
+            free(name);
+            continue;
+        }
         int known = 0;
         for (size_t j = 0; j < n && !known; j++)
             known = !strcmp(decl[j].name, name);
@@ -836,6 +842,7 @@ static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
         if (!known)
             problem(c, where, "attribute '%s' is not in the schema (%s)",
                     name, file);
+        free(name);
     }
 }
 
@@ -1104,8 +1111,10 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
     c->nbinds = 0;
     H5Ovisit2(g, H5_INDEX_NAME, H5_ITER_INC, collect, &objs, H5O_INFO_BASIC);
     for (size_t i = 0; i < objs.n; i++) {
-        char path[1024], scope[512];
-        snprintf(path, sizeof path, "%s/%s", st->group, objs.name[i]);
+        char scope[512];
+        size_t np = strlen(st->group) + strlen(objs.name[i]) + 2;
+        char *path = bf_malloc(np); /* any length */
+        snprintf(path, np, "%s/%s", st->group, objs.name[i]);
         int found = 0;
         if (objs.type[i] == H5O_TYPE_DATASET) {
             hc_dset *d = NULL; /* the most specific entry matching */
@@ -1146,6 +1155,7 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
                     : objs.type[i] == H5O_TYPE_DATASET ? "dataset"
                                                         : "object",
                     st->file);
+        free(path);
     }
     objs_free(&objs);
     for (size_t j = 0; j < st->ndsets; j++)
@@ -1159,14 +1169,14 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
     H5Gclose(g);
 }
 
+/* Top-level names only: their objects are looked at once known intact
+ * (ss_damage). */
 static herr_t collect_link(hid_t g, const char *name, const H5L_info_t *li,
                            void *data)
 {
-    H5O_info_t info;
+    (void)g;
     (void)li;
-    int type = H5Oget_info_by_name2(g, name, &info, H5O_INFO_BASIC,
-                                    H5P_DEFAULT) >= 0 ? (int)info.type : -1;
-    objs_add(data, name, type);
+    objs_add(data, name, -1);
     return 0;
 }
 /* ---- --template: a small conforming session made from the schema ----- */
@@ -1415,6 +1425,13 @@ int main(int argc, char **argv)
     hid_t root = H5Gopen2(fid, "/", H5P_DEFAULT);
     check_attrs(&c, root, "/", s.file, s.root, s.nroot, NULL, 0, NULL);
     H5Literate(root, H5_INDEX_NAME, H5_ITER_INC, NULL, collect_link, &top);
+    for (size_t i = 0; i < top.n; i++) {
+        H5O_info_t info;
+        if (!ss_damage(sf, top.name[i]) &&
+            H5Oget_info_by_name2(root, top.name[i], &info, H5O_INFO_BASIC,
+                                 H5P_DEFAULT) >= 0)
+            top.type[i] = (int)info.type;
+    }
     H5Gclose(root);
     for (size_t i = 0; i < top.n; i++) {
         char g[1024];
@@ -1429,7 +1446,10 @@ int main(int argc, char **argv)
         for (size_t j = 0; j < s.nstages && !st; j++)
             if (!strcmp(s.stages[j].group, g))
                 st = &s.stages[j];
-        if (top.type[i] != H5O_TYPE_GROUP)
+        const char *why = ss_damage(sf, top.name[i]);
+        if (why)
+            problem(&c, g, "damaged, not checked (%s)", why);
+        else if (top.type[i] != H5O_TYPE_GROUP)
             problem(&c, g, "top-level object is not a stage group");
         else if (!st)
             problem(&c, g, "no schema describes this group (looked in %s)",
