@@ -45,6 +45,21 @@ int bf_context(bf_err *e, const char *fmt, ...)
     return e->code;
 }
 
+int bf_work_limit(bf_err *e, int code, double need, double limit,
+                  const char *unit, const char *hint, const char *fmt, ...)
+{
+    char pre[1024];
+    va_list ap;
+    if (need <= limit) /* false for NaN */
+        return 0;
+    va_start(ap, fmt);
+    vsnprintf(pre, sizeof pre, fmt, ap);
+    va_end(ap);
+    return bf_fail(e, code, "%s: would need %.3g %s, more than the limit of "
+                   "%.3g %s%s%s", pre, need, unit, limit, unit,
+                   hint ? "; " : "", hint ? hint : "");
+}
+
 double bf_now(void)
 {
     struct timespec ts;

@@ -56,6 +56,39 @@ void *bf_calloc(size_t n, size_t size);
 void *bf_realloc(void *p, size_t n);
 char *bf_strdup(const char *s);
 
+/* --- work limits ------------------------------------------------------
+ * Every size computed from settings (steps = duration / dt, frequencies x
+ * periods x steps per period, FFT lengths, ...) or declared by a file (a
+ * dataset's shape) is checked against these limits before anything is
+ * allocated or looped over, so that every accepted setting and every file
+ * is safe to run: an impossible request is refused, naming the keys (or
+ * the dataset) and the size it would need, instead of overflowing,
+ * exhausting memory or running for days. */
+#define BF_WORK_MAX_BYTES 4294967296.0 /* 4 GiB: one array a stage holds */
+#define BF_WORK_MAX_STEPS 1e9          /* integration steps of one run of a
+                                          stage (about an hour of CPU) */
+
+/* Check a size computed in double (so a product of settings cannot wrap;
+ * an overflow shows as +inf): 0 if need is finite and at most limit.
+ * Else records `code` (BF_EX_USAGE for settings, BF_EX_DATAERR for files)
+ * with "<prefix>: would need <need> <unit>, more than the limit of <limit>
+ * <unit>; <hint>" (prefix printf-style: location and keys, e.g.
+ * "f.yaml:3:5: sim.runs.a: duration / dt"; hint may be NULL) and returns
+ * it. */
+int bf_work_limit(bf_err *e, int code, double need, double limit,
+                  const char *unit, const char *hint, const char *fmt, ...)
+    __attribute__((format(printf, 7, 8)));
+
+/* *out = a * b; 1 (and *out = SIZE_MAX) if that overflows size_t. */
+static inline int bf_mul_overflow(size_t a, size_t b, size_t *out)
+{
+    if (__builtin_mul_overflow(a, b, out)) {
+        *out = (size_t)-1;
+        return 1;
+    }
+    return 0;
+}
+
 #define BF_PI 3.14159265358979323846
 #define BF_DEG (BF_PI / 180.0) /* multiply degrees by this to get rad */
 #define BF_LEN(a) (sizeof(a) / sizeof((a)[0]))

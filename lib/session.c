@@ -29,7 +29,8 @@
 #define PROBE_TIMEOUT_S 10.0          /* per top-level group (h5probe.h) */
 
 struct ss_file {
-    char *path;
+    char *path;       /* as given (messages) */
+    char *real;       /* the file itself: symbolic links resolved */
     char *stage;      /* NULL for a reader */
     char *group;      /* "/<stage>" */
     int lock_fd;      /* flock'd session file; -1 while creating */
@@ -139,20 +140,35 @@ static hid_t vlen_str_type(void)
     return t;
 }
 
-/* UTC time "YYYY-MM-DDTHH:MM:SSZ": now, or SOURCE_DATE_EPOCH if set. */
-static void utc_now(char buf[32])
+#define SDE_MAX 253402300799LL /* 9999-12-31T23:59:59Z */
+
+/* UTC time "YYYY-MM-DDTHH:MM:SSZ": now, or SOURCE_DATE_EPOCH if set (the
+ * reproducible-builds convention: decimal seconds since 1970-01-01 UTC).
+ * A SOURCE_DATE_EPOCH that is not such a number, or beyond year 9999, is
+ * a usage error (BF_EX_USAGE) rather than a garbage date in the file. */
+static int utc_now(char buf[32], bf_err *e)
 {
     time_t t = time(NULL);
     const char *sde = getenv("SOURCE_DATE_EPOCH");
     if (sde && *sde) {
-        char *end;
-        long long v = strtoll(sde, &end, 10);
-        if (*end == '\0' && v >= 0)
-            t = (time_t)v;
+        long long v = 0;
+        const char *p = sde;
+        for (; *p >= '0' && *p <= '9' && v <= SDE_MAX; p++)
+            v = v * 10 + (*p - '0');
+        if (*p || v > SDE_MAX)
+            return bf_fail(e, BF_EX_USAGE,
+                           "SOURCE_DATE_EPOCH='%.40s%s': expected whole "
+                           "seconds since 1970-01-01 UTC, 0 to %lld (year "
+                           "9999); fix or unset it", sde,
+                           strlen(sde) > 40 ? "..." : "", SDE_MAX);
+        t = (time_t)v;
     }
     struct tm tm;
-    gmtime_r(&t, &tm);
-    strftime(buf, 32, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    if (!gmtime_r(&t, &tm) ||
+        strftime(buf, 32, "%Y-%m-%dT%H:%M:%SZ", &tm) == 0)
+        return bf_fail(e, BF_EX_SOFTWARE, "cannot format the time %lld",
+                       (long long)t);
+    return 0;
 }
 
 static void hex16(uint64_t h, char out[17])
@@ -278,13 +294,14 @@ static int lock_until(int fd, int op, double deadline)
  * still names the locked inode (a committing writer may have renamed a new
  * file over it: then retry on the new one).  *fd = -1 and 0 returned when
  * the file does not exist. */
-static int open_locked(const char *path, int op, double wait_s, int *fd,
+static int open_locked(const ss_file *s, int op, double wait_s, int *fd,
                        struct stat *st, bf_err *e)
 {
+    const char *path = s->path;
     double deadline = bf_now() + (wait_s > 0 ? wait_s : 0);
     *fd = -1;
     for (;;) {
-        int f = open(path, O_RDONLY | O_CLOEXEC);
+        int f = open(s->real, O_RDONLY | O_CLOEXEC);
         if (f < 0) {
             if (errno == ENOENT)
                 return 0;
@@ -313,7 +330,7 @@ static int open_locked(const char *path, int op, double wait_s, int *fd,
                            strerror(r));
         }
         struct stat now;
-        if (stat(path, &now) == 0 && now.st_ino == st->st_ino &&
+        if (stat(s->real, &now) == 0 && now.st_ino == st->st_ino &&
             now.st_dev == st->st_dev) {
             *fd = f;
             return 0;
@@ -379,7 +396,7 @@ static int open_h5(ss_file *s, int fd, const struct stat *st, bf_err *e)
     fapl = make_fapl();
     /* libhdf5 crashes on some damaged metadata: find the damage in a
      * child process first, then never touch it (h5probe.h). */
-    if (hp_probe(s->path, fapl, PROBE_TIMEOUT_S, &s->damage) != 0) {
+    if (hp_probe(s->real, fapl, PROBE_TIMEOUT_S, &s->damage) != 0) {
         rc = bf_fail(e, BF_EX_IOERR, "%s: cannot start a process to check "
                      "the file: %s", s->path, strerror(errno));
         goto done;
@@ -391,7 +408,7 @@ static int open_h5(ss_file *s, int fd, const struct stat *st, bf_err *e)
                      "session", s->path, s->damage.why);
         goto done;
     }
-    s->old_fid = H5Fopen(s->path, H5F_ACC_RDONLY, fapl);
+    s->old_fid = H5Fopen(s->real, H5F_ACC_RDONLY, fapl);
     if (s->old_fid < 0) {
         rc = h5_fail(s, e, BF_EX_DATAERR, NULL,
                      "cannot be read as HDF5 (truncated or damaged?)");
@@ -424,11 +441,57 @@ static ss_file *ss_new(const char *path)
 {
     ss_file *s = bf_calloc(1, sizeof *s);
     s->path = bf_strdup(path);
+    s->real = bf_strdup(path);
     s->lock_fd = -1;
     s->tmp_fd = -1;
     s->old_fid = H5I_INVALID_HID;
     s->new_fid = H5I_INVALID_HID;
     return s;
+}
+
+/* Resolve symbolic links in the last component of the path, once: the
+ * session is the file a link points to, so that a commit replaces the
+ * target (rename in the target's directory) instead of turning the link
+ * into a regular file.  A dangling link names the file to create. */
+static int resolve_links(ss_file *s, bf_err *e)
+{
+    char *p = bf_strdup(s->path);
+    for (int hops = 0;; hops++) {
+        struct stat st;
+        if (lstat(p, &st) != 0 || !S_ISLNK(st.st_mode))
+            break; /* the file itself, or nothing yet (created there) */
+        if (hops >= 40) {
+            free(p);
+            return bf_fail(e, BF_EX_NOINPUT, "%s: too many levels of "
+                           "symbolic links", s->path);
+        }
+        size_t cap = (size_t)st.st_size + 1;
+        if (cap < 2 || cap > (1u << 16))
+            cap = 1u << 16;
+        char *t = bf_malloc(cap);
+        ssize_t k = readlink(p, t, cap - 1);
+        if (k < 0) {
+            int err = errno;
+            free(t);
+            free(p);
+            return bf_fail(e, BF_EX_NOINPUT, "%s: cannot read the symbolic "
+                           "link: %s", s->path, strerror(err));
+        }
+        t[k] = '\0';
+        if (t[0] != '/' && strchr(p, '/')) { /* relative to the link's dir */
+            size_t d = (size_t)(strrchr(p, '/') - p) + 1;
+            char *j = bf_malloc(d + (size_t)k + 1);
+            memcpy(j, p, d);
+            memcpy(j + d, t, (size_t)k + 1);
+            free(t);
+            t = j;
+        }
+        free(p);
+        p = t;
+    }
+    free(s->real);
+    s->real = p;
+    return 0;
 }
 
 int ss_open_read_wait(const char *path, double wait_s, ss_file **out,
@@ -439,7 +502,9 @@ int ss_open_read_wait(const char *path, double wait_s, ss_file **out,
     ss_file *s = ss_new(path);
     *out = NULL;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    rc = open_locked(path, LOCK_SH, wait_s, &s->lock_fd, &st, e);
+    rc = resolve_links(s, e);
+    if (rc == 0)
+        rc = open_locked(s, LOCK_SH, wait_s, &s->lock_fd, &st, e);
     if (rc == 0 && s->lock_fd < 0)
         rc = bf_fail(e, BF_EX_NOINPUT, "%s: no such session file", path);
     if (rc == 0)
@@ -525,7 +590,7 @@ static int make_temp(ss_file *s, const struct stat *st, bf_err *e)
 {
     char *dir, *base;
     int rc = 0;
-    split_path(s->path, &dir, &base);
+    split_path(s->real, &dir, &base);
     if (!s->creating)
         clean_stale(dir, base, st);
     size_t n = strlen(dir) + strlen(base) + 16;
@@ -633,8 +698,9 @@ static int get_attr_strs(hid_t a, size_t *n, char ***out)
     if (t < 0 || sp < 0 || H5Tget_class(t) != H5T_STRING)
         goto done;
     hssize_t np = H5Sget_simple_extent_npoints(sp);
-    if (np < 0)
-        goto done;
+    size_t tsz = H5Tget_size(t);
+    if (np < 0 || (double)np * (double)(tsz > 8 ? tsz : 8) > BF_WORK_MAX_BYTES)
+        goto done; /* damaged or hostile: not a string we could hold */
     size_t k = (size_t)np;
     char **v = bf_calloc(k ? k : 1, sizeof *v);
     if (H5Tis_variable_str(t) > 0) {
@@ -720,7 +786,8 @@ static int copy_attrs(hid_t src, hid_t dst, const char *skip)
             goto next;
         mt = H5Tget_native_type(ft, H5T_DIR_ASCEND);
         hssize_t np = H5Sget_simple_extent_npoints(sp);
-        if (mt < 0 || np < 0) {
+        if (mt < 0 || np < 0 ||
+            (double)np * (double)H5Tget_size(mt) > BF_WORK_MAX_BYTES) {
             bad = 1;
             goto next;
         }
@@ -1000,8 +1067,11 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
     hid_t fcpl = H5I_INVALID_HID, fapl = H5I_INVALID_HID;
     hid_t root = H5I_INVALID_HID;
     ss_file *s = ss_new(path);
+    char now[32];
     *out = NULL;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    if ((rc = utc_now(now, e))) /* a bad SOURCE_DATE_EPOCH: before work */
+        goto done;
     if (!valid_stage(stage)) {
         rc = bf_fail(e, BF_EX_SOFTWARE, "%s: invalid stage name '%s'", path,
                      stage ? stage : "(null)");
@@ -1010,7 +1080,9 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
     s->stage = bf_strdup(stage);
     s->group = bf_malloc(strlen(stage) + 2);
     sprintf(s->group, "/%s", stage);
-    rc = open_locked(path, LOCK_EX, wait_s, &s->lock_fd, &st, e);
+    rc = resolve_links(s, e);
+    if (rc == 0)
+        rc = open_locked(s, LOCK_EX, wait_s, &s->lock_fd, &st, e);
     if (rc)
         goto done;
     if (s->lock_fd < 0) {
@@ -1042,7 +1114,8 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
     if (s->creating) {
         char when[32], sw[64];
         int v = BF_SCHEMA_VERSION;
-        utc_now(when);
+        if ((rc = utc_now(when, e)))
+            goto done;
         snprintf(sw, sizeof sw, "%s %s", BF_NAME, BF_VERSION);
         root = H5Gopen2(s->new_fid, "/", H5P_DEFAULT);
         if (root < 0 ||
@@ -1073,7 +1146,8 @@ static int write_history(ss_file *s, const char *command_line, bf_err *e)
 {
     int rc = 0;
     size_t n = 0;
-    char **old = NULL, when[32];
+    char **old = NULL, when[32], *line = NULL;
+    const char **lines = NULL;
     hid_t ro = H5I_INVALID_HID, a = H5I_INVALID_HID;
     hid_t rn = H5Gopen2(s->new_fid, "/", H5P_DEFAULT);
     if (s->old_fid >= 0) {
@@ -1084,22 +1158,24 @@ static int write_history(ss_file *s, const char *command_line, bf_err *e)
             n = 0;
         H5Eclear2(H5E_DEFAULT);
     }
-    utc_now(when);
+    if ((rc = utc_now(when, e)))
+        goto done;
     const char *cl = command_line ? command_line : "";
     size_t len = strlen(when) + strlen(s->stage) + strlen(BF_VERSION) +
                  strlen(cl) + 4;
-    char *line = bf_malloc(len);
+    line = bf_malloc(len);
     snprintf(line, len, "%s %s %s %s", when, s->stage, BF_VERSION, cl);
     for (char *p = line; *p; p++)
         if (*p == '\n' || *p == '\r')
             *p = ' ';
     size_t keep = n + 1 > SS_HISTORY_MAX ? SS_HISTORY_MAX - 1 : n;
-    const char **lines = bf_calloc(keep + 1, sizeof *lines);
+    lines = bf_calloc(keep + 1, sizeof *lines);
     for (size_t i = 0; i < keep; i++)
         lines[i] = old[n - keep + i];
     lines[keep] = line;
     if (rn < 0 || put_attr_strs(rn, "history", keep + 1, lines) < 0)
         rc = h5_fail(s, e, BF_EX_IOERR, "/", "cannot write history");
+done:
     free(lines);
     free(line);
     ss_free_strings(old, n);
@@ -1129,15 +1205,15 @@ static int fsync_dir(const char *path)
  * still read. */
 static int keep_damaged(ss_file *s, bf_err *e)
 {
-    size_t n = strlen(s->path) + 32;
+    size_t n = strlen(s->real) + 32;
     char *p = bf_malloc(n);
     int rc = 0;
     for (int i = 0;; i++) {
         if (i)
-            snprintf(p, n, "%s.damaged.%d", s->path, i);
+            snprintf(p, n, "%s.damaged.%d", s->real, i);
         else
-            snprintf(p, n, "%s.damaged", s->path);
-        if (link(s->path, p) == 0)
+            snprintf(p, n, "%s.damaged", s->real);
+        if (link(s->real, p) == 0)
             break;
         if (errno != EEXIST || i >= 999) {
             rc = bf_fail(e, BF_EX_CANTCREAT,
@@ -1181,7 +1257,7 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
                        "%s: cannot sync the new session file: %s; the "
                        "session is unchanged", s->path, strerror(errno));
     if (s->creating) {
-        if (link(s->tmp_path, s->path) != 0) {
+        if (link(s->tmp_path, s->real) != 0) {
             int err = errno;
             if (err == EEXIST)
                 return bf_fail(e, BF_EX_CANTCREAT,
@@ -1193,7 +1269,7 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
         unlink(s->tmp_path);
     } else if (s->n_dropped && keep_damaged(s, e)) {
         return e->code;
-    } else if (rename(s->tmp_path, s->path) != 0) {
+    } else if (rename(s->tmp_path, s->real) != 0) {
         return bf_fail(e, BF_EX_IOERR,
                        "%s: cannot replace the session file: %s; it is "
                        "unchanged", s->path, strerror(errno));
@@ -1201,7 +1277,7 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
     free(s->tmp_path);
     s->tmp_path = NULL;
     s->committed = 1;
-    if (fsync_dir(s->path) != 0)
+    if (fsync_dir(s->real) != 0)
         return bf_fail(e, BF_EX_IOERR,
                        "%s: written, but cannot sync its directory: %s",
                        s->path, strerror(errno));
@@ -1227,6 +1303,7 @@ void ss_close(ss_file *s)
     free(s->group);
     free(s->stage);
     free(s->path);
+    free(s->real);
     free(s->notes);
     hp_report_free(&s->damage);
     free(s);
@@ -1280,7 +1357,29 @@ static int open_dset(ss_file *s, const char *dset, hid_t *did, bf_err *e)
     return 0;
 }
 
-/* Shape of an open dataset; rank > 3 is an error. */
+/* Refuse a declared extent no session dataset can have (a damaged or
+ * hostile file: 45 x 2^62 doubles) before reading or hashing it: rank
+ * dims of es-byte elements must fit BF_WORK_MAX_BYTES. */
+static int check_extent(const ss_file *s, const char *dset, int rank,
+                        const hsize_t *dims, size_t es, bf_err *e)
+{
+    char shape[256] = "";
+    double bytes = (double)es;
+    for (int i = 0; i < rank; i++) {
+        size_t k = strlen(shape);
+        snprintf(shape + k, sizeof shape - k, "%s%llu", i ? " x " : "",
+                 (unsigned long long)dims[i]);
+        bytes *= (double)dims[i];
+    }
+    return bf_work_limit(e, BF_EX_DATAERR, bytes, BF_WORK_MAX_BYTES, "bytes",
+                         "the file is damaged, or was not written by "
+                         "bodyflight", "%s: %s: declared %s%s", s->path, dset,
+                         rank ? shape : "scalar",
+                         rank ? " elements" : "");
+}
+
+/* Shape of an open dataset; rank > 3 is an error, and so is an extent
+ * larger than check_extent allows. */
 static int dset_shape(ss_file *s, hid_t did, const char *dset, int *rank,
                       hsize_t dims[3], bf_err *e)
 {
@@ -1297,7 +1396,10 @@ static int dset_shape(ss_file *s, hid_t did, const char *dset, int *rank,
     H5Sget_simple_extent_dims(sp, dims, NULL);
     close_id(&sp, H5Sclose);
     *rank = r;
-    return 0;
+    hid_t t = H5Dget_type(did);
+    size_t es = t >= 0 ? H5Tget_size(t) : 0;
+    close_id(&t, H5Tclose);
+    return check_extent(s, dset, r, dims, es > 8 ? es : 8, e);
 }
 
 static const char *class_name(H5T_class_t c)
@@ -2015,6 +2117,10 @@ int ss_hash_dataset(ss_file *s, const char *dset, uint64_t *h, bf_err *e)
         rc = h5_fail(s, e, BF_EX_DATAERR, dset, "cannot read type and shape");
         goto done;
     }
+    size_t fes = H5Tget_size(ft); /* what hashing reads: 8-byte values */
+    rc = check_extent(s, dset, rank, dims, fes > 8 ? fes : 8, e);
+    if (rc)
+        goto done;
     st = XXH3_createState();
     XXH3_64bits_reset(st);
     hash_u64(st, (uint64_t)c);

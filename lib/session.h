@@ -25,6 +25,22 @@
  * Creating a session is atomic too: the file appears (link(2)) only when
  * the creating transaction commits; a failed first stage leaves no file.
  *
+ * Full disk: the new file is written through sfd.h, a file driver that
+ * keeps write errors away from libhdf5 (which crashes on them); a full
+ * file system (ENOSPC), the file size limit (EFBIG, `ulimit -f`) or any
+ * other write error anywhere in the transaction fails it with
+ * BF_EX_IOERR and a message naming the session and the cause; the new
+ * file is removed and the session stays byte-identical.
+ *
+ * Links: a session path that is a symbolic link (or a chain of them) is
+ * resolved once, when the transaction begins: the target is locked, the
+ * new file is made in the target's directory and renamed over the
+ * target, so the link stays a link and the target gets the new content
+ * (a dangling link names the file to create).  A hard link is a second
+ * name of the same inode: the commit replaces only the name the session
+ * was opened with (rename(2) gives it a new inode); other hard links keep
+ * the old content.  Use symbolic links to give a session two names.
+ *
  * Locking: ss_begin takes an exclusive flock(2) on the session file (and
  * re-checks, after locking, that the path still names the locked inode);
  * a second writer waits up to `wait_s` seconds, then fails with a message
@@ -42,8 +58,16 @@
  * variable-length strings, one line per committed stage run, oldest first;
  * only the last SS_HISTORY_MAX lines are kept so reruns cannot grow the
  * file without bound).  With SOURCE_DATE_EPOCH set in the environment,
- * that time is used for `created` and history lines (reproducible files).
- * String attributes are scalar variable-length UTF-8 strings.
+ * that time is used for `created` and history lines (reproducible files);
+ * a value that is not whole seconds from 0 to 253402300799 (year 9999)
+ * makes ss_begin fail with BF_EX_USAGE.  String attributes are scalar
+ * variable-length UTF-8 strings; attribute names and object paths of any
+ * length are copied exactly.
+ *
+ * Declared sizes: a dataset whose declared extent exceeds
+ * BF_WORK_MAX_BYTES (bf.h; e.g. 45 x 2^62, a damaged or hostile file) is
+ * refused with BF_EX_DATAERR naming it and its shape, before anything is
+ * read, allocated or hashed.
  *
  * HDF5's automatic error printing is switched off by ss_open_read and
  * ss_begin; HDF5 errors come back as bf_err messages naming the file and
