@@ -209,13 +209,14 @@ int pca_model_read(ss_file *s, pca_model *md, bf_err *e)
     size_t r, c, n;
     int rc;
     memset(md, 0, sizeof *md);
-    if ((rc = ss_read_matrix(s, "/pca/neutral_pose", SK_NDOF, 1, &r, &c,
-                             &md->neutral, e)) ||
-        (rc = ss_read_matrix(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c, &md->pc,
-                             e)) ||
-        (rc = ss_read_matrix(s, "/pca/time", 0, 1, &n, &c, &md->time, e)) ||
-        (rc = ss_read_matrix(s, "/pca/control_signals", SK_NDOF, n, &r, &c,
-                             &md->control, e)))
+    if ((rc = ss_read_matrix_finite(s, "/pca/neutral_pose", SK_NDOF, 1, &r,
+                                    &c, &md->neutral, e)) ||
+        (rc = ss_read_matrix_finite(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c,
+                                    &md->pc, e)) ||
+        (rc = ss_read_matrix_finite(s, "/pca/time", 0, 1, &n, &c, &md->time,
+                                    e)) ||
+        (rc = ss_read_matrix_finite(s, "/pca/control_signals", SK_NDOF, n, &r,
+                                    &c, &md->control, e)))
         goto done;
     md->n = n;
     if (n < 2) {
@@ -223,20 +224,6 @@ int pca_model_read(ss_file *s, pca_model *md, bf_err *e)
                      ss_path(s), n);
         goto done;
     }
-    const struct { const char *name; const double *v; size_t len; } chk[] = {
-        {"/pca/neutral_pose", md->neutral, SK_NDOF},
-        {"/pca/pc", md->pc, SK_NDOF * SK_NDOF},
-        {"/pca/time", md->time, n},
-        {"/pca/control_signals", md->control, SK_NDOF * n},
-    };
-    for (size_t i = 0; i < BF_LEN(chk); i++)
-        for (size_t j = 0; j < chk[i].len; j++)
-            if (!isfinite(chk[i].v[j])) {
-                rc = bf_fail(e, BF_EX_DATAERR,
-                             "%s: %s: value %zu is not finite (rerun pca)",
-                             ss_path(s), chk[i].name, j);
-                goto done;
-            }
     for (size_t j = 1; j < n; j++)
         if (!(md->time[j] > md->time[j - 1])) {
             rc = bf_fail(e, BF_EX_DATAERR,

@@ -1698,9 +1698,9 @@ static int read_rows_time(ss_file *s, const char *mat, const char *tname,
                           bf_err *e)
 {
     size_t r, c, tr, tc;
-    if (ss_read_matrix(s, mat, SK_NDOF, 0, &r, &c, rows, e))
+    if (ss_read_matrix_finite(s, mat, SK_NDOF, 0, &r, &c, rows, e))
         return e->code;
-    if (ss_read_matrix(s, tname, c, 1, &tr, &tc, time, e))
+    if (ss_read_matrix_finite(s, tname, c, 1, &tr, &tc, time, e))
         return e->code;
     *n = c;
     if (c < 1)
@@ -1717,8 +1717,10 @@ int pose_env_load(ss_file *s, pose_env *env, bf_err *e)
     env->source = ss_path(s);
     if (!ss_exists(s, "/pca/pc"))
         return 0;
-    if (ss_read_matrix(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c, &pc, e) ||
-        ss_read_matrix(s, "/pca/neutral_pose", SK_NDOF, 1, &r, &c, &neu, e)) {
+    if (ss_read_matrix_finite(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c, &pc,
+                              e) ||
+        ss_read_matrix_finite(s, "/pca/neutral_pose", SK_NDOF, 1, &r, &c,
+                              &neu, e)) {
         rc = e->code;
         goto done;
     }

@@ -4,6 +4,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <math.h>
 #include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -1485,6 +1486,31 @@ int ss_read_matrix(ss_file *s, const char *dset, size_t expect_rows,
     }
     *rows = d[0];
     *cols = d[1];
+    return 0;
+}
+
+int ss_read_matrix_finite(ss_file *s, const char *dset, size_t expect_rows,
+                          size_t expect_cols, size_t *rows, size_t *cols,
+                          double **data, bf_err *e)
+{
+    int rc = ss_read_matrix(s, dset, expect_rows, expect_cols, rows, cols,
+                            data, e);
+    if (rc)
+        return rc;
+    size_t n = *rows * *cols;
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite((*data)[i])) {
+            char *st = top_name(dset);
+            bf_fail(e, BF_EX_DATAERR,
+                    "%s: %s: element (%zu, %zu) is %g: bad input (a damaged "
+                    "file, or not written by the '%s' stage); run '%s' "
+                    "again", s->path, dset, i / *cols, i % *cols, (*data)[i],
+                    st, st);
+            free(st);
+            free(*data);
+            *data = NULL;
+            return e->code;
+        }
     return 0;
 }
 

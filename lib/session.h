@@ -153,6 +153,14 @@ int ss_read_matrix(ss_file *s, const char *dset, size_t expect_rows,
                    size_t expect_cols, size_t *rows, size_t *cols,
                    double **data, bf_err *e);
 
+/* ss_read_matrix for inputs that must be finite (poses, patterns,
+ * control signals, times): a NaN or infinity anywhere is BF_EX_DATAERR
+ * naming the dataset, the element (row, column) and the stage that
+ * writes it, instead of surfacing later as a diverged simulation. */
+int ss_read_matrix_finite(ss_file *s, const char *dset, size_t expect_rows,
+                          size_t expect_cols, size_t *rows, size_t *cols,
+                          double **data, bf_err *e);
+
 /* Read a 1-D string dataset: *strs is a malloc'd array of n malloc'd
  * strings; free with ss_free_strings. */
 int ss_read_strings(ss_file *s, const char *dset, size_t *n, char ***strs,

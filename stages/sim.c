@@ -510,10 +510,10 @@ static int prepare(cli_stage *st, run *r, size_t n_runs, sig_curve **yaw)
                     goto done;
                 }
         }
-        if (ss_read_matrix(st->session, "/euler/yaw_rate", 0, 1, &rows,
-                           &cols, &yr, e) ||
-            ss_read_matrix(st->session, "/euler/time", rows, 1, &tr, &tc,
-                           &yt, e) ||
+        if (ss_read_matrix_finite(st->session, "/euler/yaw_rate", 0, 1,
+                                  &rows, &cols, &yr, e) ||
+            ss_read_matrix_finite(st->session, "/euler/time", rows, 1, &tr,
+                                  &tc, &yt, e) ||
             sig_curve_new(yt, rows, yr, 1, yaw, e))
             goto done;
     }

@@ -125,7 +125,8 @@ static int main_pose(int argc, char **argv)
         sk_pose ps;
         free(ang);
         ang = NULL;
-        if ((rc = ss_read_matrix(s, argv[k], SK_NDOF, 1, &r, &c, &ang, &e)))
+        if ((rc = ss_read_matrix_finite(s, argv[k], SK_NDOF, 1, &r, &c, &ang,
+                                        &e)))
             goto done;
         sk_forward(ang, 1.0, &ps);
         printf("%s# frame %d pose %s; display frame x right, y head, z "
@@ -161,10 +162,10 @@ int main(int argc, char **argv)
     int i = (int)pcv - 1;
     long nf = (long)frames;
     if ((rc = ss_open_read(argv[1], &s, &e)) != 0 ||
-        (rc = ss_read_matrix(s, "/pca/neutral_pose", SK_NDOF, 1, &r, &c,
-                             &neutral, &e)) != 0 ||
-        (rc = ss_read_matrix(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c, &pc,
-                             &e)) != 0)
+        (rc = ss_read_matrix_finite(s, "/pca/neutral_pose", SK_NDOF, 1, &r,
+                                    &c, &neutral, &e)) != 0 ||
+        (rc = ss_read_matrix_finite(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c,
+                                    &pc, &e)) != 0)
         goto done;
     printf("# stickfig %s: pose = N_pose + %g sin(2 pi %g t) PC%d "
            "(Eq. 4); display frame x right, y head, z back (m)\n",

@@ -382,10 +382,10 @@ static int prepare(cli_stage *st, tcase *c, size_t nc)
                     goto done;
                 }
         }
-        if (ss_read_matrix(st->session, "/euler/yaw_rate", 0, 1, &rows,
-                           &cols, &yr, e) ||
-            ss_read_matrix(st->session, "/euler/time", rows, 1, &tr, &tc,
-                           &yt, e))
+        if (ss_read_matrix_finite(st->session, "/euler/yaw_rate", 0, 1,
+                                  &rows, &cols, &yr, e) ||
+            ss_read_matrix_finite(st->session, "/euler/time", rows, 1, &tr,
+                                  &tc, &yt, e))
             goto done;
     }
     for (size_t i = 0; i < nc; i++) {
