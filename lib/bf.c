@@ -55,9 +55,9 @@ int bf_work_limit(bf_err *e, int code, double need, double limit,
     va_start(ap, fmt);
     vsnprintf(pre, sizeof pre, fmt, ap);
     va_end(ap);
-    return bf_fail(e, code, "%s: would need %.3g %s, more than the limit of "
-                   "%.3g %s%s%s", pre, need, unit, limit, unit,
-                   hint ? "; " : "", hint ? hint : "");
+    return bf_fail(e, code, "%s: would need %.3g %s (the limit is %.3g)%s%s",
+                   pre, need, unit, limit, hint ? "; " : "",
+                   hint ? hint : "");
 }
 
 double bf_now(void)

@@ -67,12 +67,14 @@ char *bf_strdup(const char *s);
 #define BF_WORK_MAX_BYTES 4294967296.0 /* 4 GiB: one array a stage holds */
 #define BF_WORK_MAX_STEPS 1e9          /* integration steps of one run of a
                                           stage (about an hour of CPU) */
+#define BF_WORK_MAX_OPS 1e11           /* multiply-adds of one inner loop
+                                          (correlations, transforms) */
 
 /* Check a size computed in double (so a product of settings cannot wrap;
  * an overflow shows as +inf): 0 if need is finite and at most limit.
  * Else records `code` (BF_EX_USAGE for settings, BF_EX_DATAERR for files)
- * with "<prefix>: would need <need> <unit>, more than the limit of <limit>
- * <unit>; <hint>" (prefix printf-style: location and keys, e.g.
+ * with "<prefix>: would need <need> <unit> (the limit is <limit>); <hint>"
+ * (prefix printf-style: location and keys, e.g.
  * "f.yaml:3:5: sim.runs.a: duration / dt"; hint may be NULL) and returns
  * it. */
 int bf_work_limit(bf_err *e, int code, double need, double limit,

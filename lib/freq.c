@@ -349,6 +349,13 @@ int fr_frequency(const fr_plant *p, double omega, const double *amps,
             imax = i;
     double T = 2 * BF_PI / omega;
     long N = o->steps_min;
+    if (p->dt_max > 0 && ceil(T / p->dt_max) > (double)o->steps_max) {
+        rc = bf_fail(e, BF_EX_USAGE, "at %g rad/s one period (%g s) at the "
+                     "plant's coarsest step %g s needs %.3g steps, more than "
+                     "steps_max = %ld", omega, T, p->dt_max,
+                     ceil(T / p->dt_max), o->steps_max);
+        goto done;
+    }
     if (p->dt_max > 0 && ceil(T / p->dt_max) > (double)N)
         N = (long)ceil(T / p->dt_max);
     fr_point coarse, fine;
@@ -814,9 +821,16 @@ int fr_multisine_run(const fr_plant *p, const double *omega, size_t n_w,
         out->omega[i] = (double)out->harmonic[i] * w0;
     ms_phases(out->harmonic, n, out->phi);
     long kmax = out->harmonic[n - 1];
-    long M = o->steps_min * kmax;
-    if (p->dt_max > 0 && ceil(T0 / p->dt_max) > (double)M)
-        M = (long)ceil(T0 / p->dt_max);
+    double Md = fmax((double)o->steps_min * (double)kmax,
+                     p->dt_max > 0 ? ceil(T0 / p->dt_max) : 0);
+    if (bf_work_limit(e, BF_EX_USAGE, 80 * Md, BF_WORK_MAX_BYTES, "bytes",
+                      "a narrower grid, or a lower resolution or steps_min",
+                      "multisine: %.3g steps per base period of %g s", Md,
+                      T0)) {
+        rc = e->code; /* out's arrays are freed by fr_multisine_free */
+        goto done;
+    }
+    long M = (long)Md;
     double dt = T0 / (double)M;
     out->dt = dt;
     unit_circle(M, &cs, &sn);
@@ -981,6 +995,10 @@ int fr_step(const fr_plant *p, double A, double ramp, double duration,
     if (!(dt > 0) || !(duration >= dt) || !isfinite(duration))
         return bf_fail(e, BF_EX_USAGE, "step response: need 0 < dt <= "
                        "duration (got dt %g, duration %g s)", dt, duration);
+    if (bf_work_limit(e, BF_EX_USAGE, 8 * (duration / dt + 1),
+                      BF_WORK_MAX_BYTES, "bytes", NULL, "step response: "
+                      "duration %g s / dt %g s", duration, dt))
+        return e->code;
     size_t n = (size_t)floor(duration / dt + 1e-9) + 1;
     double *v = bf_malloc(n * sizeof *v);
     step_in in = { A, ramp };

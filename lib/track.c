@@ -358,21 +358,20 @@ static int parse_ref_sec(cfg_sec *rs, trk_ref **out, bf_err *e)
         double a, f, ph, off;
         cfg_sec *s = cfg_sub(rs, "sine", "A sin(2 pi f t + phase) + offset "
                                          "(Eq. 12)");
-        if (cfg_double(s, "amplitude", 3.5, -INFINITY, INFINITY,
+        if (cfg_double(s, "amplitude", 3.5, -1000, 1000,
                        "amplitude (rad/s)", &a, e) ||
-            cfg_double(s, "frequency", 0.2, 0, 1e6, "frequency (Hz)", &f,
+            cfg_double(s, "frequency", 0.2, 0, 1000, "frequency (Hz)", &f,
                        e) ||
-            cfg_double(s, "phase", 0, -INFINITY, INFINITY, "phase (rad)",
-                       &ph, e) ||
-            cfg_double(s, "offset", 0, -INFINITY, INFINITY, "offset (rad/s)",
-                       &off, e))
+            cfg_double(s, "phase", 0, -1e6, 1e6, "phase (rad)", &ph, e) ||
+            cfg_double(s, "offset", 0, -1000, 1000, "offset (rad/s)", &off,
+                       e))
             return e->code;
         *out = trk_ref_sine(a, f, ph, off);
         return 0;
     }
     case 1: {
         double v;
-        if (cfg_double(rs, "constant", 0, -INFINITY, INFINITY,
+        if (cfg_double(rs, "constant", 0, -1000, 1000,
                        "constant yaw rate (rad/s)", &v, e))
             return e->code;
         *out = trk_ref_constant(v);
@@ -381,10 +380,10 @@ static int parse_ref_sec(cfg_sec *rs, trk_ref **out, bf_err *e)
     case 2: {
         double a, at, rise;
         cfg_sec *s = cfg_sub(rs, "step", "0 until `at`, then amplitude");
-        if (cfg_double(s, "amplitude", 1, -INFINITY, INFINITY,
+        if (cfg_double(s, "amplitude", 1, -1000, 1000,
                        "yaw rate after the step (rad/s)", &a, e) ||
-            cfg_double(s, "at", 0, 0, INFINITY, "step time (s)", &at, e) ||
-            cfg_double(s, "rise", 0, 0, INFINITY,
+            cfg_double(s, "at", 0, 0, 7200, "step time (s)", &at, e) ||
+            cfg_double(s, "rise", 0, 0, 7200,
                        "C1 smoothstep rise time (s); 0 = a jump", &rise, e))
             return e->code;
         *out = trk_ref_step(a, at, rise);
@@ -403,9 +402,9 @@ static int parse_ref_sec(cfg_sec *rs, trk_ref **out, bf_err *e)
                           "yaw rate on the plateau (rad/s)", &rate, e) ||
             cfg_double(s, "rise", 0.2, 0, 1e3,
                        "C1 smoothstep edge duration (s)", &rise, e) ||
-            cfg_double(s, "pause", 1, 0, 1e6, "pause between turns (s)",
+            cfg_double(s, "pause", 1, 0, 7200, "pause between turns (s)",
                        &pause, e) ||
-            cfg_double(s, "start", 0.5, 0, 1e6, "first turn starts (s)",
+            cfg_double(s, "start", 0.5, 0, 7200, "first turn starts (s)",
                        &start, e) ||
             cfg_int(s, "count", 0, 0, 1000000, "number of turns, 0 = no end",
                     &count, e) ||
@@ -435,12 +434,12 @@ static int parse_ref_sec(cfg_sec *rs, trk_ref **out, bf_err *e)
                            "mapping {start, lowpass, gain} ({} for the "
                            "defaults)", cfg_where(rs, "recorded"),
                            cfg_name(rs));
-        if (cfg_double(s, "start", 0, 0, INFINITY,
+        if (cfg_double(s, "start", 0, 0, 86400,
                        "seconds into the recording at t = 0", &start, e) ||
-            cfg_double(s, "lowpass", 2, 0, 1e6,
+            cfg_double(s, "lowpass", 2, 0, 1000,
                        "zero-phase low-pass cutoff (Hz), 0 = none", &lp,
                        e) ||
-            cfg_double(s, "gain", 1, -INFINITY, INFINITY,
+            cfg_double(s, "gain", 1, -100, 100,
                        "scale of the recorded profile", &gain, e))
             return e->code;
         *out = trk_ref_recorded(start, lp, gain);

@@ -18,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "bf.h"
 #include "body.h"
@@ -112,6 +113,12 @@ static int bad(bf_err *e, cfg_sec *s, const char *key, const char *fmt,
                    fmt ? fmt : what);
 }
 
+/* Frequencies a skydiver plant is measured at (rad/s): from a 100-minute
+ * period (far below any manoeuvre) to 1.6 kHz (far above the body's
+ * dynamics). */
+#define FR_OMEGA_MIN 1e-3
+#define FR_OMEGA_MAX 1e4
+
 static int read_grid(cfg_sec *sec, settings *S, bf_err *e)
 {
     enum cfg_kind k = cfg_kind(sec, "omega");
@@ -127,6 +134,14 @@ static int read_grid(cfg_sec *sec, settings *S, bf_err *e)
             return e->code;
         if (fr_check_grid(w, n, what, e))
             return e->code;
+        for (size_t i = 0; i < n; i++)
+            if (w[i] < FR_OMEGA_MIN || w[i] > FR_OMEGA_MAX) {
+                char msg[200];
+                snprintf(msg, sizeof msg, "frequency %zu is %g rad/s; "
+                         "frequencies must lie in [%g, %g] rad/s", i + 1,
+                         w[i], FR_OMEGA_MIN, FR_OMEGA_MAX);
+                return bad(e, sec, "omega", msg, NULL);
+            }
         S->omega = bf_malloc(n * sizeof *w);
         memcpy(S->omega, w, n * sizeof *w);
         S->n_w = n;
@@ -138,10 +153,10 @@ static int read_grid(cfg_sec *sec, settings *S, bf_err *e)
     cfg_sec *g = cfg_sub(sec, "omega", "frequency grid (rad/s): a list, or "
                          "a logarithmic grid");
     double lo, hi, pd;
-    if (cfg_double_gt(g, "min", 0.01, 0, INFINITY, "lowest frequency (rad/s)",
-                      &lo, e) ||
-        cfg_double_gt(g, "max", 100, 0, INFINITY, "highest frequency (rad/s)",
-                      &hi, e) ||
+    if (cfg_double(g, "min", 0.01, FR_OMEGA_MIN, FR_OMEGA_MAX,
+                   "lowest frequency (rad/s)", &lo, e) ||
+        cfg_double(g, "max", 100, FR_OMEGA_MIN, FR_OMEGA_MAX,
+                   "highest frequency (rad/s)", &hi, e) ||
         cfg_double_gt(g, "per_decade", 10, 0, 1000, "points per decade",
                       &pd, e))
         return e->code;
@@ -179,10 +194,10 @@ static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
     if (!has_tf && !has_pat)
         return bad(e, ps, NULL, NULL, "a plant needs 'pattern' (e.g. "
                    "{pc: 1}) or 'tf' (e.g. {num: [1], den: [1, 1]})");
-    if (cfg_double(ps, "kp", 1.0, -INFINITY, INFINITY,
+    if (cfg_double(ps, "kp", 1.0, -1e6, 1e6,
                    "proportional gain of the open loop kp x G (negative "
                    "feedback)", &p->kp, e) ||
-        cfg_double(ps, "delay", 0.0, 0, INFINITY,
+        cfg_double(ps, "delay", 0.0, 0, 100,
                    "pure delay in the open loop (s)", &p->delay, e))
         return e->code;
     if (!(p->kp != 0))
@@ -206,7 +221,7 @@ static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
                  cfg_name(t));
         if (tf_init(&p->tf, num, nn, den, nd, what, e))
             return e->code;
-        if (cfg_double(ps, "dt_max", 0.0, 0, INFINITY,
+        if (cfg_double(ps, "dt_max", 0.0, 0, 10,
                        "coarsest integration step (s); 0 = from the poles",
                        &p->dt_max, e))
             return e->code;
@@ -227,6 +242,105 @@ static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
     return 0;
 }
 
+/* Work a plant's measurement takes, against the limits of bf.h, from the
+ * settings alone (in double: a 1e-12 rad/s grid cannot wrap): the sine
+ * sweep at its first step (max(steps_min, T / dt_max) per period; the
+ * halving only refines it up to steps_max), the multisine run, the step
+ * response and the trim. */
+static int check_work(cfg_sec *sec, const settings *S, const plant *p,
+                      bf_err *e)
+{
+    double dt_max = p->dt_max;
+    if (p->is_tf && !(dt_max > 0)) {
+        fr_plant fp; /* the step the tf plant's poles need */
+        fr_plant_tf(&fp, &p->tf);
+        dt_max = fp.dt_max;
+    }
+    const char *w = cfg_where(sec, NULL), *nm = cfg_name(sec);
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    double threads = S->threads > 0 ? (double)S->threads
+                                    : (double)(ncpu > 0 ? ncpu : 1);
+    if (threads > (double)S->n_w)
+        threads = (double)S->n_w;
+    if (S->method != M_MULTISINE) {
+        double steps = 0, per_max = 0;
+        for (size_t i = 0; i < S->n_w; i++) {
+            double T = 2 * BF_PI / S->omega[i];
+            double N = fmax((double)S->o.steps_min, ceil(T / dt_max));
+            if (N > (double)S->o.steps_max)
+                return bf_fail(e, BF_EX_USAGE,
+                               "%s: %s: plant %s: at %g rad/s one period "
+                               "(%g s) at dt_max %g s needs %.3g steps, more "
+                               "than steps_max = %ld; raise omega's lowest "
+                               "frequency, dt_max or steps_max", w, nm,
+                               p->name, S->omega[i], T, dt_max, N,
+                               S->o.steps_max);
+            double lim = fmax((double)S->o.transient_max_periods,
+                              ceil(S->o.transient_max_s / T));
+            double periods = lim + S->o.periods;
+            per_max = fmax(per_max, periods);
+            /* the chosen step at every amplitude, and the halving check */
+            steps += ((double)S->n_amp + 2) * periods * N;
+        }
+        /* per worker: output, cos and sin tables of a period (at most
+         * steps_max), and one record per period */
+        double bytes = threads * (24.0 * (double)S->o.steps_max +
+                                  160.0 * per_max);
+        if (bf_work_limit(e, BF_EX_USAGE, steps, BF_WORK_MAX_STEPS,
+                          "integration steps", "fewer frequencies or "
+                          "amplitudes, fewer periods, a lower transient_max, "
+                          "or a higher lowest frequency",
+                          "%s: %s: plant %s: the sine sweep (%zu frequencies "
+                          "from %g rad/s, %zu amplitudes)", w, nm, p->name,
+                          S->n_w, S->omega[0], S->n_amp) ||
+            bf_work_limit(e, BF_EX_USAGE, bytes, BF_WORK_MAX_BYTES,
+                          "bytes", "lower steps_max, transient_max or "
+                          "threads", "%s: %s: plant %s: %g sine workers", w,
+                          nm, p->name, threads))
+            return e->code;
+    }
+    if (S->method != M_SINE) {
+        /* fr_multisine_run: tones k w0, w0 = omega_min / resolution */
+        double w0 = S->omega[0] / S->ms.resolution, T0 = 2 * BF_PI / w0;
+        double kmax = round(S->omega[S->n_w - 1] / w0);
+        double M = fmax((double)S->ms.steps_min * kmax, ceil(T0 / dt_max));
+        double periods = (double)S->ms.transient_max_periods +
+                         S->ms.periods;
+        double tones = (double)S->n_w;
+        if (bf_work_limit(e, BF_EX_USAGE, periods * M, BF_WORK_MAX_STEPS,
+                          "integration steps", "a narrower grid, or a lower "
+                          "resolution or steps_min", "%s: %s.multisine: "
+                          "plant %s: %g steps per base period", w, nm,
+                          p->name, M) ||
+            bf_work_limit(e, BF_EX_USAGE, 80 * M, BF_WORK_MAX_BYTES, "bytes",
+                          "a narrower grid, or a lower resolution or "
+                          "steps_min", "%s: %s.multisine: plant %s: %g steps "
+                          "per base period", w, nm, p->name, M) ||
+            bf_work_limit(e, BF_EX_USAGE, tones * (periods + 24) * M,
+                          BF_WORK_MAX_OPS, "multiply-adds", "fewer "
+                          "frequencies, or a narrower grid", "%s: %s."
+                          "multisine: plant %s: %g tones over %g steps", w,
+                          nm, p->name, tones, M))
+            return e->code;
+    }
+    if (S->step_on &&
+        (bf_work_limit(e, BF_EX_USAGE, S->step_T / S->step_dt,
+                       BF_WORK_MAX_STEPS, "integration steps", NULL,
+                       "%s: %s.step: duration %g s / dt %g s", w, nm,
+                       S->step_T, S->step_dt) ||
+         bf_work_limit(e, BF_EX_USAGE, 8 * (S->step_T / S->step_dt + 1),
+                       BF_WORK_MAX_BYTES, "bytes", NULL,
+                       "%s: %s.step: duration %g s / dt %g s", w, nm,
+                       S->step_T, S->step_dt)))
+        return e->code;
+    if (!p->is_tf &&
+        bf_work_limit(e, BF_EX_USAGE, S->trim / S->trim_dt, BF_WORK_MAX_STEPS,
+                      "integration steps", NULL, "%s: %s: trim %g s / "
+                      "trim_dt %g s", w, nm, S->trim, S->trim_dt))
+        return e->code;
+    return 0;
+}
+
 static int read_settings(cli_stage *st, settings *S)
 {
     bf_err *e = &st->err;
@@ -243,10 +357,11 @@ static int read_settings(cli_stage *st, settings *S)
         return bad(e, sec, "amplitudes", NULL, "give at least one amplitude "
                    "(rad)");
     for (size_t i = 0; i < S->n_amp; i++)
-        if (!isfinite(S->amps[i]) || S->amps[i] == 0) {
+        if (!isfinite(S->amps[i]) || S->amps[i] == 0 ||
+            fabs(S->amps[i]) > 10) {
             char msg[200];
             snprintf(msg, sizeof msg, "amplitude %zu is %g; amplitudes must "
-                     "be non-zero (rad)", i + 1, S->amps[i]);
+                     "be non-zero, within +-10 rad", i + 1, S->amps[i]);
             return bad(e, sec, "amplitudes", msg, NULL);
         }
     fr_opts_default(&S->o);
@@ -264,7 +379,7 @@ static int read_settings(cli_stage *st, settings *S)
         cfg_double_gt(sec, "steady_tol", 1e-4, 0, 0.1,
                       "periodic steady state: transient left in the window, "
                       "relative to the response", &S->o.steady_tol, e) ||
-        cfg_double(sec, "transient_max", 300, 0, INFINITY,
+        cfg_double(sec, "transient_max", 300, 0, 36000,
                    "give up waiting for steady state after this many "
                    "seconds (and transient_max_periods periods)",
                    &S->o.transient_max_s, e))
@@ -275,7 +390,7 @@ static int read_settings(cli_stage *st, settings *S)
     S->o.transient_max_periods = (int)v;
     if (cfg_int(sec, "steps_min", 64, 8, 1L << 20,
                 "fewest integration steps per period", &S->o.steps_min, e) ||
-        cfg_int(sec, "steps_max", 1L << 20, 16, 1L << 26,
+        cfg_int(sec, "steps_max", 1L << 20, 16, 1L << 22,
                 "most steps per period the halving may reach",
                 &S->o.steps_max, e) ||
         cfg_double_gt(sec, "halving_db", 0.05, 0, 10,
@@ -287,15 +402,15 @@ static int read_settings(cli_stage *st, settings *S)
         cfg_double(sec, "trim", 60, 0, 3600,
                    "seconds the neutral pose is held to settle (model.md "
                    "4)", &S->trim, e) ||
-        cfg_double_gt(sec, "trim_dt", 1.0 / 240, 0, 1,
-                      "integration step of the trim (s)", &S->trim_dt, e))
+        cfg_double(sec, "trim_dt", 1.0 / 240, 1e-5, 0.1,
+                   "integration step of the trim (s)", &S->trim_dt, e))
         return e->code;
     if (S->o.steps_max < 2 * S->o.steps_min)
         return bad(e, sec, "steps_max", NULL, "must be at least twice "
                    "steps_min");
     cfg_sec *ms = cfg_sub(sec, "multisine", "multisine quick look");
     fr_ms_opts_default(&S->ms);
-    if (cfg_double(ms, "amplitude", 0.3, -INFINITY, INFINITY,
+    if (cfg_double(ms, "amplitude", 0.3, -10, 10,
                    "peak of the multisine input (rad)", &S->ms.amplitude,
                    e))
         return e->code;
@@ -312,21 +427,21 @@ static int read_settings(cli_stage *st, settings *S)
     if (cfg_int(ms, "steps_min", 16, 4, 4096,
                 "steps per period of the highest tone", &S->ms.steps_min,
                 e) ||
-        cfg_double_gt(ms, "tol_db", 1.0, 0, INFINITY,
+        cfg_double_gt(ms, "tol_db", 1.0, 0, 100,
                       "report tones where it differs from the sine method "
                       "by more (dB) ...", &S->ms_tol_db, e) ||
-        cfg_double_gt(ms, "tol_deg", 10, 0, INFINITY,
+        cfg_double_gt(ms, "tol_deg", 10, 0, 360,
                       "... or by more (deg)", &S->ms_tol_deg, e))
         return e->code;
     cfg_sec *sp = cfg_sub(sec, "step", "step response (Figs. 11, 12)");
     if (cfg_bool(sp, "enabled", 1, "compute the step response", &S->step_on,
                  e) ||
-        cfg_double(sp, "amplitude", 0.1, -INFINITY, INFINITY,
+        cfg_double(sp, "amplitude", 0.1, -10, 10,
                    "step of the pattern angle (rad)", &S->step_A, e) ||
-        cfg_double_gt(sp, "duration", 20, 0, 1e5, "seconds simulated",
+        cfg_double_gt(sp, "duration", 20, 0, 7200, "seconds simulated",
                       &S->step_T, e) ||
-        cfg_double_gt(sp, "dt", 0.01, 0, 1, "integration step (s)",
-                      &S->step_dt, e) ||
+        cfg_double(sp, "dt", 0.01, 1e-5, 0.1, "integration step (s)",
+                   &S->step_dt, e) ||
         cfg_double(sp, "ramp", 0.1, 0, 100,
                    "the step rises with a cosine over this many seconds (a "
                    "pose cannot jump); 0 = ideal step", &S->step_ramp, e) ||
@@ -379,6 +494,9 @@ static int read_settings(cli_stage *st, settings *S)
         }
     }
     free(names);
+    for (size_t i = 0; i < S->n_pl; i++)
+        if (S->pl[i].selected && check_work(sec, S, &S->pl[i], e))
+            return e->code;
     return 0;
 }
 

@@ -79,6 +79,35 @@ static void run_free(run *r)
 
 /* --- settings --------------------------------------------------------- */
 
+/* Doubles stored per sample of a run (the series of write_run). */
+static double run_doubles_per_sample(const run *r)
+{
+    return 22.0 + (r->validate ? 1 : 0) +
+           (r->record_segments ? SK_NSEG * 7.0 + SK_NDOF : 0);
+}
+
+/* The run's steps (trim and flight) and memory, against the work limits
+ * of bf.h (computed in double: 1e-300 s steps cannot wrap). */
+static int check_work(const run *r, bf_err *e)
+{
+    double steps = (r->trim + r->duration) / r->dt;
+    double bytes = (r->duration / r->dt + 1) * 8 * run_doubles_per_sample(r);
+    if (bf_work_limit(e, BF_EX_USAGE, steps, BF_WORK_MAX_STEPS,
+                      "integration steps", "use a larger dt or a shorter "
+                      "duration or trim", "%s: %s: (trim %g s + duration %g "
+                      "s) / dt %g s", cfg_where(r->sec, NULL),
+                      cfg_name(r->sec), r->trim, r->duration, r->dt) ||
+        bf_work_limit(e, BF_EX_USAGE, bytes, BF_WORK_MAX_BYTES,
+                      "bytes of results", r->record_segments
+                          ? "use a larger dt, a shorter duration, or no "
+                            "record_segments"
+                          : "use a larger dt or a shorter duration",
+                      "%s: %s: duration %g s / dt %g s", cfg_where(r->sec,
+                      NULL), cfg_name(r->sec), r->duration, r->dt))
+        return e->code;
+    return 0;
+}
+
 /* Settings of one run; def_recorded is the default of its `recorded`
  * flag (1 only for the implicit run). */
 static int read_run(cfg_sec *rs, int def_recorded, run *r, bf_err *e)
@@ -91,23 +120,25 @@ static int read_run(cfg_sec *rs, int def_recorded, run *r, bf_err *e)
         cfg_bool(rs, "validate", r->recorded,
                  "report the RMS difference of simulated and measured yaw "
                  "rate (/euler/yaw_rate)", &r->validate, e) ||
-        cfg_double(rs, "duration", 0, 0, 86400,
+        cfg_double(rs, "duration", 0, 0, 7200,
                    "simulated time after the trim (s); 0 = to the end of the "
                    "recording for programs replaying recorded data, else 30",
                    &r->duration, e) ||
-        cfg_double_gt(rs, "dt", 1.0 / 240, 0, 1,
-                      "integration step (s), the Xsens rate by default",
-                      &r->dt, e) ||
+        cfg_double(rs, "dt", 1.0 / 240, 1e-5, 0.1,
+                   "integration step (s), the Xsens rate by default",
+                   &r->dt, e) ||
         cfg_double(rs, "trim", 20, 0, 3600,
                    "seconds the t = 0 pose is held to settle before the run",
                    &r->trim, e) ||
-        cfg_double(rs, "rho", 0, 0, 10,
+        cfg_double(rs, "rho", 0, 0, 2,
                    "air density override (kg/m^3); 0 = the subject file's",
                    &r->rho, e) ||
         body_momentum_override(rs, &r->momentum, e) ||
         cfg_bool(rs, "record_segments", 0,
                  "also write segment positions, orientations and joint "
                  "angles (animation)", &r->record_segments, e))
+        return e->code;
+    if (r->duration > 0 && check_work(r, e)) /* else after binding */
         return e->code;
     if (r->recorded) {
         if (cfg_kind(rs, "program") != CFG_ABSENT)
@@ -553,6 +584,25 @@ int main(int argc, char **argv)
     if (cli_open(&st, inputs, n_in) || st.up_to_date)
         goto done;
     if (prepare(&st, runs, n_runs, &yaw))
+        goto done;
+    /* every run's work, now that recorded spans are known; all runs are
+     * held in memory together */
+    double steps = 0, bytes = 0;
+    for (size_t i = 0; i < n_runs; i++) {
+        if (check_work(&runs[i], &st.err))
+            goto done;
+        steps += (runs[i].trim + runs[i].duration) / runs[i].dt;
+        bytes += (runs[i].duration / runs[i].dt + 1) * 8 *
+                 run_doubles_per_sample(&runs[i]);
+    }
+    if (bf_work_limit(&st.err, BF_EX_USAGE, steps, BF_WORK_MAX_STEPS,
+                      "integration steps", "fly fewer or shorter runs",
+                      "%s: sim.runs: %zu runs together",
+                      cfg_where(cli_section(&st), "runs"), n_runs) ||
+        bf_work_limit(&st.err, BF_EX_USAGE, bytes, BF_WORK_MAX_BYTES,
+                      "bytes of results", "fly fewer or shorter runs",
+                      "%s: sim.runs: %zu runs together",
+                      cfg_where(cli_section(&st), "runs"), n_runs))
         goto done;
     sim_job job = {&st, &body, runs, n_runs, yaw, PTHREAD_MUTEX_INITIALIZER,
                    0, 0, 0};

@@ -117,13 +117,13 @@ static int read_channel(cfg_sec *s, channel *ch, int is_tf, bf_err *e)
         has_syn = cfg_kind(s, "synergy") != CFG_ABSENT;
     cfg_sec *lim;
     ch->sec = s;
-    if (cfg_double(s, "kp", 0, -INFINITY, INFINITY,
+    if (cfg_double(s, "kp", 0, -1000, 1000,
                    "proportional gain on ref - yaw rate (rad per rad/s, "
                    "Eq. 13)", &ch->law.kp, e) ||
-        cfg_double(s, "kf", 0, -INFINITY, INFINITY,
+        cfg_double(s, "kf", 0, -1000, 1000,
                    "feed-forward gain of ref (rad per rad/s, Eq. 13)",
                    &ch->law.kf, e) ||
-        cfg_double(s, "kd", 0, -INFINITY, INFINITY,
+        cfg_double(s, "kd", 0, -1000, 1000,
                    "feed-forward gain of d ref/dt (rad per rad/s^2, Eq. 16)",
                    &ch->law.kd, e))
         return e->code;
@@ -156,7 +156,7 @@ static int read_channel(cfg_sec *s, channel *ch, int is_tf, bf_err *e)
                           "Eq. 18: |alpha| (neg.base - k neg.extra) when "
                           "alpha < 0, alpha (pos.base - k pos.extra) "
                           "otherwise");
-    if (cfg_double(sy, "k", 0.8, -INFINITY, INFINITY,
+    if (cfg_double(sy, "k", 0.8, -100, 100,
                    "weight of the extra patterns", &ch->k, e))
         return e->code;
     const char *side[2] = {"negative", "positive"};
@@ -177,6 +177,36 @@ static int read_channel(cfg_sec *s, channel *ch, int is_tf, bf_err *e)
     return 0;
 }
 
+/* The case's steps, memory and delay search against the work limits of
+ * bf.h (in double: a 1e-300 s step cannot wrap). */
+static int check_work(const tcase *c, bf_err *e)
+{
+    const trk_opts *o = &c->o;
+    double n = o->duration / o->dt + 1;
+    double per = 9 + 2.0 * (double)c->n_ch; /* doubles per sample */
+    double lags = 2 * floor(o->max_lag / o->dt) + 1;
+    double m = (o->duration - o->metrics_start) / o->dt + 1;
+    if (bf_work_limit(e, BF_EX_USAGE, (c->trim + o->duration) / o->dt,
+                      BF_WORK_MAX_STEPS, "integration steps",
+                      "use a larger dt or a shorter duration or trim",
+                      "%s: %s: (trim %g s + duration %g s) / dt %g s",
+                      cfg_where(c->sec, NULL), cfg_name(c->sec), c->trim,
+                      o->duration, o->dt) ||
+        bf_work_limit(e, BF_EX_USAGE, n * per * 8, BF_WORK_MAX_BYTES,
+                      "bytes of results", "use a larger dt or a shorter "
+                      "duration", "%s: %s: duration %g s / dt %g s with %zu "
+                      "channels", cfg_where(c->sec, NULL), cfg_name(c->sec),
+                      o->duration, o->dt, c->n_ch) ||
+        bf_work_limit(e, BF_EX_USAGE, lags * m, BF_WORK_MAX_OPS,
+                      "multiply-adds for the delay search", "use a smaller "
+                      "max_lag, a larger dt or a shorter duration",
+                      "%s: %s: max_lag %g s / dt %g s over %g s",
+                      cfg_where(c->sec, "max_lag"), cfg_name(c->sec),
+                      o->max_lag, o->dt, o->duration - o->metrics_start))
+        return e->code;
+    return 0;
+}
+
 static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
 {
     c->sec = cs;
@@ -189,24 +219,24 @@ static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
         return e->code;
     double tilt_deg;
     if (trk_ref_parse(cs, "reference", &c->ref, e) ||
-        cfg_double_gt(cs, "dt", 1.0 / 240, 0, 1,
-                      "integration and controller step (s)", &c->o.dt, e) ||
-        cfg_double(cs, "duration", 0, 0, 86400,
+        cfg_double(cs, "dt", 1.0 / 240, 1e-5, 0.1,
+                   "integration and controller step (s)", &c->o.dt, e) ||
+        cfg_double(cs, "duration", 0, 0, 7200,
                    "simulated time (s); 0 = the reference's span, or 20 s",
                    &c->o.duration, e) ||
         cfg_double(cs, "delay", 0, 0, 10,
                    "sensing/reaction delay of the fed-back yaw rate (s)",
                    &c->o.delay, e) ||
-        cfg_double(cs, "sense_lowpass", c->is_tf ? 0 : 5, 0, 1e6,
+        cfg_double(cs, "sense_lowpass", c->is_tf ? 0 : 5, 0, 1000,
                    "sensing bandwidth (Hz), first-order; 0 = none (track.h "
                    "\"Sensing\")", &c->o.sense_lowpass, e) ||
-        cfg_double_gt(cs, "max_yaw_rate", 20, 0, INFINITY,
+        cfg_double_gt(cs, "max_yaw_rate", 20, 0, 1000,
                       "divergence bound on |yaw rate| (rad/s)",
                       &c->o.max_output, e) ||
         cfg_double_gt(cs, "max_tilt", 90, 0, 180,
                       "divergence bound on the tilt from belly-to-earth "
                       "(deg)", &tilt_deg, e) ||
-        cfg_double(cs, "metrics_start", 0, 0, 86400,
+        cfg_double(cs, "metrics_start", 0, 0, 7200,
                    "metrics use t >= this (s)", &c->o.metrics_start, e) ||
         cfg_double_gt(cs, "max_lag", 2, 0, 100,
                       "tracking-delay search range (s)", &c->o.max_lag, e))
@@ -216,7 +246,7 @@ static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
         (cfg_double(cs, "trim", 20, 0, 3600,
                     "seconds the neutral pose is held to settle first",
                     &c->trim, e) ||
-         cfg_double(cs, "rho", 0, 0, 10,
+         cfg_double(cs, "rho", 0, 0, 2,
                     "air density override (kg/m^3); 0 = the subject's",
                     &c->rho, e) ||
          body_momentum_override(cs, &c->momentum, e)))
@@ -240,6 +270,8 @@ static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
             read_channel(s, &c->ch[i], c->is_tf, e))
             return e->code;
     }
+    if (c->o.duration > 0) /* else after binding: the reference's span */
+        return check_work(c, e);
     return 0;
 }
 
@@ -408,6 +440,8 @@ static int prepare(cli_stage *st, tcase *c, size_t nc)
                     cs->o.metrics_start, cs->o.duration);
             goto done;
         }
+        if (check_work(cs, e))
+            goto done;
         if (cs->is_tf)
             continue;
         if (pose_neutral_spec_bind(cs->neutral, &env, cs->neutral_q, e))
