@@ -416,10 +416,12 @@ void pca_fft(double *re, double *im, size_t n, int inverse)
     plan_free(&p);
 }
 
+/* Smallest power of 2 >= n (n <= SIZE_MAX / 2 + 1: data sizes are far
+ * below, see check_extent in session.c). */
 static size_t pow2_at_least(size_t n)
 {
     size_t p = 1;
-    while (p < n)
+    while (p < n && p <= ((size_t)-1 >> 1))
         p <<= 1;
     return p;
 }

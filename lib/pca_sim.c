@@ -87,6 +87,21 @@ int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
         return bf_fail(e, BF_EX_SOFTWARE,
                        "pca_simulate: substeps %d, threads %d, body %p",
                        o->substeps, o->threads, (const void *)o->body);
+    /* n_jobs flights over the recording, at frame interval / substeps,
+     * after the trim: against the work limits of bf.h */
+    double span = md->time[md->n - 1] - md->time[0];
+    double dt = span / (double)(md->n - 1) / o->substeps;
+    if (bf_work_limit(e, BF_EX_USAGE,
+                      (double)n_jobs * (span + o->trim_s) / dt,
+                      BF_WORK_MAX_STEPS, "integration steps", "lower "
+                      "substeps or trim, or fly fewer components",
+                      "%zu flights of %zu frames x %d substeps (+ trim %g "
+                      "s)", n_jobs, md->n, o->substeps, o->trim_s) ||
+        bf_work_limit(e, BF_EX_USAGE, 8.0 * (double)n_jobs * (double)md->n,
+                      BF_WORK_MAX_BYTES, "bytes of results", "fly fewer "
+                      "components", "%zu flights of %zu frames", n_jobs,
+                      md->n))
+        return e->code;
     for (size_t i = 0; i < n_jobs; i++)
         jobs[i].omega = bf_calloc(md->n, sizeof(double));
     runner r = {.md = md, .o = o, .jobs = jobs, .n_jobs = n_jobs};

@@ -60,6 +60,14 @@ static const char *src_name(const pose_env *env)
     return env && env->source ? env->source : "the session";
 }
 
+/* Ranges of the numbers of pose programs (design.md "Pose programs"):
+ * physically sensible, and finite so that no signal evaluates to NaN. */
+#define POSE_ANGLE_MAX 100.0   /* rad: amplitudes of pattern angles */
+#define POSE_FREQ_MAX 1000.0   /* Hz: signal frequencies, low-pass cutoffs */
+#define POSE_TIME_MAX 86400.0  /* s: times, durations, rise times */
+#define POSE_PHASE_MAX 1e6     /* rad */
+#define POSE_GAIN_MAX 1000.0   /* factors: weights, gains, scale edits */
+
 /* A required number: absent is an error naming the key. */
 static int req_double(cfg_sec *s, const char *key, double min, double max,
                       const char *doc, double *out, bf_err *e)
@@ -332,7 +340,7 @@ static int parse_edits(cfg_sec *s, const char *key, const char *unit,
             goto fail;
         ed[i].op = (enum edit_op)op;
         if (op == ED_SCALE) {
-            if (cfg_double(it, "scale", 1, -INFINITY, INFINITY,
+            if (cfg_double(it, "scale", 1, -POSE_GAIN_MAX, POSE_GAIN_MAX,
                            "multiply the value by this factor", &ed[i].value,
                            e))
                 goto fail;
@@ -657,7 +665,7 @@ static int parse_pattern_node(cfg_sec *node, int allow_switch,
                  "rescale to unit norm after edits and mask", &ps->normalize,
                  e))
         goto fail;
-    if (cfg_double(node, "weight", 1, -INFINITY, INFINITY,
+    if (cfg_double(node, "weight", 1, -POSE_GAIN_MAX, POSE_GAIN_MAX,
                    "multiply the pattern by this factor (last)", &ps->weight,
                    e))
         goto fail;
@@ -1028,7 +1036,7 @@ static int parse_recorded_opts(cfg_sec *m, double *lowpass, int *order,
                                double *start, bf_err *e)
 {
     long o;
-    if (cfg_double(m, "lowpass", 10, 0, INFINITY,
+    if (cfg_double(m, "lowpass", 10, 0, POSE_FREQ_MAX,
                    "zero-phase Butterworth cutoff (Hz) applied to the "
                    "recording before interpolation; 0 = no filter",
                    lowpass, e))
@@ -1042,7 +1050,7 @@ static int parse_recorded_opts(cfg_sec *m, double *lowpass, int *order,
         return fail_key(e, m, "order", "the Butterworth order must be 2 or "
                         "4, got 3");
     *order = (int)o;
-    if (cfg_double(m, "start", 0, 0, INFINITY,
+    if (cfg_double(m, "start", 0, 0, POSE_TIME_MAX,
                    "seconds into the recording at program time 0", start,
                    e))
         return e->code;
@@ -1057,7 +1065,7 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
     const char *key = sig_forms[ss->form];
     enum cfg_kind k = cfg_kind(node, key);
     if (ss->form == SF_CONSTANT && k == CFG_SCALAR)
-        return cfg_double(node, key, 0, -INFINITY, INFINITY,
+        return cfg_double(node, key, 0, -POSE_ANGLE_MAX, POSE_ANGLE_MAX,
                           "constant value (rad)", &ss->A, e);
     if (ss->form == SF_RECORDED && k == CFG_SCALAR) {
         long c;
@@ -1096,40 +1104,41 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
                         : ss->form == SF_CONSTANT ? "0.3 or {amplitude: 0.3}"
                         : "{amplitude: 1, ...}");
     cfg_sec *m = cfg_sub(node, key, NULL);
-    const double INF = INFINITY;
+    const double A = POSE_ANGLE_MAX, F = POSE_FREQ_MAX, T = POSE_TIME_MAX,
+                 PH = POSE_PHASE_MAX, G = POSE_GAIN_MAX;
     switch (ss->form) {
     case SF_SINE: /* Eq. 4 */
-        if (req_double(m, "amplitude", -INF, INF, "rad", &ss->A, e) ||
-            req_double_gt(m, "frequency", 0, INF, "Hz", &ss->f, e) ||
-            cfg_double(m, "phase", 0, -INF, INF, "rad", &ss->phase, e))
+        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e) ||
+            req_double_gt(m, "frequency", 0, F, "Hz", &ss->f, e) ||
+            cfg_double(m, "phase", 0, -PH, PH, "rad", &ss->phase, e))
             return e->code;
         break;
     case SF_STEP:
-        if (req_double(m, "amplitude", -INF, INF, "rad", &ss->A, e) ||
-            cfg_double(m, "at", 0, -INF, INF, "time of the step (s)",
+        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e) ||
+            cfg_double(m, "at", 0, -T, T, "time of the step (s)",
                        &ss->at, e) ||
-            cfg_double(m, "rise", 0, 0, INF,
+            cfg_double(m, "rise", 0, 0, T,
                        "rise time of a smooth (C1) step (s); 0 = ideal",
                        &ss->rise, e))
             return e->code;
         break;
     case SF_RAMP:
-        if (req_double(m, "amplitude", -INF, INF, "final value (rad)",
+        if (req_double(m, "amplitude", -A, A, "final value (rad)",
                        &ss->A, e) ||
-            cfg_double(m, "at", 0, -INF, INF, "start of the ramp (s)",
+            cfg_double(m, "at", 0, -T, T, "start of the ramp (s)",
                        &ss->at, e) ||
-            req_double_gt(m, "duration", 0, INF,
+            req_double_gt(m, "duration", 0, T,
                           "time to reach the amplitude (s)", &ss->dur, e))
             return e->code;
         break;
     case SF_SQUARE:
-        if (req_double(m, "amplitude", -INF, INF, "rad", &ss->A, e) ||
-            req_double_gt(m, "frequency", 0, INF, "Hz", &ss->f, e) ||
-            cfg_double(m, "phase", 0, -INF, INF, "rad", &ss->phase, e) ||
+        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e) ||
+            req_double_gt(m, "frequency", 0, F, "Hz", &ss->f, e) ||
+            cfg_double(m, "phase", 0, -PH, PH, "rad", &ss->phase, e) ||
             cfg_double(m, "duty", 0.5, 0, 1,
                        "fraction of each period at +amplitude", &ss->duty,
                        e) ||
-            cfg_double(m, "rise", 0, 0, INF,
+            cfg_double(m, "rise", 0, 0, T,
                        "duration of each smooth (C1) edge (s); 0 = ideal",
                        &ss->rise, e))
             return e->code;
@@ -1142,17 +1151,17 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
                             fmin(ss->duty, 1 - ss->duty) / ss->f);
         break;
     case SF_CONSTANT:
-        if (req_double(m, "amplitude", -INF, INF, "rad", &ss->A, e))
+        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e))
             return e->code;
         break;
     case SF_CHIRP: {
         static const char *const sweeps[] = {"linear", "log", NULL};
-        if (req_double(m, "amplitude", -INF, INF, "rad", &ss->A, e) ||
-            req_double(m, "f0", 0, INF, "start frequency (Hz)", &ss->f, e) ||
-            req_double(m, "f1", 0, INF, "end frequency (Hz)", &ss->f1, e) ||
-            req_double_gt(m, "duration", 0, INF, "sweep time (s)", &ss->dur,
+        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e) ||
+            req_double(m, "f0", 0, F, "start frequency (Hz)", &ss->f, e) ||
+            req_double(m, "f1", 0, F, "end frequency (Hz)", &ss->f1, e) ||
+            req_double_gt(m, "duration", 0, T, "sweep time (s)", &ss->dur,
                           e) ||
-            cfg_double(m, "phase", 0, -INF, INF, "rad", &ss->phase, e) ||
+            cfg_double(m, "phase", 0, -PH, PH, "rad", &ss->phase, e) ||
             cfg_enum(m, "sweep", sweeps, 0,
                      "frequency sweep: linear or log (exponential)",
                      &ss->log, e))
@@ -1170,7 +1179,7 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
         if (cfg_int(m, "component", 1, 1, SK_NDOF,
                     "control signal number of /pca (pairs with pc: i)", &c,
                     e) ||
-            cfg_double(m, "gain", 1, -INF, INF, "multiplies the signal",
+            cfg_double(m, "gain", 1, -G, G, "multiplies the signal",
                        &ss->gain, e) ||
             parse_recorded_opts(m, &ss->lowpass, &ss->order, &ss->start, e))
             return e->code;

@@ -59,10 +59,10 @@ static int read_settings(cli_stage *st, settings *o)
     bf_err *e = &st->err;
     cfg_sec *sec = cli_section(st);
     cfg_sec *win = cfg_sub(sec, "window", "time window analysed");
-    if (cfg_double(win, "start", 0, 0, INFINITY,
+    if (cfg_double(win, "start", 0, 0, 86400,
                    "start of the window, s after the first frame",
                    &o->start, e) ||
-        cfg_double(win, "duration", 0, 0, INFINITY,
+        cfg_double(win, "duration", 0, 0, 86400,
                    "length of the window, s (0 = to the end)", &o->duration,
                    e))
         return e->code;
@@ -103,10 +103,10 @@ static int read_settings(cli_stage *st, settings *o)
     }
 
     cfg_sec *sp = cfg_sub(sec, "spectrum", "dominant frequency and coherence");
-    if (cfg_double(sp, "min_frequency", 0.05, 0, INFINITY,
+    if (cfg_double(sp, "min_frequency", 0.05, 0, 1000,
                    "lowest frequency a dominant frequency may have, Hz "
                    "(ignores slow drift)", &o->f_min, e) ||
-        cfg_double_gt(sp, "segment", 8.0, 0, INFINITY,
+        cfg_double_gt(sp, "segment", 8.0, 0, 3600,
                       "Welch segment length for the coherence with the yaw "
                       "rate, s (rounded to a power of 2 of frames)",
                       &o->segment, e))
@@ -116,7 +116,7 @@ static int read_settings(cli_stage *st, settings *o)
                           "(Section 2.4.5)");
     if (cfg_int(sy, "components", 6, 2, M, "how many top components",
                 &o->n_synergy, e) ||
-        cfg_double(sy, "max_lag", 2.0, 0, INFINITY,
+        cfg_double(sy, "max_lag", 2.0, 0, 3600,
                    "largest lag searched, s", &o->max_lag, e))
         return e->code;
     return 0;
@@ -147,12 +147,14 @@ static int window(const settings *o, const double *t, size_t n, size_t *j0,
 }
 
 /* Power of 2 frames nearest to seconds * fs, halved until at least 3
- * segments fit; 0 if the recording is too short for a coherence. */
+ * segments fit; 0 if the recording is too short for a coherence.  The
+ * doubling stops at the recording's length: a segment longer than the
+ * recording is the recording (and L cannot overflow). */
 static size_t welch_length(double seconds, double fs, size_t n)
 {
     double want = seconds * fs;
     size_t L = 16;
-    while ((double)L * 1.41421356 < want)
+    while ((double)L * 1.41421356 < want && L <= n)
         L <<= 1;
     while (L > 16 && L > n / 2)
         L >>= 1;

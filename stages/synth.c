@@ -170,7 +170,6 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
     cfg_sec *s = cli_section(st);
     long rate;
     int rc = 0;
-    const double inf = INFINITY;
     const char *const dir_default[] = {"left", "right"};
     const char *const *dirs;
     size_t n_dirs;
@@ -178,7 +177,7 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
 
     if ((rc = cfg_int(s, "seed", 1, 0, 2147483647L, "random seed (same seed, same file)", &sy->seed, e)) ||
         (rc = cfg_double_gt(s, "duration", 120, 0, 7200, "recorded motion (s)", &sy->duration, e)) ||
-        (rc = cfg_int(s, "rate", 240, 1, 2000, "frame rate (Hz)", &rate, e)) ||
+        (rc = cfg_int(s, "rate", 240, 10, 1000, "frame rate (Hz)", &rate, e)) ||
         (rc = cfg_double(s, "trim", 20, 0, 600, "settling time before recording (s)", &sy->trim_s, e)) ||
         (rc = cfg_string(s, "label", "synthetic skydiver", "subject label in the file", &sy->label, e)))
         return rc;
@@ -204,8 +203,8 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
     sy->n_dirs = (int)n_dirs;
 
     cfg_sec *lim = cfg_sub(s, "limits", "actuation limits of every pattern (Eq. 15)");
-    if ((rc = cfg_double_gt(lim, "angle", 1.5, 0, inf, "max |pattern angle| (rad)", &lim_angle, e)) ||
-        (rc = cfg_double_gt(lim, "rate", 3.5, 0, inf, "max |pattern angle rate| (rad/s)", &lim_rate, e)))
+    if ((rc = cfg_double_gt(lim, "angle", 1.5, 0, 10, "max |pattern angle| (rad)", &lim_angle, e)) ||
+        (rc = cfg_double_gt(lim, "rate", 3.5, 0, 100, "max |pattern angle rate| (rad/s)", &lim_rate, e)))
         return rc;
 
     int n = cfg_seq_size(s, "turning", e);
@@ -219,7 +218,7 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
         turning *tu = &sy->turn[i];
         if ((rc = cfg_seq_entry(s, "turning", (size_t)i, &ts, e)) ||
             (rc = pose_parse_pattern(ts, "pattern", env, &tu->ch.pat, e)) ||
-            (rc = cfg_double_gt(ts, "weight", 1, 0, inf, "share of the turns flown with this pattern", &tu->weight, e)) ||
+            (rc = cfg_double_gt(ts, "weight", 1, 0, 1e6, "share of the turns flown with this pattern", &tu->weight, e)) ||
             (rc = cfg_double(ts, "kp", 1.0, 0, 100, "proportional gain on the yaw-rate error (per identified plant gain)", &tu->kp, e)) ||
             (rc = cfg_double(ts, "kff", 1.0, 0, 100, "feedforward of the yaw-rate reference (per identified plant gain)", &tu->kff, e)))
             return rc;
@@ -258,6 +257,14 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
                             "second-order lag (Hz), the inner proprioception loop of Fig. 2",
                             &sy->act_bw, e)))
         return rc;
+    /* channel_command's semi-implicit Euler (8 substeps per frame) is
+     * stable for 2 pi bandwidth dt / 8 < 1 */
+    if (2 * BF_PI * sy->act_bw / (8 * sy->rate) >= 1)
+        return bf_fail(e, BF_EX_USAGE, "%s: synth.bandwidth: %g Hz is too "
+                       "high for the frame rate %g Hz (the actuation lag "
+                       "needs bandwidth < %.3g Hz = 8 rate / 2 pi)",
+                       cfg_where(s, "bandwidth"), sy->act_bw, sy->rate,
+                       8 * sy->rate / (2 * BF_PI));
     index_channels(sy);
     channel *c;
     for (int i = 0; (c = all_channels(sy, i)) != NULL; i++)
