@@ -45,11 +45,30 @@ int bf_context(bf_err *e, const char *fmt, ...)
     return e->code;
 }
 
+/* BF_WORK_SCALE from the environment: 1 when unset, -1 when invalid. */
+static double work_scale(void)
+{
+    const char *v = getenv("BF_WORK_SCALE");
+    if (!v || !*v)
+        return 1;
+    char *end;
+    double x = strtod(v, &end); /* the C locale: stages never set one */
+    return *end == '\0' && x > 0 && x <= 1 ? x : -1;
+}
+
 int bf_work_limit(bf_err *e, int code, double need, double limit,
                   const char *unit, const char *hint, const char *fmt, ...)
 {
     char pre[1024];
     va_list ap;
+    if (code == BF_EX_USAGE) { /* settings: the user may lower the limit */
+        double k = work_scale();
+        if (k < 0)
+            return bf_fail(e, BF_EX_USAGE, "BF_WORK_SCALE='%.40s': expected "
+                           "a number in (0, 1], e.g. 0.01 (unset it for the "
+                           "full limits)", getenv("BF_WORK_SCALE"));
+        limit *= k;
+    }
     if (need <= limit) /* false for NaN */
         return 0;
     va_start(ap, fmt);

@@ -77,6 +77,10 @@ char *bf_strdup(const char *s);
  * (prefix printf-style: location and keys, e.g.
  * "f.yaml:3:5: sim.runs.a: duration / dt"; hint may be NULL) and returns
  * it. */
+/* For settings (code BF_EX_USAGE) the limit is multiplied by the
+ * environment variable BF_WORK_SCALE when set (0 < s <= 1: a smaller
+ * machine, or tests that try every extreme setting quickly; an invalid
+ * value is itself BF_EX_USAGE); declared file extents are not scaled. */
 int bf_work_limit(bf_err *e, int code, double need, double limit,
                   const char *unit, const char *hint, const char *fmt, ...)
     __attribute__((format(printf, 7, 8)));

@@ -1489,6 +1489,44 @@ int ss_read_matrix(ss_file *s, const char *dset, size_t expect_rows,
     return 0;
 }
 
+/* BF_EX_DATAERR (and *data freed) unless every value is finite. */
+static int require_finite(ss_file *s, const char *dset, int rank,
+                          const size_t dims[3], double **data, bf_err *e)
+{
+    size_t n = dims[0] * dims[1] * dims[2];
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite((*data)[i])) {
+            char at[96], *st = top_name(dset);
+            size_t i2 = i % dims[2], i1 = i / dims[2] % dims[1],
+                   i0 = i / dims[2] / dims[1];
+            if (rank <= 1)
+                snprintf(at, sizeof at, "%zu", i);
+            else if (rank == 2)
+                snprintf(at, sizeof at, "(%zu, %zu)", i / dims[1],
+                         i % dims[1]);
+            else
+                snprintf(at, sizeof at, "(%zu, %zu, %zu)", i0, i1, i2);
+            bf_fail(e, BF_EX_DATAERR,
+                    "%s: %s: element %s is %g: bad input (a damaged file, "
+                    "or not written by the '%s' stage); run '%s' again",
+                    s->path, dset, at, (*data)[i], st, st);
+            free(st);
+            free(*data);
+            *data = NULL;
+            return e->code;
+        }
+    return 0;
+}
+
+int ss_read_finite(ss_file *s, const char *dset, int *rank, size_t dims[3],
+                   double **data, bf_err *e)
+{
+    int rc = ss_read(s, dset, rank, dims, data, e);
+    if (rc)
+        return rc;
+    return require_finite(s, dset, *rank, dims, data, e);
+}
+
 int ss_read_matrix_finite(ss_file *s, const char *dset, size_t expect_rows,
                           size_t expect_cols, size_t *rows, size_t *cols,
                           double **data, bf_err *e)
@@ -1497,21 +1535,8 @@ int ss_read_matrix_finite(ss_file *s, const char *dset, size_t expect_rows,
                             data, e);
     if (rc)
         return rc;
-    size_t n = *rows * *cols;
-    for (size_t i = 0; i < n; i++)
-        if (!isfinite((*data)[i])) {
-            char *st = top_name(dset);
-            bf_fail(e, BF_EX_DATAERR,
-                    "%s: %s: element (%zu, %zu) is %g: bad input (a damaged "
-                    "file, or not written by the '%s' stage); run '%s' "
-                    "again", s->path, dset, i / *cols, i % *cols, (*data)[i],
-                    st, st);
-            free(st);
-            free(*data);
-            *data = NULL;
-            return e->code;
-        }
-    return 0;
+    size_t d[3] = {*rows, *cols, 1};
+    return require_finite(s, dset, 2, d, data, e);
 }
 
 /* Read every string of an open 1-D (or scalar) string dataset. */

@@ -160,6 +160,9 @@ int ss_read_matrix(ss_file *s, const char *dset, size_t expect_rows,
 int ss_read_matrix_finite(ss_file *s, const char *dset, size_t expect_rows,
                           size_t expect_cols, size_t *rows, size_t *cols,
                           double **data, bf_err *e);
+/* ss_read with the same check. */
+int ss_read_finite(ss_file *s, const char *dset, int *rank, size_t dims[3],
+                   double **data, bf_err *e);
 
 /* Read a 1-D string dataset: *strs is a malloc'd array of n malloc'd
  * strings; free with ss_free_strings. */

@@ -215,7 +215,7 @@ static int read_calib(ss_file *s, const char *type, double **out, bf_err *e)
     char path[128];
     size_t r, c;
     snprintf(path, sizeof path, "/xsens/calibration/%s/orientation", type);
-    return ss_read_matrix(s, path, SK_NXSENS, 4, &r, &c, out, e);
+    return ss_read_matrix_finite(s, path, SK_NXSENS, 4, &r, &c, out, e);
 }
 
 /* The frame times (n, s): /xsens/time, or /xsens/time_ms / 1000. */
@@ -224,10 +224,10 @@ static int read_time(cli_stage *st, const settings *set, size_t n,
 {
     size_t r, c;
     if (set->time_mode == TIME_INDEX)
-        return ss_read_matrix(st->session, "/xsens/time", n, 1, &r, &c, t,
-                              &st->err);
-    if (ss_read_matrix(st->session, "/xsens/time_ms", n, 1, &r, &c, t,
-                       &st->err))
+        return ss_read_matrix_finite(st->session, "/xsens/time", n, 1, &r,
+                                     &c, t, &st->err);
+    if (ss_read_matrix_finite(st->session, "/xsens/time_ms", n, 1, &r, &c, t,
+                              &st->err))
         return st->err.code;
     for (size_t i = 0; i < n; i++)
         (*t)[i] /= 1000;
@@ -248,7 +248,7 @@ static int mvn_check(cli_stage *st, const jt_xsens *x, const double *q,
     size_t dims[3];
     *worst = -1;
     if ((rc = ss_read_strings(s, "/xsens/joint_names", &nn, &names, e)) ||
-        (rc = ss_read(s, "/xsens/joint_angle", &rank, dims, &ja, e)))
+        (rc = ss_read_finite(s, "/xsens/joint_angle", &rank, dims, &ja, e)))
         goto done;
     if (rank != 3 || dims[0] != n || dims[1] != nn || dims[2] != 3) {
         rc = bf_fail(e, BF_EX_DATAERR,
@@ -380,7 +380,7 @@ int main(int argc, char **argv)
     bf_err *e = &st.err;
     int rank;
     size_t dims[3], n;
-    if (ss_read(s, "/xsens/orientation", &rank, dims, &q, e))
+    if (ss_read_finite(s, "/xsens/orientation", &rank, dims, &q, e))
         goto done;
     if (rank != 3 || dims[1] != SK_NXSENS || dims[2] != 4 || dims[0] < 1) {
         bf_fail(e, BF_EX_DATAERR,

@@ -297,8 +297,10 @@ int main(int argc, char **argv)
     bf_err *e = &st.err;
     size_t rows, n, nt, ny, c1;
     double t0 = bf_now();
-    if (ss_read_matrix(st.session, "/euler/angles", M, 0, &rows, &n, &angles, e) ||
-        ss_read_matrix(st.session, "/euler/time", n, 1, &nt, &c1, &time, e) ||
+    if (ss_read_matrix_finite(st.session, "/euler/angles", M, 0, &rows, &n,
+                              &angles, e) ||
+        ss_read_matrix_finite(st.session, "/euler/time", n, 1, &nt, &c1, &time,
+                              e) ||
         ss_read_matrix(st.session, "/euler/yaw_rate", n, 1, &ny, &c1, &yaw, e))
         goto done;
     for (size_t j = 1; j < n; j++)

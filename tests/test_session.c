@@ -1274,8 +1274,216 @@ static int bench(const char *path)
     return 0;
 }
 
+/* ---- fixtures for tests/hostile_test.sh -------------------------------- */
+
+/* FILE read-write with plain HDF5 (not session.c: these fixtures are
+ * what another program, or damage, could leave). */
+static hid_t raw_rw(const char *path)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t f = raw_open(path, H5F_ACC_RDWR);
+    if (f < 0)
+        fprintf(stderr, "%s: cannot open\n", path);
+    return f;
+}
+
+static herr_t first_scale(hid_t did, unsigned dim, hid_t sid, void *data)
+{
+    (void)did;
+    (void)dim;
+    *(hid_t *)data = H5Dopen2(sid, ".", H5P_DEFAULT); /* our own handle */
+    return 1;
+}
+
+/* --declare FILE DSET D0 [D1 [D2]]: replace DSET by a dataset of the same
+ * type class declaring that shape, with no data written (chunked,
+ * allocated late: the file stays small whatever it declares), keeping
+ * its units attribute. */
+static int declare_main(int argc, char **argv)
+{
+    const char *path = argv[2], *dset = argv[3];
+    int rank = argc - 4, rc = 1;
+    hsize_t dims[3], chunk[3];
+    for (int i = 0; i < rank; i++) {
+        dims[i] = strtoull(argv[4 + i], NULL, 10);
+        chunk[i] = dims[i] < 16 ? (dims[i] ? dims[i] : 1) : 16;
+    }
+    hid_t f = raw_rw(path), d = -1, t = -1, dcpl = -1, sp = -1, nd = -1;
+    char units[64] = "";
+    if (f < 0)
+        return 1;
+    d = H5Dopen2(f, dset, H5P_DEFAULT);
+    if (d < 0)
+        goto done;
+    t = H5Dget_type(d);
+    if (H5Aexists(d, "units") > 0) {
+        char *v = NULL;
+        hid_t a = H5Aopen(d, "units", H5P_DEFAULT), at = H5Aget_type(a);
+        if (H5Tis_variable_str(at) > 0 && H5Aread(a, at, &v) >= 0 && v) {
+            snprintf(units, sizeof units, "%s", v);
+            H5free_memory(v);
+        }
+        H5Tclose(at);
+        H5Aclose(a);
+    }
+    /* detach its dimension scales first, so that the scales' back
+     * references stay valid: the file is intact but for the shape */
+    hid_t osp = H5Dget_space(d);
+    int orank = H5Sget_simple_extent_ndims(osp);
+    H5Sclose(osp);
+    for (int k = 0; k < orank; k++) {
+        while (H5DSget_num_scales(d, (unsigned)k) > 0) {
+            hid_t sc = -1;
+            int idx = 0;
+            if (H5DSiterate_scales(d, (unsigned)k, &idx, first_scale, &sc) < 0 ||
+                sc < 0 || H5DSdetach_scale(d, sc, (unsigned)k) < 0) {
+                if (sc >= 0)
+                    H5Dclose(sc);
+                goto done;
+            }
+            H5Dclose(sc);
+        }
+    }
+    H5Dclose(d);
+    d = -1;
+    if (H5Ldelete(f, dset, H5P_DEFAULT) < 0)
+        goto done;
+    dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, rank, chunk);
+    H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_INCR);
+    sp = H5Screate_simple(rank, dims, NULL);
+    nd = H5Dcreate2(f, dset, t, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (nd < 0)
+        goto done;
+    if (units[0]) {
+        hid_t st = H5Tcopy(H5T_C_S1), ss = H5Screate(H5S_SCALAR);
+        H5Tset_size(st, H5T_VARIABLE);
+        const char *u = units;
+        hid_t a = H5Acreate2(nd, "units", st, ss, H5P_DEFAULT, H5P_DEFAULT);
+        H5Awrite(a, st, &u);
+        H5Aclose(a);
+        H5Sclose(ss);
+        H5Tclose(st);
+    }
+    rc = 0;
+done:
+    if (rc)
+        fprintf(stderr, "--declare %s %s: failed\n", path, dset);
+    if (nd >= 0)
+        H5Dclose(nd);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (dcpl >= 0)
+        H5Pclose(dcpl);
+    if (t >= 0)
+        H5Tclose(t);
+    H5Fclose(f);
+    return rc;
+}
+
+/* --poke FILE DSET INDEX VALUE: overwrite element INDEX (row-major) of a
+ * numeric dataset with VALUE (nan, inf, -inf or a number). */
+static int poke_main(char **argv)
+{
+    hid_t f = raw_rw(argv[2]);
+    if (f < 0)
+        return 1;
+    hid_t d = H5Dopen2(f, argv[3], H5P_DEFAULT);
+    hid_t sp = d >= 0 ? H5Dget_space(d) : -1;
+    int rc = 1;
+    hssize_t n = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    hsize_t k = strtoull(argv[4], NULL, 10);
+    if (n > 0 && (hssize_t)k < n) {
+        double *buf = malloc((size_t)n * sizeof *buf);
+        if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                    buf) >= 0) {
+            buf[k] = strtod(argv[5], NULL);
+            rc = H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL,
+                          H5P_DEFAULT, buf) < 0;
+        }
+        free(buf);
+    }
+    if (rc)
+        fprintf(stderr, "--poke %s %s %s: failed\n", argv[2], argv[3],
+                argv[4]);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (d >= 0)
+        H5Dclose(d);
+    H5Fclose(f);
+    return rc;
+}
+
+/* --user-meta FILE GROUP LEN: the metadata a user may add with h5py: on
+ * GROUP a string attribute whose name is LEN characters ('a'..'z'
+ * repeated) with value "kept", and under GROUP a chain of subgroups whose
+ * path is LEN characters long or more, ending in a 1-D dataset "leaf".
+ * Prints the attribute name and the dataset path. */
+static int user_meta_main(char **argv)
+{
+    hid_t f = raw_rw(argv[2]);
+    size_t len = strtoul(argv[4], NULL, 10);
+    int rc = 1;
+    if (f < 0 || len < 1)
+        return 1;
+    char *name = malloc(len + 1), *path = malloc(len + strlen(argv[3]) + 300);
+    for (size_t i = 0; i < len; i++)
+        name[i] = (char)('a' + i % 26);
+    name[len] = '\0';
+    hid_t g = H5Gopen2(f, argv[3], H5P_DEFAULT);
+    hid_t st = H5Tcopy(H5T_C_S1), ss = H5Screate(H5S_SCALAR);
+    H5Tset_size(st, H5T_VARIABLE);
+    const char *v = "kept";
+    hid_t a = g >= 0 ? H5Acreate2(g, name, st, ss, H5P_DEFAULT, H5P_DEFAULT)
+                     : -1;
+    if (a >= 0 && H5Awrite(a, st, &v) >= 0)
+        rc = 0;
+    if (a >= 0)
+        H5Aclose(a);
+    /* subgroups of 200-character names until the path reaches len */
+    strcpy(path, argv[3]);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    while (strlen(path) < len) {
+        size_t k = strlen(path);
+        path[k] = '/';
+        for (size_t i = 0; i < 200; i++)
+            path[k + 1 + i] = (char)('A' + i % 26);
+        path[k + 201] = '\0';
+    }
+    strcat(path, "/leaf");
+    hsize_t dim = 3;
+    double x[3] = {1, 2, 3};
+    hid_t sp = H5Screate_simple(1, &dim, NULL);
+    hid_t d = H5Dcreate2(f, path, H5T_IEEE_F64LE, sp, lcpl, H5P_DEFAULT,
+                         H5P_DEFAULT);
+    if (d < 0 || H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL,
+                          H5P_DEFAULT, x) < 0)
+        rc = 1;
+    if (rc == 0)
+        printf("%s\n%s\n", name, path);
+    if (d >= 0)
+        H5Dclose(d);
+    H5Sclose(sp);
+    H5Pclose(lcpl);
+    H5Sclose(ss);
+    H5Tclose(st);
+    if (g >= 0)
+        H5Gclose(g);
+    H5Fclose(f);
+    free(name);
+    free(path);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 5 && argc <= 7 && !strcmp(argv[1], "--declare"))
+        return declare_main(argc, argv);
+    if (argc == 6 && !strcmp(argv[1], "--poke"))
+        return poke_main(argv);
+    if (argc == 5 && !strcmp(argv[1], "--user-meta"))
+        return user_meta_main(argv);
     if (argc == 3 && !strcmp(argv[1], "bench"))
         return bench(argv[2]);
     if (argc == 5 && !strcmp(argv[1], "child"))
