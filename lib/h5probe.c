@@ -3,8 +3,9 @@
  *
  * Protocol on the pipe, child to parent: records "TAG LEN BYTES" (TAG one
  * byte, LEN 4 bytes little-endian): 'R' the root is intact, 'F' the file
- * is damaged (why), 'G' probing top-level object (name), 'O' it is
- * intact, 'D' it is damaged (why), 'E' done.  A child that dies or goes
+ * is damaged (why), 'I' the index of the next top-level object among the
+ * root's links, 'G' probing it (name), 'O' it is intact, 'D' it is
+ * damaged (why), 'E' done.  A child that dies or goes
  * silent while on a 'G' leaves that object damaged; the parent starts a
  * new child for the objects after it. */
 #include "h5probe.h"
@@ -105,7 +106,7 @@ static int probe_attrs(hid_t obj, char why[400])
 {
     H5O_info_t info;
     int rc = 0;
-    if (H5Oget_info2(obj, &info, H5O_INFO_ALL) < 0)
+    if (H5Oget_info2(obj, &info, H5O_INFO_NUM_ATTRS) < 0)
         return fail(why, "object header");
     for (hsize_t i = 0; i < info.num_attrs && rc == 0; i++) {
         hid_t a = H5Aopen_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i,
@@ -146,14 +147,16 @@ static int probe_attrs(hid_t obj, char why[400])
     return rc;
 }
 
+/* What readers do with a dataset's scales (session.c reattach_scales,
+ * h5check): dereference DIMENSION_LIST and name the scale.  (The scale
+ * itself is probed as an object of its group.) */
 static herr_t scale_visit(hid_t did, unsigned dim, hid_t sid, void *data)
 {
     char name[256], *why = data;
-    if (H5Iget_name(sid, name, sizeof name) < 0 ||
-        H5DSis_attached(did, sid, dim) < 0)
+    (void)did;
+    (void)dim;
+    if (H5Iget_name(sid, name, sizeof name) < 0)
         fail(why, "dimension scale");
-    else
-        probe_attrs(sid, why);
     return 0;
 }
 
@@ -252,7 +255,7 @@ static int probe_object(hid_t fid, const char *path, char why[400])
     H5O_info_t info;
     int rc = -1;
     hid_t o = H5Oopen(fid, path, H5P_DEFAULT);
-    if (o < 0 || H5Oget_info2(o, &info, H5O_INFO_ALL) < 0) {
+    if (o < 0 || H5Oget_info2(o, &info, H5O_INFO_BASIC | H5O_INFO_HDR) < 0) {
         fail(why, "object header");
         goto done;
     }
@@ -328,7 +331,8 @@ done:
     return rc;
 }
 
-static void child(const char *path, hid_t fapl, size_t start, int fd)
+static void child(const char *path, hid_t fapl, size_t start,
+                  const char *only, int fd)
 {
     char why[400];
     names top = {0};
@@ -348,6 +352,11 @@ static void child(const char *path, hid_t fapl, size_t start, int fd)
     }
     send_rec(fd, 'R', NULL);
     for (size_t i = start; i < top.n; i++) {
+        if (only && strcmp(only, top.v[i]))
+            continue;
+        char idx[24];
+        snprintf(idx, sizeof idx, "%zu", i);
+        send_rec(fd, 'I', idx); /* where to restart after a crash */
         send_rec(fd, 'G', top.v[i]);
         why[0] = '\0';
         if (probe_tree(fid, top.v[i], why))
@@ -400,9 +409,10 @@ static int read_full(int fd, void *buf, size_t n, double deadline)
     return 0;
 }
 
-int hp_probe(const char *path, hid_t fapl, double timeout_s, hp_report *r)
+int hp_probe(const char *path, hid_t fapl, double timeout_s,
+             const char *only, hp_report *r)
 {
-    size_t start = 0, seen = 0;
+    size_t start = 0, seen = 0; /* seen: index after the current object */
     memset(r, 0, sizeof *r);
     for (;;) {
         int pfd[2];
@@ -417,7 +427,7 @@ int hp_probe(const char *path, hid_t fapl, double timeout_s, hp_report *r)
         }
         if (pid == 0) {
             close(pfd[0]);
-            child(path, fapl, start, pfd[1]);
+            child(path, fapl, start, only, pfd[1]);
         }
         close(pfd[1]);
         char *current = NULL; /* top-level object being probed */
@@ -444,11 +454,13 @@ int hp_probe(const char *path, hid_t fapl, double timeout_s, hp_report *r)
                 snprintf(r->why, sizeof r->why, "%s", text);
                 finished = 1;
                 break;
+            case 'I':
+                seen = (size_t)strtoull(text, NULL, 10) + 1;
+                break;
             case 'G':
                 free(current);
                 current = text;
                 text = NULL;
-                seen++;
                 break;
             case 'D':
                 if (current)

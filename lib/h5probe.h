@@ -34,10 +34,13 @@ typedef struct hp_report {
 } hp_report;
 
 /* Probe `path` (opened read-only with access properties fapl) in child
- * processes; each child gets at most timeout_s seconds per top-level
- * object.  Fills *r (free with hp_report_free).  Returns 0, or -1 when no
- * child could be started (errno set; *r then reports nothing damaged). */
-int hp_probe(const char *path, hid_t fapl, double timeout_s, hp_report *r);
+ * processes: the root always, then every top-level object (only = NULL)
+ * or only the one named `only` ("" = none).  Each child gets at most
+ * timeout_s seconds per top-level object.  Fills *r (free with
+ * hp_report_free).  Returns 0, or -1 when no child could be started
+ * (errno set; *r then reports nothing damaged). */
+int hp_probe(const char *path, hid_t fapl, double timeout_s,
+             const char *only, hp_report *r);
 
 /* NULL if top-level object `name` is intact, else what is wrong. */
 const char *hp_damage(const hp_report *r, const char *name);

@@ -44,6 +44,9 @@ struct ss_file {
     mode_t mode;      /* permissions for the new file */
     sfd_status io;    /* write errors of the new file (sfd.h) */
     hp_report damage; /* damaged top-level groups of the old file */
+    int probed_all;   /* every top-level group probed (writers: at once) */
+    char **probed;    /* readers: groups probed so far (lazily) */
+    size_t n_probed;
     char *notes;      /* ss_notes: damaged groups left out, or NULL */
     size_t n_dropped; /* groups left out of the new file */
 };
@@ -227,12 +230,61 @@ static int missing(const ss_file *s, const char *obj, bf_err *e)
     return e->code;
 }
 
-/* What is wrong with the top-level group holding obj, or NULL. */
-static const char *damage_of(const ss_file *s, const char *obj)
+/* Probe top-level group g (NULL: all of them) unless done already, and
+ * add what is damaged to s->damage (h5probe.h). */
+static void probe_group(ss_file *s, const char *g)
 {
-    if (s->old_fid < 0 || !obj || !s->damage.n)
+    hp_report r;
+    if (s->probed_all)
+        return;
+    for (size_t i = 0; g && i < s->n_probed; i++)
+        if (!strcmp(s->probed[i], g))
+            return;
+    hid_t fapl = make_fapl();
+    int rc = hp_probe(s->real, fapl, PROBE_TIMEOUT_S, g, &r);
+    int err = errno;
+    close_id(&fapl, H5Pclose);
+    if (rc != 0) { /* no child: say so where the group is used */
+        char why[160];
+        snprintf(why, sizeof why, "it could not be checked: no process "
+                 "to check it (%s)", strerror(err));
+        memset(&r, 0, sizeof r);
+        if (g) {
+            r.n = 1;
+            r.names = bf_calloc(1, sizeof *r.names);
+            r.whys = bf_calloc(1, sizeof *r.whys);
+            r.names[0] = bf_strdup(g);
+            r.whys[0] = bf_strdup(why);
+        }
+    }
+    for (size_t i = 0; i < r.n; i++)
+        if (!hp_damage(&s->damage, r.names[i])) {
+            size_t k = s->damage.n++;
+            s->damage.names = bf_realloc(s->damage.names,
+                                         s->damage.n * sizeof(char *));
+            s->damage.whys = bf_realloc(s->damage.whys,
+                                        s->damage.n * sizeof(char *));
+            s->damage.names[k] = r.names[i];
+            s->damage.whys[k] = r.whys[i];
+            r.names[i] = r.whys[i] = NULL;
+        }
+    hp_report_free(&r);
+    if (!g) {
+        s->probed_all = 1;
+        return;
+    }
+    s->probed = bf_realloc(s->probed, (s->n_probed + 1) * sizeof *s->probed);
+    s->probed[s->n_probed++] = bf_strdup(g);
+}
+
+/* What is wrong with the top-level group holding obj, or NULL; the group
+ * is probed on first use. */
+static const char *damage_of(ss_file *s, const char *obj)
+{
+    if (s->old_fid < 0 || !obj)
         return NULL;
     char *g = top_name(obj);
+    probe_group(s, g);
     const char *why = hp_damage(&s->damage, g);
     free(g);
     return why;
@@ -396,12 +448,16 @@ static int open_h5(ss_file *s, int fd, const struct stat *st, bf_err *e)
     }
     fapl = make_fapl();
     /* libhdf5 crashes on some damaged metadata: find the damage in a
-     * child process first, then never touch it (h5probe.h). */
-    if (hp_probe(s->real, fapl, PROBE_TIMEOUT_S, &s->damage) != 0) {
+     * child process first, then never touch it (h5probe.h).  A writer
+     * copies every group: all are probed now; a reader probes the root
+     * now and each group when it first uses it. */
+    if (hp_probe(s->real, fapl, PROBE_TIMEOUT_S, s->stage ? NULL : "",
+                 &s->damage) != 0) {
         rc = bf_fail(e, BF_EX_IOERR, "%s: cannot start a process to check "
                      "the file: %s", s->path, strerror(errno));
         goto done;
     }
+    s->probed_all = s->stage != NULL;
     if (s->damage.file_damaged) {
         rc = bf_fail(e, BF_EX_DATAERR,
                      "%s: damaged, cannot be read (%s); restore it from a "
@@ -1307,6 +1363,7 @@ void ss_close(ss_file *s)
     free(s->real);
     free(s->notes);
     hp_report_free(&s->damage);
+    ss_free_strings(s->probed, s->n_probed);
     free(s);
 }
 
@@ -1315,9 +1372,13 @@ const char *ss_path(const ss_file *s)
     return s->path;
 }
 
-const char *ss_damage(const ss_file *s, const char *group)
+const char *ss_damage(ss_file *s, const char *group)
 {
-    return hp_damage(&s->damage, group[0] == '/' ? group + 1 : group);
+    if (s->old_fid < 0)
+        return NULL;
+    const char *g = group[0] == '/' ? group + 1 : group;
+    probe_group(s, g);
+    return hp_damage(&s->damage, g);
 }
 
 const char *ss_notes(const ss_file *s)
@@ -1673,6 +1734,7 @@ int ss_list_groups(ss_file *s, size_t *n, char ***names, bf_err *e)
     *names = NULL;
     if (s->old_fid < 0)
         return 0;
+    probe_group(s, NULL); /* every group's header is looked at below */
     hid_t root = H5Gopen2(s->old_fid, "/", H5P_DEFAULT);
     int rc = 0;
     if (root < 0 || H5Literate(root, H5_INDEX_NAME, H5_ITER_INC, NULL,

@@ -116,9 +116,12 @@ void ss_close(ss_file *s);
 const char *ss_path(const ss_file *s);
 
 /* Damage.  libhdf5 crashes on some damaged metadata, so before this
- * process opens a session with HDF5, a child process reads the metadata
- * of every top-level group (h5probe.h; call ss_open_read / ss_begin
- * before starting threads).  Damage in the superblock, the root group or
+ * process touches a part of a session with HDF5, a child process reads
+ * its metadata (h5probe.h): the root when the session is opened, every
+ * top-level group too when a transaction begins (it copies them all), and
+ * for a reader each group when it first uses it (a fork each: use a
+ * session from one thread, and open it before starting threads; the
+ * child never writes).  Damage in the superblock, the root group or
  * the root attributes: opening fails with BF_EX_DATAERR.  A damaged
  * group: NULL is returned here for an intact group ("sim" or "/sim"),
  * else what is wrong; every read of it fails with BF_EX_DATAERR naming
@@ -129,7 +132,7 @@ const char *ss_path(const ss_file *s);
  * PATH.damaged (or PATH.damaged.N: a hard link, no copy), so damage in
  * one group never blocks the other stages and nothing readable is
  * thrown away. */
-const char *ss_damage(const ss_file *s, const char *group);
+const char *ss_damage(ss_file *s, const char *group);
 
 /* What the transaction has to tell the user (damaged groups left out,
  * where the damaged file is kept), lines joined by '\n'; "" if nothing.

@@ -257,6 +257,21 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
                             "second-order lag (Hz), the inner proprioception loop of Fig. 2",
                             &sy->act_bw, e)))
         return rc;
+    /* trim, identification (3 s per channel) and the recording at the
+     * frame rate; about 2.6 KB of MVNX a frame */
+    double frames = sy->duration * sy->rate;
+    if (bf_work_limit(e, BF_EX_USAGE,
+                      (sy->trim_s + sy->duration + 3.0 * (n + 5)) * sy->rate,
+                      BF_WORK_MAX_STEPS, "integration steps", "a shorter "
+                      "duration or trim, or a lower rate", "%s: synth: "
+                      "(trim %g s + duration %g s) x rate %g Hz",
+                      cfg_where(s, NULL), sy->trim_s, sy->duration,
+                      sy->rate) ||
+        bf_work_limit(e, BF_EX_USAGE, 2600 * frames, BF_WORK_MAX_BYTES,
+                      "bytes of MVNX", "a shorter duration or a lower rate",
+                      "%s: synth: duration %g s x rate %g Hz",
+                      cfg_where(s, NULL), sy->duration, sy->rate))
+        return e->code;
     /* channel_command's semi-implicit Euler (8 substeps per frame) is
      * stable for 2 pi bandwidth dt / 8 < 1 */
     if (2 * BF_PI * sy->act_bw / (8 * sy->rate) >= 1)

@@ -52,9 +52,9 @@ t_true "no temporary file left" [ ! -s "$T/temps.txt" ]
 n65=$(awk '$2 == 65' "$T/results.txt" | wc -l)
 nok=$(awk '$2 == 0' "$T/results.txt" | wc -l)
 nkept=$(awk '$6 == 1' "$T/results.txt" | wc -l)
-t_true "some copies are refused as damaged ($n65)" [ "$n65" -gt 50 ]
-t_true "some copies still work ($nok)" [ "$nok" -gt 50 ]
-t_true "damage in another group does not block pca ($nkept kept .damaged)" [ "$nkept" -gt 5 ]
+t_true "some copies are refused as damaged ($n65)" [ "$n65" -gt $((N / 10)) ]
+t_true "some copies still work ($nok)" [ "$nok" -gt $((N / 10)) ]
+t_true "damage in another group does not block pca ($nkept kept .damaged)" [ "$nkept" -gt $((N / 100)) ]
 grep -l "damaged" "$T"/d/*.pca.log | head -n 1 > "$T/one_msg.txt"
 t_true "messages name the damaged group" [ -s "$T/one_msg.txt" ]
 [ -s "$T/crashes.txt" ] && sed 's/^/crash: /' "$T/crashes.txt" | head -n 10 >&2

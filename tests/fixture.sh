@@ -4,7 +4,8 @@
 #   fixture_session OUT [BIN]    writes OUT (about 0.3 MB): a synthetic
 #                                120-frame recording through xsens2h5,
 #                                euler, pca, similarity, dofrank, sim,
-#                                freqresp and track, run from BIN
+#                                freqresp and track (or the stages in
+#                                $FIXTURE_STAGES after xsens2h5), run from BIN
 #                                (default $BF_BIN); also writes
 #                                $T/fixture.yaml (the stages' config) and
 #                                $T/fixture.mvnx (the recording)
@@ -33,6 +34,8 @@ freqresp:
   amplitudes: [0.05]
   periods: 2
   steps_max: 256
+  transient_max: 5
+  transient_max_periods: 2
   trim: 0.2
   step: {duration: 1}
   plants:
@@ -54,7 +57,7 @@ fixture_session() {
         "$BF_TESTS/test_joints" --write-recording "$FIXTURE_MVNX" - 120 \
             >/dev/null || return 1
     "$fs_bin/xsens2h5" -q "$FIXTURE_MVNX" "$fs_out" || return 1
-    for fs_stage in euler pca similarity dofrank sim freqresp track; do
+    for fs_stage in ${FIXTURE_STAGES:-euler pca similarity dofrank sim freqresp track}; do
         "$fs_bin/$fs_stage" -q --config "$FIXTURE_CONFIG" "$fs_out" || {
             echo "fixture: $fs_stage failed" >&2
             return 1

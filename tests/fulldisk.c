@@ -8,6 +8,9 @@
  * disk: the bytes that fit are written).  fallocate / posix_fallocate are
  * refused too once the budget is spent.
  *
+ * With FULLDISK_LOG=FILE, the bytes written to regular files are
+ * appended to FILE at exit (one number a line): how much a run needs.
+ *
  * Built by tests/fulldisk_test.sh (cc -shared -fPIC); no privileges, no
  * tmpfs, so it works in every CI container.
  */
@@ -26,6 +29,7 @@
 
 static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
 static long long budget = -1; /* bytes left; -1 = not read yet */
+static long long written;     /* bytes let through */
 static int fail_errno = ENOSPC;
 
 static void init(void)
@@ -34,7 +38,7 @@ static void init(void)
         return;
     const char *a = getenv("FULLDISK_AFTER");
     const char *en = getenv("FULLDISK_ERRNO");
-    budget = a ? atoll(a) : 0;
+    budget = a ? atoll(a) : (1LL << 62);
     if (budget < 0)
         budget = 0;
     if (en && !strcmp(en, "EFBIG"))
@@ -56,6 +60,7 @@ static size_t take(int fd, size_t n)
     init();
     size_t k = (long long)n <= budget ? n : (size_t)budget;
     budget -= (long long)k;
+    written += (long long)k;
     pthread_mutex_unlock(&lock);
     return k;
 }
@@ -109,10 +114,12 @@ ssize_t writev(int fd, const struct iovec *iov, int cnt)
         pthread_mutex_lock(&lock);
         init();
         int ok = (long long)n <= budget;
-        if (ok)
+        if (ok) {
             budget -= (long long)n;
-        else
+            written += (long long)n;
+        } else {
             budget = 0;
+        }
         pthread_mutex_unlock(&lock);
         if (!ok) {
             errno = fail_errno;
@@ -147,4 +154,22 @@ int posix_fallocate(int fd, off_t off, off_t len)
     if (counted(fd) && spent())
         return fail_errno;
     return real_posix_fallocate(fd, off, len);
+}
+
+/* FULLDISK_LOG: report the bytes written (appended; O_APPEND writes of a
+ * few bytes are atomic, so concurrent processes do not mix lines). */
+__attribute__((destructor)) static void report(void)
+{
+    const char *log = getenv("FULLDISK_LOG");
+    if (!log)
+        return;
+    int fd = open(log, O_WRONLY | O_APPEND | O_CREAT, 0644);
+    if (fd < 0)
+        return;
+    char line[32];
+    int k = snprintf(line, sizeof line, "%lld\n", written);
+    REAL(write);
+    if (k > 0 && real_write(fd, line, (size_t)k) != k)
+        k = -1;
+    close(fd);
 }

@@ -21,21 +21,23 @@ t_ok "fixture session" fixture_session "$T/s.h5"
 t_ok "build the interposer" "$CC" -shared -fPIC -O2 -o "$FD" tests/fulldisk.c -ldl
 # the interposer must really fill the disk here
 echo 0123456789abcdefghij > "$T/probe.src"
-FULLDISK_AFTER=8 LD_PRELOAD=$FD cp "$T/probe.src" "$T/probe.dst" 2> "$T/probe.err"
+FULLDISK_AFTER=8 LD_PRELOAD=$FD dd if="$T/probe.src" of="$T/probe.dst" bs=64 2> "$T/probe.err"
 t_grep "the interposer fails writes with ENOSPC" "No space left on device" "$T/probe.err"
 t_true "... after exactly the budget" [ "$(wc -c < "$T/probe.dst")" = 8 ]
 
-cat > "$T/synth.yaml" <<'YAML'
+cat > "$T/synth.yaml" <<YAML
 synth:
   duration: 2
-  trim: 0.2
   turns: {time: 1.0}
+  neutral: {from: box, edits: [{dof: "*Knee.phi", add: 25}]}
   turning:
-    - pattern: {dofs: {RightShoulder.theta: 20, LeftShoulder.theta: -20}, normalize: true}
+    - pattern: {file: $(pwd)/configs/patterns/published.yaml, name: instructor.PC1, normalize: true}
 YAML
 
-# run_stage STAGE WORKDIR: the stage's command line on WORKDIR/s.h5
+# run_stage STAGE WORKDIR: the stage's command line on WORKDIR/s.h5 (a
+# creating stage's output removed first)
 run_stage() {
+    rm -f "$2/new.h5" "$2/rec.mvnx"
     case $1 in
         xsens2h5) "$BF_BIN/xsens2h5" -q "$FIXTURE_MVNX" "$2/new.h5" ;;
         synth) "$BF_BIN/synth" -q --config "$T/synth.yaml" "$2/rec.mvnx" ;;
@@ -61,14 +63,30 @@ check() {
 
 for st in xsens2h5 euler pca similarity dofrank sim freqresp track synth; do
     d=$T/$st; rm -rf "$d"; mkdir -p "$d"; cp "$T/s.h5" "$d/s.h5"
-    # bytes the stage writes on a disk with room (counted by the
-    # interposer's own accounting: a huge budget, then what was written)
-    run_stage "$st" "$d" > "$d/ok.log" 2>&1 || { cp "$d/ok.log" "$T_LOG"; t_failmsg "$st with room"; continue; }
-    case $st in
-        xsens2h5) size=$(wc -c < "$d/new.h5"); rm -f "$d/new.h5" ;;
-        synth) size=$(wc -c < "$d/rec.mvnx"); rm -f "$d/rec.mvnx" ;;
-        *) size=$(wc -c < "$d/s.h5"); cp "$T/s.h5" "$d/s.h5" ;;
+    # the bytes the stage writes on a disk with room (the interposer's
+    # own count, no budget)
+    rm -f "$d/written"
+    FULLDISK_LOG=$d/written LD_PRELOAD=$FD run_stage "$st" "$d" > "$d/ok.log" 2>&1 ||
+        { cp "$d/ok.log" "$T_LOG"; t_failmsg "$st with room"; continue; }
+    size=$(sort -n "$d/written" | tail -n 1)
+    case $st in # the size of the file it makes
+        xsens2h5) fsize=$(wc -c < "$d/new.h5") ;;
+        synth) fsize=$(wc -c < "$d/rec.mvnx") ;;
+        *) fsize=$(wc -c < "$d/s.h5") ;;
     esac
+    cp "$T/s.h5" "$d/s.h5"
+    if [ "$st" = synth ]; then
+        # stdio (the MVNX writer) writes through glibc's internal write,
+        # which no LD_PRELOAD sees: the levels come from the file size
+        # limit instead (EFBIG, the same class)
+        for level in 1 25 50 75 99; do
+            blocks=$((fsize * level / 100 / 512))
+            { (ulimit -f "$blocks"; run_stage "$st" "$d"); echo $? > "$d/rc"; } 2>&1 | cat > "$d/log"
+            check "$st" "$d" "$(cat "$d/rc")" "$d/log" "ulimit -f $blocks ($level % of $fsize bytes)" "File too large"
+        done
+        continue
+    fi
+    t_true "$st writes something ($size bytes)" [ "${size:-0}" -gt 4096 ]
     for level in 0 4096 25 50 75 99; do
         case $level in 0|4096) budget=$level ;; *) budget=$((size * level / 100)) ;; esac
         FULLDISK_AFTER=$budget LD_PRELOAD=$FD run_stage "$st" "$d" > "$d/log" 2>&1
@@ -76,8 +94,9 @@ for st in xsens2h5 euler pca similarity dofrank sim freqresp track synth; do
     done
     # the file size limit (512-byte blocks): EFBIG, not SIGXFSZ
     # (the limit on the stage only: its messages go through a pipe, and
-    # the exit status to a file written without the limit)
-    for blocks in 0 $((size / 1024)); do
+    # the exit status to a file written without the limit): none, and
+    # half the file it makes
+    for blocks in 0 $((fsize / 1024)); do
         { (ulimit -f "$blocks"; run_stage "$st" "$d"); echo $? > "$d/rc"; } 2>&1 | cat > "$d/log"
         check "$st" "$d" "$(cat "$d/rc")" "$d/log" "ulimit -f $blocks" "File too large"
     done

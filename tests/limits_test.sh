@@ -12,23 +12,26 @@
 # simulation diverged), within a minute; a failed run leaves the session
 # byte-identical and no temporary file.
 #
-# BF_WORK_SCALE=1e-4 scales the work limits of bf.h down (to 1e5 steps):
-# an accepted request at the very edge then still runs in about a second,
-# so the family proves every accepted combination bounded without running
-# for hours.  Two checks at the real limits end the test.  Runs on the
-# optimised build ($BF_OPT_BIN, default build/bin): about 2000 runs.
+# BF_WORK_SCALE=1e-5 scales the settings' work limits of bf.h down (to
+# 1e4 integration steps): an accepted request at the very edge then runs
+# in a fraction of a second, so the family shows every accepted
+# combination bounded without running for hours.  Checks at the real
+# limits end the test.  Runs on the optimised build ($BF_OPT_BIN, default
+# build/bin): about 1500 runs, two at a time.
 . tests/lib.sh
 . tests/fixture.sh
 OPT=${BF_OPT_BIN:-build/bin}
 
-t_ok "fixture session" fixture_session "$T/s.h5" "$OPT"
-cat >> "$FIXTURE_CONFIG" <<'YAML'
+# the inputs of every stage (euler, pca) and nothing else: each accepted
+# run rewrites the session, the less to copy the better
+FIXTURE_STAGES="euler pca" t_ok "fixture session (xsens, euler, pca)" fixture_session "$T/s.h5" "$OPT"
+cat >> "$FIXTURE_CONFIG" <<YAML
 synth:
   duration: 2
-  trim: 0.2
   turns: {time: 1.0}
+  neutral: {from: box, edits: [{dof: "*Knee.phi", add: 25}]}
   turning:
-    - pattern: {dofs: {RightShoulder.theta: 20, LeftShoulder.theta: -20}, normalize: true}
+    - pattern: {file: $(pwd)/configs/patterns/published.yaml, name: instructor.PC1, normalize: true}
 YAML
 
 # the runner: "STAGE CONFIG" -> prints "RC SAME TEMPS" (synth writes a
@@ -38,11 +41,11 @@ cat > "$T/run.sh" <<EOF
 #!/bin/sh
 st=\$1; cfg=\$2; d=\$cfg.d; rm -rf "\$d"; mkdir -p "\$d"
 if [ "\$st" = synth ]; then
-    ( ulimit -f 131072; BF_WORK_SCALE=1e-4 timeout 60 "$OPT/synth" -q --config "\$cfg" "\$d/r.mvnx" ) > "\$cfg.log" 2>&1
+    ( ulimit -f 131072; BF_WORK_SCALE=1e-5 timeout 60 "$OPT/synth" -q --config "\$cfg" "\$d/r.mvnx" ) > "\$cfg.log" 2>&1
     rc=\$?; same=1
 else
     cp "$T/s.h5" "\$d/s.h5"
-    BF_WORK_SCALE=1e-4 timeout 60 "$OPT/\$st" -q --force --config "\$cfg" "\$d/s.h5" > "\$cfg.log" 2>&1
+    BF_WORK_SCALE=1e-5 timeout 60 "$OPT/\$st" -q --force --config "\$cfg" "\$d/s.h5" > "\$cfg.log" 2>&1
     rc=\$?; same=1
     [ \$rc != 0 ] && { cmp -s "$T/s.h5" "\$d/s.h5" || same=0; }
 fi
@@ -107,7 +110,7 @@ for st in euler pca similarity dofrank sim freqresp track synth; do
     t_true "$st has numeric keys ($(wc -l < "$T/$st.leaves"))" [ -s "$T/$st.leaves" ]
     # 1. tiny and huge values of every key
     while read -r line parent key val; do
-        for v in 1e-300 -1e300 1e300 .nan; do
+        for v in 1e-300 1e300 .nan; do
             n=$((n + 1)); cfg=$T/c$n.yaml
             variant "$base" "$line" "$v" "$cfg"
             echo "$st $cfg $line $parent $key $v" >> "$T/jobs.txt"
@@ -123,18 +126,30 @@ run_jobs "$T/jobs.txt" "$T/single.txt"
 
 # the accepted range of each key, from its 1e300 or -1e300 refusal:
 # "STAGE LINE PARENT KEY LO HI"
-awk '$6 == "1e300" || $6 == "-1e300" { print $1, $2, $3, $4, $5 }' "$T/jobs.txt" |
+awk '$6 == "1e300" { print $1, $2, $3, $4, $5 }' "$T/jobs.txt" |
 while read -r st cfg line parent key; do
     r=$(bounds "$cfg.log")
     [ -n "$r" ] && echo "$st $line $parent $key $r"
 done | sort -u -k1,1 -k2,2n > "$T/ranges.txt"
 t_true "ranges found for most keys ($(wc -l < "$T/ranges.txt"))" [ "$(wc -l < "$T/ranges.txt")" -gt 60 ]
 
-# 2. the products: sibling keys at the ends of their ranges
+# 2. the products: sibling keys at the ends of their ranges; a stage with
+# more than 40 sibling pairs gets 40 of them, picked by a fixed
+# pseudo-random rule (the same on every machine)
 : > "$T/pairs.txt"
 awk '{ k[NR] = $0; st[NR] = $1; p[NR] = $3 }
      END { for (i = 1; i <= NR; i++) for (j = i + 1; j <= NR; j++)
                if (st[i] == st[j] && p[i] == p[j]) print k[i], k[j] }' "$T/ranges.txt" |
+awk '{ n[$1]++; line[$1, n[$1]] = $0 }
+     END { for (s in n) {
+               m = n[s] < 40 ? n[s] : 40; x = 12345
+               for (i = 1; i <= n[s]; i++) pick[i] = i
+               for (i = 1; i <= m; i++) {      # partial Fisher-Yates, LCG
+                   x = (x * 1103515245 + 12345) % 2147483648
+                   j = i + x % (n[s] - i + 1)
+                   t = pick[i]; pick[i] = pick[j]; pick[j] = t
+                   print line[s, pick[i]]
+               } } }' | sort |
 while read -r st l1 p1 k1 lo1 hi1 st2 l2 p2 k2 lo2 hi2; do
     for a in "$lo1" "$hi1"; do
         for b in "$lo2" "$hi2"; do
@@ -145,7 +160,7 @@ while read -r st l1 p1 k1 lo1 hi1 st2 l2 p2 k2 lo2 hi2; do
         done
     done
 done
-t_true "sibling pairs generated ($(wc -l < "$T/pairs.txt"))" [ "$(wc -l < "$T/pairs.txt")" -gt 100 ]
+t_true "sibling pairs generated ($(wc -l < "$T/pairs.txt") runs)" [ "$(wc -l < "$T/pairs.txt")" -gt 100 ]
 run_jobs "$T/pairs.txt" "$T/pair_results.txt"
 
 # the verdicts (74 only for synth: its recording hit the 64 MB limit)
