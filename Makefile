@@ -13,6 +13,7 @@
 #   tests/test_*.c     one unit-test program each (tests/harness.h)
 #   tests/*.sh         stage and end-to-end tests (tests/lib.sh)
 
+.DEFAULT_GOAL := all
 PREFIX  ?= /usr/local
 NPROC   := $(shell nproc 2>/dev/null || echo 2)
 CC      ?= cc

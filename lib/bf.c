@@ -1,11 +1,15 @@
 /* bf.c - error reports and checked allocation (see bf.h). */
 #include "bf.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 void bf_err_clear(bf_err *e)
 {
@@ -43,6 +47,72 @@ int bf_context(bf_err *e, const char *fmt, ...)
     memcpy(e->msg + np, old, no < room ? no : room);
     e->msg[np + (no < room ? no : room)] = '\0';
     return e->code;
+}
+
+int bf_name_ok(const char *name)
+{
+    size_t n = 0;
+    if (!name)
+        return 0;
+    for (const char *c = name; *c; c++, n++) {
+        int alnum = (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') ||
+                    (*c >= '0' && *c <= '9');
+        if (!alnum && (n == 0 || !strchr("_.+-", *c)))
+            return 0;
+    }
+    return n >= 1 && n <= BF_NAME_MAX;
+}
+
+int bf_open_regular(const char *path, const char *what, int *fd, bf_err *e)
+{
+    struct stat st;
+    *fd = -1;
+    int f = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (f < 0)
+        return bf_fail(e, errno == ENOENT ? BF_EX_NOINPUT
+                          : errno == EISDIR ? BF_EX_USAGE : BF_EX_IOERR,
+                       "%s '%s': cannot open: %s", what, path,
+                       strerror(errno));
+    if (fstat(f, &st) != 0) {
+        int err = errno;
+        close(f);
+        return bf_fail(e, BF_EX_IOERR, "%s '%s': %s", what, path,
+                       strerror(err));
+    }
+    if (!S_ISREG(st.st_mode)) {
+        close(f);
+        return bf_fail(e, BF_EX_USAGE, "%s '%s' is %s, not a regular file",
+                       what, path,
+                       S_ISDIR(st.st_mode)    ? "a directory"
+                       : S_ISFIFO(st.st_mode) ? "a FIFO (named pipe)"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                                              : "a device");
+    }
+    int fl = fcntl(f, F_GETFL);
+    if (fl < 0 || fcntl(f, F_SETFL, fl & ~O_NONBLOCK) < 0) {
+        int err = errno;
+        close(f);
+        return bf_fail(e, BF_EX_IOERR, "%s '%s': %s", what, path,
+                       strerror(err));
+    }
+    *fd = f;
+    return 0;
+}
+
+int bf_fopen_regular(const char *path, const char *what, FILE **f,
+                     bf_err *e)
+{
+    int fd;
+    *f = NULL;
+    if (bf_open_regular(path, what, &fd, e))
+        return e->code;
+    if (!(*f = fdopen(fd, "rb"))) {
+        int err = errno;
+        close(fd);
+        return bf_fail(e, BF_EX_IOERR, "%s '%s': %s", what, path,
+                       strerror(err));
+    }
+    return 0;
 }
 
 double bf_now(void)

@@ -12,6 +12,7 @@
 #define BF_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #define BF_VERSION "0.2.0"
 #define BF_NAME "bodyflight"
@@ -45,6 +46,17 @@ int bf_fail(bf_err *e, int code, const char *fmt, ...)
 int bf_context(bf_err *e, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
+/* Open `path` for reading, only if it is a regular file: the open itself
+ * cannot block (O_NONBLOCK, so a FIFO never hangs the caller), then
+ * fstat.  A directory, FIFO, socket or device is BF_EX_USAGE naming the
+ * file as `what` ("config file", "recording"); a missing file is
+ * BF_EX_NOINPUT, other failures BF_EX_IOERR.  On success *fd is an
+ * ordinary blocking descriptor (O_CLOEXEC) the caller closes. */
+int bf_open_regular(const char *path, const char *what, int *fd, bf_err *e);
+/* The same as a stdio stream ("rb"); the caller fcloses *f. */
+int bf_fopen_regular(const char *path, const char *what, FILE **f,
+                     bf_err *e);
+
 /* Seconds on a monotonic clock (CLOCK_MONOTONIC): for durations and
  * deadlines only, not a date. */
 double bf_now(void);
@@ -55,6 +67,18 @@ void *bf_malloc(size_t n);
 void *bf_calloc(size_t n, size_t size);
 void *bf_realloc(void *p, size_t n);
 char *bf_strdup(const char *s);
+
+/* Names that a config gives to a session, a sim run, a dofrank run, a
+ * freqresp plant, a track case or channel become file names, HDF5 group
+ * names and figure labels, and reach the shell and gnuplot (only ever as
+ * data).  The one rule: 1..BF_NAME_MAX characters of [A-Za-z0-9_.+-], the
+ * first a letter or digit, so a name is never empty, ".", "..", an option
+ * ("-x"), a path ("a/b") or hidden (".x").  Returns 1 if `name` obeys it. */
+#define BF_NAME_MAX 64
+#define BF_NAME_RULE                                                        \
+    "1 to 64 letters, digits, '_', '.', '+' or '-', starting with a letter " \
+    "or digit"
+int bf_name_ok(const char *name);
 
 #define BF_PI 3.14159265358979323846
 #define BF_DEG (BF_PI / 180.0) /* multiply degrees by this to get rad */

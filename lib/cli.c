@@ -278,12 +278,54 @@ static int check_root(cli_stage *st, cfg_sec *sec)
     return cfg_check_keys(root, allowed, na, &st->err);
 }
 
+int cli_session_name(cfg_doc *d, const char *config_path, char **out,
+                     bf_err *e)
+{
+    cfg_sec *root = cfg_root(d);
+    const char *name = NULL;
+    char *base = NULL;
+    *out = NULL;
+    if (cfg_kind(root, "name") != CFG_ABSENT) {
+        if (cfg_string(root, "name", NULL, "session name", &name, e))
+            return e->code;
+        if (!bf_name_ok(name))
+            return bf_fail(e, BF_EX_USAGE,
+                           "%s: name: the session name '%s' is not allowed "
+                           "(it names the output folder OUT/<name>); a name "
+                           "is %s", cfg_where(root, "name"), name,
+                           BF_NAME_RULE);
+        *out = bf_strdup(name);
+        return 0;
+    }
+    const char *slash = config_path ? strrchr(config_path, '/') : NULL;
+    base = bf_strdup(slash ? slash + 1 : config_path ? config_path : "");
+    size_t n = strlen(base);
+    if (n > 5 && strcmp(base + n - 5, ".yaml") == 0)
+        base[n - 5] = '\0';
+    else if (n > 4 && strcmp(base + n - 4, ".yml") == 0)
+        base[n - 4] = '\0';
+    if (!bf_name_ok(base)) {
+        free(base);
+        return bf_fail(e, BF_EX_USAGE,
+                       "%s: the config has no 'name', and its file name does "
+                       "not make a session name; add a top-level `name:` (%s)",
+                       config_path ? config_path : "(no config)",
+                       BF_NAME_RULE);
+    }
+    *out = base;
+    return 0;
+}
+
 int cli_settings_done(cli_stage *st)
 {
-    char *yaml = NULL;
+    char *yaml = NULL, *name = NULL;
     if (st->err.code || st->done)
         return st->err.code ? st->err.code : 1;
     cfg_sec *sec = cli_section(st);
+    if (cfg_kind(cfg_root(st->config), "name") != CFG_ABSENT &&
+        cli_session_name(st->config, st->config_path, &name, &st->err))
+        return st->err.code;
+    free(name);
     if (check_root(st, sec) || cfg_finish(sec, &st->err))
         return st->err.code;
     free(st->config_yaml);

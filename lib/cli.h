@@ -98,6 +98,14 @@ void cli_hash_text(cli_stage *st, const char *text);
  * done). */
 int cli_settings_done(cli_stage *st);
 
+/* The session's name (the output folder OUT/<name> of pipeline.sh): the
+ * config's top-level `name`, else the config file's base name without
+ * ".yaml" / ".yml"; either must obey bf_name_ok (bf.h), else BF_EX_USAGE
+ * naming the key's location or the file.  *out is malloc'd (caller
+ * frees).  cli_settings_done checks an explicit `name` this way. */
+int cli_session_name(cfg_doc *d, const char *config_path, char **out,
+                     bf_err *e);
+
 /* Append name to the input list *names (n entries, grown with
  * bf_realloc; the caller frees the array) unless it is already listed.
  * The list holds the pointer: name must outlive the list. */

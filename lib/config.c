@@ -929,13 +929,8 @@ int cfg_load(const char *path, cfg_doc **out, bf_err *e)
     size_t len = 0, cap = 0;
     int rc = 0;
     *out = NULL;
-    f = fopen(path, "rb");
-    if (!f) {
-        rc = bf_fail(e, errno == ENOENT ? BF_EX_NOINPUT : BF_EX_IOERR,
-                     "cannot open config file '%s': %s", path,
-                     strerror(errno));
+    if ((rc = bf_fopen_regular(path, "config file", &f, e)) != 0)
         goto done;
-    }
     for (;;) {
         if (len + 4096 > cap) {
             cap = cap ? cap * 2 : 8192;
@@ -1524,6 +1519,36 @@ int cfg_map_entry(cfg_sec *s, size_t i, cfg_sec **out, bf_err *e)
     cfg_sec *k = cfg_sub(s, s->map->ents[i].key, NULL);
     if (sec_ok(k, e))
         return e->code;
+    *out = k;
+    return 0;
+}
+
+int cfg_map_name(cfg_sec *s, size_t i, const char *what,
+                 const char *const *reserved, const char **out, bf_err *e)
+{
+    *out = NULL;
+    if (sec_ok(s, e))
+        return e->code;
+    const char *k = cfg_map_key(s, i);
+    if (!k)
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: entry %zu of %s out of range",
+                       s->where, i, s->name);
+    int taken = 0;
+    for (size_t j = 0; reserved && reserved[j]; j++)
+        taken |= strcmp(k, reserved[j]) == 0;
+    if (!bf_name_ok(k) || taken) {
+        char shown[3 * BF_NAME_MAX];
+        size_t n = 0;
+        for (const char *c = k; *c && n + 4 < sizeof shown; c++)
+            shown[n++] = (unsigned char)*c < 0x20 || *c == 0x7f ? '?' : *c;
+        shown[n] = '\0';
+        return bf_fail(e, BF_EX_USAGE,
+                       "%s: %s: %s name '%s%s' %s; a name is %s", cfg_where(s, k),
+                       s->name, what, shown, k[n] ? "..." : "",
+                       taken ? "is reserved (a dataset of the group)"
+                             : "is not allowed",
+                       BF_NAME_RULE);
+    }
     *out = k;
     return 0;
 }

@@ -119,6 +119,15 @@ int cfg_map_size(cfg_sec *s, bf_err *e);
 const char *cfg_map_key(cfg_sec *s, size_t i);
 int cfg_map_entry(cfg_sec *s, size_t i, cfg_sec **out, bf_err *e);
 
+/* The i-th key of a mapping of user-named entries (sim.runs, track.cases,
+ * freqresp.plants, ...), checked against the name rule of bf.h
+ * (bf_name_ok) and against `reserved` (NULL-terminated names the entry may
+ * not take, e.g. datasets of the same group; NULL = none).  A bad name is
+ * BF_EX_USAGE with the key's location, `what` ("run", "plant") and the
+ * rule.  *out points into the doc. */
+int cfg_map_name(cfg_sec *s, size_t i, const char *what,
+                 const char *const *reserved, const char **out, bf_err *e);
+
 /* Sequences of mappings or scalars under key: length (0 when absent or
  * null, -1 with e set when not a sequence); i-th element as a section
  * (a mapping; a null element reads as an empty one), or the i-th scalar

@@ -901,15 +901,11 @@ int mvnx_read(const char *path, const mvnx_opts *opts, mvnx_header *h,
     int fd = -1, rc = 0;
     rd_init(&R, path, opts, h, cb, ctx, e);
     h->format = "mvnx";
-    fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-        rc = bf_fail(e, errno == ENOENT ? BF_EX_NOINPUT : BF_EX_IOERR,
-                     "%s: cannot open: %s", path, strerror(errno));
+    if ((rc = bf_open_regular(path, "recording", &fd, e)) != 0)
         goto done;
-    }
     struct stat st;
-    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-        rc = bf_fail(e, BF_EX_NOINPUT, "%s: not a regular file", path);
+    if (fstat(fd, &st) != 0) {
+        rc = bf_fail(e, BF_EX_IOERR, "%s: %s", path, strerror(errno));
         goto done;
     }
     if (st.st_size == 0) {
@@ -1205,12 +1201,8 @@ int mvnx_read_csv(const char *path, double rate_hz, const mvnx_opts *opts,
         goto done;
     }
     R.q = bf_malloc(MVNX_MAX_SEG * 4 * sizeof(double));
-    f = fopen(path, "rb");
-    if (!f) {
-        rc = bf_fail(e, errno == ENOENT ? BF_EX_NOINPUT : BF_EX_IOERR,
-                     "%s: cannot open: %s", path, strerror(errno));
+    if ((rc = bf_fopen_regular(path, "recording", &f, e)) != 0)
         goto done;
-    }
     long lineno = 0;
     int got_header = 0;
     for (;;) {

@@ -232,7 +232,7 @@ static int open_locked(const char *path, int op, double wait_s, int *fd,
     double deadline = bf_now() + (wait_s > 0 ? wait_s : 0);
     *fd = -1;
     for (;;) {
-        int f = open(path, O_RDONLY | O_CLOEXEC);
+        int f = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
         if (f < 0) {
             if (errno == ENOENT)
                 return 0;
@@ -1904,10 +1904,9 @@ done:
 
 int ss_hash_file(const char *path, uint64_t *h, bf_err *e)
 {
-    int f = open(path, O_RDONLY | O_CLOEXEC), rc = 0;
-    if (f < 0)
-        return bf_fail(e, errno == ENOENT ? BF_EX_NOINPUT : BF_EX_IOERR,
-                       "%s: cannot open: %s", path, strerror(errno));
+    int f, rc = 0;
+    if (bf_open_regular(path, "input file", &f, e))
+        return e->code;
     XXH3_state_t *st = XXH3_createState();
     XXH3_64bits_reset(st);
     char *buf = bf_malloc(HASH_BLOCK_BYTES);

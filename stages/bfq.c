@@ -9,11 +9,20 @@
  *   bfq keys CONFIG KEY              the keys of a mapping, one a line
  *   bfq kind CONFIG KEY              absent, scalar, seq, map or null
  *   bfq list CONFIG KEY              the items of a sequence, one a line
+ *   bfq name CONFIG                  the session name (top-level `name`, else
+ *                                    the file's base name), checked against
+ *                                    the name rule of bf.h: exit 64 naming
+ *                                    the key when it breaks it
  *   bfq dump SESSION SPEC...         datasets as whitespace columns
  *   bfq attr SESSION OBJECT NAME     print an attribute
  *   bfq has SESSION OBJECT           exit 0 if the object exists, else 1
  *   bfq ls SESSION GROUP             names directly under GROUP ("/" for
- *                                    the top level), sorted, one a line
+ *                                    the top level), sorted, one a line;
+ *                                    a name that breaks the name rule of
+ *                                    bf.h (from a file not written by
+ *                                    bodyflight) is left out, with a note
+ *                                    on stderr, so scripts only ever see
+ *                                    names that are safe as file names
  *   bfq strings SESSION DSET         a 1-D string dataset (DOF or channel
  *                                    names), one string a line; a line
  *                                    break or tab inside a string prints
@@ -31,6 +40,7 @@
 #include <string.h>
 
 #include "bf.h"
+#include "cli.h"
 #include "config.h"
 #include "session.h"
 
@@ -43,6 +53,7 @@ typedef struct column_set {
 static int usage(void)
 {
     fputs("usage: bfq get|path CONFIG KEY [DEFAULT] | keys|kind|list CONFIG KEY |\n"
+          "       name CONFIG |\n"
           "       dump SESSION SPEC... | attr SESSION OBJECT NAME | has SESSION OBJECT |\n"
           "       ls SESSION GROUP | strings SESSION DSET\n",
           stderr);
@@ -62,6 +73,21 @@ static cfg_sec *walk(cfg_doc *d, char *buf, const char **leaf)
     }
     *leaf = p;
     return s;
+}
+
+static int cmd_name(int argc, char **argv, bf_err *e)
+{
+    cfg_doc *d = NULL;
+    char *name = NULL;
+    int rc;
+    if (argc != 1)
+        return usage();
+    if ((rc = cfg_load(argv[0], &d, e)) == 0 &&
+        (rc = cli_session_name(d, argv[0], &name, e)) == 0)
+        printf("%s\n", name);
+    free(name);
+    cfg_free(d);
+    return rc;
 }
 
 static int cmd_config(const char *cmd, int argc, char **argv, bf_err *e)
@@ -194,8 +220,14 @@ static int cmd_session(const char *cmd, int argc, char **argv, bf_err *e)
         if (argc != 2)
             rc = usage();
         else if ((rc = ss_list_children(s, argv[1], &n, &names, e)) == 0)
-            for (size_t i = 0; i < n; i++)
-                printf("%s\n", names[i]);
+            for (size_t i = 0; i < n; i++) {
+                if (bf_name_ok(names[i]))
+                    printf("%s\n", names[i]);
+                else
+                    fprintf(stderr, "bfq: %s: %s: an entry whose name is "
+                            "not %s is left out\n", argv[0], argv[1],
+                            BF_NAME_RULE);
+            }
         ss_free_strings(names, n);
     } else if (strcmp(cmd, "strings") == 0) {
         size_t n = 0;
@@ -248,7 +280,9 @@ int main(int argc, char **argv)
     if (argc < 3)
         return usage();
     const char *cmd = argv[1];
-    if (!strcmp(cmd, "get") || !strcmp(cmd, "path") || !strcmp(cmd, "keys") || !strcmp(cmd, "kind") ||
+    if (!strcmp(cmd, "name"))
+        rc = cmd_name(argc - 2, argv + 2, &e);
+    else if (!strcmp(cmd, "get") || !strcmp(cmd, "path") || !strcmp(cmd, "keys") || !strcmp(cmd, "kind") ||
         !strcmp(cmd, "list"))
         rc = cmd_config(cmd, argc - 2, argv + 2, &e);
     else if (!strcmp(cmd, "dump") || !strcmp(cmd, "attr") || !strcmp(cmd, "has") ||

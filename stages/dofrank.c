@@ -69,20 +69,10 @@ static int apply_globs(cfg_sec *s, const char *key, const char *doc,
     return 0;
 }
 
-static int valid_name(const char *s)
-{
-    if (!*s || strcmp(s, ".") == 0 || strcmp(s, "..") == 0 ||
-        strcmp(s, "reference") == 0 || strcmp(s, "time") == 0)
-        return 0;
-    for (; *s; s++)
-        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||
-              (*s >= '0' && *s <= '9') || *s == '_' || *s == '-' || *s == '.'))
-            return 0;
-    return 1;
-}
-
 static int read_runs(cli_stage *st, run **out, size_t *count)
 {
+    /* the group's own datasets (/dofrank/time, /dofrank/reference) */
+    static const char *const reserved[] = {"reference", "time", NULL};
     bf_err *e = &st->err;
     cfg_sec *sec = cli_section(st);
     int absent = cfg_kind(sec, "runs") == CFG_ABSENT;
@@ -111,13 +101,8 @@ static int read_runs(cli_stage *st, run **out, size_t *count)
     *count = (size_t)nr;
     for (int i = 0; i < nr; i++) {
         cfg_sec *s;
-        r[i].name = cfg_map_key(rs, (size_t)i);
-        if (!valid_name(r[i].name))
-            return bf_fail(e, BF_EX_USAGE,
-                           "%s: %s: run name '%s' must be letters, digits, "
-                           "'_', '-' or '.' (not 'reference' or 'time')",
-                           cfg_where(rs, r[i].name), cfg_name(rs), r[i].name);
-        if (cfg_map_entry(rs, (size_t)i, &s, e) ||
+        if (cfg_map_name(rs, (size_t)i, "run", reserved, &r[i].name, e) ||
+            cfg_map_entry(rs, (size_t)i, &s, e) ||
             cfg_int(s, "component", 1, 1, M,
                     "movement component flown (1 = PC1)", &r[i].component, e))
             return e->code;

@@ -355,8 +355,8 @@ static int read_settings(cli_stage *st, settings *S)
     const char **names = bf_calloc((size_t)n + 1, sizeof *names);
     for (int i = 0; i < n; i++) {
         cfg_sec *ps;
-        names[i] = cfg_map_key(plants, (size_t)i);
-        if (cfg_map_entry(plants, (size_t)i, &ps, e) ||
+        if (cfg_map_name(plants, (size_t)i, "plant", NULL, &names[i], e) ||
+            cfg_map_entry(plants, (size_t)i, &ps, e) ||
             read_plant(ps, names[i], &S->pl[i], e)) {
             free(names);
             return e->code;

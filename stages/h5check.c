@@ -534,11 +534,10 @@ static int load_file(const char *path, hc_schema *s, int is_session,
     y.file = path;
     y.e = e;
     yaml_parser_t parser;
-    FILE *f = fopen(path, "rb");
+    FILE *f = NULL;
     int rc = 0, have_doc = 0;
-    if (!f)
-        return bf_fail(e, BF_EX_NOINPUT, "%s: cannot open schema: %s", path,
-                       strerror(errno));
+    if (bf_fopen_regular(path, "schema file", &f, e))
+        return e->code;
     yaml_parser_initialize(&parser);
     yaml_parser_set_input_file(&parser, f);
     if (!yaml_parser_load(&parser, &y.doc)) {

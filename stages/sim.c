@@ -145,13 +145,8 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out)
     *n_out = (size_t)n;
     for (int i = 0; i < n; i++) {
         cfg_sec *rs;
-        r[i].name = cfg_map_key(runs, (size_t)i);
-        if (strchr(r[i].name, '/') || r[i].name[0] == '.')
-            return bf_fail(e, BF_EX_USAGE,
-                           "%s: %s: run name '%s' may not contain '/' or "
-                           "start with '.'", cfg_where(runs, r[i].name),
-                           cfg_name(runs), r[i].name);
-        if (cfg_map_entry(runs, (size_t)i, &rs, e) ||
+        if (cfg_map_name(runs, (size_t)i, "run", NULL, &r[i].name, e) ||
+            cfg_map_entry(runs, (size_t)i, &rs, e) ||
             read_run(rs, 0, &r[i], e))
             return e->code;
     }

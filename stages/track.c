@@ -235,8 +235,9 @@ static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
     c->n_ch = (size_t)n;
     for (int i = 0; i < n; i++) {
         cfg_sec *s;
-        c->ch[i].name = cfg_map_key(chs, (size_t)i);
-        if (cfg_map_entry(chs, (size_t)i, &s, e) ||
+        if (cfg_map_name(chs, (size_t)i, "channel", NULL, &c->ch[i].name,
+                         e) ||
+            cfg_map_entry(chs, (size_t)i, &s, e) ||
             read_channel(s, &c->ch[i], c->is_tf, e))
             return e->code;
     }
@@ -265,13 +266,8 @@ static int read_settings(cli_stage *st, tcase **out, size_t *n_out)
     *n_out = (size_t)n;
     for (int i = 0; i < n; i++) {
         cfg_sec *cs;
-        c[i].name = cfg_map_key(cases, (size_t)i);
-        if (strchr(c[i].name, '/') || c[i].name[0] == '.')
-            return bf_fail(e, BF_EX_USAGE,
-                           "%s: track.cases: case name '%s' may not contain "
-                           "'/' or start with '.'",
-                           cfg_where(cases, c[i].name), c[i].name);
-        if (cfg_map_entry(cases, (size_t)i, &cs, e) ||
+        if (cfg_map_name(cases, (size_t)i, "case", NULL, &c[i].name, e) ||
+            cfg_map_entry(cases, (size_t)i, &cs, e) ||
             read_case(cs, &c[i], e))
             return e->code;
     }

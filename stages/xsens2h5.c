@@ -128,10 +128,9 @@ static int detect_format(const char *path, bf_err *e, int *fmt)
         *fmt = FMT_CSV;
         return 0;
     }
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return bf_fail(e, BF_EX_NOINPUT, "%s: cannot open the recording",
-                       path);
+    FILE *f;
+    if (bf_fopen_regular(path, "recording", &f, e))
+        return e->code;
     int ch, n = 0;
     while ((ch = getc(f)) != EOF && n < 4096 &&
            (ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n' ||
