@@ -71,7 +71,7 @@ int bf_open_regular(const char *path, const char *what, int *fd, bf_err *e)
     if (f < 0)
         return bf_fail(e, errno == ENOENT ? BF_EX_NOINPUT
                           : errno == EISDIR ? BF_EX_USAGE : BF_EX_IOERR,
-                       "%s '%s': cannot open: %s", what, path,
+                       "cannot open %s '%s': %s", what, path,
                        strerror(errno));
     if (fstat(f, &st) != 0) {
         int err = errno;

@@ -285,9 +285,10 @@ int cli_session_name(cfg_doc *d, const char *config_path, char **out,
     const char *name = NULL;
     char *base = NULL;
     *out = NULL;
-    if (cfg_kind(root, "name") != CFG_ABSENT) {
-        if (cfg_string(root, "name", NULL, "session name", &name, e))
-            return e->code;
+    if (cfg_kind(root, "name") != CFG_ABSENT &&
+        cfg_string(root, "name", NULL, "session name", &name, e))
+        return e->code;
+    if (name) { /* an explicit null reads as absent: the file's name */
         if (!bf_name_ok(name))
             return bf_fail(e, BF_EX_USAGE,
                            "%s: name: the session name '%s' is not allowed "

@@ -3,38 +3,34 @@
 # loop L = k_p G e^{-j w delay} closed by negative feedback (schema
 # freqresp.yaml): gain crossover and phase margin PM, phase crossover and
 # gain margin GM, of the first amplitude.
-#   files:  space-separated .dat files, one per plant: omega (rad/s), then
-#           per amplitude gain (dB), phase of G (deg), phase of L (deg)
-#   params: a gnuplot file written by draw.sh: n; per plant i LEG[i] (the
+#   FILES[i]: one .dat file per plant: omega (rad/s), then per amplitude
+#           gain (dB), phase of G (deg), phase of L (deg); GCF[i]: its
+#           gain crossovers (w, PM, arg L there on the curve)
+#   params: the parameter file (ARG1): n; per plant i LEG[i] (the
 #           legend text with the margins), NA[i] amplitudes, G0[i] =
 #           -20 log10 k_p (dB), TAU[i] delay (s), WGC[i] PGC[i] PM[i] (gain
 #           crossover, phase of L there, PM), WPC[i] GPC[i] PPC[i] GM[i]
 #           (phase crossover, gain and phase of L there, GM), NaN = none;
 #           output, unit (the plants' output name and unit)
-load params
+fmt = ARG2; load ARG1
 ndelay = sum [i = 1:n] (TAU[i] > 0 ? 1 : 0)
 nkey = n + 3 + (ndelay > 0 ? 1 : 0)
 W = 1000; H = 820 + 19 * nkey
-load 'common.gp'
+load COMMON
 # data ranges over every plant (decades on the frequency axis)
 wmin = 1e300; wmax = 0; pmin = 1e300; pmax = -1e300
 do for [i = 1:n] {
-    stats word(files, i) using 1 nooutput
+    stats FILES[i] using 1 nooutput
     wmin = STATS_min < wmin ? STATS_min : wmin; wmax = STATS_max > wmax ? STATS_max : wmax
     do for [a = 1:NA[i]] {
-        stats word(files, i) using (column(3 * a)) nooutput
+        stats FILES[i] using (column(3 * a)) nooutput
         pmin = STATS_min < pmin ? STATS_min : pmin; pmax = STATS_max > pmax ? STATS_max : pmax
-        stats word(files, i) using (column(3 * a + 1)) nooutput
+        stats FILES[i] using (column(3 * a + 1)) nooutput
         pmin = STATS_min < pmin ? STATS_min : pmin; pmax = STATS_max > pmax ? STATS_max : pmax
     }
 }
 bot = (30.0 + 19 * nkey) / H
-# every gain crossover of plant i (w, PM): bode_<plant>_gc.dat next to its data
-gcf(i) = word(files, i)[1:strlen(word(files, i)) - 4].'_gc.dat'
 round(x) = floor(x + 0.5)
-# phase of L at w on plant i's curve (log-linear interpolation): the branch
-# of -180 deg (mod 360) an open crossover marker sits on
-at(i, w) = real(system(sprintf("awk -v w=%.9g 'NR > 1 { if (n && (x - w) * ($1 - w) <= 0) { u = (log(w) - log(x)) / (log($1) - log(x)); print p + u * ($4 - p); exit } x = $1; p = $4; n = 1 }' '%s'", w, word(files, i))))
 set multiplot layout 2, 1 margins 0.10, 0.97, bot + 0.07, 0.94 spacing 0, 0.025 \
     title ttl(sprintf('Bode plot, pattern angle → %s (Eq. 9), with the margins of k_p G', output)) font ',12'
 set logscale x 10
@@ -51,9 +47,9 @@ unset key
 # and the gain margins (arrows from |G| up or down to 1 / k_p at the phase
 # crossover)
 plot for [i = 1:n] G0[i] with lines @HELP notitle, \
-     for [i = 1:n] word(files, i) using 1:2 with linespoints lt i lw 2 pt 7 ps 0.35 notitle, \
-     for [i = 1:n] for [a = 2:NA[i]] word(files, i) using 1:(column(3 * a - 1)) with lines lt i lw 1 dt 2 notitle, \
-     for [i = 1:n] gcf(i) using 1:(G0[i]) with points lt i pt 6 ps 1.3 notitle, \
+     for [i = 1:n] FILES[i] using 1:2 with linespoints lt i lw 2 pt 7 ps 0.35 notitle, \
+     for [i = 1:n] for [a = 2:NA[i]] FILES[i] using 1:(column(3 * a - 1)) with lines lt i lw 1 dt 2 notitle, \
+     for [i = 1:n] GCF[i] using 1:(G0[i]) with points lt i pt 6 ps 1.3 notitle, \
      for [i = 1:n] '+' using (WGC[i]):(G0[i]) every ::0::0 with points lt i pt 7 ps 1.3 notitle, \
      for [i = 1:n] '+' using (WPC[i]):(GPC[i]):(0):(G0[i] - GPC[i]) every ::0::0 \
          with vectors head filled size screen 0.008, 25 lt i lw 2 notitle
@@ -70,10 +66,10 @@ set key at screen 0.10, screen bot left top vertical Left reverse samplen 3 spac
 # deg to arg L at the gain crossover)
 k180 = pmin < -180 ? int((-180 - pmin) / 360) + 1 : 1
 plot for [k = 0:k180 - 1] -180 - 360 * k with lines @HELP notitle, \
-     for [i = 1:n] word(files, i) using 1:3 with linespoints lt i lw 2 pt 7 ps 0.35 title LEG[i], \
-     for [i = 1:n] for [a = 2:NA[i]] word(files, i) using 1:(column(3 * a)) with lines lt i lw 1 dt 2 notitle, \
-     for [i = 1:n] word(files, i) using 1:(TAU[i] > 0 ? column(4) : NaN) with lines lt i lw 1 dt 3 notitle, \
-     for [i = 1:n] gcf(i) using 1:(-180 + $2 + 360 * round((at(i, $1) + 180 - $2) / 360)) with points lt i pt 6 ps 1.3 notitle, \
+     for [i = 1:n] FILES[i] using 1:3 with linespoints lt i lw 2 pt 7 ps 0.35 title LEG[i], \
+     for [i = 1:n] for [a = 2:NA[i]] FILES[i] using 1:(column(3 * a)) with lines lt i lw 1 dt 2 notitle, \
+     for [i = 1:n] FILES[i] using 1:(TAU[i] > 0 ? column(4) : NaN) with lines lt i lw 1 dt 3 notitle, \
+     for [i = 1:n] GCF[i] using 1:(-180 + $2 + 360 * round(($3 + 180 - $2) / 360)) with points lt i pt 6 ps 1.3 notitle, \
      for [i = 1:n] '+' using (WPC[i]):(PPC[i]) every ::0::0 with points lt i pt 5 ps 1.2 notitle, \
      for [i = 1:n] '+' using (WGC[i]):(PGC[i] - PM[i]):(0):(PM[i]) every ::0::0 \
          with vectors head filled size screen 0.008, 25 lt i lw 2 notitle, \

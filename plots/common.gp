@@ -1,10 +1,14 @@
-# common.gp - settings shared by every figure script (loaded first).
+# common.gp - settings shared by every figure script.
 #
-# Each script is called by draw.sh as
-#   gnuplot -e "out='DIR/name'; fmt='png'; session='NAME'; ..." SCRIPT.gp
-# after setting W and H (figure size in pixels at 100 px/inch; the PDF has
-# the same size in inches / 100), and calls `load 'common.gp'` (found
-# through GNUPLOT_LIB).  fmt is png (pngcairo) or pdf (pdfcairo).
+# draw.sh runs each script, in the figure folder, as
+#   gnuplot -c SCRIPT.gp data/NAME.par FMT
+# and the script begins `fmt = ARG2; load ARG1`: the parameter file (written
+# by draw.sh's gp_set: numbers, single-quoted strings, arrays; never code
+# built from data) sets out (the figure's base name), session (the title
+# prefix), COMMON (this file) and the figure's own values.  The script sets
+# W and H (figure size in pixels at 100 px/inch; the PDF has the same size
+# in inches / 100), then `load COMMON`.  fmt is png (pngcairo) or pdf
+# (pdfcairo).  No script runs a shell command (system(), '<' pipes).
 if (!exists("W")) W = 900
 if (!exists("H")) H = 600
 if (!exists("fmt")) fmt = 'png'

@@ -4,16 +4,17 @@
 #   omega:   time Omega_45 Omega_m... Omega_subset... (rad/s; header = titles)
 #   sim:     m Sim DOF (the ranked sweep of run `run`, component pc; DOF
 #            the DOF flight m adds, "-" when unknown)
-#   subsets: "name" Sim (nsub lines after the header)
+#   SN[k], SV[k]: name and Sim of subset k = 1..nsub
+#   ncol:    columns of omega; mmax: the largest m
+fmt = ARG2; load ARG1
 W = 1100; H = 860
-load 'common.gp'
+load COMMON
 set multiplot layout 2, 1 title ttl(sprintf('PC%d flown with a subset of its DOFs (Eq. 8), run %s', pc, run)) font ',12'
 set lmargin 10; set rmargin at screen 0.74
 set xlabel 'time (s)'
 set autoscale xfix
 set ylabel 'yaw rate Ω (rad/s)'
 set key at screen 0.99, graph 1 right top vertical
-ncol = int(system(sprintf("awk 'NR == 2 {print NF; exit}' '%s'", omega)))
 nm = ncol - 2 - nsub
 # (the subsets' terms only when there are subsets: gnuplot evaluates the
 # title of an empty iteration)
@@ -25,17 +26,11 @@ plot 0 with lines @HELP notitle, \
 set xlabel sprintf('number of engaged DOFs m, and the DOF flight m adds (largest |PC%d[k]| first)', pc)
 set ylabel 'similarity Sim (1)'
 set yrange [* < -0.05 : 1.12]
-mmax = real(system(sprintf("awk 'END {print $1}' '%s'", sim)))
 set xrange [0.4:mmax + 0.6]
 set xtics rotate by 35 right font ',8' offset 0.8, 0
 set boxwidth 0.7
 set key at screen 0.99, graph 1 right top vertical
 # the named subsets as horizontal lines (their colours as in the top panel)
-array SN[nsub > 0 ? nsub : 1]; array SV[nsub > 0 ? nsub : 1]
-do for [k = 1:nsub] {
-    SN[k] = system(sprintf("awk 'NR == %d + 1 {print $1}' '%s'", k, subsets))
-    SV[k] = real(system(sprintf("awk 'NR == %d + 1 {print $2}' '%s'", k, subsets)))
-}
 SUBS = nsub > 0 ? ", for [k = 1:nsub] SV[k] with lines lt nm + k dt 2 lw 2 title sprintf('%s: Sim = %.2f', SN[k], SV[k])" : ""
 plot sim using 1:2:xtic(sprintf('%d  %s', $1, strcol(3))) with boxes lt 1 title sprintf('top m DOFs of PC%d', pc), \
      '' using 1:($2 >= 0 ? $2 + 0.04 : $2 - 0.04):(sprintf('%.2f', $2)) with labels font ',8' notitle @SUBS

@@ -20,48 +20,96 @@
 # A figure whose data are absent is skipped with one line on stderr.
 # Needs gnuplot (gnuplot-nox: pngcairo, pdfcairo, gif) and bfq, stickfig
 # from $BF_BIN (default: the build/bin next to this directory, else PATH).
+#
+# Everything read from the session is data, never code.  Each figure gets
+# a parameter file OUTDIR/data/<figure>.par of gnuplot assignments written
+# only by gp_set (numbers checked, strings single-quoted), and gnuplot runs
+# as `gnuplot -c SCRIPT data/<figure>.par FMT` in OUTDIR, so the scripts
+# see only relative file names made of names that obey the rule of
+# lib/bf.h (bfq ls leaves out any other).  The scripts run no shell
+# command (plots_test.sh checks that none calls system() or a '<' pipe).
+# awk and sort run in the C locale.
 set -u -o pipefail
+shopt -s lastpipe   # `... | plot` runs plot in this shell (its counters)
+export LC_ALL=C.UTF-8
 here=$(cd "$(dirname "$0")" && pwd)
-die() { echo "draw: $*" >&2; exit 1; }
+die() { printf 'draw: %s\n' "$*" >&2; exit 1; }
 [ $# = 2 ] || { echo "usage: plots/draw.sh SESSION.h5 OUTDIR" >&2; exit 64; }
 S=$1 OUT=$2
 BIN=${BF_BIN:-$here/../build/bin}
-tool() { if [ -x "$BIN/$1" ]; then echo "$BIN/$1"; else command -v "$1" || die "$1 not found (run 'make', or set BF_BIN)"; fi; }
+tool() { if [ -x "$BIN/$1" ]; then printf '%s\n' "$BIN/$1"; else command -v "$1" || die "$1 not found (run 'make', or set BF_BIN)"; fi; }
 BFQ=$(tool bfq); STICK=$(tool stickfig)
 command -v gnuplot >/dev/null || die "gnuplot is missing: install gnuplot-nox (Debian) or gnuplot"
 terms=$(gnuplot -e 'set term' 2>&1)
 for t in pngcairo pdfcairo gif; do
     grep -qw "$t" <<<"$terms" || die "gnuplot lacks the '$t' terminal (install gnuplot-nox with cairo)"
 done
-[ -r "$S" ] || die "$S: cannot read the session"
+[ -f "$S" ] && [ -r "$S" ] || die "$S: cannot read the session"
 "$BFQ" ls "$S" / >/dev/null || die "$S: not a readable session"
+mkdir -p -- "$OUT/data" || die "cannot create $OUT/data"
+OUT=$(cd -- "$OUT" && pwd) || die "cannot enter $OUT"
 D=$OUT/data
-mkdir -p "$D" || die "cannot create $D"
-export GNUPLOT_LIB=$here
 fail=0 drawn=0
 
 q() { "$BFQ" "$@"; }
 has() { "$BFQ" has "$S" "$1" 2>/dev/null; }
-skip() { echo "draw: skipping $1: $2" >&2; }
-# Escape text for gnuplot's enhanced mode (names with _ ^ { } @ &).
-esc() { printf '%s' "$1" | sed 's/[_^{}@&~]/\\&/g'; }
-SES=$(esc "$(basename "$S" .h5)")
-[ "$SES" = session ] && SES=$(esc "$(basename "$(cd "$(dirname "$S")" && pwd)")")
+skip() { printf 'draw: skipping %s: %s\n' "$1" "$2" >&2; }
+# Escape text for gnuplot's enhanced mode (names with _ ^ { } @ & ~): the
+# text arrives on stdin, the sed program is fixed.
+esc() { printf '%s' "$1" | sed 's/[_^{}@&~\\]/\\&/g'; }
+SES=$(basename -- "$S" .h5)
+[ "$SES" = session ] && SES=$(basename -- "$(cd -- "$(dirname -- "$S")" && pwd)")
+SES=$(esc "$SES")
 # A scalar attribute or one-element dataset, or $3 (default) when absent.
-num() { q attr "$S" "$1" "$2" 2>/dev/null || q dump "$S" "$1/$2" 2>/dev/null || echo "$3"; }
-# header TITLE... : the quoted title line of a .dat file.
-header() { local s=; for t in "$@"; do s="$s\"${t//\\/\\\\}\" "; done; echo "${s% }"; }
+num() { q attr "$S" "$1" "$2" 2>/dev/null || q dump "$S" "$1/$2" 2>/dev/null || printf '%s\n' "$3"; }
+# header TITLE... : the quoted title line of a .dat file (a title is data:
+# control characters and double quotes cannot end it early).
+header() {
+    local s= t
+    for t in "$@"; do t=${t//[[:cntrl:]]/ }; t=${t//\"/\'}; s="$s\"${t//\\/\\\\}\" "; done
+    printf '%s\n' "${s% }"
+}
 
-# plot SCRIPT NAME ASSIGNMENTS: PNG and PDF of one figure.
+# gp_set: lines "s|n|a<TAB>VAR<TAB>VALUE" on stdin to gnuplot assignments
+# on stdout.  VAR must be an identifier or ARRAY[index] (index >= 1); s = a
+# single-quoted string (control characters become spaces, ' is doubled: a
+# single-quoted gnuplot string has no other escape and expands nothing),
+# n = a number (anything that is not a plain decimal number becomes NaN),
+# a = declare array VAR with at least VALUE elements.  Every array used is
+# declared first, as large as its largest index.  The one way a value
+# reaches a gnuplot script.
+gp_set() {
+    awk -F '\t' '
+        $2 !~ /^[A-Za-z_][A-Za-z0-9_]*(\[[1-9][0-9]*\])?$/ { next }
+        { v = substr($0, length($1) + length($2) + 3); name = $2; k = 0
+          if (name ~ /\[/) { k = substr(name, index(name, "[") + 1) + 0; name = substr(name, 1, index(name, "[") - 1) } }
+        $1 == "a" { k = v + 0; if (k < 1) k = 1; if (!(name in size) || size[name] < k) size[name] = k; next }
+        k > 0 && (!(name in size) || size[name] < k) { size[name] = k }
+        $1 == "s" { gsub(/[[:cntrl:]]/, " ", v); gsub(/\047/, "\047\047", v)
+                    out[++n] = sprintf("%s = \047%s\047", $2, v) }
+        $1 == "n" { if (v !~ /^[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?$/) v = "NaN"
+                    out[++n] = sprintf("%s = %s", $2, v) }
+        END { for (a in size) printf "array %s[%d]\n", a, size[a]
+              for (i = 1; i <= n; i++) print out[i] }'
+}
+# ps VAR VALUE / pn VAR VALUE / pa ARRAY SIZE: one string / number /
+# array line for gp_set.
+ps() { printf 's\t%s\t%s\n' "$1" "$2"; }
+pn() { printf 'n\t%s\t%s\n' "$1" "$2"; }
+pa() { printf 'a\t%s\t%s\n' "$1" "$2"; }
+
+# plot SCRIPT NAME: PNG and PDF of one figure.  The figure's parameters
+# (gp_set lines) come on stdin; out, session and COMMON are added here.
 plot() {
-    local gp=$1 name=$2 vars=$3 f
+    local gp=$1 name=$2 f
+    { ps out "$name"; ps session "$SES"; ps COMMON "$here/common.gp"; cat; } | gp_set >"$D/$name.par"
     for f in png pdf; do
-        if ! gnuplot -e "out='$OUT/$name'; fmt='$f'; session='$SES'; $vars" "$here/$gp" \
-            >"$D/$name.$f.log" 2>&1 || [ ! -s "$OUT/$name.$f" ]; then
+        if ! (cd -- "$OUT" && gnuplot -c "$here/$gp" "data/$name.par" "$f") >"$D/$name.$f.log" 2>&1 ||
+            [ ! -s "$OUT/$name.$f" ]; then
             echo "draw: $name.$f failed ($gp):" >&2; sed 's/^/  /' "$D/$name.$f.log" >&2
-            fail=1; return 0
+            rm -f -- "$OUT/$name.$f"; fail=1; return 0
         fi
-        grep -i -E 'warning|error' "$D/$name.$f.log" | grep -v 'no valid points' | sed "s/^/draw: $name.$f: /" >&2
+        grep -i -E 'warning|error' "$D/$name.$f.log" | grep -v 'no valid points' | sed 's/^/draw: /' >&2
     done
     drawn=$((drawn + 1))
 }
@@ -74,7 +122,11 @@ draw_pca() {
     { header time PC1 PC2 PC3 PC4 PC5 PC6
       q dump "$S" /pca/time /pca/control_signals:row{0,1,2,3,4,5}
     } >"$D/pca_ctl.dat" || return 1
-    plot pca.gp pca "eig='$D/pca_eig.dat'; ctl='$D/pca_ctl.dat'; yawf=$(num /pca yaw_rate_frequency NaN)"
+    { ps eig data/pca_eig.dat; ps ctl data/pca_ctl.dat
+      pn yawf "$(num /pca yaw_rate_frequency NaN)"
+      # per component (1..6): explained fraction and dominant frequency
+      awk 'NR > 1 && NR <= 7 { printf "n\tEXPL[%d]\t%s\nn\tDOMF[%d]\t%s\n", $1, $2, $1, $4 }' "$D/pca_eig.dat"
+    } | plot pca.gp pca
     # animated stick figures of the first three components (Eq. 4), one
     # period at the component's dominant frequency, amplitude 2 sigma
     local i f a
@@ -84,8 +136,11 @@ draw_pca() {
         a=$(q dump "$S" /pca/eigenvalues:row$((i - 1)) | awk '{printf "%.4g", 2 * sqrt($1 > 0 ? $1 : 0)}')
         awk -v a="$a" 'BEGIN {exit !(a > 0)}' || continue
         "$STICK" "$S" "$i" "$a" "$f" 24 >"$D/stickfig_pc$i.dat" || return 1
-        gnuplot -e "out='$OUT/stickfig_pc$i'; session='$SES'; dat='$D/stickfig_pc$i.dat'; pc=$i; amp=$a; freq=$f; frames=24" \
-            "$here/stickfig.gp" >"$D/stickfig_pc$i.log" 2>&1 && [ -s "$OUT/stickfig_pc$i.gif" ] ||
+        { ps out "stickfig_pc$i"; ps session "$SES"; ps dat "data/stickfig_pc$i.dat"
+          pn pc "$i"; pn amp "$a"; pn freq "$f"; pn frames 24
+        } | gp_set >"$D/stickfig_pc$i.par"
+        (cd -- "$OUT" && gnuplot -c "$here/stickfig.gp" "data/stickfig_pc$i.par" gif) >"$D/stickfig_pc$i.log" 2>&1 &&
+            [ -s "$OUT/stickfig_pc$i.gif" ] ||
             { echo "draw: stickfig_pc$i.gif failed:" >&2; sed 's/^/  /' "$D/stickfig_pc$i.log" >&2; fail=1; }
         drawn=$((drawn + 1))
     done
@@ -103,23 +158,26 @@ draw_similarity() {
       q dump "$S" /similarity/time /similarity/reference "${rows[@]}"
     } >"$D/similarity_omega.dat" || return 1
     { header i n sim err; q dump "$S" /similarity/n /similarity/sim /similarity/err | awk '{print NR - 1, $0}'; } >"$D/similarity_sim.dat" || return 1
-    plot similarity.gp similarity "omega='$D/similarity_omega.dat'; sim='$D/similarity_sim.dat'"
+    { ps omega data/similarity_omega.dat; ps sim data/similarity_sim.dat
+      pn ncol $((2 + ${#rows[@]})); pn nb "${#n[@]}"
+    } | plot similarity.gp similarity
 }
 
 # --- Fig. 4 bottom: DOF ranking -------------------------------------------
 draw_dofrank() {
-    local runs r kind m rows titles j k sub=()
+    local runs r m rows titles j k sub=() sv=()
     runs=$(q ls "$S" /dofrank) || return 1
     # subsets (head and hips, without the head, ...): one Sim each
     for r in $runs; do
-        [ "$(q attr "$S" /dofrank/$r kind 2>/dev/null)" = subset ] && sub+=("$r")
+        [ "$(q attr "$S" "/dofrank/$r" kind 2>/dev/null)" = subset ] || continue
+        sub+=("$r"); sv+=("$(q dump "$S" "/dofrank/$r/sim" | head -n 1)")
     done
     { header run sim
-      for r in "${sub[@]}"; do echo "$(esc "$r") $(q dump "$S" /dofrank/$r/sim)"; done
+      for ((k = 0; k < ${#sub[@]}; k++)); do printf '"%s" %s\n' "$(esc "${sub[k]}")" "${sv[k]}"; done
     } >"$D/dofrank_subsets.dat"
     for r in $runs; do
-        [ "$(q attr "$S" /dofrank/$r kind 2>/dev/null)" = top ] || continue
-        m=($(q dump "$S" /dofrank/$r/m)) || return 1
+        [ "$(q attr "$S" "/dofrank/$r" kind 2>/dev/null)" = top ] || continue
+        m=($(q dump "$S" "/dofrank/$r/m")) || return 1
         rows=() titles=() j=0
         for k in "${m[@]}"; do   # m = 1, 2, 4 and the largest
             if [ "$k" = 1 ] || [ "$k" = 2 ] || [ "$k" = 4 ] || [ "$k" = "${m[-1]}" ]; then
@@ -131,73 +189,129 @@ draw_dofrank() {
         { header time 'Ω_{45} (recorded pose)' "${titles[@]}"
           q dump "$S" /dofrank/time /dofrank/reference "${rows[@]}"
         } >"$D/dofrank_${r}_omega.dat" || return 1
-        { header m sim DOF; q dump "$S" /dofrank/$r/m /dofrank/$r/sim |
-              awk -v names="$(q strings "$S" /dofrank/$r/dofs 2>/dev/null | tr '\n' ' ')" \
-                  'BEGIN { split(names, d, " ") } { print $0, ($1 in d ? d[$1] : "-") }'
+        # m, Sim and the DOF flight m adds ("-" when unknown)
+        q strings "$S" "/dofrank/$r/dofs" 2>/dev/null | tr -c '[:alnum:]._\n' '_' >"$D/dofrank_${r}_dofs.txt"
+        { header m sim DOF
+          q dump "$S" "/dofrank/$r/m" "/dofrank/$r/sim" |
+              awk 'FILENAME == ARGV[1] { d[FNR] = $1; next } { print $1, $2, ($1 in d ? d[$1] : "-") }' "$D/dofrank_${r}_dofs.txt" -
         } >"$D/dofrank_${r}_sim.dat" || return 1
-        plot dofrank.gp "dofrank_$r" "omega='$D/dofrank_${r}_omega.dat'; sim='$D/dofrank_${r}_sim.dat'; subsets='$D/dofrank_subsets.dat'; run='$(esc "$r")'; pc=$(num /dofrank/$r component NaN); nsub=${#sub[@]}"
+        { ps omega "data/dofrank_${r}_omega.dat"; ps sim "data/dofrank_${r}_sim.dat"
+          ps run "$(esc "$r")"; pn pc "$(num "/dofrank/$r" component NaN)"
+          pn nsub "${#sub[@]}"; pn ncol $((2 + ${#rows[@]})); pn mmax "${m[-1]}"; pa SN 1; pa SV 1
+          for ((k = 0; k < ${#sub[@]}; k++)); do ps "SN[$((k + 1))]" "$(esc "${sub[k]}")"; pn "SV[$((k + 1))]" "${sv[k]}"; done
+        } | plot dofrank.gp "dofrank_$r"
     done
 }
 
 # --- /sim: validation against the measured yaw rate; Fig. 5 trajectories -
 draw_sim() {
-    local runs r list=() titles=() ok=0
+    local runs r list=() titles=() ok=0 k
     runs=$(q ls "$S" /sim) || return 1
     for r in $runs; do
-        has /sim/$r/yaw_rate || continue
-        if has /sim/$r/yaw_rate_measured; then
+        has "/sim/$r/yaw_rate" || continue
+        if has "/sim/$r/yaw_rate_measured"; then
             { header time measured simulated
-              q dump "$S" /sim/$r/time /sim/$r/yaw_rate_measured /sim/$r/yaw_rate
+              q dump "$S" "/sim/$r/time" "/sim/$r/yaw_rate_measured" "/sim/$r/yaw_rate"
             } >"$D/validation_$r.dat" || return 1
-            plot validation.gp "validation_$r" "dat='$D/validation_$r.dat'; run='$(esc "$r")'; rms=$(num /sim/$r yaw_rate_rms NaN); rms_meas=$(num /sim/$r yaw_rate_rms_measured NaN)"
+            { ps dat "data/validation_$r.dat"; ps run "$(esc "$r")"
+              pn rms "$(num "/sim/$r" yaw_rate_rms NaN)"; pn rms_meas "$(num "/sim/$r" yaw_rate_rms_measured NaN)"
+            } | plot validation.gp "validation_$r"
             ok=1
         fi
-        if has /sim/$r/horizontal_position; then
-            q dump "$S" /sim/$r/horizontal_position >"$D/trajectory_$r.dat" || return 1
-        elif has /sim/$r/position; then
-            q dump "$S" /sim/$r/position:col0 /sim/$r/position:col1 >"$D/trajectory_$r.dat" || return 1
+        if has "/sim/$r/horizontal_position"; then
+            q dump "$S" "/sim/$r/horizontal_position" >"$D/trajectory_$r.dat" || return 1
+        elif has "/sim/$r/position"; then
+            q dump "$S" "/sim/$r/position:col0" "/sim/$r/position:col1" >"$D/trajectory_$r.dat" || return 1
         else continue; fi
-        list+=("$D/trajectory_$r.dat"); titles+=("$(esc "$r")")
+        tail -n 1 -- "$D/trajectory_$r.dat" >"$D/trajectory_${r}_end.dat"
+        list+=("$r"); titles+=("$(esc "$r")")
     done
     [ $ok = 1 ] || skip "validation" "no /sim run compares with the measured yaw rate (sim runs with validate: true)"
     if [ ${#list[@]} -gt 0 ]; then
-        plot trajectory.gp trajectory "files='${list[*]}'; titles='${titles[*]}'"
+        { pn n "${#list[@]}"
+          for ((k = 0; k < ${#list[@]}; k++)); do
+              ps "FILES[$((k + 1))]" "data/trajectory_${list[k]}.dat"
+              ps "ENDS[$((k + 1))]" "data/trajectory_${list[k]}_end.dat"
+              ps "TITLES[$((k + 1))]" "${titles[k]}"
+          done
+        } | plot trajectory.gp trajectory
     else skip trajectory "no /sim run has a position"; fi
 }
 
 # --- /freqresp: Bode plots with margins, step responses --------------------
 # The first value of a dataset (the first amplitude's margin), or NaN.
-first() { local v; v=$(q dump "$S" "$1" 2>/dev/null | head -n 1) && [ -n "$v" ] && echo "$v" || echo NaN; }
-# gpstr TEXT: TEXT as a single-quoted gnuplot string.
-gpstr() { printf "'%s'" "${1//\'/\'\'}"; }
+first() { local v; v=$(q dump "$S" "$1" 2>/dev/null | head -n 1) && [ -n "$v" ] && printf '%s\n' "$v" || echo NaN; }
 # Output name and unit of a plant (schema/freqresp.yaml: tf plants and
 # angular outputs are rad/s, velocity outputs m/s).
 plant_output() {
     local o u
-    o=$(q attr "$S" /freqresp/$1 output 2>/dev/null) || o=
-    u=$(q attr "$S" /freqresp/$1/step/response units 2>/dev/null) ||
+    o=$(q attr "$S" "/freqresp/$1" output 2>/dev/null | tr -c '[:alnum:]_\n' '_') || o=
+    u=$(q attr "$S" "/freqresp/$1/step/response" units 2>/dev/null | tr -c '[:alnum:]/^_\n' '_') ||
         case $o in fall_rate|*velocity|horizontal_speed) u=m/s ;; *) u=rad/s ;; esac
-    echo "${o:-y} $u"
+    printf '%s %s\n' "${o:-y}" "${u:-rad/s}"
+}
+# Legend and marker parameters of plant i (gp_set lines): awk formats the
+# margins of the first amplitude; the text reaches gnuplot through gp_set.
+# The markers sit on the values of the stage: arg L = -180 deg (mod 360,
+# the branch nearest the sampled curve) at w_pc, -180 + PM at w_gc,
+# |k_p G| = 1 / GM at w_pc; the curve between grid points is read off
+# log-linearly (a marker's place, not a margin: the stage's margins come
+# from its own interpolation, lib/margin.c).
+bode_params() {
+    NAME=$1 NOTE=$2 AMPS=$3 awk -v i="$4" -v na="$5" '
+        function isnum(x) { return x ~ /^[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?$/ }
+        function g(x) { return isnum(x) ? x : "NaN" }
+        function f9(x) { return x == "NaN" ? x : sprintf("%.9g", x) }
+        function rnd(x) { return x < 0 ? -int(-x + 0.5) : int(x + 0.5) }
+        function at(w, c,   k, u) { if (!isnum(w) || !(w > 0)) return "NaN"
+            for (k = 2; k <= n; k++) if ((x[k-1] - w) * (x[k] - w) <= 0) {
+                u = (log(w) - log(x[k-1])) / (log(x[k]) - log(x[k-1]))
+                return y[c, k-1] + u * (y[c, k] - y[c, k-1]) }
+            return "NaN" }
+        NR == FNR { if (FNR > 1) { n++; x[n] = $1; y[2, n] = $2; y[4, n] = $4 }; next }
+        { wgc = $1; pm = $2; wpc = $3; gm = $4; kp = $5; tau = $6; g0 = -20 * log(kp) / log(10)
+          gmt = isnum(gm) ? sprintf("GM %.1f dB at %.3g rad/s", gm, wpc) : \
+                gm ~ /inf/ ? "GM ∞ (phase above -180° on the grid)" : "GM undefined"
+          pmt = isnum(pm) ? sprintf("PM %.0f° at %.3g rad/s", pm, wgc) : \
+                pm ~ /inf/ ? "PM ∞ (|L| < 1 on the grid)" : "PM undefined (|L| > 1 on the grid)"
+          lt = (kp != 1 ? sprintf(", k_p = %.3g", kp) : "") (tau > 0 ? sprintf(", delay %.3g s", tau) : "")
+          at_ = na == 0 ? "multisine" : sprintf("A = %s rad", $7)
+          uns = (isnum(gm) && gm < 0) || (isnum(pm) && pm < 0) ? " — closed loop unstable" : ""
+          printf "s\tLEG[%d]\t%s (%s%s%s): %s, %s%s\n", i, ENVIRON["NAME"], at_, lt, ENVIRON["NOTE"], gmt, pmt, uns
+          printf "n\tNA[%d]\t%d\nn\tG0[%d]\t%.9g\nn\tTAU[%d]\t%.9g\n", i, na == 0 ? 1 : na, i, g0, i, tau
+          ppc = at(wpc, 4); pgc = at(wgc, 4)
+          if (ppc != "NaN") ppc = -180 + 360 * rnd((ppc + 180) / 360)
+          if (pgc != "NaN" && isnum(pm)) pgc = -180 + pm + 360 * rnd((pgc + 180 - pm) / 360)
+          printf "n\tWGC[%d]\t%s\nn\tPGC[%d]\t%s\nn\tPM[%d]\t%s\n", i, g(wgc), i, isnum(pm) ? f9(pgc) : "NaN", i, g(pm)
+          printf "n\tWPC[%d]\t%s\nn\tGPC[%d]\t%s\nn\tPPC[%d]\t%s\nn\tGM[%d]\t%s\n", i, g(wpc), i, isnum(gm) ? f9(g0 - gm) : "NaN", i, f9(ppc), i, g(gm)
+          printf "s\tAMPS[%d]\t%s\n", i, na == 0 ? "multisine" : ENVIRON["AMPS"] }' "$6" -
+}
+# Every gain crossover of the first amplitude (w, PM) and the loop phase
+# read off the curve at w (log-linear), for the open markers.
+bode_crossovers() {
+    awk 'FNR == NR { if (FNR > 1) { n++; x[n] = $1; p[n] = $4 }; next }
+         $1 == 0 { w = $2; v = "NaN"
+             for (k = 2; k <= n; k++) if ((x[k-1] - w) * (x[k] - w) <= 0) {
+                 u = (log(w) - log(x[k-1])) / (log(x[k]) - log(x[k-1])); v = p[k-1] + u * (p[k] - p[k-1]); break }
+             print $2, $3, v }' "$1" -
 }
 draw_freqresp() {
     local plants p list=() steps=() np=0 ns=0 na a om gd ph cols hdr tau kp note o u amps=() outs=() units=() alist=()
     plants=$(q ls "$S" /freqresp) || return 1
-    local P=$D/bode_params.gp SP=$D/step_params.gp
-    : >"$P.tmp"; : >"$SP.tmp"
+    local P=$D/bode.lines SP=$D/step.lines
+    : >"$P"; : >"$SP"
     for p in $plants; do
-        read -r o u <<<"$(plant_output $p)"
+        read -r o u <<<"$(plant_output "$p")"
         # the sine sweep (A x W), else the multisine tones (one curve)
-        if has /freqresp/$p/omega && has /freqresp/$p/gain_db && has /freqresp/$p/phase_deg; then
+        if has "/freqresp/$p/omega" && has "/freqresp/$p/gain_db" && has "/freqresp/$p/phase_deg"; then
             om=/freqresp/$p/omega gd=/freqresp/$p/gain_db ph=/freqresp/$p/phase_deg
-            na=$(q dump "$S" /freqresp/$p/amplitude | wc -l) || return 1
-        elif has /freqresp/$p/multisine/omega && has /freqresp/$p/multisine/gain_db; then
+            na=$(q dump "$S" "/freqresp/$p/amplitude" | wc -l) || return 1
+        elif has "/freqresp/$p/multisine/omega" && has "/freqresp/$p/multisine/gain_db"; then
             om=/freqresp/$p/multisine/omega gd=/freqresp/$p/multisine/gain_db ph=/freqresp/$p/multisine/phase_deg na=0
         else continue; fi
-        tau=$(first /freqresp/$p/margins/delay); kp=$(first /freqresp/$p/margins/kp)
-        note=; [ "$(q attr "$S" /freqresp/$p momentum 2>/dev/null)" = rigid ] && note="; rigid (paper)"
-        [ "$(q attr "$S" /freqresp/$p trim_settled 2>/dev/null)" = 0 ] && note="$note; trim not settled"
-        # every gain crossover of the first amplitude: w (rad/s), PM (deg)
-        q dump "$S" /freqresp/$p/margins/gain_crossovers 2>/dev/null | awk '$1 == 0 {print $2, $3}' >"$D/bode_${p}_gc.dat"
+        tau=$(first "/freqresp/$p/margins/delay"); kp=$(first "/freqresp/$p/margins/kp")
+        note=; [ "$(q attr "$S" "/freqresp/$p" momentum 2>/dev/null)" = rigid ] && note="; rigid (paper)"
+        [ "$(q attr "$S" "/freqresp/$p" trim_settled 2>/dev/null)" = 0 ] && note="$note; trim not settled"
         case $tau in NaN|nan|-nan) tau=0 ;; esac
         case $kp in NaN|nan|-nan|0) kp=1 ;; esac
         # columns: omega, then per amplitude gain (dB), phase of G (deg),
@@ -206,7 +320,7 @@ draw_freqresp() {
         if [ "$na" = 0 ]; then
             cols=("$gd" "$ph"); hdr+=("multisine tones" phase loop_phase); amps=("tones")
         else
-            mapfile -t amps < <(q dump "$S" /freqresp/$p/amplitude)
+            mapfile -t amps < <(q dump "$S" "/freqresp/$p/amplitude")
             for ((a = 0; a < na; a++)); do
                 cols+=("$gd:row$a" "$ph:row$a"); hdr+=("A = ${amps[a]} rad" phase loop_phase)
             done
@@ -215,83 +329,46 @@ draw_freqresp() {
           q dump "$S" "$om" "${cols[@]}" |
               awk -v tau="$tau" '{ printf "%s", $1; for (c = 2; c < NF; c += 2) printf " %s %s %.9g", $c, $(c+1), $(c+1) - $1 * tau * 45 / atan2(1, 1); print "" }'
         } >"$D/bode_$p.dat" || return 1
-        np=$((np + 1)); list+=("$D/bode_$p.dat"); outs+=("$o"); units+=("$u"); alist+=("${amps[*]}")
-        # the margins of the first amplitude, placed on the curves by
-        # log-linear interpolation (the stage interpolates the same way)
-        { echo "$(first /freqresp/$p/margins/w_gain_crossover) $(first /freqresp/$p/margins/phase_margin_deg)" \
-               "$(first /freqresp/$p/margins/w_phase_crossover) $(first /freqresp/$p/margins/gain_margin_db) $kp $tau" \
-               "$([ "$na" = 0 ] && echo tones || echo "${amps[0]}")"
-        } | awk -v f="$D/bode_$p.dat" -v i=$np -v name="$(esc "$p")" -v na="$na" -v amps="${amps[*]}" -v note="$note" '
-            function isnum(x) { return x ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ }
-            function g(x) { return isnum(x) ? x : "NaN" }
-            function f9(x) { return x == "NaN" ? x : sprintf("%.9g", x) }
-            function rnd(x) { return x < 0 ? -int(-x + 0.5) : int(x + 0.5) }
-            function at(w, c,   k, u) { if (!isnum(w) || !(w > 0)) return "NaN"
-                for (k = 2; k <= n; k++) if ((x[k-1] - w) * (x[k] - w) <= 0) {
-                    u = (log(w) - log(x[k-1])) / (log(x[k]) - log(x[k-1]))
-                    return y[c, k-1] + u * (y[c, k] - y[c, k-1]) }
-                return "NaN" }
-            BEGIN { getline < f; while ((getline l < f) > 0) { split(l, v); n++; x[n] = v[1]; y[2, n] = v[2]; y[4, n] = v[4] } }
-            { wgc = $1; pm = $2; wpc = $3; gm = $4; kp = $5; tau = $6; g0 = -20 * log(kp) / log(10)
-              gmt = isnum(gm) ? sprintf("GM %.1f dB at %.3g rad/s", gm, wpc) : \
-                    gm ~ /inf/ ? "GM ∞ (phase above -180° on the grid)" : "GM undefined"
-              pmt = isnum(pm) ? sprintf("PM %.0f° at %.3g rad/s", pm, wgc) : \
-                    pm ~ /inf/ ? "PM ∞ (|L| < 1 on the grid)" : "PM undefined (|L| > 1 on the grid)"
-              lt = (kp != 1 ? sprintf(", k_p = %.3g", kp) : "") (tau > 0 ? sprintf(", delay %.3g s", tau) : "")
-              at_ = na == 0 ? "multisine" : sprintf("A = %s rad", $7)
-              gsub(/\047/, "\047\047", name)
-              uns = (isnum(gm) && gm < 0) || (isnum(pm) && pm < 0) ? " — closed loop unstable" : ""
-              printf "LEG[%d] = \047%s (%s%s%s): %s, %s%s\047\n", i, name, at_, lt, note, gmt, pmt, uns
-              printf "NA[%d] = %d; G0[%d] = %.9g; TAU[%d] = %.9g\n", i, na == 0 ? 1 : na, i, g0, i, tau
-              # the markers sit on the values of the stage: arg L = -180 deg
-              # (mod 360, the branch nearest the sampled curve) at w_pc,
-              # -180 + PM at w_gc, |k_p G| = 1 / GM at w_pc
-              ppc = at(wpc, 4); pgc = at(wgc, 4)
-              if (ppc != "NaN") ppc = -180 + 360 * rnd((ppc + 180) / 360)
-              if (pgc != "NaN" && isnum(pm)) pgc = -180 + pm + 360 * rnd((pgc + 180 - pm) / 360)
-              printf "WGC[%d] = %s; PGC[%d] = %s; PM[%d] = %s\n", i, g(wgc), i, isnum(pm) ? f9(pgc) : "NaN", i, g(pm)
-              printf "WPC[%d] = %s; GPC[%d] = %s; PPC[%d] = %s; GM[%d] = %s\n", i, g(wpc), i, isnum(gm) ? f9(g0 - gm) : "NaN", i, f9(ppc), i, g(gm)
-              printf "AMPS[%d] = \047%s\047\n", i, na == 0 ? "multisine" : amps }' >>"$P.tmp" || return 1
-        if has /freqresp/$p/step/time && has /freqresp/$p/step/response; then
-            { header time response; q dump "$S" /freqresp/$p/step/time /freqresp/$p/step/response; } >"$D/step_$p.dat" || return 1
-            ns=$((ns + 1)); steps+=("$D/step_$p.dat")
-            echo "$(first /freqresp/$p/step/amplitude) $(first /freqresp/$p/step/rise_time) $(first /freqresp/$p/step/settling_time)" \
-                 "$(first /freqresp/$p/step/overshoot) $(first /freqresp/$p/step/undershoot) $(first /freqresp/$p/step/final_value) $(first /freqresp/$p/step/ramp)" |
-            awk -v i=$ns -v name="$(esc "$p")" -v u="$u" -v note="$note" '
-                function isnum(x) { return x ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ }
-                { s = sprintf("%s (step %.3g rad", name, $1) ($7 > 0 ? sprintf(", %.2g s ramp", $7) : "") note "): "
+        q dump "$S" "/freqresp/$p/margins/gain_crossovers" 2>/dev/null | bode_crossovers "$D/bode_$p.dat" >"$D/bode_${p}_gc.dat"
+        np=$((np + 1)); list+=("$p"); outs+=("$o"); units+=("$u"); alist+=("${amps[*]}")
+        printf '%s %s %s %s %s %s %s\n' "$(first "/freqresp/$p/margins/w_gain_crossover")" "$(first "/freqresp/$p/margins/phase_margin_deg")" \
+               "$(first "/freqresp/$p/margins/w_phase_crossover")" "$(first "/freqresp/$p/margins/gain_margin_db")" "$kp" "$tau" \
+               "$([ "$na" = 0 ] && echo tones || echo "${amps[0]}")" |
+            bode_params "$(esc "$p")" "$note" "${amps[*]}" "$np" "$na" "$D/bode_$p.dat" >>"$P" || return 1
+        ps "FILES[$np]" "data/bode_$p.dat" >>"$P"; ps "GCF[$np]" "data/bode_${p}_gc.dat" >>"$P"
+        if has "/freqresp/$p/step/time" && has "/freqresp/$p/step/response"; then
+            { header time response; q dump "$S" "/freqresp/$p/step/time" "/freqresp/$p/step/response"; } >"$D/step_$p.dat" || return 1
+            ns=$((ns + 1)); steps+=("$p")
+            printf '%s %s %s %s %s %s %s\n' "$(first "/freqresp/$p/step/amplitude")" "$(first "/freqresp/$p/step/rise_time")" "$(first "/freqresp/$p/step/settling_time")" \
+                 "$(first "/freqresp/$p/step/overshoot")" "$(first "/freqresp/$p/step/undershoot")" "$(first "/freqresp/$p/step/final_value")" "$(first "/freqresp/$p/step/ramp")" |
+            NAME=$(esc "$p") NOTE=$note UNIT=$u awk -v i=$ns '
+                function isnum(x) { return x ~ /^[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?$/ }
+                { s = sprintf("%s (step %.3g rad", ENVIRON["NAME"], $1) ($7 > 0 ? sprintf(", %.2g s ramp", $7) : "") ENVIRON["NOTE"] "): "
                   s = s (isnum($2) ? sprintf("rise %.2f s", $2) : "no 10-90 % rise")
                   s = s ", " (isnum($3) ? sprintf("settled (2 %%) %.2f s", $3) : "not settled")
                   s = s sprintf(", overshoot %.0f %%", 100 * $4)
                   if ($5 > 0.005) s = s sprintf(", undershoot %.0f %%", 100 * $5)
-                  s = s sprintf(", final %.3g %s", $6, u)
-                  gsub(/\047/, "\047\047", s)
-                  printf "SLEG[%d] = \047%s\047; SFIN[%d] = %s\n", i, s, i, isnum($6) ? $6 : "NaN" }' >>"$SP.tmp" || return 1
+                  s = s sprintf(", final %.3g %s", $6, ENVIRON["UNIT"])
+                  printf "s\tSLEG[%d]\t%s\nn\tSFIN[%d]\t%s\n", i, s, i, isnum($6) ? $6 : "NaN" }' >>"$SP" || return 1
+            ps "SFILES[$ns]" "data/step_$p.dat" >>"$SP"
         fi
     done
     # one axis label for the figure: the outputs and units the plants share
-    local ulab olab
+    local ulab olab alab
     ulab=$(printf '%s\n' "${units[@]}" | sort -u | paste -s -d/ -)
     olab=$(printf '%s\n' "${outs[@]}" | sort -u | paste -s -d, - | sed 's/^yaw_rate$/yaw rate Ω/; s/^y$/output y/; s/_/ /g')
-    { echo "n = $np"; echo "array LEG[n]; array NA[n]; array G0[n]; array TAU[n]; array WGC[n]; array PGC[n]; array PM[n]"
-      echo "array WPC[n]; array GPC[n]; array PPC[n]; array GM[n]; array AMPS[n]"
-      echo "unit = $(gpstr "$ulab"); output = $(gpstr "$olab")"
-      # the amplitudes, named when every plant has the same
-      if [ $np -gt 0 ] && [ "$(printf '%s\n' "${alist[@]}" | sort -u | wc -l)" = 1 ] && [ "${alist[0]}" != tones ]; then
-          echo "ALAB = $(gpstr "$(awk -v a="${alist[0]}" 'BEGIN { n = split(a, v, " "); s = "solid: A = " v[1] " rad (margins)"
-              if (n > 1) { s = s "; dashed: A = " v[2]; for (k = 3; k <= n; k++) s = s ", " v[k]; s = s " rad" }; print s }')")"
-      else echo "ALAB = 'solid: the first amplitude (margins); dashed: the other amplitudes'"; fi
-      cat "$P.tmp"; } >"$P"
-    { echo "n = $ns"; echo "array SLEG[n > 0 ? n : 1]; array SFIN[n > 0 ? n : 1]"
-      echo "unit = $(gpstr "$ulab"); output = $(gpstr "$olab")"
-      cat "$SP.tmp"; } >"$SP"
-    rm -f "$P.tmp" "$SP.tmp"
+    # the amplitudes, named when every plant has the same
+    if [ $np -gt 0 ] && [ "$(printf '%s\n' "${alist[@]}" | sort -u | wc -l)" = 1 ] && [ "${alist[0]}" != tones ]; then
+        alab=$(awk -v a="${alist[0]}" 'BEGIN { n = split(a, v, " "); s = "solid: A = " v[1] " rad (margins)"
+              if (n > 1) { s = s "; dashed: A = " v[2]; for (k = 3; k <= n; k++) s = s ", " v[k]; s = s " rad" }; print s }')
+    else alab='solid: the first amplitude (margins); dashed: the other amplitudes'; fi
     if [ $np -gt 0 ]; then
-        plot bode.gp bode "files='${list[*]}'; params='$P'"
+        { pn n "$np"; ps unit "$ulab"; ps output "$olab"; ps ALAB "$alab"; cat -- "$P"; } | plot bode.gp bode
     else skip bode "no /freqresp plant has omega, gain_db and phase_deg (or multisine tones)"; fi
     if [ $ns -gt 0 ]; then
-        plot step.gp step "files='${steps[*]}'; params='$SP'"
+        { pn n "$ns"; ps unit "$ulab"; ps output "$olab"; cat -- "$SP"; } | plot step.gp step
     else skip step "no /freqresp plant has a step response (step/time, step/response)"; fi
+    rm -f -- "$P" "$SP"
     draw_neutral $plants
 }
 
@@ -303,73 +380,72 @@ draw_neutral() {
     local p changes
     has /pca/neutral_pose || return 0
     for p in "$@"; do
-        has /freqresp/$p/neutral_pose && has /freqresp/$p/dof_names || continue
-        changes=$(paste -d' ' <(q strings "$S" /freqresp/$p/dof_names) <(q dump "$S" /freqresp/$p/neutral_pose) \
-                      <(q dump "$S" /pca/neutral_pose) |
+        has "/freqresp/$p/neutral_pose" && has "/freqresp/$p/dof_names" || continue
+        changes=$(paste -d' ' <(q strings "$S" "/freqresp/$p/dof_names" | tr -c '[:alnum:]._\n' '_') \
+                      <(q dump "$S" "/freqresp/$p/neutral_pose") <(q dump "$S" /pca/neutral_pose) |
                   awk '{ d = ($2 - $3) * 45 / atan2(1, 1); if (d > 0.01 || d < -0.01) s = s sprintf("%s%s %+.1f°", n++ ? ", " : "", $1, d) }
                        END { print s }') || return 1
         [ -n "$changes" ] || continue
-        echo "$changes" >"$D/neutral_$p.txt"
-        "$STICK" --pose "$S" /pca/neutral_pose /freqresp/$p/neutral_pose >"$D/neutral_$p.dat" || return 1
-        plot neutral.gp "neutral_$p" "dat='$D/neutral_$p.dat'; plant='$(esc "$p")'; changes='$(esc "changed: $changes")'"
+        printf '%s\n' "$changes" >"$D/neutral_$p.txt"
+        "$STICK" --pose "$S" /pca/neutral_pose "/freqresp/$p/neutral_pose" >"$D/neutral_$p.dat" || return 1
+        { ps dat "data/neutral_$p.dat"; ps plant "$(esc "$p")"; ps changes "$(esc "changed: $changes")"; } |
+            plot neutral.gp "neutral_$p"
     done
 }
 
 # --- /track: Figs 13-14 --------------------------------------------------
 # A metric of a case: /track/<case>/metrics/NAME, else the attribute, else NaN.
-tmetric() { local v; v=$(q dump "$S" /track/$1/metrics/$2 2>/dev/null | head -n 1) && [ -n "$v" ] && echo "$v" || num /track/$1 "$2" NaN; }
+tmetric() { local v; v=$(q dump "$S" "/track/$1/metrics/$2" 2>/dev/null | head -n 1) && [ -n "$v" ] && printf '%s\n' "$v" || num "/track/$1" "$2" NaN; }
+# The k-th value (1-based) of a channel setting of case $1, or NaN.
+chval() { q dump "$S" "/track/$1/$2" 2>/dev/null | sed -n "$3p" | grep . || echo NaN; }
 draw_track() {
-    local cases c k nc names=() cols=() P
+    local cases c k f nc names=() cols=()
     cases=$(q ls "$S" /track) || return 1
     for c in $cases; do
-        has /track/$c/time && has /track/$c/reference && has /track/$c/yaw_rate || continue
+        has "/track/$c/time" && has "/track/$c/reference" && has "/track/$c/yaw_rate" || continue
         names=() cols=()
-        if has /track/$c/alpha && has /track/$c/channel_names; then
-            mapfile -t names < <(q strings "$S" /track/$c/channel_names) || return 1
+        if has "/track/$c/alpha" && has "/track/$c/channel_names"; then
+            mapfile -t names < <(q strings "$S" "/track/$c/channel_names") || return 1
             for ((k = 0; k < ${#names[@]}; k++)); do cols+=("/track/$c/alpha:row$k"); done
         fi
         nc=${#names[@]}
         { header time reference yaw_rate error "${names[@]}"
-          q dump "$S" /track/$c/time /track/$c/reference /track/$c/yaw_rate "${cols[@]}" |
+          q dump "$S" "/track/$c/time" "/track/$c/reference" "/track/$c/yaw_rate" "${cols[@]}" |
               awk '{ printf "%s %s %s %.9g", $1, $2, $3, $2 - $3; for (k = 4; k <= NF; k++) printf " %s", $k; print "" }'
         } >"$D/track_$c.dat" || return 1
         # the channels' settings (Eq. 13, 15, 16) and saturation, the metrics
-        P=$D/track_$c.gp
-        { echo "nc = $nc"; echo "array CH[nc > 0 ? nc : 1]; array LIM[nc > 0 ? nc : 1]"
+        { ps dat "data/track_$c.dat"; ps case_ "$(esc "$c")"; pn nc "$nc"; pa CH 1; pa LIM 1
           for ((k = 0; k < nc; k++)); do
-              echo "$(esc "${names[k]}")" \
-                   $(for f in kp kf kd angle_limit rate_limit; do q dump "$S" /track/$c/channel/$f 2>/dev/null | sed -n "$((k + 1))p" | grep . || echo NaN; done) \
-                   "$(q dump "$S" /track/$c/metrics/channel_saturation_fraction 2>/dev/null | sed -n "$((k + 1))p" | grep . || echo NaN)" |
-              awk -v k=$((k + 1)) '
-                  function isnum(x) { return x ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ }
+              printf '%s\n' "$(for f in kp kf kd angle_limit rate_limit; do chval "$c" "channel/$f" $((k + 1)); done)" \
+                            "$(chval "$c" metrics/channel_saturation_fraction $((k + 1)))" | tr '\n' ' ' |
+              NAME=$(esc "${names[k]}") awk -v k=$((k + 1)) '
+                  function isnum(x) { return x ~ /^[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?$/ }
                   { g = ""
-                    if (isnum($2) && $2 != 0) g = g sprintf(", k_p %.3g", $2)
-                    if (isnum($3) && $3 != 0) g = g sprintf(", k_f %.3g", $3)
+                    if (isnum($1) && $1 != 0) g = g sprintf(", k_p %.3g", $1)
+                    if (isnum($2) && $2 != 0) g = g sprintf(", k_f %.3g", $2)
                     if (g != "") g = g " rad/(rad/s)"
-                    if (isnum($4) && $4 != 0) g = g sprintf(", k_d %.3g rad/(rad/s^2)", $4)
-                    s = $1 ": " (g == "" ? "no gains" : substr(g, 3))
-                    s = s (isnum($5) ? sprintf(", |α| ≤ %.3g rad", $5) : "") (isnum($6) ? sprintf(", |dα/dt| ≤ %.3g rad/s", $6) : "")
-                    if (isnum($7)) s = s sprintf(", limited %.1f %% of updates", 100 * $7)
-                    gsub(/\047/, "\047\047", s)
-                    printf "CH[%d] = \047%s\047; LIM[%d] = %s\n", k, s, k, isnum($5) ? $5 : "NaN" }'
+                    if (isnum($3) && $3 != 0) g = g sprintf(", k_d %.3g rad/(rad/s^2)", $3)
+                    s = ENVIRON["NAME"] ": " (g == "" ? "no gains" : substr(g, 3))
+                    s = s (isnum($4) ? sprintf(", |α| ≤ %.3g rad", $4) : "") (isnum($5) ? sprintf(", |dα/dt| ≤ %.3g rad/s", $5) : "")
+                    if (isnum($6)) s = s sprintf(", limited %.1f %% of updates", 100 * $6)
+                    printf "s\tCH[%d]\t%s\nn\tLIM[%d]\t%s\n", k, s, k, isnum($4) ? $4 : "NaN" }'
           done
-          echo "$(tmetric $c rms_error) $(tmetric $c delay) $(tmetric $c delay_correlation) $(tmetric $c saturation_fraction)" \
-               "$(tmetric $c max_tilt) $(tmetric $c horizontal_drift) $(num /track/$c metrics_start NaN) $(num /track/$c delay_setting NaN)" \
-               "$(q attr "$S" /track/$c plant 2>/dev/null || echo '?')" |
-          awk -v note="$(q attr "$S" /track/$c metrics_note 2>/dev/null)" '
-              function isnum(x) { return x ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ }
-              { m = isnum($1) ? sprintf("RMS error %.3f rad/s", $1) : ""
+          printf '%s %s %s %s %s %s %s %s\n' "$(tmetric "$c" rms_error)" "$(tmetric "$c" delay)" "$(tmetric "$c" delay_correlation)" \
+               "$(tmetric "$c" saturation_fraction)" "$(tmetric "$c" max_tilt)" "$(tmetric "$c" horizontal_drift)" \
+               "$(num "/track/$c" metrics_start NaN)" "$(num "/track/$c" delay_setting NaN)" |
+          NOTE=$(q attr "$S" "/track/$c" metrics_note 2>/dev/null) PLANT=$(q attr "$S" "/track/$c" plant 2>/dev/null || echo '?') awk '
+              function isnum(x) { return x ~ /^[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?$/ }
+              { note = ENVIRON["NOTE"]
+                m = isnum($1) ? sprintf("RMS error %.3f rad/s", $1) : ""
                 m = m (isnum($2) ? sprintf(", delay %.3f s (correlation %.3f)", $2, $3) : note != "" ? ", delay: " note : ", no delay estimate")
                 if (isnum($4)) m = m sprintf(", a limit active in %.1f %% of updates", 100 * $4)
-                m2 = "plant " $9
+                m2 = "plant " ENVIRON["PLANT"]
                 if (isnum($8) && $8 > 0) m2 = m2 sprintf(", sensing delay %.3g s", $8)
                 if (isnum($5)) m2 = m2 sprintf(", max tilt %.1f°", $5 * 45 / atan2(1, 1))
                 if (isnum($6)) m2 = m2 sprintf(", horizontal drift %.1f m", $6)
                 if (isnum($7) && $7 > 0) m2 = m2 sprintf("; metrics from t = %g s (shaded: before)", $7)
-                gsub(/\047/, "\047\047", m); gsub(/\047/, "\047\047", m2)
-                printf "mstart = %s\nmetrics = \047%s\047\nmetrics2 = \047%s\047\n", isnum($7) ? $7 : 0, m, m2 }'
-        } >"$P" || return 1
-        plot track.gp "track_$c" "dat='$D/track_$c.dat'; case_='$(esc "$c")'; params='$P'"
+                printf "n\tmstart\t%s\ns\tmetrics\t%s\ns\tmetrics2\t%s\n", isnum($7) ? $7 : 0, m, m2 }'
+        } | plot track.gp "track_$c"
     done
 }
 

@@ -7,8 +7,9 @@
 #            right, y head, z back; m)
 #   plant:   the plant's name (escaped for enhanced text)
 #   changes: the DOFs that differ, as text ("RightShoulder.psi -35°, ...")
+fmt = ARG2; load ARG1
 W = 1000; H = 560
-load 'common.gp'
+load COMMON
 set datafile missing NaN
 stats dat using 1 nooutput
 xmin = STATS_min; xmax = STATS_max

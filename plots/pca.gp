@@ -4,8 +4,11 @@
 #   eig:  PC explained cumulative dominant_frequency(Hz) yaw_coherence
 #   ctl:  time alpha_1 .. alpha_6 (rad)
 #   yawf: dominant frequency of the measured yaw rate (Hz)
+#   EXPL[i], DOMF[i]: explained fraction and dominant frequency (Hz) of
+#         component i = 1..6
+fmt = ARG2; load ARG1
 W = 1250; H = 720
-load 'common.gp'
+load COMMON
 set multiplot title ttl('principal components of the posture (Eq. 1-3)') font ',12'
 
 # --- left: eigenvalues --------------------------------------------------
@@ -42,8 +45,7 @@ do for [i = 1:6] {
     set bmargin at screen top - i * h + gap
     set lmargin at screen 0.51; set rmargin at screen 0.98
     if (i < 6) { set format x ''; unset xlabel } else { set format x '%g'; set xlabel 'time (s)' }
-    f = real(system(sprintf("awk '$1 == %d {print $4}' '%s'", i, eig)))
-    x = real(system(sprintf("awk '$1 == %d {print $2}' '%s'", i, eig)))
+    f = DOMF[i]; x = EXPL[i]
     lbl = sprintf('PC%d: %.1f %% of variance', i, 100 * x).((f == f) ? sprintf(', dominant %.2f Hz', f) : '')
     # the label above the signal (head room in the y range), never on it
     set label 1 lbl at graph 0.01, graph 0.86 left front

@@ -5,6 +5,7 @@
 # pelvis.  dat: stickfig output, a line x1 y1 z1 x2 y2 z2 per segment
 # (x right, y head, z back; m), `frames` frames separated by two blank
 # lines.  Writes out.gif.
+load ARG1
 set terminal gif animate delay 8 loop 0 optimize size 1000, 520 font 'DejaVu Sans,11'
 set output out.'.gif'
 set encoding utf8

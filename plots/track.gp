@@ -4,12 +4,12 @@
 #   dat:    time reference yaw_rate error alpha_1 ... alpha_C (rad/s, rad;
 #           header = channel names)
 #   case_:  the case name
-#   params: gnuplot file written by draw.sh: nc, CH[k] (channel legend:
+#   params: the parameter file (ARG1): nc, CH[k] (channel legend:
 #           gains, limits, saturation), LIM[k] (angle limit, rad, NaN =
 #           none), mstart (s, metrics from there), metrics, metrics2 (text)
-load params
+fmt = ARG2; load ARG1
 W = 1000; H = nc > 0 ? 1000 : 760
-load 'common.gp'
+load COMMON
 set autoscale xfix
 np = nc > 0 ? 3 : 2
 set multiplot layout np, 1 margins 0.09, 0.97, 0.07, 0.89 spacing 0, 0.035 \

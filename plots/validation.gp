@@ -1,8 +1,9 @@
 # validation.gp - measured and simulated yaw rate of a run replaying the
 # recorded pose (the simulator's validation), and their difference.
 #   dat: time measured simulated (rad/s); rms, rms_meas (rad/s)
+fmt = ARG2; load ARG1
 W = 1000; H = 760
-load 'common.gp'
+load COMMON
 set autoscale xfix
 set multiplot layout 2, 1 margins 0.09, 0.76, 0.08, 0.92 spacing 0, 0.1 title ttl(sprintf('simulator validation: measured vs simulated yaw rate, run %s (recorded pose replayed)', run)) font ',12'
 set xlabel 'time after the trim (s)'

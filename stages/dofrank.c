@@ -93,9 +93,11 @@ static int read_runs(cli_stage *st, run **out, size_t *count)
     int nr = cfg_map_size(rs, e);
     if (e->code)
         return e->code;
-    if (nr <= 0)
-        return bf_fail(e, BF_EX_USAGE, "%s: %s: no runs",
-                       cfg_where(rs, NULL), cfg_name(rs));
+    if (nr == 0) { /* nothing configured: main says so and skips */
+        *out = NULL;
+        *count = 0;
+        return 0;
+    }
     run *r = bf_calloc((size_t)nr, sizeof *r);
     *out = r;
     *count = (size_t)nr;
@@ -228,6 +230,11 @@ int main(int argc, char **argv)
         pca_sim_settings(cli_section(&st), &so, e) ||
         subj_load(&st, &body) || cli_settings_done(&st) || st.done)
         goto done;
+    if (n_runs == 0) { /* a stage with nothing to do leaves the session alone */
+        cli_info(&st, "no runs configured (dofrank.runs is empty): nothing "
+                 "to do, the session is left as it was");
+        goto done;
+    }
     static const char *const inputs[] = {PCA_MODEL_INPUTS};
     if (cli_open(&st, inputs, BF_LEN(inputs)) || st.up_to_date)
         goto done;

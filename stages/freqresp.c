@@ -933,11 +933,11 @@ int main(int argc, char **argv)
         n_run += S.pl[i].selected;
         n_sky += S.pl[i].selected && !S.pl[i].is_tf;
     }
-    if (n_run == 0) {
-        bf_fail(&st.err, BF_EX_USAGE, "%s: freqresp.plants: no plant to "
-                "measure; add one, e.g. plants: {pc1: {pattern: {pc: 1}}} or "
-                "{L: {tf: {num: [24], den: [1, 6, 11, 6]}}}",
-                cfg_where(cli_section(&st), "plants"));
+    if (n_run == 0) { /* nothing configured: the session is left alone */
+        cli_info(&st, "no plants configured (freqresp.plants): nothing to "
+                 "do, the session is left as it was; add one, e.g. plants: "
+                 "{pc1: {pattern: {pc: 1}}} or {L: {tf: {num: [24], den: [1, "
+                 "6, 11, 6]}}}");
         goto done;
     }
     if (n_sky && subj_load(&st, &body)) /* tf plants need no subject */

@@ -253,14 +253,8 @@ static int read_settings(cli_stage *st, tcase **out, size_t *n_out)
     int n = cfg_map_size(cases, e);
     if (n < 0)
         return e->code;
-    if (n == 0) {
-        if (st->print_config)
-            return 0;
-        return bf_fail(e, BF_EX_USAGE,
-                       "%s: track.cases: no cases configured; see "
-                       "configs/track/elite_eq14.yaml",
-                       cfg_where(cli_section(st), NULL));
-    }
+    if (n == 0) /* nothing configured: main says so and skips */
+        return 0;
     tcase *c = bf_calloc((size_t)n, sizeof *c);
     *out = c;
     *n_out = (size_t)n;
@@ -609,6 +603,12 @@ int main(int argc, char **argv)
         goto done;
     if (read_settings(&st, &cases, &nc) || cli_settings_done(&st) || st.done)
         goto done;
+    if (nc == 0) { /* a stage with nothing to do leaves the session alone */
+        cli_info(&st, "no cases configured (track.cases): nothing to do, "
+                 "the session is left as it was; see "
+                 "configs/track/elite_eq14.yaml for a case");
+        goto done;
+    }
     size_t n_in = collect_inputs(st.session_path, cases, nc, &has_pca,
                                  &inputs);
     if (cli_open(&st, inputs, n_in) || st.up_to_date)

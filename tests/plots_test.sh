@@ -133,17 +133,17 @@ gm=$($Q dump "$F" /freqresp/L/margins/gain_margin_db | head -n 1); wpc=$($Q dump
 pm=$($Q dump "$F" /freqresp/L/margins/phase_margin_deg | head -n 1); wgc=$($Q dump "$F" /freqresp/L/margins/w_gain_crossover | head -n 1)
 t_true "the stage's margins of L near 7.96 dB at 3.32 rad/s, 35.4 deg at 2.06 rad/s" awk -v a="$gm" -v b="$wpc" -v c="$pm" -v d="$wgc" \
     'BEGIN { exit !((a - 7.96)^2 < 0.3^2 && (b - 3.32)^2 < 0.05^2 && (c - 35.4)^2 < 2^2 && (d - 2.06)^2 < 0.05^2) }'
-t_true "the legend states them" grep -q -F -- "LEG[1] = 'L (A = 0.3 rad): $(printf 'GM %.1f dB at %.3g rad/s, PM %.0f° at %.3g rad/s' "$gm" "$wpc" "$pm" "$wgc")'" "$FD/bode_params.gp"
-t_true "... and the loop gain and delay of Lkd" grep -q -F -- "LEG[2] = 'Lkd (A = 0.3 rad, k_p = 0.5, delay 0.2 s): GM" "$FD/bode_params.gp"
+t_true "the legend states them" grep -q -F -- "LEG[1] = 'L (A = 0.3 rad): $(printf 'GM %.1f dB at %.3g rad/s, PM %.0f° at %.3g rad/s' "$gm" "$wpc" "$pm" "$wgc")'" "$FD/bode.par"
+t_true "... and the loop gain and delay of Lkd" grep -q -F -- "LEG[2] = 'Lkd (A = 0.3 rad, k_p = 0.5, delay 0.2 s): GM" "$FD/bode.par"
 # the markers: GM arrow from |G| at w_pc to 1/kp, on arg L = -180 (mod 360)
-gpv() { gnuplot -e "load '$FD/bode_params.gp'; print $1" 2>&1; }
+gpv() { gnuplot -e "load '$FD/bode.par'; print $1" 2>&1; }
 t_true "gain-margin arrow of Lkd ends on |k_p G| = 1 (G0 = 6.02 dB)" awk -v g0="$(gpv 'G0[2]')" -v gpc="$(gpv 'GPC[2]')" -v gm="$(gpv 'GM[2]')" \
     'BEGIN { exit !((g0 - 6.0206)^2 < 1e-6 && (gpc + gm - g0)^2 < 1e-12) }'
 t_true "phase crossover marker on -180 deg (mod 360)" awk -v p="$(gpv 'PPC[2]')" 'BEGIN { k = (p + 180) / 360; exit !(k == int(k)) }'
 t_true "phase-margin arrow of L from -180 deg to arg L" awk -v p="$(gpv 'PGC[1]')" -v pm="$(gpv 'PM[1]')" 'BEGIN { d = p - pm + 180; exit !(d * d < 1e-12) }'
 t_true "step data: every sample of the stage" [ "$(grep -c -v '^"' "$FD/step_L.dat")" = "$($Q dump "$F" /freqresp/L/step/time | wc -l)" ]
-t_true "step final value G(0) x 0.1 rad = 0.4 rad/s" awk -v f="$(gnuplot -e "load '$FD/step_params.gp'; print SFIN[1]" 2>&1)" 'BEGIN { exit !((f - 0.4)^2 < 0.005^2) }'
-t_grep "the step legend names the step and its metrics" "SLEG\\[1\\] = 'L \\(step 0\\.1 rad\\): rise [0-9.]+ s, settled \\(2 %\\) [0-9.]+ s, overshoot 0 %, final 0\\.4 rad/s'" "$FD/step_params.gp"
+t_true "step final value G(0) x 0.1 rad = 0.4 rad/s" awk -v f="$(gnuplot -e "load '$FD/step.par'; print SFIN[1]" 2>&1)" 'BEGIN { exit !((f - 0.4)^2 < 0.005^2) }'
+t_grep "the step legend names the step and its metrics" "SLEG\\[1\\] = 'L \\(step 0\\.1 rad\\): rise [0-9.]+ s, settled \\(2 %\\) [0-9.]+ s, overshoot 0 %, final 0\\.4 rad/s'" "$FD/step.par"
 t_true "track data: time, reference, yaw rate, error, then the channels by name" [ "$(head -n 1 "$FD/track_pf.dat")" = '"time" "reference" "yaw_rate" "error" "u"' ]
 t_true "... N = 10 s / 0.01 s + 1 samples" [ "$(grep -c -v '^"' "$FD/track_pf.dat")" = 1001 ]
 track_cols_ok() {
@@ -153,8 +153,8 @@ track_cols_ok() {
 }
 $Q dump "$F" /track/pf/alpha:row0 >"$T/alpha.txt"
 t_true "... error = reference - yaw rate; alpha as the stage wrote it" track_cols_ok
-t_true "the channel legend: gains and limit" grep -q -F -- "CH[1] = 'u: k_p 2, k_f 1 rad/(rad/s), |α| ≤ 5 rad, limited $(awk -v f="$($Q dump "$F" /track/pf/metrics/channel_saturation_fraction)" 'BEGIN { printf "%.1f", 100 * f }') % of updates'; LIM[1] = 5" "$FD/track_pf.gp"
-t_true "the metrics of the stage in the title" grep -q -F -- "metrics = 'RMS error $(printf '%.3f' "$($Q dump "$F" /track/pf/metrics/rms_error)") rad/s, delay" "$FD/track_pf.gp"
+t_true "the channel legend: gains and limit" grep -q -F -- "CH[1] = 'u: k_p 2, k_f 1 rad/(rad/s), |α| ≤ 5 rad, limited $(awk -v f="$($Q dump "$F" /track/pf/metrics/channel_saturation_fraction)" 'BEGIN { printf "%.1f", 100 * f }') % of updates'" "$FD/track_pf.par"
+t_true "the metrics of the stage in the title" grep -q -F -- "metrics = 'RMS error $(printf '%.3f' "$($Q dump "$F" /track/pf/metrics/rms_error)") rad/s, delay" "$FD/track_pf.par"
 t_true "the trajectory figure is skipped (no /sim group)" grep -q "skipping the /sim figures" "$T/ft.log"
 
 # 4b. Fig. 8: a plant with a modified neutral pose gets its stick figure
@@ -183,12 +183,18 @@ t_true "no gnuplot warnings" sh -c "! grep -q -i -E 'warning|error' '$T/n8.log'"
 
 # 5. scripts of /sim on analytic data
 D=$T/dat; mkdir -p "$D"
-gp() { GNUPLOT_LIB=$P gnuplot -e "$1" "$P/$2" >"$T_LOG" 2>&1 && ! grep -v 'no valid points' "$T_LOG" | grep -q -i -E 'warning|error'; }
+# gp PARAMS SCRIPT: run a script as draw.sh does (gnuplot -c SCRIPT PAR FMT
+# in the figure folder), PARAMS being gnuplot assignments
+PA=$(cd "$P" && pwd)
+gp() { printf "COMMON = '%s'; %s\n" "$PA/common.gp" "$1" >"$D/$2.par"
+       (cd "$D" && gnuplot -c "$PA/$2" "$2.par" png) >"$T_LOG" 2>&1 &&
+       ! grep -v 'no valid points' "$T_LOG" | grep -q -i -E 'warning|error'; }
 awk 'BEGIN { print "\"time\" \"measured\" \"simulated\""; for (k = 0; k <= 200; k++) { t = k * 0.05; print t, sin(t), 0.9 * sin(t - 0.1) } }' >"$D/v.dat"
-t_true "validation.png" gp "out='$D/v'; fmt='png'; session='t'; dat='$D/v.dat'; run='rec'; rms=0.1; rms_meas=0.7" validation.gp
+t_true "validation.png" gp "out='v'; session='t'; dat='v.dat'; run='rec'; rms=0.1; rms_meas=0.7" validation.gp
 t_true "validation.png is valid" is_fmt "$D/v.png" png
 awk 'BEGIN { for (k = 0; k <= 200; k++) { t = k * 0.05; print cos(t), sin(t) } }' >"$D/xy.dat"
-t_true "trajectory.png" gp "out='$D/xy'; fmt='png'; session='t'; files='$D/xy.dat'; titles='circle'" trajectory.gp
+tail -n 1 "$D/xy.dat" >"$D/xy_end.dat"
+t_true "trajectory.png" gp "out='xy'; session='t'; n = 1; array FILES[1]; array ENDS[1]; array TITLES[1]; FILES[1] = 'xy.dat'; ENDS[1] = 'xy_end.dat'; TITLES[1] = 'circle'" trajectory.gp
 t_true "trajectory.png is valid" is_fmt "$D/xy.png" png
 
 # 6. errors

@@ -1022,7 +1022,16 @@ static void test_files_and_paths(th_state *t)
     HAS_ERR(t, &e, BF_EX_NOINPUT, "cannot open config file");
     HAS_ERR(t, &e, BF_EX_NOINPUT, "missing.yaml");
     bf_err_clear(&e);
-    TH_CHECK(t, cfg_load(sub, &d, &e) == BF_EX_IOERR && !d);
+    TH_CHECK(t, cfg_load(sub, &d, &e) == BF_EX_USAGE && !d); /* a dir */
+    HAS_ERR(t, &e, BF_EX_USAGE, "is a directory, not a regular file");
+    /* a FIFO with no writer: refused at once (opening it used to block) */
+    snprintf(other, sizeof other, "%s/fifo.yaml", dir);
+    unlink(other);
+    TH_CHECK(t, mkfifo(other, 0600) == 0);
+    bf_err_clear(&e);
+    TH_CHECK(t, cfg_load(other, &d, &e) == BF_EX_USAGE && !d);
+    HAS_ERR(t, &e, BF_EX_USAGE, "is a FIFO (named pipe), not a regular file");
+    unlink(other);
     snprintf(other, sizeof other, "%s/bad.yaml", dir);
     f = fopen(other, "w");
     fputs("a: [1\n", f);

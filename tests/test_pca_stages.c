@@ -8,6 +8,7 @@
 #include "skel.h"
 
 #include <string.h>
+#include <hdf5.h>
 #include <sys/wait.h>
 
 enum { M = SK_NDOF };
@@ -329,6 +330,21 @@ int main(int argc, char **argv)
         if (!(secs > 0 && fs > 0))
             return 64;
         return make_session(argv[2], FX_TURN, (size_t)lround(secs * fs), fs) ? 1 : 0;
+    }
+    /* Test fixture: test_pca_stages --link PATH SRC DST adds a hard link
+     * DST (any name HDF5 takes, e.g. hostile ones no stage would write) to
+     * the object SRC of a session, as a file made elsewhere could have. */
+    if (argc == 5 && strcmp(argv[1], "--link") == 0) {
+        H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+        hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+        H5Pset_file_locking(fapl, 0, 1);
+        hid_t f = H5Fopen(argv[2], H5F_ACC_RDWR, fapl);
+        H5Pclose(fapl);
+        int bad = f < 0 || H5Lcreate_hard(f, argv[3], f, argv[4], H5P_DEFAULT,
+                                          H5P_DEFAULT) < 0;
+        if (f >= 0 && H5Fclose(f) < 0)
+            bad = 1;
+        return bad ? 1 : 0;
     }
     th_state t = TH_INIT("test_pca_stages");
     TH_RUN(&t, test_pca_stage);

@@ -236,7 +236,8 @@ bad 64 "improper tf" "improper|degree" "track:
       plant: {tf: {num: [1, 0, 0], den: [1, 1]}}
       channels:
         u: {kp: 1}"
-bad 64 "no cases" "no cases" "track: {}"
+# nothing configured: says so, exit 0, the session untouched
+bad 0 "no cases" "no cases configured .*nothing to do" "track: {}"
 bad 66 "recorded reference without /euler" "euler stage" "track:
   cases:
     c:

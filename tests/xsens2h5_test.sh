@@ -141,6 +141,15 @@ check_bad garbage.mvnx 65 ''
 check_bad laughs.mvnx 65 ''
 t_code 66 "missing recording" "$X" "$B/nothere.mvnx" "$S4"
 t_ok "missing recording: session byte-identical" cmp "$S4" "$T/before.h5"
+# not a regular file: refused at once (a FIFO used to block forever)
+mkfifo "$T/fifo.mvnx"
+t_code 64 "a FIFO as the recording" timeout 10 "$X" "$T/fifo.mvnx" "$S4"
+t_grep "... named as one" "'.*fifo.mvnx' is a FIFO \(named pipe\), not a regular file" "$T_LOG"
+t_code 64 "a directory as the recording" "$X" "$T" "$S4"
+t_code 64 "a FIFO as the config" timeout 10 "$X" --config "$T/fifo.mvnx" "$V4" "$S4"
+t_code 64 "a directory as the config" "$X" --config "$T" "$V4" "$S4"
+t_grep "... named as one" "config file '.*' is a directory, not a regular file" "$T_LOG"
+t_ok "... the session byte-identical" cmp "$S4" "$T/before.h5"
 
 # gaps accepted on request; the time axis keeps the true spacing
 t_ok "gaps with allow_gaps" "$X" --set xsens2h5.allow_gaps=true "$B/gaps.mvnx" "$T/gaps.h5"
