@@ -41,13 +41,6 @@ static double skp_output_value(int output, const dyn_out *o)
     }
 }
 
-/* The trim holds the neutral pose. */
-static void neutral_cb(void *ctx, double t, double q[SK_NDOF])
-{
-    (void)t;
-    memcpy(q, ((const skp_plant *)ctx)->neutral, SK_NDOF * sizeof *q);
-}
-
 typedef struct skp_run {
     dyn_sim sim;
     const skp_plant *pl;
@@ -55,11 +48,12 @@ typedef struct skp_run {
     const void *uctx;
 } skp_run;
 
-/* pose(t) = neutral + alpha(t) pattern (Eq. 4; Eq. 11 when switched). */
+/* pose(t) = pose_0 + alpha(t) pattern (Eq. 4; Eq. 11 when switched),
+ * pose_0 the operating pose. */
 static void run_pose_cb(void *ctx, double t, double q[SK_NDOF])
 {
     const skp_run *r = ctx;
-    memcpy(q, r->pl->neutral, SK_NDOF * sizeof *q);
+    memcpy(q, r->pl->pose0, SK_NDOF * sizeof *q);
     pose_pattern_apply(&r->pl->pattern, r->u(r->uctx, t), q);
 }
 
@@ -109,8 +103,8 @@ static const fr_plant_ops skp_ops = {skp_start, skp_advance, skp_cost,
 
 int skp_init(skp_plant *p, const body_model *body,
              const double neutral[SK_NDOF], const pose_pattern *pattern,
-             int output, double trim_s, double trim_dt, double dt_max,
-             bf_err *e)
+             int output, double trim_s, double trim_dt, double max_offset,
+             double dt_max, bf_err *e)
 {
     int rc;
     memset(p, 0, sizeof *p);
@@ -124,9 +118,11 @@ int skp_init(skp_plant *p, const body_model *body,
     p->pattern = *pattern;
     p->output = output;
     p->trim_seconds = trim_s;
-    dyn_init(&p->trimmed, &p->body, neutral_cb, p, trim_dt);
-    if ((rc = dyn_trim(&p->trimmed, trim_s, &p->trim, e)))
+    if ((rc = trim_operating_point(&p->body, neutral, pattern, trim_s, trim_dt,
+                                  max_offset, p->pose0, &p->trimmed,
+                                  &p->trim, &p->op, e)))
         return rc;
+    p->trimmed.ctx = p->pose0;
     p->fr.ops = &skp_ops;
     p->fr.ctx = p;
     p->fr.dt_max = dt_max;

@@ -4,8 +4,12 @@
  * the neutral pose (paper Eq. 4, pose(t) = N_pose + alpha(t) PC), output =
  * one state variable of the simulator (yaw rate by default).  Implements
  * the fr_plant interface of freq.h: every run starts from the same state,
- * the neutral pose trimmed once (model.md 4), and owns its own dyn_sim, so
- * runs go in parallel.
+ * the operating point trimmed once (model.md 4), and owns its own dyn_sim,
+ * so runs go in parallel.
+ *
+ * The operating point (trim.h): the plant is linearised around the
+ * trimmed operating pose pose_0 = neutral + pattern(alpha_0), and the
+ * input moves the pose from there: pose(t) = pose_0 + pattern(alpha(t)).
  */
 #ifndef BF_SKYPLANT_H
 #define BF_SKYPLANT_H
@@ -16,6 +20,7 @@
 #include "freq.h"
 #include "pose.h"
 #include "skel.h"
+#include "trim.h"
 
 /* The output of the plant. */
 enum skp_output {
@@ -38,7 +43,10 @@ const char *skp_output_units(int output);
 typedef struct skp_plant {
     body_model body;             /* a copy: its momentum formulation
                                     (model.md 4) is every run's */
-    double neutral[SK_NDOF];     /* rad */
+    double neutral[SK_NDOF];     /* the neutral pose asked for (rad) */
+    double pose0[SK_NDOF];       /* the operating pose runs start from:
+                                    neutral + pattern(op.offset) */
+    trim_point op;
     pose_pattern pattern;
     int output;                  /* enum skp_output */
     dyn_sim trimmed;             /* the neutral pose after the trim */
@@ -47,15 +55,16 @@ typedef struct skp_plant {
     fr_plant fr;                 /* the interface; fr.ctx = this plant */
 } skp_plant;
 
-/* Build the plant and trim the neutral pose for trim_s seconds at step
- * trim_dt; body is copied (a caller overriding its momentum formulation
- * passes an edited copy, as sim and track do).  dt_max: the coarsest
- * integration step sweeps try (s).  A trim
- * that does not settle is not an error: p->trim.settled says so.  Do not
- * copy the plant after init (fr.ctx points into it). */
+/* Build the plant and trim its operating point (trim_operating_point with
+ * max_offset; 0 = linearise around the neutral as it is) for trim_s
+ * seconds at step trim_dt; body is copied (a caller overriding its
+ * momentum formulation passes an edited copy, as sim and track do).
+ * dt_max: the coarsest integration step sweeps try (s).  A trim that does
+ * not settle is not an error: p->trim.settled says so.  Do not copy the
+ * plant after init (fr.ctx points into it). */
 int skp_init(skp_plant *p, const body_model *body,
              const double neutral[SK_NDOF], const pose_pattern *pattern,
-             int output, double trim_s, double trim_dt, double dt_max,
-             bf_err *e);
+             int output, double trim_s, double trim_dt, double max_offset,
+             double dt_max, bf_err *e);
 
 #endif

@@ -758,11 +758,11 @@ static double hold_line(const ctl_hold *h, double t)
     return h->dt > 0 ? h->a0 + (h->a1 - h->a0) * (t - h->t0) / h->dt : h->a1;
 }
 
-/* Eq. 14 / 17 / 18: pose = neutral + sum_c pattern_c (alpha_c). */
+/* Eq. 14 / 17 / 18: pose = pose_0 + sum_c pattern_c (alpha_c). */
 static void skydiver_pose(void *ctx, double t, double q[SK_NDOF])
 {
     const trk_skydiver *sd = ctx;
-    memcpy(q, sd->neutral, sizeof sd->neutral);
+    memcpy(q, sd->pose0, sizeof sd->pose0);
     for (size_t c = 0; c < sd->n_patterns; c++)
         pose_pattern_apply(&sd->patterns[c], hold_line(&sd->holds[c], t), q);
 }
@@ -775,8 +775,13 @@ static int skydiver_start(void *self, const ctl_hold *holds, size_t n,
         return bf_fail(e, BF_EX_SOFTWARE, "track: %zu channels for %zu "
                        "patterns", n, sd->n_patterns);
     sd->holds = holds;
-    dyn_init(&sd->sim, sd->body, skydiver_pose, sd, dt);
-    return dyn_trim(&sd->sim, sd->trim, &sd->trim_report, e);
+    if (trim_operating_point(sd->body, sd->neutral, &sd->patterns[0],
+                             sd->trim, dt, sd->trim_offset_max, sd->pose0,
+                             &sd->sim, &sd->trim_report, &sd->op, e))
+        return e->code;
+    sd->sim.pose = skydiver_pose; /* the loop moves the pose from pose_0 */
+    sd->sim.ctx = sd;
+    return 0;
 }
 
 static void skydiver_step(void *self)

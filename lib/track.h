@@ -55,6 +55,7 @@
 #include "ctl.h"
 #include "dyn.h"
 #include "pose.h"
+#include "trim.h"
 #include "tf.h"
 
 /* --- reference signals (yaw-rate profiles) ------------------------------ */
@@ -165,18 +166,24 @@ typedef struct trk_plant {
     void *self;
 } trk_plant;
 
-/* The skydiver: pose(t) = neutral + sum_c pattern_c applied with
+/* The skydiver: pose(t) = pose_0 + sum_c pattern_c applied with
  * alpha_c(t) (Eq. 14, 17, 18; pose_pattern_apply), flown by dyn.h after
- * a trim of `trim` s in the neutral pose.  Fill the first block, then
- * trk_plant_skydiver(); patterns (one per channel) and body must outlive
- * the plant.  The run state (dyn_sim) is inside. */
+ * a trim of `trim` s at the operating pose pose_0 = neutral +
+ * pattern_1(alpha_0), alpha_0 the angle of the first channel's pattern
+ * that trims a slow turn of the neutral to zero yaw rate, |alpha_0| <=
+ * trim_offset_max (trim.h; 0 = pose_0 is the neutral).  Fill the first
+ * block, then trk_plant_skydiver(); patterns (one per channel) and body
+ * must outlive the plant.  The run state (dyn_sim) is inside. */
 typedef struct trk_skydiver {
     const body_model *body;
     double neutral[SK_NDOF];
     const pose_pattern *patterns;
     size_t n_patterns;
     double trim;                 /* s */
+    double trim_offset_max;      /* rad */
     /* set by start(): */
+    double pose0[SK_NDOF];       /* the operating pose */
+    trim_point op;
     dyn_trim_report trim_report;
     const ctl_hold *holds;
     dyn_sim sim;

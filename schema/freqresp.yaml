@@ -97,6 +97,14 @@ config:
     default: 60
     units: s
     meaning: Seconds the neutral pose is held to settle (model.md 4).
+  trim_offset_max:
+    type: number [0, 1.5]
+    default: 0.3
+    units: rad
+    meaning: Largest angle of a plant's own pattern added to the neutral
+      pose to trim its slow turn to zero yaw rate (the operating point,
+      attribute trim_offset); 0 = linearise around the neutral pose as it
+      is.
   trim_dt:
     type: number (0, 1]
     default: 0.004166666666666667
@@ -258,8 +266,17 @@ datasets:
     units: rad
     optional: true
     scales: [dof_names]
-    meaning: Skydiver plants - the neutral pose the pattern moved around,
-      edits applied (Eq. 4 N_pose).
+    meaning: Skydiver plants - the neutral pose asked for, edits applied
+      (Eq. 4 N_pose).
+  - path: /freqresp/<plant>/operating_pose
+    shape: [45]
+    dtype: float64
+    units: rad
+    optional: true
+    scales: [dof_names]
+    meaning: Skydiver plants - the trimmed operating pose the responses are
+      measured around, neutral_pose + pattern(trim_offset); the input
+      angle moves the pose from here.
   - path: /freqresp/<plant>/pattern
     shape: [45]
     dtype: float64
@@ -623,5 +640,27 @@ groups:
         dtype: float64
         units: "1"
         optional: true
-        meaning: "Skydiver plants: 1 when the neutral pose settled in the
-          trim."
+        meaning: "Skydiver plants: 1 when the operating pose settled in the
+          trim (residual rates and accelerations below dyn.h's
+          tolerances)."
+      - name: trim_offset
+        dtype: float64
+        units: rad
+        optional: true
+        meaning: "Skydiver plants: the operating point, alpha_0 of
+          operating_pose = neutral_pose + pattern(alpha_0), the angle of the
+          plant's own pattern that trims the neutral pose's slow turn to
+          zero yaw rate (0 = the neutral pose as it is: it did not turn, the
+          search was off, or no angle within trim_offset_max trims it)."
+      - name: trim_yaw_rate_neutral
+        dtype: float64
+        units: rad/s
+        optional: true
+        meaning: "Skydiver plants: the yaw rate the neutral pose keeps after
+          the trim."
+      - name: trim_yaw_rate
+        dtype: float64
+        units: rad/s
+        optional: true
+        meaning: "Skydiver plants: the yaw rate of the operating pose after
+          the trim."

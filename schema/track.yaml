@@ -93,6 +93,14 @@ config:
     units: s
     meaning: Skydiver plants - seconds the neutral pose is held to settle
       first.
+  cases.<case>.trim_offset_max:
+    type: number [0, 1.5]
+    default: 0.3
+    units: rad
+    meaning: Skydiver plants - largest angle of the first channel's pattern
+      added to the neutral pose to trim its slow turn to zero yaw rate (the
+      operating point the loop starts from, attribute trim_offset); 0 = the
+      neutral pose as it is.
   cases.<case>.rho:
     type: number [0, 10]
     default: 0
@@ -369,6 +377,16 @@ groups:
       - {name: trim_residual_rate, dtype: float64, units: rad/s, optional:
           true, meaning: Skydiver only - body rate left at the end of the
           trim.}
+      - {name: trim_offset, dtype: float64, units: rad, optional: true,
+          meaning: "Skydiver only - the operating point: alpha_0 of the first
+          channel's pattern added to the neutral pose so that its trim ends
+          with zero yaw rate (trim.h; 0 = the neutral as it is)."}
+      - {name: trim_yaw_rate_neutral, dtype: float64, units: rad/s,
+          optional: true, meaning: Skydiver only - the yaw rate the neutral
+          pose keeps after the trim.}
+      - {name: trim_yaw_rate, dtype: float64, units: rad/s, optional: true,
+          meaning: Skydiver only - the yaw rate of the operating pose after
+          the trim.}
       - {name: momentum, dtype: string, optional: true, meaning: "Skydiver
           only - the angular momentum formulation flown, full or rigid
           (cases.<case>.momentum, else the subject file's); absent in sessions

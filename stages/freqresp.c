@@ -72,7 +72,7 @@ typedef struct settings {
     fr_opts o;
     int method;
     long threads;
-    double trim, trim_dt;
+    double trim, trim_dt, trim_offset_max;
     fr_ms_opts ms;
     double ms_tol_db, ms_tol_deg;
     int step_on;
@@ -288,7 +288,13 @@ static int read_settings(cli_stage *st, settings *S)
                    "seconds the neutral pose is held to settle (model.md "
                    "4)", &S->trim, e) ||
         cfg_double_gt(sec, "trim_dt", 1.0 / 240, 0, 1,
-                      "integration step of the trim (s)", &S->trim_dt, e))
+                      "integration step of the trim (s)", &S->trim_dt, e) ||
+        cfg_double(sec, "trim_offset_max", 0.3, 0, 1.5,
+                   "largest angle (rad) of a plant's own pattern added to "
+                   "the neutral pose to trim a slow turn to zero yaw rate "
+                   "(the operating point the plant is linearised around); "
+                   "0 = around the neutral pose as it is",
+                   &S->trim_offset_max, e))
         return e->code;
     if (S->o.steps_max < 2 * S->o.steps_min)
         return bad(e, sec, "steps_max", NULL, "must be at least twice "
@@ -451,8 +457,19 @@ static int build_plant(cli_stage *st, const settings *S, plant *p,
         b.momentum = p->momentum;
     p->sky = bf_calloc(1, sizeof *p->sky);
     if (skp_init(p->sky, &b, neutral, &pat, p->output, S->trim, S->trim_dt,
-                 p->dt_max, e))
+                 S->trim_offset_max, p->dt_max, e))
         return bf_context(e, "plant %s: ", p->name);
+    const trim_point *op = &p->sky->op;
+    if (op->searched && op->converged)
+        cli_info(st, "plant %s: operating point: the neutral pose turns at "
+                 "%.3g rad/s after the trim; trimmed to %.2g rad/s with the "
+                 "pattern at %+.4f rad (%d trims)", p->name,
+                 op->yaw_rate_neutral, op->yaw_rate, op->offset, op->trims);
+    else if (op->searched)
+        cli_info(st, "plant %s: operating point: no angle of the pattern "
+                 "within +-%g rad trims the neutral's %.3g rad/s turn; "
+                 "linearised around the neutral pose", p->name,
+                 S->trim_offset_max, op->yaw_rate_neutral);
     if (!p->sky->trim.settled)
         cli_info(st, "plant %s: warning: the neutral pose did not settle in "
                  "the %g s trim (|w| = %.3g rad/s, |dv/dt| = %.3g m/s^2); "
@@ -865,6 +882,8 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
                                    w.e);
         wv(&w, "neutral_pose", SK_NDOF, k->neutral, "rad");
         scale(&w, "neutral_pose", 0, "dof_names", "dof");
+        wv(&w, "operating_pose", SK_NDOF, k->pose0, "rad");
+        scale(&w, "operating_pose", 0, "dof_names", "dof");
         wv(&w, "pattern", SK_NDOF, k->pattern.v, "rad/rad");
         scale(&w, "pattern", 0, "dof_names", "dof");
         if (k->pattern.switched) {
@@ -905,6 +924,16 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
         if (!w.rc && p->sky)
             w.rc = ss_write_attr_double(w.s, w.base, "trim_settled",
                                         p->sky->trim.settled, w.e);
+        const trim_point *op = p->sky ? &p->sky->op : NULL;
+        if (!w.rc && op)
+            w.rc = ss_write_attr_double(w.s, w.base, "trim_offset",
+                                        op->offset, w.e);
+        if (!w.rc && op)
+            w.rc = ss_write_attr_double(w.s, w.base, "trim_yaw_rate_neutral",
+                                        op->yaw_rate_neutral, w.e);
+        if (!w.rc && op)
+            w.rc = ss_write_attr_double(w.s, w.base, "trim_yaw_rate",
+                                        op->yaw_rate, w.e);
     }
     return w.rc;
 }

@@ -56,13 +56,14 @@ typedef struct tcase {
     double neutral_q[SK_NDOF];
     trk_ref *ref;
     trk_opts o;
-    double trim, rho;
+    double trim, rho, trim_offset_max;
     int momentum;        /* enum body_momentum; -1 = the subject's */
     int momentum_used;   /* the formulation flown */
     size_t n_ch;
     channel *ch;
     trk_result res;
     double trim_settled, trim_rate;
+    trim_point op;                 /* the operating point flown */
 } tcase;
 
 static void case_free(tcase *c)
@@ -216,6 +217,12 @@ static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
         (cfg_double(cs, "trim", 20, 0, 3600,
                     "seconds the neutral pose is held to settle first",
                     &c->trim, e) ||
+         cfg_double(cs, "trim_offset_max", 0.3, 0, 1.5,
+                    "largest angle (rad) of the first channel's pattern "
+                    "added to the neutral pose to trim a slow turn to zero "
+                    "yaw rate (the operating point the loop starts from); "
+                    "0 = the neutral pose as it is",
+                    &c->trim_offset_max, e) ||
          cfg_double(cs, "rho", 0, 0, 10,
                     "air density override (kg/m^3); 0 = the subject's",
                     &c->rho, e) ||
@@ -440,6 +447,7 @@ static int fly(cli_stage *st, const body_model *body0, tcase *c)
         sd->patterns = pats;
         sd->n_patterns = c->n_ch;
         sd->trim = c->trim;
+        sd->trim_offset_max = c->trim_offset_max;
         trk_plant_skydiver(&p, sd);
     }
     cli_verbose(st, "case %s: %zu channel(s), %g s at dt %g s", c->name,
@@ -449,6 +457,7 @@ static int fly(cli_stage *st, const body_model *body0, tcase *c)
     } else if (sd) {
         c->trim_settled = sd->trim_report.settled;
         c->trim_rate = sd->trim_report.residual_rate;
+        c->op = sd->op;
     }
     free(sd);
     free(laws);
@@ -573,6 +582,10 @@ static int write_case(ss_file *s, const tcase *c, bf_err *e)
           ss_write_attr_double(s, g, "trim_settled", c->trim_settled, e) ||
           ss_write_attr_double(s, g, "trim_residual_rate", c->trim_rate,
                                e) ||
+          ss_write_attr_double(s, g, "trim_offset", c->op.offset, e) ||
+          ss_write_attr_double(s, g, "trim_yaw_rate_neutral",
+                               c->op.yaw_rate_neutral, e) ||
+          ss_write_attr_double(s, g, "trim_yaw_rate", c->op.yaw_rate, e) ||
           ss_write_attr_string(s, g, "momentum",
                                body_momentum_names[c->momentum_used], e))))
         goto done;
@@ -623,9 +636,21 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < nc; i++) {
         const tcase *c = &cases[i];
         const trk_result *r = &c->res;
+        if (!c->is_tf && c->op.searched)
+            cli_info(&st, "case %s: operating point: the neutral pose turns "
+                     "at %.3g rad/s after the trim; %s", c->name,
+                     c->op.yaw_rate_neutral,
+                     c->op.converged ? "trimmed with the first channel's "
+                                       "pattern"
+                                     : "no angle within trim_offset_max "
+                                       "trims it: flown from the neutral");
+        if (!c->is_tf && c->op.converged)
+            cli_info(&st, "case %s: ... at %+.4f rad (%d trims), %.2g rad/s "
+                     "left", c->name, c->op.offset, c->op.trims,
+                     c->op.yaw_rate);
         if (!c->is_tf && !c->trim_settled)
-            cli_info(&st, "case %s: the neutral pose did not settle in the "
-                     "%g s trim (|w| = %.3g rad/s); written with "
+            cli_info(&st, "case %s: the operating pose did not settle in "
+                     "the %g s trim (|w| = %.3g rad/s); written with "
                      "trim_settled = 0", c->name, c->trim, c->trim_rate);
         cli_info(&st, "case %s: RMS error %.4f rad/s, delay %.4f s, "
                  "saturated %.1f%% of the time", c->name, r->m.rms_error,

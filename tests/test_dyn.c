@@ -903,6 +903,64 @@ static void test_rigid_formulation(th_state *t)
     TH_CHECK(t, bmax < 1e-15); /* rigid: pelvis rate = whole-body rate */
 }
 
+/* The operating point (skyplant.h): a neutral pose made asymmetric by
+ * 0.1 rad of an antisymmetric turning pattern keeps turning after the
+ * trim; the search along that pattern must find the symmetric pose again,
+ * alpha_0 = -0.1 rad (physics check 3 of model.md 7: a symmetric pose has
+ * zero yaw), to within the yaw tolerance over the pattern's gain.  With a
+ * bound below 0.1 rad no angle trims it: the neutral is kept. */
+static void test_operating_point(th_state *t)
+{
+    static body_model b;
+    static skp_plant p, q;
+    pose_pattern pat;
+    double box[SK_NDOF], neutral[SK_NDOF];
+    bf_err e;
+    bf_err_clear(&e);
+    memset(&pat, 0, sizeof pat);
+    if (load_pc1(t, pat.v))
+        return;
+    /* the antisymmetric part of PC1 (pattern - mirror(pattern)) / 2 */
+    double m[SK_NDOF], n = 0;
+    sk_mirror(pat.v, m);
+    for (int k = 0; k < SK_NDOF; k++) {
+        pat.v[k] = 0.5 * (pat.v[k] - m[k]);
+        n += pat.v[k] * pat.v[k];
+    }
+    for (int k = 0; k < SK_NDOF; k++)
+        pat.v[k] /= sqrt(n);
+    body_default(&b);
+    b.momentum = BODY_MOMENTUM_RIGID;
+    sk_box_pose(box);
+    box[3 * SK_R_KNEE] += 25 * BF_DEG; /* the demo's hovering box */
+    box[3 * SK_L_KNEE] += 25 * BF_DEG;
+    memcpy(neutral, box, sizeof box);
+    pose_pattern_apply(&pat, 0.1, neutral);
+    TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_YAW_RATE, 20.0, 1.0 / 240,
+                      0.3, 0.2, &e), 0);
+    TH_CHECK(t, p.op.searched && p.op.converged);
+    TH_CHECK(t, fabs(p.op.yaw_rate_neutral) > 10 * TRIM_YAW_TOL);
+    TH_CHECK(t, fabs(p.op.yaw_rate) < TRIM_YAW_TOL);
+    TH_CHECK(t, fabs(p.trim.residual_yaw_rate) < TRIM_YAW_TOL);
+    /* |r| < tol at the root: |alpha_0 + 0.1| < tol / |gain| */
+    double gain = p.op.yaw_rate_neutral / 0.1;
+    TH_CHECK(t, fabs(p.op.offset + 0.1) < TRIM_YAW_TOL / fabs(gain) + 1e-6);
+    TH_CHECK(t, p.op.trims <= 12);
+    double d = 0;
+    for (int k = 0; k < SK_NDOF; k++)
+        d = fmax(d, fabs(p.pose0[k] - box[k]));
+    TH_CHECK(t, d < 0.05 * 0.1 + 1e-6); /* back near the symmetric box */
+    /* a bound the root lies beyond: the neutral, not a made-up point */
+    TH_EQ(t, skp_init(&q, &b, neutral, &pat, SKP_YAW_RATE, 20.0, 1.0 / 240,
+                      0.05, 0.2, &e), 0);
+    TH_CHECK(t, q.op.searched && !q.op.converged && q.op.offset == 0);
+    TH_CHECK(t, memcmp(q.pose0, neutral, sizeof neutral) == 0);
+    /* no search asked for */
+    TH_EQ(t, skp_init(&q, &b, neutral, &pat, SKP_YAW_RATE, 20.0, 1.0 / 240,
+                      0, 0.2, &e), 0);
+    TH_CHECK(t, !q.op.searched && q.op.offset == 0);
+}
+
 /* The kinematic counter-rotation in the frequency domain (Eq. 9 on the
  * published Instructor PC1 about a hovering neutral pose).  Full
  * formulation: at high frequency the pelvis yaw rate is the counter-
@@ -935,9 +993,9 @@ static void test_counter_rotation_response(th_state *t)
     br = b;
     br.momentum = BODY_MOMENTUM_RIGID;
     TH_EQ(t, skp_init(&full, &b, neutral, &pat, SKP_YAW_RATE, 20.0,
-                      1.0 / 240, 0.2, &e), 0);
+                      1.0 / 240, 0, 0.2, &e), 0);
     TH_EQ(t, skp_init(&rigid, &br, neutral, &pat, SKP_YAW_RATE, 20.0,
-                      1.0 / 240, 0.2, &e), 0);
+                      1.0 / 240, 0, 0.2, &e), 0);
     TH_EQ(t, full.body.momentum, BODY_MOMENTUM_FULL);
     TH_EQ(t, rigid.body.momentum, BODY_MOMENTUM_RIGID);
 
@@ -1014,6 +1072,7 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_plate_forces);
     TH_RUN(&t, test_rigid_formulation);
     TH_RUN(&t, test_counter_rotation_response);
+    TH_RUN(&t, test_operating_point);
     TH_RUN(&t, test_bench_info);
     return th_done(&t);
 }
