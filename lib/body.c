@@ -71,6 +71,7 @@ const char *const body_momentum_names[] = {"full", "rigid", NULL};
 void body_subject_default(body_subject *s)
 {
     memset(s, 0, sizeof *s);
+    s->momentum = BODY_MOMENTUM_RIGID; /* the paper's simulator (model.md 4) */
     s->stature = 1.80;
     s->mass = 80.0;
     s->jumpsuit = 1.0;

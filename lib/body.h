@@ -35,14 +35,17 @@ typedef struct body_segment {
 /* What a subject file sets (model.md 3 and 5); every field has the
  * default of body_subject_default(). */
 /* How limb motion enters the angular momentum balance (model.md 4).
- *   BODY_MOMENTUM_FULL (default): H = I w_B + h_rel; a limb sweeping
- *       relative to the pelvis carries angular momentum of its own, so the
- *       pelvis counter-rotates: w_B = I^-1 (R^T H - h_rel).  Conserves the
- *       momentum of the segments' own motion (model.md 7, check 1).
- *   BODY_MOMENTUM_RIGID: the paper's simulator (its Sec. 2.1: Newton-Euler
- *       on one body whose inertia tensor changes with the pose), H = I w_B:
- *       limb motion changes I(t) but carries no momentum of its own, so
- *       w_B = I^-1 R^T H, the whole body's (locked) angular velocity.
+ *   BODY_MOMENTUM_RIGID (default): the paper's simulator (its Sec. 2.1:
+ *       Newton-Euler on one body whose inertia tensor changes with the
+ *       pose), H = I w_B: limb motion changes I(t) but carries no momentum
+ *       of its own, so w_B = I^-1 R^T H, the whole body's (locked) angular
+ *       velocity.  The paper's plants, margins and step responses are
+ *       this formulation's, so analyses compared with the paper use it.
+ *   BODY_MOMENTUM_FULL: H = I w_B + h_rel; a limb sweeping relative to the
+ *       pelvis carries angular momentum of its own, so the pelvis
+ *       counter-rotates: w_B = I^-1 (R^T H - h_rel).  The complete
+ *       physics: conserves the momentum of the segments' own motion
+ *       (model.md 7, check 1, which applies to it).
  * They differ by the kinematic counter-rotation -I^-1 h_rel, which grows
  * with the rate of limb motion (+20 dB/decade in a frequency response). */
 enum body_momentum { BODY_MOMENTUM_FULL, BODY_MOMENTUM_RIGID };

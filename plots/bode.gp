@@ -32,7 +32,7 @@ do for [i = 1:n] {
 bot = (30.0 + 19 * nkey) / H
 round(x) = floor(x + 0.5)
 set multiplot layout 2, 1 margins 0.10, 0.97, bot + 0.07, 0.94 spacing 0, 0.025 \
-    title ttl(sprintf('Bode plot, pattern angle → %s (Eq. 9), with the margins of k_p G', output)) font ',12'
+    title ttl(sprintf('Bode plot, pattern angle → %s (Eq. 9), with the margins of k_p G', output)).(exists("variant") && variant ne '' ? "\n{/*0.8 ".variant."}" : '') font ',12'
 set logscale x 10
 # whole decades around the grid (at least one, a grid of one frequency too)
 xlo = 10**floor(log10(wmin) + 1e-9); xhi = 10**ceil(log10(wmax) - 1e-9)

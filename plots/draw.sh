@@ -14,6 +14,8 @@
 #   trajectory          /sim         Fig. 5   horizontal position of each run
 #   bode                /freqresp    Figs 6, 7, 9, 10, 15 with margins
 #   step                /freqresp    Figs 11, 12 step responses
+#   bode_full, step_full /freqresp   the same for plants flown with the
+#                                    limbs' own momentum (momentum: full)
 #   neutral_<plant>     /freqresp    Fig. 8   a plant's modified neutral pose
 #   track_<case>        /track       Figs 13, 14 tracking
 #   stickfig_pc<i>.gif  /pca         animated stick figure of PC1..3 (Eq. 4)
@@ -295,12 +297,34 @@ bode_crossovers() {
                  u = (log(w) - log(x[k-1])) / (log(x[k]) - log(x[k-1])); v = p[k-1] + u * (p[k] - p[k-1]); break }
              print $2, $3, v }' "$1" -
 }
+# The plants in the paper's formulation (rigid, the default) and the
+# linear test plants go on bode and step; skydiver plants flown with the
+# limbs' own momentum (momentum: full; also those of sessions written
+# before the attribute, which flew full) on the companion figures
+# bode_full and step_full (model.md 4).
 draw_freqresp() {
-    local plants p list=() steps=() np=0 ns=0 na a om gd ph cols hdr tau kp note o u amps=() outs=() units=() alist=()
+    local plants p m paper=() full=() sky=0 v=
     plants=$(q ls "$S" /freqresp) || return 1
-    local P=$D/bode.lines SP=$D/step.lines
-    : >"$P"; : >"$SP"
     for p in $plants; do
+        m=$(q attr "$S" "/freqresp/$p" momentum 2>/dev/null) ||
+            { [ "$(q attr "$S" "/freqresp/$p" plant 2>/dev/null)" = skydiver ] && m=full; }
+        if [ "$m" = full ]; then full+=("$p"); else paper+=("$p"); [ "$m" = rigid ] && sky=1; fi
+    done
+    [ $sky = 1 ] && v="the paper's formulation: one body whose inertia changes with the pose (rigid, model.md 4)"
+    draw_bode_set "" "$v" "${paper[@]}" || return 1
+    if [ ${#full[@]} -gt 0 ]; then
+        draw_bode_set _full "full formulation: the limbs' own momentum, the pelvis counter-rotates (model.md 4)" "${full[@]}" || return 1
+    fi
+    draw_neutral $plants
+}
+# draw_bode_set SUFFIX VARIANT PLANT...: bodeSUFFIX and stepSUFFIX of the
+# plants, VARIANT (text) added to the titles.
+draw_bode_set() {
+    local sfx=$1 variant=$2; shift 2
+    local p list=() steps=() np=0 ns=0 na a om gd ph cols hdr tau kp note o u amps=() outs=() units=() alist=()
+    local P=$D/bode$sfx.lines SP=$D/step$sfx.lines
+    : >"$P"; : >"$SP"
+    for p in "$@"; do
         read -r o u <<<"$(plant_output "$p")"
         # the sine sweep (A x W), else the multisine tones (one curve)
         if has "/freqresp/$p/omega" && has "/freqresp/$p/gain_db" && has "/freqresp/$p/phase_deg"; then
@@ -310,8 +334,7 @@ draw_freqresp() {
             om=/freqresp/$p/multisine/omega gd=/freqresp/$p/multisine/gain_db ph=/freqresp/$p/multisine/phase_deg na=0
         else continue; fi
         tau=$(first "/freqresp/$p/margins/delay"); kp=$(first "/freqresp/$p/margins/kp")
-        note=; [ "$(q attr "$S" "/freqresp/$p" momentum 2>/dev/null)" = rigid ] && note="; rigid (paper)"
-        [ "$(q attr "$S" "/freqresp/$p" trim_settled 2>/dev/null)" = 0 ] && note="$note; trim not settled"
+        note=; [ "$(q attr "$S" "/freqresp/$p" trim_settled 2>/dev/null)" = 0 ] && note="; trim not settled"
         case $tau in NaN|nan|-nan) tau=0 ;; esac
         case $kp in NaN|nan|-nan|0) kp=1 ;; esac
         # columns: omega, then per amplitude gain (dB), phase of G (deg),
@@ -363,13 +386,12 @@ draw_freqresp() {
               if (n > 1) { s = s "; dashed: A = " v[2]; for (k = 3; k <= n; k++) s = s ", " v[k]; s = s " rad" }; print s }')
     else alab='solid: the first amplitude (margins); dashed: the other amplitudes'; fi
     if [ $np -gt 0 ]; then
-        { pn n "$np"; ps unit "$ulab"; ps output "$olab"; ps ALAB "$alab"; cat -- "$P"; } | plot bode.gp bode
-    else skip bode "no /freqresp plant has omega, gain_db and phase_deg (or multisine tones)"; fi
+        { pn n "$np"; ps unit "$ulab"; ps output "$olab"; ps ALAB "$alab"; ps variant "$variant"; cat -- "$P"; } | plot bode.gp "bode$sfx"
+    else skip "bode$sfx" "no /freqresp plant has omega, gain_db and phase_deg (or multisine tones)"; fi
     if [ $ns -gt 0 ]; then
-        { pn n "$ns"; ps unit "$ulab"; ps output "$olab"; cat -- "$SP"; } | plot step.gp step
-    else skip step "no /freqresp plant has a step response (step/time, step/response)"; fi
+        { pn n "$ns"; ps unit "$ulab"; ps output "$olab"; ps variant "$variant"; cat -- "$SP"; } | plot step.gp "step$sfx"
+    else skip "step$sfx" "no /freqresp plant has a step response (step/time, step/response)"; fi
     rm -f -- "$P" "$SP"
-    draw_neutral $plants
 }
 
 # --- Fig. 8: a plant's neutral pose against the recorded one ---------------

@@ -12,7 +12,7 @@ bot = (30.0 + 22 * n) / H
 set lmargin at screen 0.10; set rmargin at screen 0.97
 set bmargin at screen bot + 0.08; set tmargin at screen 0.92
 set autoscale xfix
-set title ttl(sprintf('open-loop response to a step of the pattern angle, output %s', output)) font ',12'
+set title ttl(sprintf('open-loop response to a step of the pattern angle, output %s', output)).(exists("variant") && variant ne '' ? "\n{/*0.8 ".variant."}" : '') font ',12'
 set xlabel 'time after the step (s)'
 set ylabel sprintf('%s (%s)', output, unit)
 set key at screen 0.10, screen bot left top vertical Left reverse samplen 3 spacing 1.2 noopaque nobox

@@ -61,8 +61,8 @@ t_true "the student needs more components ($ns) than the instructor ($ni)" [ "${
 # Fig. 6 on the instructor's own PC1, in the paper's (rigid) formulation:
 # flat, then rolling off by about -20 dB/decade from 1 rad/s
 K=$OUT/instructor/session.h5
-$Q dump "$K" /freqresp/pc1_rigid/omega /freqresp/pc1_rigid/gain_db:row0 \
-    /freqresp/pc1_rigid/linearity/gain_spread_db > "$T/fig6.txt"
+$Q dump "$K" /freqresp/pc1/omega /freqresp/pc1/gain_db:row0 \
+    /freqresp/pc1/linearity/gain_spread_db > "$T/fig6.txt"
 gw() { awk -v w="$1" '$1 > w * 0.999 && $1 < w * 1.001 { print $2 }' "$T/fig6.txt"; }
 t_true "instructor: rigid PC1 flat to 0.1 rad/s ($(gw 0.01) vs $(gw 0.1) dB)" \
     awk -v a="$(gw 0.01)" -v b="$(gw 0.1)" 'BEGIN { d = a - b; exit !(d < 1 && d > -1) }'

@@ -81,9 +81,10 @@ t_true "bad input left no session behind" [ ! -e "$T/bad.h5" ]
 # --- the skydiver, the Instructor's published PC1 (Table 1) --------------------
 # About the demo's hovering neutral pose (the box with knees 25 deg less
 # flexed), over the full default range at 4 points per decade and the
-# default amplitudes 0.1 and 0.3 rad; once with the subject's formulation
-# (full: the pelvis counter-rotates to limb motion, model.md 4) and once
-# with the paper's (rigid: Newton-Euler on one body of changing inertia).
+# default amplitudes 0.1 and 0.3 rad; once with the full formulation
+# (the pelvis counter-rotates to limb motion, model.md 4) and once with the
+# paper's (rigid: Newton-Euler on one body of changing inertia; the
+# subject's default).
 cat > "$T/sky.yaml" <<YAML
 freqresp:
   omega: {min: 0.01, max: 100, per_decade: 4}
@@ -92,10 +93,10 @@ freqresp:
     pc1:
       pattern: {file: $D/published_patterns.yaml, name: instructor.PC1, normalize: true}
       neutral: {from: box, edits: [{dof: "*Knee.phi", add: 25}]}
+      momentum: full
     pc1_rigid:
       pattern: {file: $D/published_patterns.yaml, name: instructor.PC1, normalize: true}
       neutral: {from: box, edits: [{dof: "*Knee.phi", add: 25}]}
-      momentum: rigid
 YAML
 K=$T/sky.h5
 t_ok "the published Instructor PC1 on the skydiver, both formulations" $F --config "$T/sky.yaml" "$K"

@@ -41,7 +41,9 @@ t_true "... no empty figure" [ -z "$(find "$D" -name '*.png' -size 0)" ]
 t_grep "track, with nothing configured, says so and is skipped" "no cases configured .*nothing to do" "$D/log/track.log"
 no_group() { ! "$Q" has "$1" "$2"; }
 t_true "... and writes nothing" no_group "$D/session.h5" /track
-t_grep "both plants on the Bode figure" "pc1_paper" "$D/data/bode.par"
+t_grep "the paper's plant on the Bode figure" "^LEG\[1\] = 'pc1 " "$D/data/bode.par"
+t_grep "the full formulation's on its companion figure" "^LEG\[1\] = 'pc1\\\\_full " "$D/data/bode_full.par"
+t_true "... bode_full.png drawn" [ -s "$D/bode_full.png" ]
 t_ok "the session conforms to the schema" "$BIN/h5check" "$D/session.h5"
 t_ok "a rerun" env BF_BIN="$BIN" ./pipeline.sh -o "$OUT" "$T/mysession.yaml"
 t_grep "... does nothing" "figures in .* are up to date" "$T_LOG"

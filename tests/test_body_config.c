@@ -64,12 +64,13 @@ static void test_edits(th_state *t)
     TH_EQ(t, load_text("stature: 1.62\n", &b, &e), 0);
     TH_NEAR(t, b.subject.container_pos[1], -(0.11 * 0.9 + 0.075), 1e-15);
     TH_NEAR(t, b.l_ref, 1.62, 0);
-    /* the momentum formulation (model.md 4): full unless asked */
-    TH_EQ(t, b.momentum, BODY_MOMENTUM_FULL);
-    bf_err_clear(&e);
-    TH_EQ(t, load_text("momentum: rigid\n", &b, &e), 0);
+    /* the momentum formulation (model.md 4): the paper's rigid unless
+     * asked */
     TH_EQ(t, b.momentum, BODY_MOMENTUM_RIGID);
-    TH_EQ(t, b.subject.momentum, BODY_MOMENTUM_RIGID);
+    bf_err_clear(&e);
+    TH_EQ(t, load_text("momentum: full\n", &b, &e), 0);
+    TH_EQ(t, b.momentum, BODY_MOMENTUM_FULL);
+    TH_EQ(t, b.subject.momentum, BODY_MOMENTUM_FULL);
 }
 
 static void test_bad_input(th_state *t)

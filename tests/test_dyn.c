@@ -241,6 +241,7 @@ static void test_vacuum_momentum(th_state *t)
     unsigned long long seed = 2024;
     double v[SK_NDOF];
     body_default(&b);
+    b.momentum = BODY_MOMENTUM_FULL; /* check 1 applies to it (model.md 7) */
     prog_box(&p);
     random_pattern(&seed, 0.3, v);
     prog_add(&p, SIG_SINE, 1.0, 0.7, v);
@@ -307,6 +308,7 @@ static void test_falling_cat(th_state *t)
     static ring r;
     prog p;
     body_default(&b);
+    b.momentum = BODY_MOMENTUM_FULL; /* check 1 applies to it (model.md 7) */
     falling_cat_arms(&p);
     double dt = 1.0 / 240, q0[4];
     dyn_init(&sim, &b, prog_cb, &p, dt);
@@ -987,6 +989,7 @@ static void test_counter_rotation_response(th_state *t)
     for (int k = 0; k < SK_NDOF; k++)
         pat.v[k] /= sqrt(n);
     body_default(&b);
+    b.momentum = BODY_MOMENTUM_FULL;
     sk_box_pose(neutral); /* the demo's hovering neutral: knees 25 deg less flexed */
     neutral[3 * SK_R_KNEE] += 25 * BF_DEG;
     neutral[3 * SK_L_KNEE] += 25 * BF_DEG;

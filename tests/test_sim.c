@@ -182,6 +182,7 @@ static void test_runs(th_state *t)
              " signal: {step: {amplitude: 0.5, rise: 0.2}}}]}\n"
              "      duration: 2\n"
              "      trim: 2\n"
+             "      momentum: full\n"
              "    turn_rigid:\n"
              "      program: {neutral: box, terms: [{pattern: {file: %s, name: instructor.PC1},"
              " signal: {step: {amplitude: 0.5, rise: 0.2}}}]}\n"
@@ -193,6 +194,7 @@ static void test_runs(th_state *t)
              " signal: {step: {amplitude: 0.5, rise: 0.2}}}]}\n"
              "      duration: 2\n"
              "      trim: 2\n"
+             "      momentum: full\n"
              "    eq04: {program: %s/configs/programs/eq04_animation.yaml, duration: 1, trim: 1, dt: 0.005}\n",
              pub, pub, pub, cwd);
     write_config(CFG, text);

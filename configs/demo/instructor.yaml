@@ -68,8 +68,8 @@ dofrank:
     pc1_without_head: {component: 1, exclude: ["Neck.*"]}
 freqresp:
   plants:                               # Fig. 6, in both formulations of the angular momentum
-    pc1: {pattern: {pc: 1}}                                   # the subject's (full): the pelvis counter-rotates
-    pc1_rigid: {pattern: {pc: 1}, momentum: rigid}            # the paper's: flat, then about -20 dB/decade
+    pc1: {pattern: {pc: 1}}                                   # the paper's (rigid, the default): flat, then about -20 dB/decade
+    pc1_full: {pattern: {pc: 1}, momentum: full}              # companion figure: the pelvis counter-rotates
 track:
   cases:
     pc1_sine:                           # Eq. 13-14 on the instructor's PC1

@@ -49,11 +49,13 @@ air:
 
 gravity: 9.81        # m/s^2
 
-momentum: full       # how limb motion enters the angular momentum balance
-                     # (model.md 4).  full: a limb sweeping relative to the
-                     # pelvis carries momentum of its own, so the pelvis
-                     # counter-rotates (H = I w + h_rel; conserves the
-                     # segments' momentum, model.md 7).  rigid: the paper's
-                     # simulator (its Sec. 2.1, Newton-Euler on one body of
-                     # changing inertia, H = I w): no counter-rotation.  A
-                     # freqresp plant can override it (configs/README.md).
+momentum: rigid      # how limb motion enters the angular momentum balance
+                     # (model.md 4).  rigid: the paper's simulator (its
+                     # Sec. 2.1, Newton-Euler on one body of changing
+                     # inertia, H = I w): the formulation of the paper's
+                     # plants, margins and step responses.  full: a limb
+                     # sweeping relative to the pelvis carries momentum of
+                     # its own, so the pelvis counter-rotates (H = I w +
+                     # h_rel; conserves the segments' momentum, model.md 7);
+                     # a freqresp plant, sim run or track case can fly it
+                     # with `momentum: full` (configs/README.md).
