@@ -76,9 +76,15 @@ t_grep "sense_lowpass in the template" "sense_lowpass" "$T_LOG"
 t_grep "limit in the template" "rate: \.inf" "$T_LOG"
 
 # --- the paper's Elite Skydiver cases ---------------------------------------
+# flown in the full formulation (model.md 4), the setting these cases'
+# gains were chosen on (configs/track/README.md); the paper's rigid
+# formulation below, and tests/paper_test.sh sets the findings against the
+# paper's on the demo sessions
 S14=$T/e14.h5; S17=$T/e17.h5; cp "$S0" "$S14"; cp "$S0" "$S17"
-t_ok "Eq. 14 cases" "$X" --config configs/track/elite_eq14.yaml "$S14"
-t_ok "Eq. 17 cases" "$X" --config configs/track/elite_eq17.yaml "$S17"
+full="--set track.cases.eq14_paper.momentum=full --set track.cases.eq14_normalised.momentum=full"
+t_ok "Eq. 14 cases" "$X" --config configs/track/elite_eq14.yaml $full "$S14"
+full="--set track.cases.eq17_paper.momentum=full --set track.cases.eq17_normalised.momentum=full"
+t_ok "Eq. 17 cases" "$X" --config configs/track/elite_eq17.yaml $full "$S17"
 for v in paper normalised; do
     r14=$(attr "$S14" /track/eq14_$v rms_error); d14=$(attr "$S14" /track/eq14_$v delay)
     r17=$(attr "$S17" /track/eq17_$v rms_error); d17=$(attr "$S17" /track/eq17_$v delay)
@@ -87,12 +93,11 @@ for v in paper normalised; do
     t_awk "$v: superposition has the smaller delay" \
         'b < a && b > -a && a > 0' -v a="$d14" -v b="$d17"
 done
-# the paper's formulation of the angular momentum, per case
+# the paper's formulation of the angular momentum, the subjects' default
 S14r=$T/e14r.h5; cp "$S0" "$S14r"
-t_ok "Eq. 14 case with momentum: rigid" "$X" --config configs/track/elite_eq14.yaml \
-    --set track.cases.eq14_normalised.momentum=rigid "$S14r"
-t_true "the case records momentum rigid" [ "$(attr "$S14r" /track/eq14_normalised momentum)" = rigid ]
-t_true "the default case records momentum full" [ "$(attr "$S14" /track/eq14_normalised momentum)" = full ]
+t_ok "Eq. 14 case in the default formulation" "$X" --config configs/track/elite_eq14.yaml "$S14r"
+t_true "the default case records momentum rigid" [ "$(attr "$S14r" /track/eq14_normalised momentum)" = rigid ]
+t_true "the case asked for full records it" [ "$(attr "$S14" /track/eq14_normalised momentum)" = full ]
 t_awk "the formulation changes the flight" 'a != b' \
     -v a="$(attr "$S14" /track/eq14_normalised rms_error)" -v b="$(attr "$S14r" /track/eq14_normalised rms_error)"
 # both respect the limits of Eq. 15 on every channel
@@ -214,10 +219,14 @@ bad 65 "unstable loop diverges" "diverged at t = .*max_yaw_rate" "track:
       duration: 30
       channels:
         u: {kp: -3}"
+# (in the full formulation: under the rigid one this loop does not spin up
+# but locks into a steady wrong-way turn at -0.87 rad/s with the pattern at
+# -6.9 rad, a stable equilibrium of the saturated plant, not a divergence)
 bad 65 "skydiver positive feedback spins up" "track.cases.c: .*diverged" "track:
   cases:
     c:
       neutral: box
+      momentum: full
       trim: 10
       reference: {constant: 0.5}
       duration: 30
