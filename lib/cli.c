@@ -16,7 +16,8 @@
 static const char *const root_keys[] = {
     "name",     "recording", "subject",  "session",    "xsens2h5",
     "euler",    "pca",       "sim",      "similarity", "dofrank",
-    "freqresp", "track",     "synth",    "plots",      "pipeline"};
+    "freqresp", "track",     "synth",    "plots",      "pipeline",
+    "export"};
 
 static const char *const long_opts[] = {
     "--config", "--set",  "--force",   "--print-config",
@@ -77,7 +78,7 @@ static int usage_error(cli_stage *st, const char *fmt, ...)
                    msg, st->spec->usage, st->spec->stage);
 }
 
-static void print_help(const cli_spec *spec)
+static void print_help(const cli_spec *spec, const cli_ext *ext)
 {
     const char *s = spec->stage;
     printf("usage: %s\n%s\n\n", spec->usage, spec->summary);
@@ -87,8 +88,17 @@ static void print_help(const cli_spec *spec)
     printf("  --set KEY=VALUE   override one setting after the file; KEY is "
            "the full\n                    dotted key, e.g. --set %s.KEY=VALUE "
            "(repeatable, last wins)\n", s);
-    printf("  --force           run even when the session's /%s is up to "
-           "date\n", s);
+    if (ext && ext->force_help)
+        printf("  --force           %s\n", ext->force_help);
+    else
+        printf("  --force           run even when the session's /%s is up "
+               "to date\n", s);
+    for (int i = 0; ext && i < ext->n_options; i++) {
+        char lead[64];
+        snprintf(lead, sizeof lead, "%s %s", ext->options[i].name,
+                 ext->options[i].arg);
+        printf("  %-17s %s\n", lead, ext->options[i].help);
+    }
     printf("  --print-config    print the fully defaulted '%s' section with "
            "comments\n                    (paste it into a session config) "
            "and exit\n", s);
@@ -124,13 +134,41 @@ static const char *opt_value(const char *arg, const char *opt, int argc,
     return argv[++*i];
 }
 
+/* One of spec->options ("--name VALUE" / "--name=VALUE"): stores the
+ * value and returns 1 (a missing value is a usage error); else 0. */
+static int stage_option(cli_stage *st, const char *a, int argc, char **argv,
+                        int *i)
+{
+    const cli_ext *x = st->ext;
+    for (int k = 0; x && k < x->n_options && k < CLI_MAX_OPTIONS; k++) {
+        int missing = 0;
+        const char *v = opt_value(a, x->options[k].name, argc, argv, i,
+                                  &missing);
+        if (!v)
+            continue;
+        if (missing || !*v)
+            usage_error(st, "option %s needs %s", x->options[k].name,
+                        x->options[k].arg);
+        st->option_values[k] = v;
+        return 1;
+    }
+    return 0;
+}
+
 int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec)
+{
+    return cli_start_ext(st, argc, argv, spec, NULL);
+}
+
+int cli_start_ext(cli_stage *st, int argc, char **argv, const cli_spec *spec,
+                  const cli_ext *ext)
 {
     const char **sets = NULL;
     size_t nsets = 0;
     int npos = 0, help = 0, version = 0, opts_done = 0;
     memset(st, 0, sizeof *st);
     st->spec = spec;
+    st->ext = ext;
     bf_err_clear(&st->err);
     st->stderr_tty = isatty(STDERR_FILENO);
     st->command_line = join_command_line(argc, argv);
@@ -155,6 +193,8 @@ int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec)
             if (missing)
                 usage_error(st, "option --set needs KEY=VALUE");
             sets[nsets++] = v;
+        } else if (stage_option(st, a, argc, argv, &i)) {
+            continue;
         } else if (!strcmp(a, "--force")) {
             st->force = 1;
         } else if (!strcmp(a, "--print-config")) {
@@ -183,7 +223,13 @@ int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec)
         } else {
             char name[64];
             snprintf(name, sizeof name, "%.*s", (int)strcspn(a, "="), a);
-            const char *near = cfg_closest(name, long_opts, BF_LEN(long_opts));
+            const char *cands[BF_LEN(long_opts) + CLI_MAX_OPTIONS];
+            size_t nc = BF_LEN(long_opts);
+            memcpy(cands, long_opts, sizeof long_opts);
+            for (int k = 0; ext && k < ext->n_options && k < CLI_MAX_OPTIONS;
+                 k++)
+                cands[nc++] = ext->options[k].name;
+            const char *near = cfg_closest(name, cands, nc);
             if (near)
                 usage_error(st, "unknown option '%s'; did you mean '%s'?",
                             name, near);
@@ -194,7 +240,7 @@ int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec)
     if (help || version) { /* they win over any other problem */
         bf_err_clear(&st->err);
         if (help)
-            print_help(spec);
+            print_help(spec, ext);
         else
             printf("%s (%s %s)\n", spec->stage, BF_NAME, BF_VERSION);
         fflush(stdout);

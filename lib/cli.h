@@ -43,6 +43,18 @@
 #include "config.h"
 #include "session.h"
 
+/* An option of one stage that takes a value ("--format bids" or
+ * "--format=bids"); the value is kept as given (st->option_values[i], NULL
+ * when absent; the last one wins), never parsed as YAML: paths stay
+ * literal. */
+typedef struct cli_option {
+    const char *name;      /* "--format" */
+    const char *arg;       /* "FORMAT", for --help */
+    const char *help;      /* one line for --help */
+} cli_option;
+
+enum { CLI_MAX_OPTIONS = 8 };
+
 typedef struct cli_spec {
     const char *stage;     /* "pca"; the config section, and the session
                               group unless `group` is set */
@@ -54,8 +66,18 @@ typedef struct cli_spec {
                               ("xsens" for xsens2h5); NULL = stage */
 } cli_spec;
 
+/* What a stage adds to the common command line (cli_start_ext). */
+typedef struct cli_ext {
+    const cli_option *options;  /* options with a value (at most
+                                   CLI_MAX_OPTIONS) */
+    int n_options;
+    const char *force_help;     /* --help text of --force; NULL = "run
+                                   even when ... is up to date" */
+} cli_ext;
+
 typedef struct cli_stage {
     const cli_spec *spec;
+    const cli_ext *ext;             /* NULL for cli_start */
     bf_err err;
     int done;              /* 1: nothing more to do (help, version,
                               print-config, up to date) */
@@ -65,6 +87,7 @@ typedef struct cli_stage {
     const char *config_path;        /* --config, or NULL */
     const char *positional[2];      /* RECORDING and/or SESSION */
     const char *session_path;       /* last positional */
+    const char *option_values[CLI_MAX_OPTIONS]; /* spec->options' values */
     char *command_line;             /* for the history attribute */
     cfg_doc *config;                /* the loaded config (or empty) */
     ss_file *session;               /* open transaction after cli_open */
@@ -80,6 +103,10 @@ typedef struct cli_stage {
  * then --set overrides).  --help / --version print on stdout and set
  * st->done.  Usage errors are 64 with the usage line in the message. */
 int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec);
+/* The same with stage options (ext->options: values in
+ * st->option_values) and a --force text of the stage's own. */
+int cli_start_ext(cli_stage *st, int argc, char **argv, const cli_spec *spec,
+                  const cli_ext *ext);
 
 /* The stage's own config section (cfg_sub of the root by stage name).
  * Always valid after cli_start, even when it returned nonzero. */

@@ -1481,6 +1481,28 @@ int ss_read_attr_double(ss_file *s, const char *obj, const char *name,
     return rc;
 }
 
+int ss_dim_scale(ss_file *s, const char *dset, unsigned dim, char **scale,
+                 bf_err *e)
+{
+    hid_t did;
+    *scale = NULL;
+    if (open_dset(s, dset, &did, e))
+        return e->code;
+    hid_t sp = H5Dget_space(did);
+    int rank = sp >= 0 ? H5Sget_simple_extent_ndims(sp) : -1;
+    close_id(&sp, H5Sclose);
+    if (rank >= 0 && dim < (unsigned)rank &&
+        H5DSget_num_scales(did, dim) > 0) {
+        scale_ctx c = {""};
+        if (H5DSiterate_scales(did, dim, NULL, scale_name, &c) >= 0 &&
+            c.name[0])
+            *scale = bf_strdup(c.name);
+    }
+    H5Eclear2(H5E_DEFAULT);
+    close_id(&did, H5Dclose);
+    return 0;
+}
+
 /* ---------------------------------------------------------------------- */
 /* writing                                                                  */
 

@@ -138,6 +138,13 @@ int ss_read_attr_string(ss_file *s, const char *obj, const char *name,
 int ss_read_attr_double(ss_file *s, const char *obj, const char *name,
                         double *value, bf_err *e);
 
+/* Path of the dimension scale attached to dimension `dim` of dataset
+ * `dset` (the first one, as h5py's dims[dim][0]), e.g. "/euler/time";
+ * *scale = NULL when none is attached (or dim >= rank).  *scale is
+ * malloc'd, caller frees.  Missing dataset = BF_EX_NOINPUT. */
+int ss_dim_scale(ss_file *s, const char *dset, unsigned dim, char **scale,
+                 bf_err *e);
+
 /* --- writing (inside the transaction's group only) ------------------- */
 
 /* Write a numeric dataset of rank 1..3 (row-major doubles) with a `units`
