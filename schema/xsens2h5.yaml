@@ -1,6 +1,7 @@
 # schema/xsens2h5.yaml - /xsens: the MVN recording imported as is
-# (xsens.md), from an MVNX file (versions 3 and 4) or the quaternion sheet
-# of MVN's spreadsheet export saved as CSV.  N = number of motion frames
+# (xsens.md), from an MVNX file (versions 3 and 4), the quaternion sheet
+# of MVN's spreadsheet export saved as CSV, or a Motion-BIDS recording
+# (as `export --format bids` writes it).  N = number of motion frames
 # (calibration frames excluded), J = joints listed in the MVNX <joints>
 # (22 for the MVN body model).  The recording's originalFilename is never
 # copied.
@@ -9,14 +10,16 @@ group: /xsens
 meaning: One Xsens MVN recording, segment kinematics as MVN exported them.
 
 reads:
-  - the recording (MVNX or CSV), recorded as "file:<path> <hash>"
+  - the recording (MVNX or CSV), recorded as "file:<path> <hash>"; for
+    Motion-BIDS also its _channels.tsv and _motion.json
 
 config:
   format:
-    type: auto, mvnx or csv
+    type: auto, mvnx, csv or bids
     default: auto
-    meaning: Recording format; auto = by extension (.mvnx/.xml, .csv/.txt),
-      else by content (XML starts with '<').
+    meaning: Recording format; auto = by name (..._motion.tsv = bids) or
+      extension (.mvnx/.xml, .csv/.txt), else by content (XML starts with
+      '<').
   frame_rate:
     type: number [0, 1e6]
     default: 0
@@ -58,7 +61,8 @@ attributes:
       configured frame_rate for a CSV).
   - name: source_format
     dtype: string
-    meaning: '"mvnx" or "csv": the kind of file imported.'
+    meaning: '"mvnx", "csv" or "bids" (a Motion-BIDS _motion.tsv): the kind
+      of file imported.'
   - name: configuration
     dtype: string
     optional: true

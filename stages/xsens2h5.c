@@ -4,9 +4,11 @@
  *
  *   xsens2h5 [options] RECORDING SESSION.h5
  *
- * RECORDING is an MVNX file (versions 3 and 4; xsens.md 1) or the
+ * RECORDING is an MVNX file (versions 3 and 4; xsens.md 1), the
  * "Segment Orientation - Quat" sheet of the MVN spreadsheet export saved as
- * CSV (xsens.md 2.1; its frame rate must be given as xsens2h5.frame_rate).
+ * CSV (xsens.md 2.1; its frame rate must be given as xsens2h5.frame_rate),
+ * or a Motion-BIDS _motion.tsv with its _channels.tsv and _motion.json
+ * (lib/bids.h: quaternion channels of the MVN segments, native axes).
  * The file is streamed (lib/mvnx.h); the frames are gathered in memory and
  * written at the end (about 1.9 KB per frame).  Quaternions are stored raw,
  * as in the file (sign continuity is the euler stage's business).
@@ -38,6 +40,7 @@
 #include <strings.h>
 
 #include "bf.h"
+#include "bids.h"
 #include "cli.h"
 #include "config.h"
 #include "mvnx.h"
@@ -53,7 +56,7 @@ static const cli_spec spec = {
     .creates_session = 1,
     .group = "xsens"};
 
-enum fmt { FMT_AUTO, FMT_MVNX, FMT_CSV };
+enum fmt { FMT_AUTO, FMT_MVNX, FMT_CSV, FMT_BIDS };
 
 typedef struct settings {
     int format;          /* enum fmt */
@@ -76,13 +79,15 @@ typedef struct frames {
 
 static int read_settings(cli_stage *st, settings *s)
 {
-    static const char *const formats[] = {"auto", "mvnx", "csv", NULL};
+    static const char *const formats[] = {"auto", "mvnx", "csv", "bids",
+                                          NULL};
     cfg_sec *sec = cli_section(st);
     bf_err *e = &st->err;
     int rc;
     if ((rc = cfg_enum(sec, "format", formats, FMT_AUTO,
                        "recording format: auto (by extension, else by "
-                       "content), mvnx or csv",
+                       "content), mvnx, csv or bids (a Motion-BIDS "
+                       "_motion.tsv)",
                        &s->format, e)) ||
         (rc = cfg_double(sec, "frame_rate", 0, 0, 1e6,
                          "frame rate in Hz; required for CSV (which has "
@@ -120,6 +125,10 @@ static int ends_with(const char *s, const char *suffix)
  * ('<' = XML). */
 static int detect_format(const char *path, bf_err *e, int *fmt)
 {
+    if (bids_is_motion_file(path)) {
+        *fmt = FMT_BIDS;
+        return 0;
+    }
     if (ends_with(path, ".mvnx") || ends_with(path, ".xml")) {
         *fmt = FMT_MVNX;
         return 0;
@@ -314,11 +323,18 @@ int main(int argc, char **argv)
                 rec);
         goto done;
     }
-    size_t len = strlen(rec) + 6;
-    input = bf_malloc(len);
+    size_t len = strlen(rec) + 16;
+    input = bf_malloc(3 * len);
     snprintf(input, len, "file:%s", rec);
-    const char *inputs[1] = {input};
-    if (cli_open(&st, inputs, 1) || st.up_to_date)
+    const char *inputs[3] = {input};
+    if (fmt == FMT_BIDS) { /* its sidecars are part of the recording */
+        int k = (int)(strlen(rec) - strlen("_motion.tsv"));
+        snprintf(input + len, len, "file:%.*s_channels.tsv", k, rec);
+        snprintf(input + 2 * len, len, "file:%.*s_motion.json", k, rec);
+        inputs[1] = input + len;
+        inputs[2] = input + 2 * len;
+    }
+    if (cli_open(&st, inputs, fmt == FMT_BIDS ? 3 : 1) || st.up_to_date)
         goto done;
 
     mvnx_opts o;
@@ -327,13 +343,14 @@ int main(int argc, char **argv)
     o.allow_gaps = set.allow_gaps;
     o.csv_decimal_comma = set.csv_decimal_comma;
     F.path = rec;
-    int rc = fmt == FMT_CSV
-                 ? mvnx_read_csv(rec, set.frame_rate, &o, &h, gather, &F, e)
-                 : mvnx_read(rec, &o, &h, gather, &F, e);
+    int rc = fmt == FMT_CSV    ? mvnx_read_csv(rec, set.frame_rate, &o, &h,
+                                               gather, &F, e)
+             : fmt == FMT_BIDS ? bids_read_motion(rec, &o, &h, gather, &F, e)
+                               : mvnx_read(rec, &o, &h, gather, &F, e);
     if (rc)
         goto done;
     double rate = h.frame_rate;
-    if (fmt == FMT_MVNX && set.frame_rate > 0 && set.frame_rate != rate) {
+    if (fmt != FMT_CSV && set.frame_rate > 0 && set.frame_rate != rate) {
         bf_fail(e, BF_EX_USAGE,
                 "%s: xsens2h5.frame_rate = %g but the file says frameRate = "
                 "%g; leave frame_rate at 0 for MVNX input",
@@ -347,7 +364,13 @@ int main(int argc, char **argv)
     for (int c = 0; c < h.n_calib; c++)
         snprintf(cal + strlen(cal), sizeof cal - strlen(cal), "%s%s",
                  c ? ", " : "", h.calib[c].type);
-    if (fmt == FMT_CSV)
+    if (fmt == FMT_BIDS)
+        cli_info(&st, "%s: Motion-BIDS, %zu frames at %g Hz (%.2f s), "
+                      "segment quaternions%s",
+                 rec, F.n, rate,
+                 (double)(F.index[F.n - 1] - F.index[0]) / rate,
+                 F.has_pos ? " and positions" : " only");
+    else if (fmt == FMT_CSV)
         cli_info(&st, "%s: CSV, %zu frames at %g Hz (%.2f s), quaternions "
                       "only",
                  rec, F.n, rate,
