@@ -16,6 +16,7 @@
 #include <jansson.h>
 
 #include "skel.h"
+#include "table.h"
 #include "txt.h"
 
 #define BIDS_VERSION "1.10.0"  /* headerless _motion.tsv is 1.10's wording */
@@ -460,81 +461,212 @@ static int participants_add(const char *path, const bids_labels *L,
     return 0;
 }
 
+/* The derivative tables of one recording into `dir` ("" or "sub-01/..."
+ * inside o): <base>_desc-<d>_<suffix>.tsv with a JSON sidecar describing
+ * each column (Description, Units). */
+static int write_derivatives(const txt_out *o, const char *dir,
+                             const bids_labels *L, const bids_recording *r,
+                             bf_err *e)
+{
+    char subses[160], base[256], rel[1024], mdir[512];
+    names(L, subses, sizeof subses, base, sizeof base);
+    snprintf(mdir, sizeof mdir, "%smotion", dir);
+    if (txt_mkdirs(o, mdir, e))
+        return e->code;
+    for (size_t k = 0; k < r->n_deriv; k++) {
+        const tbl *t = &r->deriv[k];
+        FILE *f = NULL;
+        snprintf(rel, sizeof rel, "%s/%s_desc-%s_%s.tsv", mdir, base,
+                 r->deriv_desc[k], r->deriv_suffix[k]);
+        if (txt_fopen(o, rel, &f, e))
+            return e->code;
+        int rc = tbl_write_tsv(f, t, o->target, e);
+        int rc2 = txt_fclose(f, o->target, e);
+        if (rc || rc2)
+            return e->code;
+        json_t *j = json_object();
+        json_t *tc = json_object();
+        json_object_set_new(tc, "Description",
+                            jstr(t->row_labels ? "row label"
+                                               : t->time.source
+                                                     ? "time (s)"
+                                                     : "row index"));
+        if (*t->time.units && !t->row_labels)
+            json_object_set_new(tc, "Units", jstr(t->time.units));
+        json_object_set_new(j, t->time.label, tc);
+        for (size_t c = 0; c < t->n_cols; c++) {
+            const tbl_col *col = &t->cols[c];
+            json_t *cj = json_object();
+            char d[512];
+            snprintf(d, sizeof d, "%s%s(session dataset %s)",
+                     col->description ? col->description : "",
+                     col->description ? " " : "", col->source);
+            json_object_set_new(cj, "Description", jstr(d));
+            if (*col->units)
+                json_object_set_new(cj, "Units", jstr(col->units));
+            json_object_set_new(j, col->label, cj);
+        }
+        snprintf(rel, sizeof rel, "%s/%s_desc-%s_%s.json", mdir, base,
+                 r->deriv_desc[k], r->deriv_suffix[k]);
+        if (write_json(o, rel, j, e))
+            return e->code;
+    }
+    return 0;
+}
+
+static int write_deriv_description(const txt_out *o, const char *rel,
+                                   bf_err *e)
+{
+    return write_json(
+        o, rel,
+        json_pack("{s:s, s:s, s:s, s:[{s:s, s:s, s:s}]}", "Name",
+                  "bodyflight analysis", "BIDSVersion", BIDS_VERSION,
+                  "DatasetType", "derivative", "GeneratedBy", "Name", BF_NAME,
+                  "Version", BF_VERSION, "Description",
+                  "joint angles, body attitude and yaw rate (euler), "
+                  "movement components (pca) and similarity of a skydiver's "
+                  "session, from the raw Motion-BIDS recording"),
+        e);
+}
+
+/* Where one recording goes in an existing dataset folder `base` (the raw
+ * dataset or derivatives/bodyflight): *unit is the folder to create
+ * (sub-<s>, or sub-<s>/ses-<x> when the subject is there already) and
+ * sdir the recording's folder inside it ("ses-<x>/" or "").  A unit that
+ * exists is BF_EX_CANTCREAT. */
+static int plan_unit(const char *base, const bids_labels *L, char **unit,
+                     char sdir[128], bf_err *e)
+{
+    struct stat st;
+    int ses = L->session && *L->session;
+    size_t n = strlen(base) + 256;
+    *unit = bf_malloc(n);
+    snprintf(*unit, n, "%s/sub-%s", base, L->subject);
+    sdir[0] = '\0';
+    if (ses)
+        snprintf(sdir, 128, "ses-%s/", L->session);
+    if (stat(*unit, &st) != 0)
+        return 0;
+    if (!ses)
+        return bf_fail(e, BF_EX_CANTCREAT,
+                       "%s: sub-%s exists in the dataset; give another "
+                       "export.subject, or an export.session for a new "
+                       "session of this subject", base, L->subject);
+    snprintf(*unit, n, "%s/sub-%s/ses-%s", base, L->subject, L->session);
+    if (stat(*unit, &st) == 0)
+        return bf_fail(e, BF_EX_CANTCREAT,
+                       "%s: sub-%s/ses-%s exists in the dataset; give "
+                       "another export.session", base, L->subject,
+                       L->session);
+    sdir[0] = '\0'; /* the unit is the session folder itself */
+    return 0;
+}
+
 int bids_write(const char *root, const bids_labels *L,
                const bids_recording *r, int add, bf_err *e)
 {
-    txt_out o, po;
+    txt_out o, po, dout;
     memset(&o, 0, sizeof o);
     memset(&po, 0, sizeof po);
-    char *ptsv = NULL, *unit = NULL, *ppath = NULL;
-    int rc = 0, ses = L->session && *L->session;
+    memset(&dout, 0, sizeof dout);
+    char *ptsv = NULL, *unit = NULL, *dunit = NULL, *ppath = NULL,
+         *droot = NULL;
+    char sdir[128] = "", ddir[300] = "";
+    int rc = 0, ses = L->session && *L->session, done_raw = 0, done_der = 0;
     if (!r->n || !(r->rate > 0))
         return bf_fail(e, BF_EX_SOFTWARE, "bids_write: no frames");
     if (!add) {
-        char dir[256];
+        char dir[256], deriv[300];
         snprintf(dir, sizeof dir, "sub-%s/%s%s%s", L->subject,
                  ses ? "ses-" : "", ses ? L->session : "", ses ? "/" : "");
+        snprintf(deriv, sizeof deriv, "derivatives/bodyflight/%s", dir);
         if ((rc = txt_out_begin(&o, root, 1, 0, e)) ||
             (rc = write_dataset_files(&o, L, r, e)) ||
-            (rc = write_recording(&o, dir, L, r, e)) ||
-            (rc = txt_out_commit(&o, e)))
+            (rc = write_recording(&o, dir, L, r, e)))
             goto done;
+        if (r->n_deriv &&
+            ((rc = txt_mkdirs(&o, "derivatives/bodyflight", e)) ||
+             (rc = write_deriv_description(
+                  &o, "derivatives/bodyflight/dataset_description.json", e)) ||
+             (rc = write_derivatives(&o, deriv, L, r, e))))
+            goto done;
+        rc = txt_out_commit(&o, e);
         goto done;
     }
-    /* add to an existing dataset */
+    /* add to an existing dataset: check everything, write everything
+     * beside, then rename the new folders in (undone on a failure) */
     struct stat st;
-    size_t n = strlen(root) + 256;
-    unit = bf_malloc(n);
-    snprintf(unit, n, "%s/dataset_description.json", root);
-    if (stat(unit, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ppath = bf_malloc(strlen(root) + 64);
+    sprintf(ppath, "%s/dataset_description.json", root);
+    if (stat(ppath, &st) != 0 || !S_ISREG(st.st_mode)) {
         rc = bf_fail(e, BF_EX_CANTCREAT,
                      "%s: not a BIDS dataset (no dataset_description.json); "
                      "export.bids.add needs an existing dataset, or leave "
                      "it false to write a new one", root);
         goto done;
     }
-    snprintf(unit, n, "%s/sub-%s", root, L->subject);
-    char sdir[128] = "";
-    if (ses)
-        snprintf(sdir, sizeof sdir, "ses-%s/", L->session);
-    if (stat(unit, &st) == 0) {
-        if (!ses) {
-            rc = bf_fail(e, BF_EX_CANTCREAT,
-                         "%s: sub-%s exists in the dataset; give another "
-                         "export.subject, or an export.session for a new "
-                         "session of this subject", root, L->subject);
-            goto done;
-        }
-        snprintf(unit, n, "%s/sub-%s/ses-%s", root, L->subject, L->session);
-        if (stat(unit, &st) == 0) {
-            rc = bf_fail(e, BF_EX_CANTCREAT,
-                         "%s: sub-%s/ses-%s exists in the dataset; give "
-                         "another export.session", root, L->subject,
-                         L->session);
-            goto done;
-        }
-        sdir[0] = '\0'; /* the unit is the session folder itself */
-    }
-    ppath = bf_malloc(strlen(root) + 32);
     sprintf(ppath, "%s/participants.tsv", root);
+    if ((rc = plan_unit(root, L, &unit, sdir, e)))
+        goto done;
+    if (r->n_deriv) {
+        droot = bf_malloc(strlen(root) + 64);
+        sprintf(droot, "%s/derivatives/bodyflight", root);
+        if (stat(droot, &st) == 0) {
+            if ((rc = plan_unit(droot, L, &dunit, ddir, e)))
+                goto done;
+        } else {
+            /* a new derivatives dataset: the unit is bodyflight/ */
+            char *parent = bf_malloc(strlen(root) + 32);
+            sprintf(parent, "%s/derivatives", root);
+            int bad = mkdir(parent, 0777) != 0 && errno != EEXIST;
+            free(parent);
+            if (bad) {
+                rc = bf_fail(e, BF_EX_CANTCREAT,
+                             "%s: cannot create derivatives/: %s", root,
+                             strerror(errno));
+                goto done;
+            }
+            dunit = bf_strdup(droot);
+            snprintf(ddir, sizeof ddir, "sub-%s/%s%s%s", L->subject,
+                     ses ? "ses-" : "", ses ? L->session : "",
+                     ses ? "/" : "");
+        }
+    }
     if ((rc = participants_add(ppath, L, r, &ptsv, e)) ||
         (rc = txt_out_begin(&o, unit, 1, 0, e)) ||
         (rc = write_recording(&o, sdir, L, r, e)))
+        goto done;
+    if (dunit &&
+        ((rc = txt_out_begin(&dout, dunit, 1, 0, e)) ||
+         (!strcmp(dunit, droot) &&
+          (rc = write_deriv_description(&dout, "dataset_description.json",
+                                        e))) ||
+         (rc = write_derivatives(&dout, ddir, L, r, e))))
         goto done;
     if (ptsv && ((rc = txt_out_begin(&po, ppath, 0, 1, e)) ||
                  (rc = write_text(&po, "", ptsv, e))))
         goto done;
     if ((rc = txt_out_commit(&o, e)))
         goto done;
-    if (ptsv && (rc = txt_out_commit(&po, e))) {
-        txt_remove_tree(unit); /* undo: the dataset stays as it was */
+    done_raw = 1;
+    if (dunit && (rc = txt_out_commit(&dout, e)))
         goto done;
-    }
+    done_der = dunit != NULL;
+    if (ptsv && (rc = txt_out_commit(&po, e)))
+        goto done;
+    done_raw = done_der = 0; /* all in */
 done:
+    if (rc && done_raw)
+        txt_remove_tree(unit); /* undo: the dataset stays as it was */
+    if (rc && done_der)
+        txt_remove_tree(dunit);
     txt_out_abort(&o);
     txt_out_abort(&po);
+    txt_out_abort(&dout);
     free(ptsv);
     free(unit);
+    free(dunit);
+    free(droot);
     free(ppath);
     return rc;
 }

@@ -15,7 +15,10 @@
  *                            <base>_channels.json   the reference frames
  *                            <base>_motion.json     TaskName,
  *                                        SamplingFrequency, ...
- *   with <base> = sub-<s>[_ses-<x>]_task-<t>_tracksys-<y>[_run-<n>].
+ *   with <base> = sub-<s>[_ses-<x>]_task-<t>_tracksys-<y>[_run-<n>];
+ *   and, with analysis tables (bids_recording.deriv), a derivative dataset
+ *   derivatives/bodyflight/ (its own dataset_description.json) holding
+ *   sub-<s>/[ses-<x>/]motion/<base>_desc-<d>_<suffix>.tsv and .json.
  *
  * Channels, in this order:
  *   latency                  LATENCY  s from the first frame (gaps kept)
@@ -44,6 +47,7 @@
 
 #include "bf.h"
 #include "mvnx.h"
+#include "table.h"
 
 enum { BIDS_LABEL_MAX = 64 };
 
@@ -78,14 +82,23 @@ typedef struct bids_recording {
     const char *dataset_name;
     const char *const *authors;
     size_t n_authors;
+    /* analysis results for derivatives/bodyflight/ (n_deriv = 0: none):
+     * table k becomes <base>_desc-<deriv_desc[k]>_<deriv_suffix[k]>.tsv
+     * with a JSON sidecar of its columns' descriptions and units */
+    const tbl *deriv;
+    const char *const *deriv_desc;
+    const char *const *deriv_suffix;
+    size_t n_deriv;
 } bids_recording;
 
 /* Write the recording under the dataset folder `root`.  add = 0: a new
  * dataset; root must not exist or be empty.  add = 1: root is an existing
  * BIDS dataset (dataset_description.json); sub-<s> (or, when it exists,
- * sub-<s>/ses-<x>) must not exist yet; participants.tsv gets the
- * subject's row (created if absent).  Atomic: on any error nothing under
- * root has changed.  Returns 0, BF_EX_CANTCREAT (output exists, cannot
+ * sub-<s>/ses-<x>) must not exist yet, nor in derivatives/bodyflight;
+ * participants.tsv gets the subject's row (created if absent).  Atomic:
+ * on any error nothing under root has changed (the new folders are
+ * renamed in last and removed again if a later rename fails; an empty
+ * derivatives/ folder may stay).  Returns 0, BF_EX_CANTCREAT (output exists, cannot
  * create), BF_EX_IOERR, or BF_EX_DATAERR (participants.tsv unreadable). */
 int bids_write(const char *root, const bids_labels *L,
                const bids_recording *r, int add, bf_err *e);

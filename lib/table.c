@@ -17,6 +17,7 @@ static void col_free(tbl_col *c)
     free(c->label);
     free(c->units);
     free(c->source);
+    free(c->description);
     free(c->v);
     memset(c, 0, sizeof *c);
 }
@@ -24,21 +25,29 @@ static void col_free(tbl_col *c)
 void tbl_free(tbl *t)
 {
     col_free(&t->time);
+    ss_free_strings(t->row_labels, t->row_labels ? t->n_rows : 0);
     for (size_t i = 0; i < t->n_cols; i++)
         col_free(&t->cols[i]);
     free(t->cols);
     memset(t, 0, sizeof *t);
 }
 
-/* Units attribute of obj, "" when absent (malloc'd). */
-static char *units_of(ss_file *s, const char *obj)
+/* String attribute of obj, NULL when absent (malloc'd). */
+static char *attr_of(ss_file *s, const char *obj, const char *name)
 {
     char *u = NULL;
     bf_err tmp;
     bf_err_clear(&tmp);
-    if (ss_read_attr_string(s, obj, "units", &u, &tmp))
-        return bf_strdup("");
+    if (ss_read_attr_string(s, obj, name, &u, &tmp))
+        return NULL;
     return u;
+}
+
+/* Units attribute of obj, "" when absent (malloc'd). */
+static char *units_of(ss_file *s, const char *obj)
+{
+    char *u = attr_of(s, obj, "units");
+    return u ? u : bf_strdup("");
 }
 
 /* One dataset: its dimensions, which one is the row axis, its labels. */
@@ -50,14 +59,17 @@ typedef struct dinfo {
     char *time_scale;        /* numeric scale of the row dim, or NULL */
     char **labels[3];        /* string scale entries per dim, or NULL */
     size_t n_labels[3];
+    char *label_scale[3];    /* the string scales' paths */
 } dinfo;
 
 static void dinfo_free(dinfo *d)
 {
     free(d->data);
     free(d->time_scale);
-    for (int k = 0; k < 3; k++)
+    for (int k = 0; k < 3; k++) {
         ss_free_strings(d->labels[k], d->n_labels[k]);
+        free(d->label_scale[k]);
+    }
     memset(d, 0, sizeof *d);
 }
 
@@ -81,10 +93,11 @@ static int probe(ss_file *s, const char *dset, dinfo *d, bf_err *e)
             if (n == d->dims[k]) {
                 d->labels[k] = strs;
                 d->n_labels[k] = n;
+                d->label_scale[k] = sc;
             } else {
                 ss_free_strings(strs, n);
+                free(sc);
             }
-            free(sc);
         } else if (d->row < 0) {
             d->row = k;
             d->time_scale = sc;
@@ -165,8 +178,17 @@ int tbl_from_session(ss_file *s, const char *const *dsets, size_t n, tbl *t,
             } else {
                 for (size_t r = 0; r < rows; r++)
                     t->time.v[r] = (double)r;
-                t->time.label = bf_strdup("index");
-                t->time.units = bf_strdup("1");
+                if (d.labels[d.row]) { /* a string axis: its labels */
+                    t->row_labels = d.labels[d.row];
+                    d.labels[d.row] = NULL;
+                    d.n_labels[d.row] = 0;
+                    t->time.label = bf_strdup(base_name(d.label_scale[d.row]));
+                    t->time.units = bf_strdup("");
+                    t->time.source = bf_strdup(d.label_scale[d.row]);
+                } else {
+                    t->time.label = bf_strdup("index");
+                    t->time.units = bf_strdup("1");
+                }
             }
         } else {
             if (rows != t->n_rows) {
@@ -177,9 +199,21 @@ int tbl_from_session(ss_file *s, const char *const *dsets, size_t n, tbl *t,
                              t->n_rows);
                 goto done;
             }
-            const char *ts = t->time.source;
-            if ((ts == NULL) != (d.time_scale == NULL) ||
-                (ts && strcmp(ts, d.time_scale) != 0)) {
+            const char *ts = t->row_labels ? NULL : t->time.source;
+            if (t->row_labels) {
+                int same = d.labels[d.row] != NULL;
+                for (size_t r = 0; same && r < rows; r++)
+                    same = !strcmp(d.labels[d.row][r], t->row_labels[r]);
+                if (!same) {
+                    rc = bf_fail(e, BF_EX_DATAERR,
+                                 "%s: %s and %s do not share their row "
+                                 "labels (%s); export them to separate "
+                                 "files", ss_path(s), first, dsets[i],
+                                 t->time.source);
+                    goto done;
+                }
+            } else if ((ts == NULL) != (d.time_scale == NULL) ||
+                       (ts && strcmp(ts, d.time_scale) != 0)) {
                 /* different scales: the same values will do */
                 size_t r2, c2;
                 double *tv = NULL;
@@ -212,6 +246,7 @@ int tbl_from_session(ss_file *s, const char *const *dsets, size_t n, tbl *t,
             if (k != d.row)
                 other[no++] = k;
         char *units = units_of(s, dsets[i]);
+        char *desc = attr_of(s, dsets[i], "description");
         t->cols = bf_realloc(t->cols, (t->n_cols + cols) * sizeof *t->cols);
         for (size_t c = 0; c < cols; c++) {
             tbl_col *col = &t->cols[t->n_cols + c];
@@ -219,6 +254,7 @@ int tbl_from_session(ss_file *s, const char *const *dsets, size_t n, tbl *t,
             col->label = col_label(dsets[i], &d, c);
             col->units = bf_strdup(units);
             col->source = bf_strdup(dsets[i]);
+            col->description = desc ? bf_strdup(desc) : NULL;
             col->v = bf_malloc((rows ? rows : 1) * sizeof(double));
             size_t rem = c, off = 0;
             for (int j = no - 1; j >= 0; j--) {
@@ -230,6 +266,7 @@ int tbl_from_session(ss_file *s, const char *const *dsets, size_t n, tbl *t,
         }
         t->n_cols += cols;
         free(units);
+        free(desc);
         dinfo_free(&d);
     }
 done:
@@ -274,10 +311,52 @@ int tbl_write_csv(FILE *f, const tbl *t, const char *what, bf_err *e)
     }
     fputc('\n', f);
     for (size_t r = 0; r < t->n_rows; r++) {
-        txt_put_num(f, t->time.v[r]);
+        if (t->row_labels)
+            put_field(f, t->row_labels[r]);
+        else
+            txt_put_num(f, t->time.v[r]);
         for (size_t c = 0; c < t->n_cols; c++) {
             fputc(',', f);
             txt_put_num(f, t->cols[c].v[r]);
+        }
+        fputc('\n', f);
+    }
+    if (ferror(f))
+        return bf_fail(e, BF_EX_IOERR, "%s: write failed", what);
+    return 0;
+}
+
+/* A TSV field: tabs and line breaks become spaces. */
+static void put_tsv(FILE *f, const char *s)
+{
+    for (; *s; s++)
+        fputc(*s == '\t' || *s == '\r' || *s == '\n' ? ' ' : *s, f);
+}
+
+static void put_tsv_num(FILE *f, double v)
+{
+    if (v != v || v - v != 0)
+        fputs("n/a", f);
+    else
+        txt_put_num(f, v);
+}
+
+int tbl_write_tsv(FILE *f, const tbl *t, const char *what, bf_err *e)
+{
+    put_tsv(f, t->time.label);
+    for (size_t c = 0; c < t->n_cols; c++) {
+        fputc('\t', f);
+        put_tsv(f, t->cols[c].label);
+    }
+    fputc('\n', f);
+    for (size_t r = 0; r < t->n_rows; r++) {
+        if (t->row_labels)
+            put_tsv(f, t->row_labels[r]);
+        else
+            put_tsv_num(f, t->time.v[r]);
+        for (size_t c = 0; c < t->n_cols; c++) {
+            fputc('\t', f);
+            put_tsv_num(f, t->cols[c].v[r]);
         }
         fputc('\n', f);
     }

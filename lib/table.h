@@ -4,8 +4,10 @@
  *
  * Rows are the time axis: the dimension of a dataset that carries a
  * numeric 1-D dimension scale (its values become the first column, e.g.
- * /euler/time), else dimension 0 (then the first column is the row index,
- * label "index", units "1").  Every other dimension is flattened into
+ * /euler/time), else dimension 0: then the first column holds the labels
+ * of dimension 0's string scale when it has one (/pca/pc: the DOF names,
+ * column label the scale's name), else the row index (label "index",
+ * units "1").  Every other dimension is flattened into
  * columns in C order, so /euler/angles (45 x N, scales dof_names and
  * time) gives N rows of 45 columns, /xsens/orientation (N x 23 x 4) 92.
  * Column labels join, with '.', the string dimension scale's entry of
@@ -28,12 +30,15 @@ typedef struct tbl_col {
     char *label;
     char *units;
     char *source;        /* dataset it came from */
+    char *description;   /* its `description` attribute, or NULL */
     double *v;           /* n_rows values */
 } tbl_col;
 
 typedef struct tbl {
     size_t n_rows, n_cols;
     tbl_col time;        /* the row axis (label "time", "index", ...) */
+    char **row_labels;   /* n_rows labels of a string row axis (then
+                            time.v is the row index), else NULL */
     tbl_col *cols;
 } tbl;
 
@@ -55,5 +60,10 @@ void tbl_free(tbl *t);
  * per row, every value in the shortest form that reads back exactly
  * (txt_num).  Returns 0 or BF_EX_IOERR naming `what`. */
 int tbl_write_csv(FILE *f, const tbl *t, const char *what, bf_err *e);
+
+/* Write t as a BIDS tabular file (TSV): a header of the bare labels (the
+ * units belong in the JSON sidecar), tabs and line breaks inside labels
+ * become spaces, non-finite values "n/a", numbers as in tbl_write_csv. */
+int tbl_write_tsv(FILE *f, const tbl *t, const char *what, bf_err *e);
 
 #endif

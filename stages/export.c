@@ -8,7 +8,9 @@
  *            new folder DIR, or (export.bids.add) one subject / session
  *            added to the existing dataset DIR: segment quaternions and
  *            positions of /xsens (native MVN axes), the 45 joint angles
- *            of /euler in degrees (lib/bids.h);
+ *            of /euler in degrees (lib/bids.h); with
+ *            export.bids.derivatives the analysis results as tables under
+ *            derivatives/bodyflight/;
  *   opensim  the 45 joint angles (and, with export.opensim.attitude, the
  *            body attitude) in degrees as an OpenSim storage file FILE
  *            (.sto or .mot; lib/sto.h);
@@ -65,7 +67,7 @@ typedef struct settings {
     const char *task_description, *dataset_name;
     const char *const *authors;
     size_t n_authors;
-    int bids_add, bids_positions, bids_angles, bids_acq_time;
+    int bids_add, bids_positions, bids_angles, bids_acq_time, bids_deriv;
     int osim_attitude;
     const char *const *csv_dsets;
     size_t n_csv;
@@ -116,6 +118,11 @@ static int read_settings(cli_stage *st, settings *s)
                  "write the UTC time of the first frame (scans.tsv "
                  "acq_time) when the recording has it",
                  &s->bids_acq_time, e) ||
+        cfg_bool(b, "derivatives", 0,
+                 "also write the analysis results (euler's body motion, "
+                 "pca's components and control signals, similarity) as "
+                 "tables under derivatives/bodyflight/", &s->bids_deriv,
+                 e) ||
         cfg_bool(o, "attitude", 0,
                  "add the body attitude (pelvis frame in the inertial "
                  "frame) as Body_phi, Body_theta, Body_psi",
@@ -200,9 +207,54 @@ static char *opt_attr(ss_file *s, const char *obj, const char *name)
     return v;
 }
 
+/* The analysis tables of derivatives/bodyflight/: each one whose
+ * datasets are all in the session. */
+static const struct deriv_def {
+    const char *desc, *suffix;
+    const char *dsets[6];
+} deriv_defs[] = {
+    {"euler", "timeseries",
+     {"/euler/yaw_rate", "/euler/heading", "/euler/angular_velocity",
+      "/euler/attitude"}},
+    {"pca", "timeseries", {"/pca/control_signals"}},
+    {"pca", "patterns", {"/pca/neutral_pose", "/pca/pc"}},
+    {"pca", "components",
+     {"/pca/eigenvalues", "/pca/explained", "/pca/cumulative",
+      "/pca/dominant_frequency", "/pca/yaw_coherence"}},
+    {"similarity", "components",
+     {"/similarity/n", "/similarity/sim", "/similarity/err"}}};
+
+static int deriv_tables(cli_stage *st, ss_file *s, tbl *t, const char **desc,
+                        const char **suffix, size_t *n)
+{
+    *n = 0;
+    for (size_t k = 0; k < BF_LEN(deriv_defs); k++) {
+        const struct deriv_def *d = &deriv_defs[k];
+        size_t nd = 0;
+        int all = 1;
+        while (nd < BF_LEN(d->dsets) && d->dsets[nd])
+            all &= ss_exists(s, d->dsets[nd++]);
+        if (!all)
+            continue;
+        if (tbl_from_session(s, d->dsets, nd, &t[*n], &st->err)) {
+            tbl_free(&t[*n]);
+            bf_context(&st->err, "export.bids.derivatives: ");
+            return st->err.code;
+        }
+        desc[*n] = d->desc;
+        suffix[*n] = d->suffix;
+        ++*n;
+    }
+    return 0;
+}
+
 static int export_bids(cli_stage *st, ss_file *s, const settings *set,
                        const char *out)
 {
+    tbl dt[BF_LEN(deriv_defs)];
+    const char *ddesc[BF_LEN(deriv_defs)], *dsuf[BF_LEN(deriv_defs)];
+    size_t nd = 0;
+    memset(dt, 0, sizeof dt);
     bf_err *e = &st->err;
     int rank, rc = 0;
     size_t dims[3], n, nt, one, r45, ne, nseg = 0, nvalid = 0;
@@ -320,6 +372,13 @@ static int export_bids(cli_stage *st, ss_file *s, const settings *set,
         goto done;
     bids_labels L = {.subject = sub, .session = ses, .task = task,
                      .tracksys = trk, .run = set->run};
+    if (set->bids_deriv &&
+        (rc = deriv_tables(st, s, dt, ddesc, dsuf, &nd)))
+        goto done;
+    rec.deriv = dt;
+    rec.deriv_desc = ddesc;
+    rec.deriv_suffix = dsuf;
+    rec.n_deriv = nd;
     if ((rc = bids_write(out, &L, &rec, set->bids_add, e)))
         goto done;
     cli_info(st, "%s %s: sub-%s%s%s, task-%s, tracksys-%s: %zu frames at "
@@ -328,7 +387,11 @@ static int export_bids(cli_stage *st, ss_file *s, const settings *set,
              *ses ? " ses-" : "", ses, task, trk, n, rate,
              1 + 4 * SK_NXSENS + (pos ? 3 * SK_NXSENS : 0) +
                  (set->bids_angles ? SK_NDOF : 0));
+    if (nd)
+        cli_info(st, "derivatives/bodyflight: %zu analysis tables", nd);
 done:
+    for (size_t k = 0; k < nd; k++)
+        tbl_free(&dt[k]);
     free(q), free(pos), free(ang), free(t), free(np), free(ep), free(valid);
     free(mvn), free(sv);
     ss_free_strings(seg, nseg);

@@ -34,13 +34,20 @@ for n in instructor student elite; do
     t_ok "xsens2h5 $n" "$X" --config "$C/$n.yaml" "$T/$n.mvnx" "$T/$n.h5"
     t_ok "euler $n" "$EU" --config "$C/$n.yaml" "$T/$n.h5"
 done
+t_ok "pca instructor" "$BF_BIN/pca" --config "$C/instructor.yaml" "$T/instructor.h5"
+t_ok "similarity instructor" "$BF_BIN/similarity" --config "$C/instructor.yaml" "$T/instructor.h5"
+t_ok "pca student" "$BF_BIN/pca" --config "$C/student.yaml" "$T/student.h5"
 cp "$T/instructor.h5" "$T/instructor_before.h5"
+
+values "$T/instructor.h5" /euler/yaw_rate >"$T/yaw.txt"
 
 # --- 1. a Motion-BIDS dataset of the three ------------------------------
 DS=$T/ds
-t_ok "export bids: a new dataset" "$EX" --config "$C/instructor.yaml" "$T/instructor.h5" --format bids --out "$DS" --set 'export.authors=[bodyflight tests]'
+t_ok "export bids: a new dataset, with derivatives" "$EX" --config "$C/instructor.yaml" "$T/instructor.h5" --format bids --out "$DS" --set 'export.authors=[bodyflight tests]' --set export.bids.derivatives=true
+t_grep "5 analysis tables (euler, pca x3, similarity)" "derivatives/bodyflight: 5 analysis tables" "$T_LOG"
 t_true "the session is only read" cmp -s "$T/instructor.h5" "$T/instructor_before.h5"
-t_ok "add a second subject" "$EX" --config "$C/student.yaml" "$T/student.h5" --format bids --out "$DS" --set export.bids.add=true
+t_ok "add a second subject, with derivatives" "$EX" --config "$C/student.yaml" "$T/student.h5" --format bids --out "$DS" --set export.bids.add=true --set export.bids.derivatives=true
+t_grep "4 analysis tables (no similarity)" "derivatives/bodyflight: 4 analysis tables" "$T_LOG"
 t_ok "add a third subject with a session" "$EX" --config "$C/elite.yaml" "$T/elite.h5" --format bids --out "$DS" --set export.bids.add=true --set export.session=tunnel1
 t_ok "add a second session of that subject" "$EX" --config "$C/elite.yaml" "$T/elite.h5" --format bids --out "$DS" --set export.bids.add=true --set export.session=tunnel2 --set export.run=2
 B=$DS/sub-instructor/motion/sub-instructor_task-flight_tracksys-xsens
@@ -66,6 +73,17 @@ nch=$(($(wc -l <"${B}_channels.tsv") - 1))
 t_true "207 channels: latency + 92 ORNT + 69 POS + 45 JNTANG (got $nch)" [ "$nch" = 207 ]
 t_true "motion.tsv: 720 rows of 207 values, no header" [ "$(awk -F '\t' '{ n[NF]++ } END { for (k in n) print k, n[k] }' "${B}_motion.tsv")" = "207 720" ]
 t_true "no temporary left in the dataset" no_temp "$DS"
+DV=$DS/derivatives/bodyflight
+t_grep "derivatives: a derivative dataset" '"DatasetType": "derivative"' "$DV/dataset_description.json"
+DB=$DV/sub-instructor/motion/sub-instructor_task-flight_tracksys-xsens
+for f in euler_timeseries pca_timeseries pca_patterns pca_components similarity_components; do
+    t_true "derivatives: desc-$f .tsv and .json" [ -s "${DB}_desc-$f.tsv" ] && [ -s "${DB}_desc-$f.json" ]
+done
+t_true "derivatives: student's tables" [ -s "$DV/sub-student/motion/sub-student_task-flight_tracksys-xsens_desc-pca_patterns.tsv" ]
+t_true "derivatives: euler table header" [ "$(head -n 1 "${DB}_desc-euler_timeseries.tsv" | cut -f 1-4)" = "time	yaw_rate	heading	angular_velocity.1" ]
+t_grep "derivatives: sidecar gives units" '"Units": "rad/s"' "${DB}_desc-euler_timeseries.json"
+t_true "derivatives: yaw_rate column exact" sh -c "awk -F '\t' 'NR > 1 { print \$2 }' '${DB}_desc-euler_timeseries.tsv' | paste '$T/yaw.txt' - | awk '\$1 != \$2 + 0 { bad++ } END { exit bad > 0 || NR != 720 }'"
+t_true "derivatives: patterns rows are the DOFs" [ "$(cut -f 1 "${DB}_desc-pca_patterns.tsv" | sed -n '1p;14p' | tr '\n' ' ')" = "dof_names RightElbow.phi " ]
 
 # --- 2. the official BIDS validator --------------------------------------
 if [ ! -f "$V" ] || ! command -v node >/dev/null 2>&1; then
@@ -104,7 +122,10 @@ for n in instructor elite; do
     t_grep "$n: import says Motion-BIDS" "Motion-BIDS, 720 frames at 240 Hz" "$T_LOG"
     t_ok "$n: euler on it" "$EU" "$T/${n}_back.h5"
     for d in /euler/angles /euler/time /euler/yaw_rate /xsens/orientation /xsens/position; do
-        t_ok "$n: $d identical after the round trip" h5diff -d 0 "$T/$n.h5" "$T/${n}_back.h5" "$d" "$d"
+        values "$T/$n.h5" "$d" >"$T/rt_a.txt"
+        values "$T/${n}_back.h5" "$d" >"$T/rt_b.txt"
+        t_true "$n: $d identical after the round trip ($(wc -l <"$T/rt_a.txt") values)" \
+            sh -c "[ -s '$T/rt_a.txt' ] && cmp -s '$T/rt_a.txt' '$T/rt_b.txt'"
     done
 done
 h5dump -A -g /xsens "$T/instructor_back.h5" >"$T/back_attrs.txt" 2>&1
@@ -167,7 +188,6 @@ t_true "csv: values = /euler/angles numerically exact (mismatches: $bad)" [ "$ba
 t_ok "export csv of several datasets" "$EX" "$T/instructor.h5" --format csv --out "$T/b.csv" --set 'export.csv.datasets=[/euler/yaw_rate, /euler/attitude, /xsens/orientation]'
 t_true "csv: columns yaw_rate, attitude.1..4, orientation.<Segment>.1..4" \
     [ "$(head -n 1 "$T/b.csv" | cut -d , -f 1-3,7,98)" = "time [s],yaw_rate [rad/s],attitude.1 [1],orientation.Pelvis.1 [1],orientation.LeftToe.4 [1]" ]
-values "$T/instructor.h5" /euler/yaw_rate >"$T/yaw.txt"
 t_true "csv: yaw_rate column exact" sh -c "awk -F , 'NR > 1 { print \$2 }' '$T/b.csv' | paste '$T/yaw.txt' - | awk '\$1 != \$2 + 0 { bad++ } END { exit bad > 0 || NR != 720 }'"
 
 # --- 6. bad input: a clear error, nothing written ------------------------
