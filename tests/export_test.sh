@@ -128,6 +128,16 @@ for n in instructor elite; do
             sh -c "[ -s '$T/rt_a.txt' ] && cmp -s '$T/rt_a.txt' '$T/rt_b.txt'"
     done
 done
+# the real MVNX v3 sample: its arm chain is converted to native axes
+V3=${BF_TESTDATA:-tests/data}/mvnx/fullbody_v3_240hz_4frames.mvnx
+t_ok "v3 sample: import, euler" sh -c "'$X' -q '$V3' '$T/v3.h5' && '$EU' -q '$T/v3.h5'"
+t_ok "v3 sample: export bids" "$EX" "$T/v3.h5" --format bids --out "$T/v3ds" --set export.subject=v3
+t_ok "v3 sample: import it back, euler" sh -c "'$X' -q '$T/v3ds/sub-v3/motion/sub-v3_task-flight_tracksys-xsens_motion.tsv' '$T/v3b.h5' && '$EU' -q '$T/v3b.h5'"
+values "$T/v3.h5" /euler/angles >"$T/rt_a.txt"
+values "$T/v3b.h5" /euler/angles >"$T/rt_b.txt"
+worst=$(paste "$T/rt_a.txt" "$T/rt_b.txt" | awk '{ d = $1 - $2; if (d < 0) d = -d; if (d > w) w = d; n++ } END { printf "%s %.3g\n", n, w }')
+t_true "v3 sample: the 45 angles of 4 frames come back within 1e-14 rad (n, worst: $worst)" \
+    awk -v w="$worst" 'BEGIN { split(w, a, " "); exit !(a[1] == 180 && a[2] < 1e-14) }'
 h5dump -A -g /xsens "$T/instructor_back.h5" >"$T/back_attrs.txt" 2>&1
 t_grep "source_format bids" '"bids"' "$T/back_attrs.txt"
 t_ok "the re-imported /xsens conforms to the schema" sh -c "'$BF_BIN/h5check' '$T/instructor_back.h5' schema >'$T/h5check.txt' 2>&1; ! grep ': /xsens' '$T/h5check.txt'"
