@@ -1010,7 +1010,14 @@ int bids_read_motion(const char *path, const mvnx_opts *opts, mvnx_header *h,
                              "number", path, lno, s);
                 goto done;
             }
-            index = llround(v * m.latency_scale * h->frame_rate);
+            double x = v * m.latency_scale * h->frame_rate;
+            if (!(fabs(x) < 9e15)) {
+                rc = bf_fail(e, BF_EX_DATAERR,
+                             "%s: line %ld: latency %s is out of range",
+                             path, lno, s);
+                goto done;
+            }
+            index = llround(x);
         }
         if (h->n_frames && index <= prev) {
             rc = bf_fail(e, BF_EX_DATAERR,

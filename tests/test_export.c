@@ -327,6 +327,103 @@ static void test_bids_read(th_state *t)
     mvnx_header_free(&h);
 }
 
+/* Deterministic mutation fuzzing of the three files of a recording: the
+ * reader never crashes, returns 0 or 65, and names the file. */
+static unsigned long long next_rand(unsigned long long *s)
+{
+    *s ^= *s << 13, *s ^= *s >> 7, *s ^= *s << 17;
+    return *s;
+}
+
+static char *slurp_file(const char *path, size_t *n)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *b = bf_malloc((size_t)len + 1);
+    *n = fread(b, 1, (size_t)len, f);
+    b[*n] = '\0';
+    fclose(f);
+    return b;
+}
+
+static void test_bids_fuzz(th_state *t)
+{
+    static const char *const suffix[3] = {"_motion.tsv", "_channels.tsv",
+                                          "_motion.json"};
+    static const char alpha[] = "\t\n .-+0123456789eEnaNI/_{}\":,";
+    char base[600], path[700], motion[700];
+    snprintf(base, sizeof base, "%s/test_export_f_task-x_tracksys-y",
+             tmpdir());
+    snprintf(motion, sizeof motion, "%s_motion.tsv", base);
+    unsigned long long seed = 0xB1D5;
+    int bad_code = 0, no_msg = 0, ok = 0, refused = 0, n_all = 0;
+    for (int file = 0; file < 3; file++) {
+        make_recording(base, -1, 0,
+                       "{\"TaskName\": \"x\", \"SamplingFrequency\": 60}");
+        snprintf(path, sizeof path, "%s%s", base, suffix[file]);
+        size_t len;
+        char *src = slurp_file(path, &len);
+        TH_CHECK(t, src != NULL);
+        if (!src)
+            continue;
+        char *buf = bf_malloc(2 * len + 64);
+        for (int i = 0; i < 150; i++) {
+            size_t n = len;
+            memcpy(buf, src, len);
+            int ops = 1 + (int)(next_rand(&seed) % 3);
+            for (int o = 0; o < ops && n > 8; o++) {
+                size_t at = next_rand(&seed) % n,
+                       span = 1 + next_rand(&seed) % 40;
+                if (at + span > n)
+                    span = n - at;
+                switch (next_rand(&seed) % 4) {
+                case 0: /* overwrite */
+                    for (size_t k = 0; k < span && k < 4; k++)
+                        buf[at + k] = alpha[next_rand(&seed) %
+                                            (sizeof alpha - 1)];
+                    break;
+                case 1: /* delete */
+                    memmove(buf + at, buf + at + span, n - at - span);
+                    n -= span;
+                    break;
+                case 2: /* duplicate */
+                    memmove(buf + at + span, buf + at, n - at);
+                    n += span;
+                    break;
+                default: /* truncate */
+                    n = at + 1;
+                }
+            }
+            FILE *f = fopen(path, "wb");
+            fwrite(buf, 1, n, f);
+            fclose(f);
+            mvnx_header h;
+            got g;
+            bf_err e;
+            memset(&g, 0, sizeof g);
+            bf_err_clear(&e);
+            int rc = bids_read_motion(motion, NULL, &h, take, &g, &e);
+            ok += rc == 0;
+            refused += rc == BF_EX_DATAERR;
+            bad_code += rc != 0 && rc != BF_EX_DATAERR;
+            no_msg += rc && !strstr(e.msg, base);
+            n_all++;
+            mvnx_header_free(&h);
+        }
+        free(buf);
+        free(src);
+    }
+    TH_EQ(t, bad_code, 0);
+    TH_EQ(t, no_msg, 0);
+    TH_CHECK(t, refused > n_all / 3);
+    printf("  fuzz Motion-BIDS: %d mutants, %d read, %d refused\n", n_all,
+           ok, refused);
+}
+
 /* Stage options: "--format bids" and "--out=PATH" keep the text as
  * given; a missing value and a near miss are usage errors. */
 static void test_cli_options(th_state *t)
@@ -370,6 +467,7 @@ int main(void)
     TH_RUN(&t, test_bids_label);
     TH_RUN(&t, test_txt_out);
     TH_RUN(&t, test_bids_read);
+    TH_RUN(&t, test_bids_fuzz);
     TH_RUN(&t, test_cli_options);
     return th_done(&t);
 }
