@@ -411,6 +411,7 @@ static int add_attitude(cli_stage *st, ss_file *s, tbl *t)
     t->cols = bf_realloc(t->cols, (t->n_cols + 3) * sizeof *t->cols);
     for (int k = 0; k < 3; k++) {
         tbl_col *col = &t->cols[t->n_cols + (size_t)k];
+        memset(col, 0, sizeof *col);
         col->label = bf_strdup(lab[k]);
         col->units = bf_strdup("rad");
         col->source = bf_strdup("/euler/attitude");
