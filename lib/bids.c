@@ -416,27 +416,31 @@ static int participants_add(const char *path, const bids_labels *L,
         return 0;
     }
     size_t hl = strcspn(old, "\n");
-    if (strncmp(old, "participant_id", 14) != 0 || !old[hl]) {
+    if (strncmp(old, "participant_id", 14) != 0) {
         free(old);
         return bf_fail(e, BF_EX_DATAERR,
                        "%s: the first line must be the header, starting with "
                        "participant_id", path);
     }
     /* listed already? */
-    for (char *p = old + hl + 1; *p; p += strcspn(p, "\n") + (p[strcspn(p, "\n")] == '\n')) {
+    for (char *p = old + hl + (old[hl] != '\0'); *p;
+         p += strcspn(p, "\n") + (p[strcspn(p, "\n")] == '\n')) {
         size_t k = strcspn(p, "\t\n");
         if (k == strlen(id) && strncmp(p, id, k) == 0) {
             free(old);
             return 0;
         }
     }
-    size_t n = strlen(old);
-    char *res = bf_malloc(n + 4096);
-    memcpy(res, old, n);
-    if (n && res[n - 1] != '\n')
-        res[n++] = '\n';
-    res[n] = '\0';
-    /* one value per header column */
+    size_t n = strlen(old), cols = 1;
+    for (const char *c = old; c < old + hl; c++)
+        cols += *c == '\t';
+    /* the old text, a line break, one value (<= 95 chars) per column */
+    size_t cap = n + 4 + cols * (sizeof id + TXT_NUM_MAX + 2);
+    char *res = bf_malloc(cap), *w = res;
+    memcpy(w, old, n);
+    w += n;
+    if (n && w[-1] != '\n')
+        *w++ = '\n';
     int col = 0;
     for (const char *c = old; c < old + hl; col++) {
         size_t k = strcspn(c, "\t\r\n");
@@ -447,14 +451,14 @@ static int participants_add(const char *path, const bids_labels *L,
             v = h;
         else if (k == 4 && !strncmp(c, "mass", 4))
             v = m;
-        if (strlen(res) + strlen(v) + 3 < n + 4096)
-            sprintf(res + strlen(res), "%s%s", col ? "\t" : "", v);
+        w += sprintf(w, "%s%s", col ? "\t" : "", v);
         c += k;
         if (*c == '\t')
             c++;
         else
             break;
     }
+    *w = '\0';
     strcat(res, "\n");
     free(old);
     *out = res;

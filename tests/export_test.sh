@@ -220,6 +220,11 @@ t_code 64 "a task label that sanitises to nothing" "$EX" "$T/instructor.h5" --fo
 t_true "nothing written" [ ! -e "$T/out_label" ]
 t_ok "labels keep their letters and digits" "$EX" "$T/instructor.h5" --format bids --out "$T/out_label" --set 'export.subject=Anna-M_01' --set 'export.task=turns (360)'
 t_true "sub-AnnaM01, task-turns360" [ -s "$T/out_label/sub-AnnaM01/motion/sub-AnnaM01_task-turns360_tracksys-xsens_motion.tsv" ]
+# adding to a dataset made elsewhere: its participants.tsv columns are kept
+mkdir -p "$T/other/sub-x" && echo '{"Name": "other", "BIDSVersion": "1.9.0"}' >"$T/other/dataset_description.json"
+printf 'participant_id\tage\tmass' >"$T/other/participants.tsv"
+t_ok "add to a dataset made elsewhere" "$EX" --config "$C/instructor.yaml" "$T/instructor.h5" --format bids --out "$T/other" --set export.bids.add=true
+t_true "its participants.tsv gets our row in its columns" [ "$(cat "$T/other/participants.tsv")" = "$(printf 'participant_id\tage\tmass\nsub-instructor\tn/a\t80')" ]
 cp "$DS/participants.tsv" "$T/participants_before.tsv"
 t_code 73 "adding a subject that is there already" "$EX" --config "$C/student.yaml" "$T/student.h5" --format bids --out "$DS" --set export.bids.add=true
 t_true "the dataset is unchanged" cmp -s "$DS/participants.tsv" "$T/participants_before.tsv"
