@@ -105,39 +105,65 @@ static void names(const bids_labels *L, char *subses, size_t n1, char *base,
              L->tracksys, run);
 }
 
+/* status and status_description of a channel of segment x (-1: none) or
+ * DOF k (-1: none), for a partial suit. */
+static void put_status(FILE *f, const bids_recording *r, int x, int k)
+{
+    if (!r->measured)
+        return;
+    int bad = (x >= 0 && !r->measured[x]) ||
+              (k >= 0 && r->dof_valid && !r->dof_valid[k]);
+    if (bad)
+        fprintf(f, "\tbad\tnot measured in the MVN %s configuration",
+                r->configuration ? r->configuration : "partial");
+    else
+        fputs("\tn/a\tn/a", f);
+}
+
 static int write_channels(const txt_out *o, const char *rel,
                           const bids_recording *r, bf_err *e)
 {
     FILE *f = NULL;
     if (txt_fopen(o, rel, &f, e))
         return e->code;
-    fputs("name\tcomponent\ttype\ttracked_point\tunits\treference_frame\t"
-          "description\n", f);
+    fprintf(f, "name\tcomponent\ttype\ttracked_point\tunits\treference_frame\t"
+               "description%s\n",
+            r->measured ? "\tstatus\tstatus_description" : "");
     fputs("latency\tn/a\tLATENCY\tn/a\ts\tn/a\ttime from the first frame "
-          "(frame index / SamplingFrequency)\n", f);
+          "(frame index / SamplingFrequency)", f);
+    put_status(f, r, -1, -1);
+    fputc('\n', f);
     for (int s = 0; s < SK_NXSENS; s++)
-        for (int c = 0; c < 4; c++)
+        for (int c = 0; c < 4; c++) {
             fprintf(f, "%s_%s\t%s\tORNT\t%s\tn/a\tglobal\tsegment to global "
-                       "rotation (unit quaternion), MVN native segment "
-                       "axes\n",
+                       "rotation (unit quaternion), MVN native segment axes",
                     r->segment_labels[s], quat_comp[c], quat_comp[c],
                     r->segment_labels[s]);
+            put_status(f, r, s, -1);
+            fputc('\n', f);
+        }
     if (r->pos)
         for (int s = 0; s < SK_NXSENS; s++)
-            for (int c = 0; c < 3; c++)
+            for (int c = 0; c < 3; c++) {
                 fprintf(f, "%s_pos_%s\t%s\tPOS\t%s\tm\tglobal\tsegment "
-                           "origin\n",
+                           "origin",
                         r->segment_labels[s], xyz[c], xyz[c],
                         r->segment_labels[s]);
+                put_status(f, r, s, -1);
+                fputc('\n', f);
+            }
     if (r->angles)
-        for (int k = 0; k < SK_NDOF; k++)
+        for (int k = 0; k < SK_NDOF; k++) {
             fprintf(f, "%s_%s\t%s\tJNTANG\t%s\tdeg\tjoint\tbodyflight joint "
-                       "angle %s%s\n",
+                       "angle %s%s",
                     sk_joint_name(k / 3), axis_name[k % 3], xyz[k % 3],
                     sk_joint_name(k / 3), sk_dof_name(k),
                     !r->dof_valid || r->dof_valid[k]
                         ? ""
                         : " (not measured in this recording: n/a)");
+            put_status(f, r, -1, k);
+            fputc('\n', f);
+        }
     return txt_fclose(f, o->target, e);
 }
 
@@ -678,10 +704,9 @@ done:
 /* ---------------------------------------------------------------------- */
 /* reading                                                                  */
 
-/* The MVN segment each unmapped one is merged into (model.md 1: L5 into
- * L3's abdomen; T12, Neck and the shoulders into T8's thorax; the toes
- * into the feet); -1 for the 16 mapped segments. */
-static int merged_into(int x)
+/* model.md 1: L5 into L3's abdomen; T12, Neck and the shoulders into
+ * T8's thorax; the toes into the feet. */
+int bids_merged_into(int x)
 {
     static const char *const pairs[][2] = {
         {"L5", "L3"},          {"T12", "T8"},        {"Neck", "T8"},
@@ -722,6 +747,7 @@ static size_t split_tabs(char *line, char **f, size_t max)
 }
 
 typedef struct chan_map {
+    char *configuration;       /* from a "bad" channel's description */
     size_t n_chan;
     long quat[SK_NXSENS][4];   /* column or -1 */
     long pos[SK_NXSENS][3];
@@ -736,6 +762,23 @@ static void chan_free(chan_map *m)
     for (size_t i = 0; m->names && i < m->n_chan; i++)
         free(m->names[i]);
     free(m->names);
+    free(m->configuration);
+}
+
+/* "... MVN <X> configuration" -> X (malloc'd), or NULL. */
+static char *config_of(const char *desc)
+{
+    const char *p = strstr(desc, "MVN ");
+    if (!p)
+        return NULL;
+    p += 4;
+    size_t k = strcspn(p, " \t");
+    if (!k || k > 64 || strncmp(p + k, " configuration", 14) != 0)
+        return NULL;
+    char *c = bf_malloc(k + 1);
+    memcpy(c, p, k);
+    c[k] = '\0';
+    return c;
 }
 
 static int read_channels(const char *path, chan_map *m, bf_err *e)
@@ -746,6 +789,7 @@ static int read_channels(const char *path, chan_map *m, bf_err *e)
     long lno = 0;
     int rc = 0;
     long ci[5] = {-1, -1, -1, -1, -1}; /* name component type tp units */
+    long cstat = -1, cdesc = -1;       /* status, status_description */
     static const char *const need[5] = {"name", "component", "type",
                                         "tracked_point", "units"};
     memset(m, 0, sizeof *m);
@@ -761,10 +805,15 @@ static int read_channels(const char *path, chan_map *m, bf_err *e)
         if (nf > BF_LEN(fld))
             nf = BF_LEN(fld);
         if (lno == 1) {
-            for (size_t k = 0; k < nf; k++)
+            for (size_t k = 0; k < nf; k++) {
                 for (int c = 0; c < 5; c++)
                     if (!strcmp(fld[k], need[c]))
                         ci[c] = (long)k;
+                if (!strcmp(fld[k], "status"))
+                    cstat = (long)k;
+                if (!strcmp(fld[k], "status_description"))
+                    cdesc = (long)k;
+            }
             for (int c = 0; c < 5; c++)
                 if (ci[c] < 0) {
                     rc = bf_fail(e, BF_EX_DATAERR,
@@ -789,6 +838,10 @@ static int read_channels(const char *path, chan_map *m, bf_err *e)
         m->names[idx] = bf_strdup(fld[ci[0]]);
         const char *comp = fld[ci[1]], *type = fld[ci[2]],
                    *tp = fld[ci[3]], *units = fld[ci[4]];
+        if (!m->configuration && cstat >= 0 && cdesc >= 0 &&
+            (size_t)cstat < nf && (size_t)cdesc < nf &&
+            !strcmp(fld[cstat], "bad"))
+            m->configuration = config_of(fld[cdesc]);
         int x = xsens_of(tp);
         if (!strcmp(type, "ORNT") && x >= 0) {
             for (int c = 0; c < 4; c++)
@@ -949,6 +1002,10 @@ int bids_read_motion(const char *path, const mvnx_opts *opts, mvnx_header *h,
         (rc = read_sidecar(jpath, h, e)))
         goto done;
     c = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+    if (m.configuration) {
+        h->configuration = m.configuration;
+        m.configuration = NULL;
+    }
     h->n_segments = SK_NXSENS;
     for (int x = 0; x < SK_NXSENS; x++) {
         h->segment_labels[x] = bf_strdup(sk_xsens_label(x));
@@ -972,7 +1029,7 @@ int bids_read_motion(const char *path, const mvnx_opts *opts, mvnx_header *h,
             goto done;
         }
         for (int x = 0; x < SK_NXSENS; x++) {
-            int from = m.quat[x][0] >= 0 ? x : merged_into(x);
+            int from = m.quat[x][0] >= 0 ? x : bids_merged_into(x);
             double nn = 0;
             for (int k = 0; k < 4; k++) {
                 const char *s = fld[m.quat[from][k]];

@@ -73,6 +73,14 @@ typedef struct bids_recording {
     const double *pos;           /* n x 23 x 3 m; NULL = none */
     const double *angles;        /* 45 x n rad; NULL = none */
     const long long *dof_valid;  /* 45 (0 = "n/a"); NULL = all valid */
+    /* a partial suit (model.md 1): the MVN configuration ("UpperBody")
+     * and which of the 23 segments it measures; NULL = all measured.
+     * Channels of unmeasured segments (and the joint angles they move)
+     * get status "bad" with status_description "not measured in the MVN
+     * <configuration> configuration", which bids_read_motion reads back
+     * as the recording's configuration. */
+    const char *configuration;
+    const unsigned char *measured;   /* 23 */
     /* metadata; NULL / 0 = unknown, left out */
     const char *software_versions;
     const char *task_description;
@@ -113,6 +121,10 @@ int bids_write(const char *root, const bids_labels *L,
  * T12, Neck, shoulders, toes) that has no channels takes the orientation
  * of the segment it is merged into.  Positions (POS x/y/z, m, cm or mm)
  * are delivered when all 23 segments have them, else frames have none.
+ * A channel with status "bad" and a status_description "... MVN <X>
+ * configuration" sets h->configuration to X (what bids_write writes for
+ * a partial suit; euler then refuses or flags the joints it cannot
+ * measure).
  * A LATENCY channel (s or ms) gives the frame index round(latency * rate),
  * so gaps survive; without one the index is the row number.  The rate is
  * the JSON's SamplingFrequency.  A header row in _motion.tsv (not
@@ -125,6 +137,11 @@ int bids_write(const char *root, const bids_labels *L,
  * mvnx_header_free (also on error). */
 int bids_read_motion(const char *path, const mvnx_opts *opts, mvnx_header *h,
                      mvnx_frame_cb cb, void *ctx, bf_err *e);
+
+/* The MVN segment (index, MVN order) that Xsens segment x is merged into
+ * by the skeleton's mapping (model.md 1: L5 -> L3, T12 / Neck /
+ * shoulders -> T8, toes -> feet); -1 for the 16 mapped segments. */
+int bids_merged_into(int x);
 
 /* 1 if path names a Motion-BIDS data file ("..._motion.tsv"). */
 int bids_is_motion_file(const char *path);

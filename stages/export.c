@@ -261,7 +261,9 @@ static int export_bids(cli_stage *st, ss_file *s, const settings *set,
     double *q = NULL, *pos = NULL, *ang = NULL, *t = NULL, *np = NULL,
            *ep = NULL, rate = 0, ver = 4;
     long long *valid = NULL;
-    char **seg = NULL, *mvn = NULL, *sv = NULL;
+    char **seg = NULL, *mvn = NULL, *sv = NULL, *config = NULL;
+    unsigned char avail[SK_NSEG], measured[SK_NXSENS];
+    int partial = 0;
     char sub[BIDS_LABEL_MAX], ses[BIDS_LABEL_MAX] = "", task[BIDS_LABEL_MAX],
         trk[BIDS_LABEL_MAX];
     body_model body;
@@ -331,6 +333,23 @@ static int export_bids(cli_stage *st, ss_file *s, const settings *set,
             goto done;
         }
     }
+    /* a partial suit: which segments it measures (model.md 1) */
+    config = opt_attr(s, "/xsens", "configuration");
+    if (config && jt_config_segments(config, avail) == 0) {
+        memset(measured, 1, sizeof measured);
+        for (int g = 0; g < SK_NSEG; g++)
+            if (!avail[g]) {
+                partial = 1;
+                measured[sk_xsens_index(g)] = 0;
+            }
+        /* a segment merged into an unmeasured one (the toes into the
+         * feet, the shoulders into the thorax) is not measured either */
+        for (int xi = 0; partial && xi < SK_NXSENS; xi++) {
+            int into = bids_merged_into(xi);
+            if (into >= 0 && !measured[into])
+                measured[xi] = 0;
+        }
+    }
     bids_recording rec = {.n = n,
                           .rate = rate,
                           .time = t,
@@ -339,6 +358,8 @@ static int export_bids(cli_stage *st, ss_file *s, const settings *set,
                           .pos = pos,
                           .angles = set->bids_angles ? ang : NULL,
                           .dof_valid = valid,
+                          .configuration = partial ? config : NULL,
+                          .measured = partial ? measured : NULL,
                           .task_description = set->task_description,
                           .dataset_name = set->dataset_name,
                           .authors = set->authors,
@@ -393,7 +414,7 @@ done:
     for (size_t k = 0; k < nd; k++)
         tbl_free(&dt[k]);
     free(q), free(pos), free(ang), free(t), free(np), free(ep), free(valid);
-    free(mvn), free(sv);
+    free(mvn), free(sv), free(config);
     ss_free_strings(seg, nseg);
     return rc;
 }

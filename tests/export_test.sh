@@ -50,6 +50,13 @@ t_ok "add a second subject, with derivatives" "$EX" --config "$C/student.yaml" "
 t_grep "4 analysis tables (no similarity)" "derivatives/bodyflight: 4 analysis tables" "$T_LOG"
 t_ok "add a third subject with a session" "$EX" --config "$C/elite.yaml" "$T/elite.h5" --format bids --out "$DS" --set export.bids.add=true --set export.session=tunnel1
 t_ok "add a second session of that subject" "$EX" --config "$C/elite.yaml" "$T/elite.h5" --format bids --out "$DS" --set export.bids.add=true --set export.session=tunnel2 --set export.run=2
+# a partial suit: the real upper-body MVNX v4 sample as a fourth subject
+UB=${BF_TESTDATA:-tests/data}/mvnx/upperbody_v4_60hz.mvnx
+t_ok "upper-body sample: import, euler (allow_partial)" sh -c "'$X' -q '$UB' '$T/ub.h5' && '$EU' -q --set euler.allow_partial=true '$T/ub.h5'"
+t_ok "add the upper-body recording" "$EX" "$T/ub.h5" --format bids --out "$DS" --set export.bids.add=true --set export.subject=ub
+UBC=$DS/sub-ub/motion/sub-ub_task-flight_tracksys-xsens_channels.tsv
+t_true "upper body: 74 channels marked bad (8 leg segments x 7, 18 leg DOFs)" [ "$(grep -c '	bad	not measured in the MVN UpperBody configuration$' "$UBC")" = 74 ]
+t_grep "upper body: the leg angles are n/a" 'n/a$' "$DS/sub-ub/motion/sub-ub_task-flight_tracksys-xsens_motion.tsv"
 B=$DS/sub-instructor/motion/sub-instructor_task-flight_tracksys-xsens
 for f in "$DS/dataset_description.json" "$DS/participants.tsv" "$DS/participants.json" "$DS/README" \
          "${B}_motion.tsv" "${B}_channels.tsv" "${B}_channels.json" "${B}_motion.json" \
@@ -58,7 +65,7 @@ for f in "$DS/dataset_description.json" "$DS/participants.tsv" "$DS/participants
          "$DS/sub-elite/ses-tunnel2/motion/sub-elite_ses-tunnel2_task-flight_tracksys-xsens_run-2_channels.tsv"; do
     t_true "written: ${f#"$DS"/}" [ -s "$f" ]
 done
-t_true "participants.tsv: header and 3 subjects" [ "$(cut -f1 "$DS/participants.tsv" | tr '\n' ' ')" = "participant_id sub-instructor sub-student sub-elite " ]
+t_true "participants.tsv: header and 4 subjects" [ "$(cut -f1 "$DS/participants.tsv" | tr '\n' ' ')" = "participant_id sub-instructor sub-student sub-elite sub-ub " ]
 t_grep "participants.tsv: the subject file's stature and mass" '^sub-instructor	1\.8	80$' "$DS/participants.tsv"
 t_grep "motion.json: TaskName" '"TaskName": "flight"' "${B}_motion.json"
 t_grep "motion.json: SamplingFrequency" '"SamplingFrequency": 240' "${B}_motion.json"
@@ -95,7 +102,7 @@ else
     cp "$T/bv.txt" "$T_LOG"
     t_grep "validator: the dataset has no errors" '^errors 0$' "$T/bv.txt"
     t_grep "validator: it knows the motion datatype" '^datatype motion$' "$T/bv.txt"
-    t_grep "validator: three subjects" '^subject elite$' "$T/bv.txt"
+    t_grep "validator: four subjects" '^subject ub$' "$T/bv.txt"
     # it inspects motion files: a sidecar without SamplingFrequency and a
     # misnamed motion file are errors
     cp -r "$DS" "$T/ds_bad"
@@ -138,6 +145,17 @@ values "$T/v3b.h5" /euler/angles >"$T/rt_b.txt"
 worst=$(paste "$T/rt_a.txt" "$T/rt_b.txt" | awk '{ d = $1 - $2; if (d < 0) d = -d; if (d > w) w = d; n++ } END { printf "%s %.3g\n", n, w }')
 t_true "v3 sample: the 45 angles of 4 frames come back within 1e-14 rad (n, worst: $worst)" \
     awk -v w="$worst" 'BEGIN { split(w, a, " "); exit !(a[1] == 180 && a[2] < 1e-14) }'
+# the partial suit comes back as one: euler refuses it, allow_partial
+# gives the same angles and the same measured DOFs
+t_ok "upper body: import the BIDS recording" "$X" -q "$DS/sub-ub/motion/sub-ub_task-flight_tracksys-xsens_motion.tsv" "$T/ub_back.h5"
+t_code 65 "upper body: euler refuses it as it refuses the MVNX" "$EU" "$T/ub_back.h5"
+t_grep "upper body: naming the configuration" "configuration is 'UpperBody'" "$T_LOG"
+t_ok "upper body: euler allow_partial" "$EU" -q --set euler.allow_partial=true "$T/ub_back.h5"
+for d in /euler/angles /euler/dof_valid; do
+    values "$T/ub.h5" "$d" >"$T/rt_a.txt"
+    values "$T/ub_back.h5" "$d" >"$T/rt_b.txt"
+    t_true "upper body: $d identical after the round trip" sh -c "[ -s '$T/rt_a.txt' ] && cmp -s '$T/rt_a.txt' '$T/rt_b.txt'"
+done
 h5dump -A -g /xsens "$T/instructor_back.h5" >"$T/back_attrs.txt" 2>&1
 t_grep "source_format bids" '"bids"' "$T/back_attrs.txt"
 t_ok "the re-imported /xsens conforms to the schema" sh -c "'$BF_BIN/h5check' '$T/instructor_back.h5' schema >'$T/h5check.txt' 2>&1; ! grep ': /xsens' '$T/h5check.txt'"
