@@ -354,7 +354,7 @@ static int open_locked(const ss_file *s, int op, double wait_s, int *fd,
     double deadline = bf_now() + (wait_s > 0 ? wait_s : 0);
     *fd = -1;
     for (;;) {
-        int f = open(s->real, O_RDONLY | O_CLOEXEC);
+        int f = open(s->real, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
         if (f < 0) {
             if (errno == ENOENT)
                 return 0;
@@ -1879,6 +1879,28 @@ int ss_read_attr_double(ss_file *s, const char *obj, const char *name,
     return rc;
 }
 
+int ss_dim_scale(ss_file *s, const char *dset, unsigned dim, char **scale,
+                 bf_err *e)
+{
+    hid_t did;
+    *scale = NULL;
+    if (open_dset(s, dset, &did, e))
+        return e->code;
+    hid_t sp = H5Dget_space(did);
+    int rank = sp >= 0 ? H5Sget_simple_extent_ndims(sp) : -1;
+    close_id(&sp, H5Sclose);
+    if (rank >= 0 && dim < (unsigned)rank &&
+        H5DSget_num_scales(did, dim) > 0) {
+        scale_ctx c = {""};
+        if (H5DSiterate_scales(did, dim, NULL, scale_name, &c) >= 0 &&
+            c.name[0])
+            *scale = bf_strdup(c.name);
+    }
+    H5Eclear2(H5E_DEFAULT);
+    close_id(&did, H5Dclose);
+    return 0;
+}
+
 /* ---------------------------------------------------------------------- */
 /* writing                                                                  */
 
@@ -2313,10 +2335,9 @@ done:
 
 int ss_hash_file(const char *path, uint64_t *h, bf_err *e)
 {
-    int f = open(path, O_RDONLY | O_CLOEXEC), rc = 0;
-    if (f < 0)
-        return bf_fail(e, errno == ENOENT ? BF_EX_NOINPUT : BF_EX_IOERR,
-                       "%s: cannot open: %s", path, strerror(errno));
+    int f, rc = 0;
+    if (bf_open_regular(path, "input file", &f, e))
+        return e->code;
     XXH3_state_t *st = XXH3_createState();
     XXH3_64bits_reset(st);
     char *buf = bf_malloc(HASH_BLOCK_BYTES);

@@ -69,20 +69,10 @@ static int apply_globs(cfg_sec *s, const char *key, const char *doc,
     return 0;
 }
 
-static int valid_name(const char *s)
-{
-    if (!*s || strcmp(s, ".") == 0 || strcmp(s, "..") == 0 ||
-        strcmp(s, "reference") == 0 || strcmp(s, "time") == 0)
-        return 0;
-    for (; *s; s++)
-        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||
-              (*s >= '0' && *s <= '9') || *s == '_' || *s == '-' || *s == '.'))
-            return 0;
-    return 1;
-}
-
 static int read_runs(cli_stage *st, run **out, size_t *count)
 {
+    /* the group's own datasets (/dofrank/time, /dofrank/reference) */
+    static const char *const reserved[] = {"reference", "time", NULL};
     bf_err *e = &st->err;
     cfg_sec *sec = cli_section(st);
     int absent = cfg_kind(sec, "runs") == CFG_ABSENT;
@@ -103,21 +93,18 @@ static int read_runs(cli_stage *st, run **out, size_t *count)
     int nr = cfg_map_size(rs, e);
     if (e->code)
         return e->code;
-    if (nr <= 0)
-        return bf_fail(e, BF_EX_USAGE, "%s: %s: no runs",
-                       cfg_where(rs, NULL), cfg_name(rs));
+    if (nr == 0) { /* nothing configured: main says so and skips */
+        *out = NULL;
+        *count = 0;
+        return 0;
+    }
     run *r = bf_calloc((size_t)nr, sizeof *r);
     *out = r;
     *count = (size_t)nr;
     for (int i = 0; i < nr; i++) {
         cfg_sec *s;
-        r[i].name = cfg_map_key(rs, (size_t)i);
-        if (!valid_name(r[i].name))
-            return bf_fail(e, BF_EX_USAGE,
-                           "%s: %s: run name '%s' must be letters, digits, "
-                           "'_', '-' or '.' (not 'reference' or 'time')",
-                           cfg_where(rs, r[i].name), cfg_name(rs), r[i].name);
-        if (cfg_map_entry(rs, (size_t)i, &s, e) ||
+        if (cfg_map_name(rs, (size_t)i, "run", reserved, &r[i].name, e) ||
+            cfg_map_entry(rs, (size_t)i, &s, e) ||
             cfg_int(s, "component", 1, 1, M,
                     "movement component flown (1 = PC1)", &r[i].component, e))
             return e->code;
@@ -243,6 +230,11 @@ int main(int argc, char **argv)
         pca_sim_settings(cli_section(&st), &so, e) ||
         subj_load(&st, &body) || cli_settings_done(&st) || st.done)
         goto done;
+    if (n_runs == 0) { /* a stage with nothing to do leaves the session alone */
+        cli_info(&st, "no runs configured (dofrank.runs is empty): nothing "
+                 "to do, the session is left as it was");
+        goto done;
+    }
     static const char *const inputs[] = {PCA_MODEL_INPUTS};
     if (cli_open(&st, inputs, BF_LEN(inputs)) || st.up_to_date)
         goto done;

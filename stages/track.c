@@ -33,6 +33,7 @@
 #include "subject.h"
 #include "tf.h"
 #include "track.h"
+#include "trim.h"
 
 /* One channel of a case. */
 typedef struct channel {
@@ -56,13 +57,14 @@ typedef struct tcase {
     double neutral_q[SK_NDOF];
     trk_ref *ref;
     trk_opts o;
-    double trim, rho;
+    double trim, rho, trim_offset_max;
     int momentum;        /* enum body_momentum; -1 = the subject's */
     int momentum_used;   /* the formulation flown */
     size_t n_ch;
     channel *ch;
     trk_result res;
     double trim_settled, trim_rate;
+    trim_point op;                 /* the operating point flown */
 } tcase;
 
 static void case_free(tcase *c)
@@ -186,12 +188,14 @@ static int check_work(const tcase *c, bf_err *e)
     double per = 9 + 2.0 * (double)c->n_ch; /* doubles per sample */
     double lags = 2 * floor(o->max_lag / o->dt) + 1;
     double m = (o->duration - o->metrics_start) / o->dt + 1;
-    if (bf_work_limit(e, BF_EX_USAGE, (c->trim + o->duration) / o->dt,
+    /* the trim may be flown 1 + TRIM_MAX_TRIMS times (trim.h) */
+    double trims = c->trim_offset_max > 0 ? 1 + TRIM_MAX_TRIMS : 1;
+    if (bf_work_limit(e, BF_EX_USAGE, (trims * c->trim + o->duration) / o->dt,
                       BF_WORK_MAX_STEPS, "integration steps",
                       "use a larger dt or a shorter duration or trim",
-                      "%s: %s: (trim %g s + duration %g s) / dt %g s",
-                      cfg_where(c->sec, NULL), cfg_name(c->sec), c->trim,
-                      o->duration, o->dt) ||
+                      "%s: %s: (%g x trim %g s + duration %g s) / dt %g s",
+                      cfg_where(c->sec, NULL), cfg_name(c->sec), trims,
+                      c->trim, o->duration, o->dt) ||
         bf_work_limit(e, BF_EX_USAGE, n * per * 8, BF_WORK_MAX_BYTES,
                       "bytes of results", "use a larger dt or a shorter "
                       "duration", "%s: %s: duration %g s / dt %g s with %zu "
@@ -246,6 +250,12 @@ static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
         (cfg_double(cs, "trim", 20, 0, 3600,
                     "seconds the neutral pose is held to settle first",
                     &c->trim, e) ||
+         cfg_double(cs, "trim_offset_max", 0.3, 0, 1.5,
+                    "largest angle (rad) of the first channel's pattern "
+                    "added to the neutral pose to trim a slow turn to zero "
+                    "yaw rate (the operating point the loop starts from); "
+                    "0 = the neutral pose as it is",
+                    &c->trim_offset_max, e) ||
          cfg_double(cs, "rho", 0, 0, 2,
                     "air density override (kg/m^3); 0 = the subject's",
                     &c->rho, e) ||
@@ -265,8 +275,9 @@ static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
     c->n_ch = (size_t)n;
     for (int i = 0; i < n; i++) {
         cfg_sec *s;
-        c->ch[i].name = cfg_map_key(chs, (size_t)i);
-        if (cfg_map_entry(chs, (size_t)i, &s, e) ||
+        if (cfg_map_name(chs, (size_t)i, "channel", NULL, &c->ch[i].name,
+                         e) ||
+            cfg_map_entry(chs, (size_t)i, &s, e) ||
             read_channel(s, &c->ch[i], c->is_tf, e))
             return e->code;
     }
@@ -284,26 +295,15 @@ static int read_settings(cli_stage *st, tcase **out, size_t *n_out)
     int n = cfg_map_size(cases, e);
     if (n < 0)
         return e->code;
-    if (n == 0) {
-        if (st->print_config)
-            return 0;
-        return bf_fail(e, BF_EX_USAGE,
-                       "%s: track.cases: no cases configured; see "
-                       "configs/track/elite_eq14.yaml",
-                       cfg_where(cli_section(st), NULL));
-    }
+    if (n == 0) /* nothing configured: main says so and skips */
+        return 0;
     tcase *c = bf_calloc((size_t)n, sizeof *c);
     *out = c;
     *n_out = (size_t)n;
     for (int i = 0; i < n; i++) {
         cfg_sec *cs;
-        c[i].name = cfg_map_key(cases, (size_t)i);
-        if (strchr(c[i].name, '/') || c[i].name[0] == '.')
-            return bf_fail(e, BF_EX_USAGE,
-                           "%s: track.cases: case name '%s' may not contain "
-                           "'/' or start with '.'",
-                           cfg_where(cases, c[i].name), c[i].name);
-        if (cfg_map_entry(cases, (size_t)i, &cs, e) ||
+        if (cfg_map_name(cases, (size_t)i, "case", NULL, &c[i].name, e) ||
+            cfg_map_entry(cases, (size_t)i, &cs, e) ||
             read_case(cs, &c[i], e))
             return e->code;
     }
@@ -484,6 +484,7 @@ static int fly(cli_stage *st, const body_model *body0, tcase *c)
         sd->patterns = pats;
         sd->n_patterns = c->n_ch;
         sd->trim = c->trim;
+        sd->trim_offset_max = c->trim_offset_max;
         trk_plant_skydiver(&p, sd);
     }
     cli_verbose(st, "case %s: %zu channel(s), %g s at dt %g s", c->name,
@@ -493,6 +494,7 @@ static int fly(cli_stage *st, const body_model *body0, tcase *c)
     } else if (sd) {
         c->trim_settled = sd->trim_report.settled;
         c->trim_rate = sd->trim_report.residual_rate;
+        c->op = sd->op;
     }
     free(sd);
     free(laws);
@@ -617,6 +619,10 @@ static int write_case(ss_file *s, const tcase *c, bf_err *e)
           ss_write_attr_double(s, g, "trim_settled", c->trim_settled, e) ||
           ss_write_attr_double(s, g, "trim_residual_rate", c->trim_rate,
                                e) ||
+          ss_write_attr_double(s, g, "trim_offset", c->op.offset, e) ||
+          ss_write_attr_double(s, g, "trim_yaw_rate_neutral",
+                               c->op.yaw_rate_neutral, e) ||
+          ss_write_attr_double(s, g, "trim_yaw_rate", c->op.yaw_rate, e) ||
           ss_write_attr_string(s, g, "momentum",
                                body_momentum_names[c->momentum_used], e))))
         goto done;
@@ -647,6 +653,12 @@ int main(int argc, char **argv)
         goto done;
     if (read_settings(&st, &cases, &nc) || cli_settings_done(&st) || st.done)
         goto done;
+    if (nc == 0) { /* a stage with nothing to do leaves the session alone */
+        cli_info(&st, "no cases configured (track.cases): nothing to do, "
+                 "the session is left as it was; see "
+                 "configs/track/elite_eq14.yaml for a case");
+        goto done;
+    }
     size_t n_in = collect_inputs(st.session_path, cases, nc, &has_pca,
                                  &inputs);
     if (cli_open(&st, inputs, n_in) || st.up_to_date)
@@ -661,9 +673,21 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < nc; i++) {
         const tcase *c = &cases[i];
         const trk_result *r = &c->res;
+        if (!c->is_tf && c->op.searched)
+            cli_info(&st, "case %s: operating point: the neutral pose turns "
+                     "at %.3g rad/s after the trim; %s", c->name,
+                     c->op.yaw_rate_neutral,
+                     c->op.converged ? "trimmed with the first channel's "
+                                       "pattern"
+                                     : "no angle within trim_offset_max "
+                                       "trims it: flown from the neutral");
+        if (!c->is_tf && c->op.converged)
+            cli_info(&st, "case %s: ... at %+.4f rad (%d trims), %.2g rad/s "
+                     "left", c->name, c->op.offset, c->op.trims,
+                     c->op.yaw_rate);
         if (!c->is_tf && !c->trim_settled)
-            cli_info(&st, "case %s: the neutral pose did not settle in the "
-                     "%g s trim (|w| = %.3g rad/s); written with "
+            cli_info(&st, "case %s: the operating pose did not settle in "
+                     "the %g s trim (|w| = %.3g rad/s); written with "
                      "trim_settled = 0", c->name, c->trim, c->trim_rate);
         cli_info(&st, "case %s: RMS error %.4f rad/s, delay %.4f s, "
                  "saturated %.1f%% of the time", c->name, r->m.rms_error,
