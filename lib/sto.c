@@ -1,6 +1,7 @@
 /* sto.c - OpenSim storage files (see sto.h). */
 #include "sto.h"
 
+#include <errno.h>
 #include <string.h>
 
 #include "txt.h"
@@ -45,7 +46,8 @@ int sto_write(FILE *f, const char *name, const tbl *t, double scale,
         }
         fputc('\n', f);
     }
-    if (ferror(f))
-        return bf_fail(e, BF_EX_IOERR, "%s: write failed", what);
+    if (ferror(f)) /* errno: the failed write's (ENOSPC, EFBIG, ...) */
+        return bf_fail(e, BF_EX_IOERR, "%s: write failed: %s", what,
+                       strerror(errno));
     return 0;
 }

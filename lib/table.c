@@ -1,6 +1,7 @@
 /* table.c - session datasets as a table of labelled columns (see table.h). */
 #include "table.h"
 
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -321,8 +322,9 @@ int tbl_write_csv(FILE *f, const tbl *t, const char *what, bf_err *e)
         }
         fputc('\n', f);
     }
-    if (ferror(f))
-        return bf_fail(e, BF_EX_IOERR, "%s: write failed", what);
+    if (ferror(f)) /* errno: the failed write's (ENOSPC, EFBIG, ...) */
+        return bf_fail(e, BF_EX_IOERR, "%s: write failed: %s", what,
+                       strerror(errno));
     return 0;
 }
 
@@ -360,7 +362,8 @@ int tbl_write_tsv(FILE *f, const tbl *t, const char *what, bf_err *e)
         }
         fputc('\n', f);
     }
-    if (ferror(f))
-        return bf_fail(e, BF_EX_IOERR, "%s: write failed", what);
+    if (ferror(f)) /* errno: the failed write's (ENOSPC, EFBIG, ...) */
+        return bf_fail(e, BF_EX_IOERR, "%s: write failed: %s", what,
+                       strerror(errno));
     return 0;
 }

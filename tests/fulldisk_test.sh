@@ -37,10 +37,11 @@ YAML
 # run_stage STAGE WORKDIR: the stage's command line on WORKDIR/s.h5 (a
 # creating stage's output removed first)
 run_stage() {
-    rm -f "$2/new.h5" "$2/rec.mvnx"
+    rm -f "$2/new.h5" "$2/rec.mvnx" "$2/out.csv"
     case $1 in
         xsens2h5) "$BF_BIN/xsens2h5" -q "$FIXTURE_MVNX" "$2/new.h5" ;;
         synth) "$BF_BIN/synth" -q --config "$T/synth.yaml" "$2/rec.mvnx" ;;
+        export) "$BF_BIN/export" -q --format csv --out "$2/out.csv" "$2/s.h5" ;;
         *) "$BF_BIN/$1" -q --force --config "$FIXTURE_CONFIG" "$2/s.h5" ;;
     esac
 }
@@ -55,13 +56,15 @@ check() {
     case $st in
         xsens2h5) t_true "$st, $what: no session created" [ ! -e "$d/new.h5" ] ;;
         synth) t_true "$st, $what: no recording created" [ ! -e "$d/rec.mvnx" ] ;;
+        export) t_true "$st, $what: no CSV created" [ ! -e "$d/out.csv" ] &&
+                t_true "$st, $what: session byte-identical" cmp -s "$T/s.h5" "$d/s.h5" ;;
         *) t_true "$st, $what: session byte-identical" cmp -s "$T/s.h5" "$d/s.h5" ;;
     esac
-    left=$(ls -a "$d" | grep -c -E '\.tmp$')
+    left=$(ls -a "$d" | grep -c -E '\.tmp$|\.tmp\.')
     t_true "$st, $what: no temporary file left ($left)" [ "$left" = 0 ]
 }
 
-for st in xsens2h5 euler pca similarity dofrank sim freqresp track synth; do
+for st in xsens2h5 euler pca similarity dofrank sim freqresp track synth export; do
     d=$T/$st; rm -rf "$d"; mkdir -p "$d"; cp "$T/s.h5" "$d/s.h5"
     # the bytes the stage writes on a disk with room (the interposer's
     # own count, no budget)
@@ -72,13 +75,14 @@ for st in xsens2h5 euler pca similarity dofrank sim freqresp track synth; do
     case $st in # the size of the file it makes
         xsens2h5) fsize=$(wc -c < "$d/new.h5") ;;
         synth) fsize=$(wc -c < "$d/rec.mvnx") ;;
+        export) fsize=$(wc -c < "$d/out.csv") ;;
         *) fsize=$(wc -c < "$d/s.h5") ;;
     esac
     cp "$T/s.h5" "$d/s.h5"
-    if [ "$st" = synth ]; then
-        # stdio (the MVNX writer) writes through glibc's internal write,
-        # which no LD_PRELOAD sees: the levels come from the file size
-        # limit instead (EFBIG, the same class)
+    if [ "$st" = synth ] || [ "$st" = export ]; then
+        # stdio (the MVNX and CSV writers) writes through glibc's internal
+        # write, which no LD_PRELOAD sees: the levels come from the file
+        # size limit instead (EFBIG, the same class)
         for level in 1 25 50 75 99; do
             blocks=$((fsize * level / 100 / 512))
             { (ulimit -f "$blocks"; run_stage "$st" "$d"); echo $? > "$d/rc"; } 2>&1 | cat > "$d/log"
