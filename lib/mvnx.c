@@ -1,5 +1,5 @@
-/* mvnx.c - streaming MVNX (XML, libxml2 xmlTextReader) and CSV reader of
- * Xsens MVN exports (see mvnx.h; format: xsens.md 1 and 2.1). */
+/* mvnx.c - streaming MVNX (XML, libxml2's SAX2 push parser) and CSV
+ * reader of Xsens MVN exports (see mvnx.h; format: xsens.md 1 and 2.1). */
 #include "mvnx.h"
 
 #include <errno.h>
@@ -14,9 +14,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <libxml/SAX2.h>
 #include <libxml/parser.h>
-#include <libxml/tree.h>
-#include <libxml/xmlreader.h>
 
 #include "skel.h"
 
@@ -25,17 +24,76 @@
 #define COMMENT_MAX ((size_t)64 << 10)
 #define CSV_LINE_MAX ((size_t)1 << 20)
 #define CSV_NCOL (1 + 4 * SK_NXSENS)
+#define READ_BLOCK ((size_t)256 << 10) /* bytes handed to the parser */
+#define MAX_VALUES (MVNX_MAX_SEG * 4)  /* stored values of one element */
+#define MAX_DIGITS 18                  /* of a packed number (int64) */
+#define IGNORED_MAX 512                /* bytes of the ignored-element list */
+#define N_STEPS 4                      /* distinct index steps counted */
 
+/* Elements of the document tree we follow (the path_el stack). */
 enum el {
     EL_OTHER, EL_MVNX, EL_MVN, EL_COMMENT, EL_SUBJECT, EL_SEGMENTS,
-    EL_SEGMENT, EL_JOINTS, EL_JOINT, EL_FRAMES, EL_FRAME, EL_ORIENT,
-    EL_POS, EL_JANGLE
+    EL_SEGMENT, EL_POINTS, EL_POINT, EL_POINT_POS, EL_SENSORS, EL_SENSOR,
+    EL_JOINTS, EL_JOINT, EL_ERGOS, EL_ERGO, EL_CONTACTS, EL_CONTACT,
+    EL_FRAMES, EL_FRAME, EL_FIELD, EL_MARKER
 };
+
+static const mvnx_field_desc fields[MVNX_NFIELD] = {
+    {"orientation", "orientation", MVNX_SEGMENTS, 4, "1",
+     "segment orientation q_GB, scalar first, segment to global"},
+    {"position", "position", MVNX_SEGMENTS, 3, "m",
+     "segment origin position in the global frame"},
+    {"velocity", "velocity", MVNX_SEGMENTS, 3, "m/s",
+     "segment origin velocity in the global frame"},
+    {"acceleration", "acceleration", MVNX_SEGMENTS, 3, "m/s^2",
+     "segment origin acceleration in the global frame"},
+    {"angularVelocity", "angular_velocity", MVNX_SEGMENTS, 3, "rad/s",
+     "segment angular velocity in the global frame"},
+    {"angularAcceleration", "angular_acceleration", MVNX_SEGMENTS, 3,
+     "rad/s^2", "segment angular acceleration in the global frame"},
+    {"footContacts", "foot_contacts", MVNX_FOOT_CONTACTS, 1, "1",
+     "foot contact flags (1 = contact), in footContactDefinition order"},
+    {"sensorFreeAcceleration", "sensor_free_acceleration", MVNX_SENSORS, 3,
+     "m/s^2", "sensor acceleration with gravity removed, global frame"},
+    {"sensorAcceleration", "sensor_acceleration", MVNX_SENSORS, 3, "m/s^2",
+     "sensor acceleration in the sensor frame (MVNX 3)"},
+    {"sensorAngularVelocity", "sensor_angular_velocity", MVNX_SENSORS, 3,
+     "rad/s", "sensor angular velocity in the sensor frame (MVNX 3)"},
+    {"sensorMagneticField", "sensor_magnetic_field", MVNX_SENSORS, 3, "a.u.",
+     "magnetic field in the sensor frame, normalised units"},
+    {"sensorOrientation", "sensor_orientation", MVNX_SENSORS, 4, "1",
+     "sensor orientation q_GS, scalar first, sensor to global"},
+    {"jointAngle", "joint_angle", MVNX_JOINTS, 3, "deg",
+     "joint angles (x, y, z) of a ZXY Euler sequence, ISB axes"},
+    {"jointAngleXZY", "joint_angle_xzy", MVNX_JOINTS, 3, "deg",
+     "joint angles (x, y, z) of an XZY Euler sequence"},
+    {"jointAngleErgo", "joint_angle_ergo", MVNX_ERGO_JOINTS, 3, "deg",
+     "ergonomic joint angles (x, y, z), ZXY"},
+    {"jointAngleErgoXZY", "joint_angle_ergo_xzy", MVNX_ERGO_JOINTS, 3, "deg",
+     "ergonomic joint angles (x, y, z), XZY"},
+    {"centerOfMass", "center_of_mass", MVNX_BODY, 3, "m",
+     "centre of mass position in the global frame"},
+};
+
+const mvnx_field_desc *mvnx_field_info(int f)
+{
+    return f >= 0 && f < MVNX_NFIELD ? &fields[f] : NULL;
+}
 
 typedef struct buf {
     char *p;
     size_t n, cap;
 } buf;
+
+/* One element of the frame being read. */
+typedef struct fld_t {
+    int seen;            /* in this frame */
+    int n;               /* values stored (<= MAX_VALUES) */
+    int packable, dec;   /* see mvnx_values */
+    double *v;           /* MAX_VALUES */
+    long long *m;        /* MAX_VALUES */
+    signed char *k;      /* MAX_VALUES: decimals of each value */
+} fld_t;
 
 /* State of one read (MVNX or CSV). */
 typedef struct rd {
@@ -46,20 +104,28 @@ typedef struct rd {
     void *ctx;
     bf_err *e;
     locale_t c;              /* "C" locale for strtod_l */
-    xmlTextReaderPtr r;
+    xmlParserCtxtPtr px;
+    int rc;                  /* our refusal (the parser is stopped) */
     /* first libxml2 error */
-    int xml_err;
+    int xml_err, final_chunk, err_in_final;
     long xml_line;
     char xml_msg[400];
+    /* the start tag being handled */
+    const xmlChar **attrs;
+    int nattrs;
     /* document structure */
+    int depth;               /* of the next element (root = 0) */
     int path_el[MAX_DEPTH];
     int root_seen, root_closed;
     int version_attr;        /* version attribute seen on <mvnx> */
-    int subject_seen, segments_seen, segments_done, joints_seen;
-    int frames_seen;
+    int subject_seen, segments_seen, segments_done, frames_seen;
+    int list_seen[MVNX_NENTITY];
     long seg_count_attr;     /* subject segmentCount, -1 if absent */
+    int ent[MVNX_NENTITY];   /* entities per list, -1 while unknown */
+    char *point_label;       /* of the <point> being read */
+    int point_cap;
     /* text being collected */
-    int coll_el, coll_depth; /* EL_OTHER when not collecting */
+    int coll_el, coll_depth, coll_field; /* EL_OTHER when not collecting */
     buf text;
     /* current <frame> */
     int in_frame, normal;
@@ -69,13 +135,21 @@ typedef struct rd {
     int has_index, has_time, has_epoch;
     double time_ms;
     long long epoch_ms;
-    int got_or, got_pos, got_ja;
-    double *q, *p, *ja;      /* MAX_SEG*4, MAX_SEG*3, MAX_JOINT*3 */
+    int time_packable, time_dec;
+    long long time_m;
+    fld_t f[MVNX_NFIELD];
+    buf marker;
+    int has_marker;
     /* motion frame sequence */
-    int first_has_time, first_has_epoch, first_has_ja;
-    long long prev_index;
-    char gaps[640];
-    size_t gaps_listed;
+    int first_has_time, first_has_epoch, first_has[MVNX_NFIELD];
+    long long first_index, prev_index, stride;
+    long long step_v[N_STEPS];
+    size_t step_n[N_STEPS], n_steps;
+    double first_time, last_time;
+    /* candidate gaps: the first steps that differ from the first one */
+    struct { long long from, to; long line; } cand[MVNX_MAX_GAPS + 1];
+    size_t n_cand;
+    char ignored[IGNORED_MAX];
 } rd;
 
 void mvnx_opts_default(mvnx_opts *o)
@@ -128,67 +202,145 @@ static int buf_add(buf *b, const char *s, size_t n, size_t max)
     return 0;
 }
 
+static void buf_clear(buf *b)
+{
+    b->n = 0;
+    if (b->p)
+        b->p[0] = '\0';
+}
+
 static int is_ws(char ch)
 {
     return ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r';
 }
 
-/* Exact fast path for the plain decimals MVN writes ("-0.146731"):
- * at most 15 digits, so the digits m < 2^53 and 10^k (k <= 15) are exact
+static const double p10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,
+                               1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                               1e12, 1e13, 1e14, 1e15, 1e16, 1e17,
+                               1e18, 1e19, 1e20, 1e21, 1e22};
+
+/* One number token at s (it ends at whitespace or the end of s).
+ * A plain decimal ("-0.146731", "12", "1.", ".5") of at most MAX_DIGITS
+ * significant digits and 22 decimals gives *plain = 1, *m = the digits as
+ * an integer and *k = the decimals: the number is m * 10^-k exactly.  *v is
+ * the double strtod gives: when m < 2^53, m and 10^k (k <= 22) are exact
  * doubles and m / 10^k, one IEEE division, is the correctly rounded value
- * strtod gives (Clinger 1990).  Returns 0 (not that form: use strtod). */
-static int fast_decimal(const char *s, double *out, const char **end)
+ * (Clinger 1990); else strtod_l itself.  Other numbers
+ * (exponents, inf, ...) go to strtod_l with *plain = 0.  Returns 0 on a
+ * token that is not a number; *end is past the token. */
+static int parse_token(const char *s, locale_t c, double *v, long long *m,
+                       int *k, int *plain, const char **end)
 {
-    static const double p10[16] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,
-                                   1e6, 1e7, 1e8,  1e9,  1e10, 1e11,
-                                   1e12, 1e13, 1e14, 1e15};
     const char *p = s;
     int neg = *p == '-';
     if (*p == '-' || *p == '+')
         p++;
-    uint64_t m = 0;
-    int nd = 0, k = 0;
-    for (; *p >= '0' && *p <= '9'; p++, nd++)
-        m = 10 * m + (uint64_t)(*p - '0');
-    if (*p == '.')
-        for (p++; *p >= '0' && *p <= '9'; p++, nd++, k++)
-            m = 10 * m + (uint64_t)(*p - '0');
-    if (nd == 0 || nd > 15 || (*p && !is_ws(*p)))
+    /* the digits, in one tight loop (no overflow check: at most 18 digits
+     * are trusted below, longer ones are redone carefully) */
+    const char *d = p;
+    uint64_t mm = 0;
+    while ((unsigned)(*p - '0') < 10u)
+        mm = 10 * mm + (uint64_t)(*p++ - '0');
+    int kk = 0, ni = (int)(p - d);
+    if (*p == '.') {
+        const char *f = ++p;
+        while ((unsigned)(*p - '0') < 10u)
+            mm = 10 * mm + (uint64_t)(*p++ - '0');
+        kk = (int)(p - f);
+    }
+    int digits = ni + kk;
+    if (digits > MAX_DIGITS && digits > 0 && (!*p || is_ws(*p))) {
+        /* long: leading zeros do not count ("0.0000000000000000001") */
+        const char *q = d;
+        int lead = 0;
+        for (; q < p && (*q == '0' || *q == '.'); q++)
+            lead += *q == '0';
+        if (digits - lead <= MAX_DIGITS) {
+            mm = 0;
+            for (q = d; q < p; q++)
+                if (*q != '.')
+                    mm = 10 * mm + (uint64_t)(*q - '0');
+            digits = MAX_DIGITS;
+        }
+    }
+    if (digits > 0 && digits <= MAX_DIGITS && kk <= 22 &&
+        (!*p || is_ws(*p))) {
+        *m = neg ? -(long long)mm : (long long)mm;
+        *k = kk;
+        *plain = 1;
+        if ((mm >> 53) == 0) {
+            double x = (double)mm / p10[kk];
+            *v = neg ? -x : x;
+        } else {
+            *v = strtod_l(s, NULL, c);
+        }
+        *end = p;
+        return 1;
+    }
+    char *e2;
+    double x = strtod_l(s, &e2, c);
+    if (e2 == s || (*e2 && !is_ws(*e2)))
         return 0;
-    double x = (double)m / p10[k];
-    *out = neg ? -x : x;
-    *end = p;
+    *v = x;
+    *m = 0;
+    *k = 0;
+    *plain = 0;
+    *end = e2;
     return 1;
 }
 
-/* Parse whitespace-separated numbers of s (C locale) into v[0..max-1].
- * Returns the number of values found (values past max are counted, not
- * stored) or -1 on a malformed token (*bad points at it). */
-static long parse_numbers(const char *s, locale_t c, double *v, size_t max,
-                          const char **bad)
+/* Finish F's n values: bring every packed value to the most decimals
+ * (m * 10^(kmax - k), exact while it fits MAX_DIGITS digits). */
+static void pack_values(fld_t *F, int n, int packable, int kmin, int kmax)
+{
+    F->n = n;
+    F->dec = n ? kmax : 0;
+    for (int i = 0; packable && kmin < kmax && i < n; i++) {
+        int up = kmax - F->k[i];
+        long long lim = 999999999999999999LL / (long long)p10[up];
+        if (F->m[i] > lim || F->m[i] < -lim)
+            packable = 0;
+        else
+            F->m[i] *= (long long)p10[up];
+    }
+    F->packable = packable;
+}
+
+/* Parse the whitespace-separated numbers of s into F (at most MAX_VALUES
+ * stored; values past it are counted).  Returns the count, or -1 on a
+ * malformed token (*bad points at it). */
+static long parse_values(rd *R, const char *s, fld_t *F, const char **bad)
 {
     long n = 0;
+    int packable = 1, kmin = 99, kmax = 0;
     for (;;) {
         while (is_ws(*s))
             s++;
         if (!*s)
-            return n;
+            break;
+        double v;
+        long long m;
+        int k, plain;
         const char *end;
-        double x;
-        if (!fast_decimal(s, &x, &end)) {
-            char *e2;
-            x = strtod_l(s, &e2, c);
-            end = e2;
-            if (end == s || (*end && !is_ws(*end))) {
-                *bad = s;
-                return -1;
-            }
+        if (!parse_token(s, R->c, &v, &m, &k, &plain, &end)) {
+            *bad = s;
+            return -1;
         }
-        if ((size_t)n < max)
-            v[n] = x;
+        if (n < MAX_VALUES) {
+            F->v[n] = v;
+            F->m[n] = m;
+            F->k[n] = (signed char)k;
+        }
+        packable &= plain;
+        if (k < kmin)
+            kmin = k;
+        if (k > kmax)
+            kmax = k;
         n++;
         s = end;
     }
+    pack_values(F, n < MAX_VALUES ? (int)n : MAX_VALUES, packable, kmin, kmax);
+    return n;
 }
 
 /* Whole-string number (surrounding blanks allowed); 0 or -1. */
@@ -241,6 +393,16 @@ static const char *excerpt(const char *s, char *out, size_t n)
     return out;
 }
 
+static long long gcd_ll(long long a, long long b)
+{
+    while (b) {
+        long long r = a % b;
+        a = b;
+        b = r;
+    }
+    return a;
+}
+
 /* --- checks shared by MVNX and CSV ---------------------------------- */
 
 /* "motion frame index 57" / "calibration frame 'tpose'" */
@@ -255,18 +417,39 @@ static const char *frame_desc(const rd *R, int normal, char *out, size_t n)
     return out;
 }
 
-static const char *seg_label(const mvnx_header *h, int s)
+/* Label of entity i of list `ent`, or "?". */
+static const char *ent_label(const mvnx_header *h, int ent, int i)
 {
-    return s < h->n_segments && h->segment_labels[s] ? h->segment_labels[s]
-                                                      : "?";
+    char *const *l = NULL;
+    int n = 0;
+    switch (ent) {
+    case MVNX_SEGMENTS: l = h->segment_labels; n = h->n_segments; break;
+    case MVNX_JOINTS: l = h->joint_labels; n = h->n_joints; break;
+    case MVNX_SENSORS: l = h->sensor_labels; n = h->n_sensors; break;
+    case MVNX_ERGO_JOINTS: l = h->ergo_labels; n = h->n_ergo; break;
+    case MVNX_FOOT_CONTACTS: l = h->contact_labels; n = h->n_contacts; break;
+    default: return "body";
+    }
+    if (n > MVNX_MAX_LIST && ent != MVNX_SEGMENTS && ent != MVNX_JOINTS)
+        n = MVNX_MAX_LIST;
+    return i >= 0 && i < n && l[i] ? l[i] : "?";
 }
 
-/* Finite values and unit quaternions (|norm - 1| <= max_norm_error). */
-static int check_values(rd *R, int normal, long line, const double *q,
-                        const double *p, const double *ja)
+static const char *ent_noun(int ent)
+{
+    static const char *const nouns[MVNX_NENTITY] = {
+        "segment", "sensor", "joint", "ergonomic joint", "foot contact",
+        "body"};
+    return ent >= 0 && ent < MVNX_NENTITY ? nouns[ent] : "entity";
+}
+
+/* Finite values and unit segment quaternions (|norm - 1| <=
+ * max_norm_error). */
+static int check_values(rd *R, int normal, long line)
 {
     char d[96];
     const mvnx_header *h = R->h;
+    const double *q = R->f[MVNX_ORIENTATION].v;
     for (int s = 0; s < h->n_segments; s++) {
         const double *x = q + 4 * s;
         if (!isfinite(x[0]) || !isfinite(x[1]) || !isfinite(x[2]) ||
@@ -275,7 +458,8 @@ static int check_values(rd *R, int normal, long line, const double *q,
                            "%s: orientation of segment %d (%s) is not finite "
                            "(%g, %g, %g, %g)",
                            frame_desc(R, normal, d, sizeof d), s + 1,
-                           seg_label(h, s), x[0], x[1], x[2], x[3]);
+                           ent_label(h, MVNX_SEGMENTS, s), x[0], x[1], x[2],
+                           x[3]);
         double nrm = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] +
                           x[3] * x[3]);
         if (!(fabs(nrm - 1.0) <= R->o.max_norm_error))
@@ -284,70 +468,140 @@ static int check_values(rd *R, int normal, long line, const double *q,
                            "quaternion: (%g, %g, %g, %g) has norm %.6g "
                            "(|norm - 1| > %g)",
                            frame_desc(R, normal, d, sizeof d), s + 1,
-                           seg_label(h, s), x[0], x[1], x[2], x[3], nrm,
-                           R->o.max_norm_error);
+                           ent_label(h, MVNX_SEGMENTS, s), x[0], x[1], x[2],
+                           x[3], nrm, R->o.max_norm_error);
     }
-    for (int k = 0; p && k < 3 * h->n_segments; k++)
-        if (!isfinite(p[k]))
-            return rd_fail(R, line,
-                           "%s: position of segment %d (%s) is not finite",
-                           frame_desc(R, normal, d, sizeof d), k / 3 + 1,
-                           seg_label(h, k / 3));
-    for (int k = 0; ja && k < 3 * h->n_joints; k++)
-        if (!isfinite(ja[k]))
-            return rd_fail(R, line, "%s: jointAngle of joint %s is not finite",
-                           frame_desc(R, normal, d, sizeof d),
-                           h->joint_labels[k / 3]);
+    for (int f = 1; f < MVNX_NFIELD; f++) {
+        const fld_t *F = &R->f[f];
+        if (!F->seen)
+            continue;
+        for (int k = 0; k < F->n; k++)
+            if (!isfinite(F->v[k])) {
+                int ent = fields[f].entity, i = k / fields[f].components;
+                return rd_fail(R, line, "%s: %s of %s %d (%s) is not finite",
+                               frame_desc(R, normal, d, sizeof d),
+                               fields[f].element, ent_noun(ent), i + 1,
+                               ent_label(h, ent, i));
+            }
+    }
     return 0;
 }
 
-/* Index order, gaps, consistency of optional parts, then the callback. */
-static int deliver(rd *R, const mvnx_frame *f)
+/* Count an index step; keep the first steps that differ from the first
+ * one as candidate gaps. */
+static void note_step(rd *R, long long from, long long to, long line)
+{
+    long long step = to - from;
+    R->n_steps++;
+    R->stride = R->stride ? gcd_ll(R->stride, step) : step;
+    int k = 0;
+    for (; k < N_STEPS && R->step_n[k]; k++)
+        if (R->step_v[k] == step)
+            break;
+    if (k < N_STEPS) {
+        R->step_v[k] = step;
+        R->step_n[k]++;
+    }
+    if ((R->n_steps == 1 || step != R->step_v[0]) &&
+        R->n_cand < BF_LEN(R->cand)) {
+        R->cand[R->n_cand].from = from;
+        R->cand[R->n_cand].to = to;
+        R->cand[R->n_cand].line = line;
+        R->n_cand++;
+    }
+}
+
+/* Gaps against the final stride: n_gaps, n_missing and (gaps != NULL) a
+ * description of the first ones. */
+static void count_gaps(rd *R, char *gaps, size_t ng, size_t *listed)
 {
     mvnx_header *h = R->h;
+    long long g = R->stride > 0 ? R->stride : 1;
+    size_t regular = 0;
+    for (int k = 0; k < N_STEPS; k++)
+        if (R->step_n[k] && R->step_v[k] == g)
+            regular = R->step_n[k];
+    h->index_stride = R->stride;
+    h->n_gaps = R->n_steps - regular;
+    h->n_missing = R->n_steps ? (R->prev_index - R->first_index) / g -
+                                    (long long)R->n_steps
+                              : 0;
+    if (!gaps)
+        return;
+    gaps[0] = '\0';
+    *listed = 0;
+    for (size_t i = 0; i < R->n_cand && *listed < MVNX_MAX_GAPS; i++) {
+        long long a = R->cand[i].from + g, b = R->cand[i].to - g;
+        if (R->cand[i].to - R->cand[i].from == g)
+            continue;
+        size_t len = strlen(gaps);
+        char one[128];
+        if (a == b)
+            snprintf(one, sizeof one, "%s%lld (line %ld)", len ? ", " : "", a,
+                     R->cand[i].line);
+        else if (g == 1)
+            snprintf(one, sizeof one, "%s%lld-%lld (line %ld)",
+                     len ? ", " : "", a, b, R->cand[i].line);
+        else
+            snprintf(one, sizeof one, "%s%lld-%lld every %lld (line %ld)",
+                     len ? ", " : "", a, b, g, R->cand[i].line);
+        snprintf(gaps + len, ng - len, "%s", one);
+        (*listed)++;
+    }
+}
+
+/* Index order, consistency of optional parts, then the callback. */
+static int deliver(rd *R, mvnx_frame *f)
+{
+    mvnx_header *h = R->h;
+    for (int k = 0; k < MVNX_NFIELD; k++) {
+        const fld_t *F = &R->f[k];
+        mvnx_values *v = &f->field[k];
+        v->n = F->seen ? F->n : 0;
+        v->v = F->seen ? F->v : NULL;
+        v->packed = F->seen && F->packable ? F->m : NULL;
+        v->decimals = F->seen ? F->dec : 0;
+    }
     if (h->n_frames == 0) {
         R->first_has_time = f->has_time;
         R->first_has_epoch = f->has_epoch;
-        R->first_has_ja = f->joint_angle != NULL;
+        for (int k = 0; k < MVNX_NFIELD; k++) {
+            R->first_has[k] = f->field[k].n > 0;
+            h->has_field[k] = R->first_has[k];
+        }
+        R->first_index = f->index;
+        R->first_time = f->time_ms;
     } else {
-        static const char *const what[3] = {"a time attribute",
-                                            "an ms attribute", "jointAngle"};
-        int had[3] = {R->first_has_time, R->first_has_epoch,
-                      R->first_has_ja};
-        int has[3] = {f->has_time, f->has_epoch, f->joint_angle != NULL};
-        for (int i = 0; i < 3; i++)
+        int had[2] = {R->first_has_time, R->first_has_epoch};
+        int has[2] = {f->has_time, f->has_epoch};
+        static const char *const what[2] = {"a time attribute",
+                                            "an ms attribute"};
+        for (int i = 0; i < 2; i++)
             if (had[i] != has[i])
                 return rd_fail(R, f->line,
                                "motion frame index %lld %s %s but the first "
                                "motion frame %s: inconsistent export",
                                f->index, has[i] ? "has" : "lacks", what[i],
                                had[i] ? "has it" : "does not");
+        for (int k = 0; k < MVNX_NFIELD; k++)
+            if (R->first_has[k] != (f->field[k].n > 0))
+                return rd_fail(R, f->line,
+                               "motion frame index %lld %s %s but the first "
+                               "motion frame %s: inconsistent export",
+                               f->index, R->first_has[k] ? "lacks" : "has",
+                               fields[k].element,
+                               R->first_has[k] ? "has it" : "does not");
         if (f->index <= R->prev_index)
             return rd_fail(R, f->line,
                            "motion frame index %lld follows index %lld: "
                            "indices must increase",
                            f->index, R->prev_index);
-        if (f->index != R->prev_index + 1) {
-            long long miss = f->index - R->prev_index - 1;
-            h->n_gaps++;
-            h->n_missing += miss;
-            if (R->gaps_listed < MVNX_MAX_GAPS) {
-                size_t len = strlen(R->gaps);
-                char one[96];
-                if (miss == 1)
-                    snprintf(one, sizeof one, "%s%lld (line %ld)",
-                             len ? ", " : "", R->prev_index + 1, f->line);
-                else
-                    snprintf(one, sizeof one, "%s%lld-%lld (line %ld)",
-                             len ? ", " : "", R->prev_index + 1,
-                             f->index - 1, f->line);
-                snprintf(R->gaps + len, sizeof R->gaps - len, "%s", one);
-                R->gaps_listed++;
-            }
-        }
+        note_step(R, R->prev_index, f->index, f->line);
     }
     R->prev_index = f->index;
+    R->last_time = f->time_ms;
     h->n_frames++;
+    h->n_markers += f->marker != NULL;
     int rc = R->cb ? R->cb(R->ctx, h, f, R->e) : 0;
     if (rc && !R->e->code)
         bf_fail(R->e, rc, "%s:%ld: reading stopped at motion frame index %lld",
@@ -359,17 +613,24 @@ static int deliver(rd *R, const mvnx_frame *f)
 static int finish(rd *R)
 {
     mvnx_header *h = R->h;
+    char gaps[700];
+    size_t listed = 0;
     if (h->n_frames == 0)
         return rd_fail(R, 0, "no motion frames (type=\"normal\") in the "
                              "file: nothing to import");
+    count_gaps(R, gaps, sizeof gaps, &listed);
+    if (R->first_has_time && R->last_time > R->first_time)
+        h->time_rate = 1000.0 * (double)(R->prev_index - R->first_index) /
+                       (R->last_time - R->first_time);
     if (h->n_gaps && !R->o.allow_gaps)
         return rd_fail(R, 0,
                        "%zu gap%s in the motion frame index, %lld frame%s "
                        "missing: %s%s (dropped frames in the recording; "
                        "re-export, or accept gaps explicitly)",
                        h->n_gaps, h->n_gaps == 1 ? "" : "s", h->n_missing,
-                       h->n_missing == 1 ? "" : "s", R->gaps,
-                       h->n_gaps > R->gaps_listed ? ", ..." : "");
+                       h->n_missing == 1 ? "" : "s",
+                       listed ? gaps : "(not listed)",
+                       h->n_gaps > listed ? ", ..." : "");
     return 0;
 }
 
@@ -387,61 +648,100 @@ static void rd_init(rd *R, const char *path, const mvnx_opts *o,
     R->ctx = ctx;
     R->e = e;
     R->seg_count_attr = -1;
+    for (int i = 0; i < MVNX_NENTITY; i++)
+        R->ent[i] = -1;
+    R->ent[MVNX_BODY] = 1;
+    for (int k = 0; k < MVNX_NFIELD; k++) {
+        R->f[k].v = bf_malloc(MAX_VALUES * sizeof(double));
+        R->f[k].m = bf_malloc(MAX_VALUES * sizeof(long long));
+        R->f[k].k = bf_malloc(MAX_VALUES);
+    }
     memset(h, 0, sizeof *h);
+    h->n_sensors = h->n_ergo = h->n_contacts = -1;
 }
 
 static void rd_free(rd *R)
 {
     free(R->text.p);
-    free(R->q);
-    free(R->p);
-    free(R->ja);
+    free(R->marker.p);
+    free(R->point_label);
+    for (int k = 0; k < MVNX_NFIELD; k++) {
+        free(R->f[k].v);
+        free(R->f[k].m);
+        free(R->f[k].k);
+    }
     if (R->c)
         freelocale(R->c);
 }
 
 /* --- MVNX ---------------------------------------------------------- */
 
-static void xml_error(void *arg, const char *msg, xmlParserSeverities sev,
-                      xmlTextReaderLocatorPtr loc)
+/* Stop the parser with our refusal rc (already recorded in R->e). */
+static void stop(rd *R, int rc)
 {
-    rd *R = arg;
-    if (R->xml_err || sev == XML_PARSER_SEVERITY_WARNING ||
-        sev == XML_PARSER_SEVERITY_VALIDITY_WARNING)
-        return;
-    R->xml_err = 1;
-    R->xml_line = loc ? xmlTextReaderLocatorLineNumber(loc) : 0;
-    snprintf(R->xml_msg, sizeof R->xml_msg, "%s", msg ? msg : "error");
-    size_t n = strlen(R->xml_msg);
-    for (size_t i = 0; i < n; i++)
-        if (R->xml_msg[i] == '\n' || R->xml_msg[i] == '\r')
-            R->xml_msg[i] = ' ';
-    while (n && (R->xml_msg[n - 1] == '\n' || R->xml_msg[n - 1] == ' '))
-        R->xml_msg[--n] = '\0';
+    if (rc && !R->rc) {
+        R->rc = rc;
+        xmlStopParser(R->px);
+    }
 }
 
-/* Line of the current node (element lines are clamped at 65535 by
- * libxml2; past that, the parser's line, a few lines ahead at most). */
 static long cur_line(rd *R)
 {
-    xmlNodePtr n = xmlTextReaderCurrentNode(R->r);
-    long l = n ? xmlGetLineNo(n) : -1;
-    if (l <= 0 || l >= 65535)
-        l = xmlTextReaderGetParserLineNumber(R->r);
-    return l;
+    return (long)xmlSAX2GetLineNumber(R->px);
 }
 
-/* Attribute value (malloc'd by libxml2; free with xmlFree) or NULL. */
-static char *attr(rd *R, const char *name)
+/* Raw value of attribute `name` of the start tag being handled (not
+ * NUL-terminated: *len bytes), or NULL. */
+static const char *attr_raw(rd *R, const char *name, size_t *len)
 {
-    return (char *)xmlTextReaderGetAttribute(R->r, (const xmlChar *)name);
+    for (int i = 0; i < R->nattrs; i++) {
+        const xmlChar **a = R->attrs + 5 * i;
+        if (!a[2] && strcmp((const char *)a[0], name) == 0) {
+            *len = (size_t)(a[4] - a[3]);
+            return (const char *)a[3];
+        }
+    }
+    return NULL;
 }
 
+/* Attribute value as a malloc'd string (NULL if absent).  libxml2 leaves
+ * '&' as "&#38;" in attribute values when entities are not replaced:
+ * decode it, so the value is the text the file means. */
 static char *attr_dup(rd *R, const char *name)
 {
-    char *a = attr(R, name), *s = a ? bf_strdup(a) : NULL;
-    xmlFree(a);
+    size_t n;
+    const char *v = attr_raw(R, name, &n);
+    if (!v)
+        return NULL;
+    char *s = bf_malloc(n + 1), *o = s;
+    for (size_t i = 0; i < n;) {
+        if (n - i >= 5 && memcmp(v + i, "&#38;", 5) == 0) {
+            *o++ = '&';
+            i += 5;
+        } else {
+            *o++ = v[i++];
+        }
+    }
+    *o = '\0';
     return s;
+}
+
+/* Short attribute (a number) copied into out; 0 if absent or too long
+ * (then out holds a truncated copy for messages, and *present = 1). */
+static int attr_num(rd *R, const char *name, char *out, size_t cap,
+                    int *present)
+{
+    size_t n;
+    const char *v = attr_raw(R, name, &n);
+    *present = v != NULL;
+    if (!v) {
+        out[0] = '\0';
+        return 0;
+    }
+    size_t k = n < cap - 1 ? n : cap - 1;
+    memcpy(out, v, k);
+    out[k] = '\0';
+    return n < cap - 1;
 }
 
 static int refuse_v2(rd *R)
@@ -460,26 +760,24 @@ static int root_start(rd *R, const char *name)
                        "file",
                        excerpt(name, x, sizeof x));
     }
-    char *v = attr(R, "version");
+    char v[64], x[64];
+    int present, ok = attr_num(R, "version", v, sizeof v, &present);
     long long ver = 0;
-    int rc = 0;
-    if (v) {
-        char x[64];
-        if (parse_ll(v, &ver) != 0)
-            rc = rd_fail(R, cur_line(R), "MVNX version '%s' is not a number",
-                         excerpt(v, x, sizeof x));
-        else if (ver == 2)
-            rc = refuse_v2(R);
-        else if (ver != 3 && ver != 4)
-            rc = rd_fail(R, cur_line(R),
-                         "MVNX version %lld is not supported (versions 3 "
-                         "and 4 are)",
-                         ver);
-        R->version_attr = 1;
-        R->h->version = (int)ver;
-    }
-    xmlFree(v);
-    return rc;
+    if (!present)
+        return 0;
+    R->version_attr = 1;
+    if (!ok || parse_ll(v, &ver) != 0)
+        return rd_fail(R, cur_line(R), "MVNX version '%s' is not a number",
+                       excerpt(v, x, sizeof x));
+    R->h->version = (int)ver;
+    if (ver == 2)
+        return refuse_v2(R);
+    if (ver != 3 && ver != 4)
+        return rd_fail(R, cur_line(R),
+                       "MVNX version %lld is not supported (versions 3 "
+                       "and 4 are)",
+                       ver);
+    return 0;
 }
 
 static int subject_start(rd *R)
@@ -494,26 +792,24 @@ static int subject_start(rd *R)
                                 "MVNX files are not supported; export one "
                                 "subject per file");
     R->subject_seen = 1;
-    char *fr = attr(R, "frameRate"), *sc = attr(R, "segmentCount");
-    int rc = 0;
+    char fr[64], sc[64], x[64];
+    int has_fr, has_sc;
+    int ok_fr = attr_num(R, "frameRate", fr, sizeof fr, &has_fr);
+    int ok_sc = attr_num(R, "segmentCount", sc, sizeof sc, &has_sc);
     double rate = 0;
     long long n = 0;
-    char x[64];
-    if (!fr)
-        rc = rd_fail(R, line, "<subject> has no frameRate attribute");
-    else if (parse_double(fr, R->c, &rate) != 0 || !isfinite(rate) ||
-             rate <= 0 || rate > 1e6)
-        rc = rd_fail(R, line, "<subject> frameRate '%s' is not a rate in Hz",
-                     excerpt(fr, x, sizeof x));
-    else if (sc && (parse_ll(sc, &n) != 0 || n < 1 || n > MVNX_MAX_SEG))
-        rc = rd_fail(R, line, "<subject> segmentCount '%s' is not 1..%d",
-                     excerpt(sc, x, sizeof x), MVNX_MAX_SEG);
-    xmlFree(fr);
-    xmlFree(sc);
-    if (rc)
-        return rc;
+    if (!has_fr)
+        return rd_fail(R, line, "<subject> has no frameRate attribute");
+    if (!ok_fr || parse_double(fr, R->c, &rate) != 0 || !isfinite(rate) ||
+        rate <= 0 || rate > 1e6)
+        return rd_fail(R, line, "<subject> frameRate '%s' is not a rate in Hz",
+                       excerpt(fr, x, sizeof x));
+    if (has_sc && (!ok_sc || parse_ll(sc, &n) != 0 || n < 1 ||
+                   n > MVNX_MAX_SEG))
+        return rd_fail(R, line, "<subject> segmentCount '%s' is not 1..%d",
+                       excerpt(sc, x, sizeof x), MVNX_MAX_SEG);
     h->frame_rate = rate;
-    R->seg_count_attr = sc ? (long)n : -1;
+    R->seg_count_attr = has_sc ? (long)n : -1;
     /* originalFilename is deliberately not read (PII, xsens.md 1.3). */
     h->subject_label = attr_dup(R, "label");
     h->rec_date = attr_dup(R, "recDate");
@@ -521,24 +817,71 @@ static int subject_start(rd *R)
     return 0;
 }
 
-static int label_start(rd *R, int joint)
+/* A <segment>, <joint>, <sensor>, <ergonomicJointAngle> or
+ * <contactDefinition> of a header list. */
+static int label_start(rd *R, int ent, const char *what)
 {
     mvnx_header *h = R->h;
-    int *n = joint ? &h->n_joints : &h->n_segments;
-    int max = joint ? MVNX_MAX_JOINT : MVNX_MAX_SEG;
+    int *n, max = ent == MVNX_SEGMENTS ? MVNX_MAX_SEG
+                  : ent == MVNX_JOINTS ? MVNX_MAX_JOINT
+                                       : MVNX_MAX_LIST;
+    char **labels;
+    switch (ent) {
+    case MVNX_SEGMENTS: n = &h->n_segments; labels = h->segment_labels; break;
+    case MVNX_JOINTS: n = &h->n_joints; labels = h->joint_labels; break;
+    case MVNX_SENSORS: n = &h->n_sensors; labels = h->sensor_labels; break;
+    case MVNX_ERGO_JOINTS: n = &h->n_ergo; labels = h->ergo_labels; break;
+    default: n = &h->n_contacts; labels = h->contact_labels; break;
+    }
+    if (*n < 0)
+        *n = 0;
     if (*n >= max)
-        return rd_fail(R, cur_line(R), "more than %d %s", max,
-                       joint ? "joints in <joints>" : "segments in <segments>");
+        return rd_fail(R, cur_line(R), "more than %d %s elements", max, what);
     char *l = attr_dup(R, "label");
     if (!l || !*l) {
         free(l);
-        return rd_fail(R, cur_line(R), "<%s> %d has no label",
-                       joint ? "joint" : "segment", *n + 1);
+        return rd_fail(R, cur_line(R), "<%s> %d has no label", what, *n + 1);
     }
-    (joint ? h->joint_labels : h->segment_labels)[(*n)++] = l;
+    labels[(*n)++] = l;
     return 0;
 }
 
+/* A <point label><pos_b|pos_s>x y z</...></point> of the current
+ * segment. */
+static int point_end(rd *R)
+{
+    mvnx_header *h = R->h;
+    fld_t *F = &R->f[MVNX_POSITION]; /* scratch: no frame is being read */
+    const char *bad = NULL;
+    char x[64];
+    long n = parse_values(R, R->text.p ? R->text.p : "", F, &bad);
+    if (n != 3)
+        return rd_fail(R, cur_line(R), "segment %s point %s: %s (expected "
+                       "3 coordinates)", h->segment_labels[h->n_segments - 1],
+                       R->point_label ? R->point_label : "?",
+                       n < 0 ? excerpt(bad, x, sizeof x) : "wrong count");
+    if (h->n_points >= MVNX_MAX_POINT)
+        return rd_fail(R, cur_line(R), "more than %d segment points",
+                       MVNX_MAX_POINT);
+    if (h->n_points == R->point_cap) {
+        R->point_cap = R->point_cap ? 2 * R->point_cap : 128;
+        h->point_labels = bf_realloc(h->point_labels,
+                                     (size_t)R->point_cap * sizeof(char *));
+        h->point_segment = bf_realloc(h->point_segment,
+                                      (size_t)R->point_cap * sizeof(int));
+        h->point_pos = bf_realloc(h->point_pos,
+                                  (size_t)R->point_cap * 3 * sizeof(double));
+    }
+    int i = h->n_points++;
+    h->point_labels[i] = bf_strdup(R->point_label ? R->point_label : "");
+    h->point_segment[i] = h->n_segments - 1;
+    memcpy(h->point_pos + 3 * i, F->v, 3 * sizeof(double));
+    return 0;
+}
+
+/* Entity counts are fixed at <frames>: the lists, else the frames' count
+ * attributes (checked against the lists), else left to the first motion
+ * frame. */
 static int frames_start(rd *R)
 {
     mvnx_header *h = R->h;
@@ -553,20 +896,42 @@ static int frames_start(rd *R)
         return rd_fail(R, line,
                        "<subject> segmentCount=%ld but <segments> lists %d",
                        R->seg_count_attr, h->n_segments);
-    char *sc = attr(R, "segmentCount"), *jc = attr(R, "jointCount");
-    long long ns = -1, nj = -1;
-    int rc = 0;
-    if (sc && (parse_ll(sc, &ns) != 0 || ns != h->n_segments))
-        rc = rd_fail(R, line, "<frames> segmentCount='%s' but <segments> "
-                              "lists %d",
-                     sc, h->n_segments);
-    else if (jc && R->joints_seen &&
-             (parse_ll(jc, &nj) != 0 || nj != h->n_joints))
-        rc = rd_fail(R, line, "<frames> jointCount='%s' but <joints> lists %d",
-                     jc, h->n_joints);
-    xmlFree(sc);
-    xmlFree(jc);
-    return rc;
+    static const struct { const char *attr; int ent; } counts[3] = {
+        {"segmentCount", MVNX_SEGMENTS}, {"sensorCount", MVNX_SENSORS},
+        {"jointCount", MVNX_JOINTS}};
+    R->ent[MVNX_SEGMENTS] = h->n_segments;
+    R->list_seen[MVNX_SEGMENTS] = 1;
+    int listed[MVNX_NENTITY] = {h->n_segments, h->n_sensors, h->n_joints,
+                                h->n_ergo, h->n_contacts, 1};
+    for (int e = 1; e < MVNX_BODY; e++)
+        if (R->list_seen[e])
+            R->ent[e] = listed[e] < 0 ? 0 : listed[e];
+    for (int i = 0; i < 3; i++) {
+        char v[64];
+        int present, ok = attr_num(R, counts[i].attr, v, sizeof v, &present);
+        long long n = -1;
+        if (!present)
+            continue;
+        int e = counts[i].ent;
+        if (!ok || parse_ll(v, &n) != 0 || n < 0 ||
+            n > (e == MVNX_SEGMENTS ? MVNX_MAX_SEG : MVNX_MAX_LIST))
+            return rd_fail(R, line, "<frames> %s='%s' is not a count",
+                           counts[i].attr, v);
+        if (R->list_seen[e] && n != R->ent[e])
+            return rd_fail(R, line, "<frames> %s='%s' but <%s> lists %d",
+                           counts[i].attr, v,
+                           e == MVNX_SEGMENTS  ? "segments"
+                           : e == MVNX_SENSORS ? "sensors"
+                                               : "joints",
+                           R->ent[e]);
+        if (!R->list_seen[e])
+            R->ent[e] = (int)n;
+    }
+    h->n_joints = R->ent[MVNX_JOINTS] > 0 ? R->ent[MVNX_JOINTS] : 0;
+    h->n_sensors = R->ent[MVNX_SENSORS];
+    h->n_ergo = R->ent[MVNX_ERGO_JOINTS];
+    h->n_contacts = R->ent[MVNX_FOOT_CONTACTS];
+    return 0;
 }
 
 static int type_ok(const char *t)
@@ -588,25 +953,22 @@ static int frame_start(rd *R)
 {
     mvnx_header *h = R->h;
     long line = cur_line(R);
-    char x[64];
+    char t[64], x[64];
     R->in_frame = 1;
     R->frame_line = line;
-    R->got_or = R->got_pos = R->got_ja = 0;
+    for (int k = 0; k < MVNX_NFIELD; k++)
+        R->f[k].seen = 0;
     R->has_index = R->has_time = R->has_epoch = 0;
-    char *t = attr(R, "type");
-    if (!t) {
-        xmlFree(t);
+    R->has_marker = 0;
+    buf_clear(&R->marker);
+    int present, ok = attr_num(R, "type", t, sizeof t, &present);
+    if (!present)
         return rd_fail(R, line, "<frame> has no type attribute");
-    }
-    int ok = type_ok(t);
+    ok = ok && type_ok(t);
     snprintf(R->type, sizeof R->type, "%s", ok ? t : "?");
-    if (!ok) {
-        int rc = rd_fail(R, line, "<frame> type '%s' is not a frame type",
-                         excerpt(t, x, sizeof x));
-        xmlFree(t);
-        return rc;
-    }
-    xmlFree(t);
+    if (!ok)
+        return rd_fail(R, line, "<frame> type '%s' is not a frame type",
+                       excerpt(t, x, sizeof x));
     R->normal = strcmp(R->type, "normal") == 0;
     if (!R->normal) {
         if (h->n_frames > 0)
@@ -622,65 +984,84 @@ static int frame_start(rd *R)
                            MVNX_MAX_CALIB);
         return 0;
     }
-    char *ix = attr(R, "index"), *tm = attr(R, "time"), *ms = attr(R, "ms");
-    int rc = 0;
-    if (!ix)
-        rc = rd_fail(R, line, "motion frame without an index attribute");
-    else if (parse_ll(ix, &R->index) != 0)
-        rc = rd_fail(R, line, "motion frame index '%s' is not an integer",
-                     excerpt(ix, x, sizeof x));
-    else
-        R->has_index = 1;
-    if (!rc && tm) {
-        if (parse_double(tm, R->c, &R->time_ms) != 0 || !isfinite(R->time_ms))
-            rc = rd_fail(R, line, "motion frame index %lld: time '%s' is not "
-                                  "a number of ms",
-                         R->index, excerpt(tm, x, sizeof x));
+    char v[64];
+    ok = attr_num(R, "index", v, sizeof v, &present);
+    if (!present)
+        return rd_fail(R, line, "motion frame without an index attribute");
+    if (!ok || parse_ll(v, &R->index) != 0)
+        return rd_fail(R, line, "motion frame index '%s' is not an integer",
+                       excerpt(v, x, sizeof x));
+    R->has_index = 1;
+    ok = attr_num(R, "time", v, sizeof v, &present);
+    if (present) {
+        const char *s = v, *end;
+        int plain, k = 0;
+        while (is_ws(*s))
+            s++;
+        if (!ok || !parse_token(s, R->c, &R->time_ms, &R->time_m, &k, &plain,
+                                &end) ||
+            *end || !isfinite(R->time_ms))
+            return rd_fail(R, line, "motion frame index %lld: time '%s' is "
+                                    "not a number of ms",
+                           R->index, excerpt(v, x, sizeof x));
+        R->time_packable = plain;
+        R->time_dec = k;
         R->has_time = 1;
     }
-    if (!rc && ms) {
-        if (parse_ll(ms, &R->epoch_ms) != 0)
-            rc = rd_fail(R, line, "motion frame index %lld: ms '%s' is not "
-                                  "an integer (epoch ms)",
-                         R->index, excerpt(ms, x, sizeof x));
+    ok = attr_num(R, "ms", v, sizeof v, &present);
+    if (present) {
+        if (!ok || parse_ll(v, &R->epoch_ms) != 0)
+            return rd_fail(R, line, "motion frame index %lld: ms '%s' is not "
+                                    "an integer (epoch ms)",
+                           R->index, excerpt(v, x, sizeof x));
         R->has_epoch = 1;
     }
-    xmlFree(ix);
-    xmlFree(tm);
-    xmlFree(ms);
-    return rc;
+    return 0;
 }
 
-/* Parse the collected text of <orientation>/<position>/<jointAngle>. */
-static int values_end(rd *R, int el)
+/* Parse the collected text of a per-frame element. */
+static int field_end(rd *R, int f)
 {
-    const mvnx_header *h = R->h;
-    int comp = el == EL_ORIENT ? 4 : 3;
-    int ent = el == EL_JANGLE ? h->n_joints : h->n_segments;
-    double *dst = el == EL_ORIENT ? R->q : el == EL_POS ? R->p : R->ja;
-    const char *name = el == EL_ORIENT ? "orientation"
-                       : el == EL_POS  ? "position"
-                                       : "jointAngle";
-    int *got = el == EL_ORIENT ? &R->got_or : el == EL_POS ? &R->got_pos
-                                                           : &R->got_ja;
-    char d[96], x[64];
+    const mvnx_field_desc *d = &fields[f];
+    fld_t *F = &R->f[f];
+    int comp = d->components;
+    char fd[96], x[64];
     const char *bad = NULL;
-    if (*got)
+    if (F->seen)
         return rd_fail(R, R->frame_line, "%s: two <%s> elements",
-                       frame_desc(R, R->normal, d, sizeof d), name);
-    long n = parse_numbers(R->text.p ? R->text.p : "", R->c, dst,
-                           (size_t)ent * comp, &bad);
+                       frame_desc(R, R->normal, fd, sizeof fd), d->element);
+    long n = parse_values(R, R->text.p ? R->text.p : "", F, &bad);
     if (n < 0)
         return rd_fail(R, R->frame_line, "%s: <%s> holds '%s', not a number",
-                       frame_desc(R, R->normal, d, sizeof d), name,
+                       frame_desc(R, R->normal, fd, sizeof fd), d->element,
                        excerpt(bad, x, sizeof x));
+    if (n == 0 && f != MVNX_ORIENTATION && f != MVNX_POSITION)
+        return 0; /* an empty placeholder (<velocity/>): not exported */
+    int ent = R->ent[d->entity];
+    if (ent < 0) { /* no list and no count: the first motion frame tells */
+        if (R->h->n_frames > 0 || n % comp != 0 || n / comp > MVNX_MAX_LIST)
+            return rd_fail(R, R->frame_line,
+                           "%s: <%s> has %ld values: not a whole number of "
+                           "%ss (%d values each) and the file lists none",
+                           frame_desc(R, R->normal, fd, sizeof fd),
+                           d->element, n, ent_noun(d->entity), comp);
+        ent = R->ent[d->entity] = (int)(n / comp);
+        mvnx_header *h = R->h;
+        if (d->entity == MVNX_SENSORS)
+            h->n_sensors = ent;
+        else if (d->entity == MVNX_JOINTS)
+            h->n_joints = ent;
+        else if (d->entity == MVNX_ERGO_JOINTS)
+            h->n_ergo = ent;
+        else if (d->entity == MVNX_FOOT_CONTACTS)
+            h->n_contacts = ent;
+    }
     if (n != (long)ent * comp)
         return rd_fail(R, R->frame_line,
-                       "%s: <%s> has %ld values, expected %d (%d %s x %d)",
-                       frame_desc(R, R->normal, d, sizeof d), name, n,
-                       ent * comp, ent,
-                       el == EL_JANGLE ? "joints" : "segments", comp);
-    *got = 1;
+                       "%s: <%s> has %ld values, expected %d (%d %ss x %d)",
+                       frame_desc(R, R->normal, fd, sizeof fd), d->element, n,
+                       ent * comp, ent, ent_noun(d->entity), comp);
+    F->seen = 1;
     return 0;
 }
 
@@ -689,12 +1070,12 @@ static int frame_end(rd *R)
     mvnx_header *h = R->h;
     char d[96];
     R->in_frame = 0;
-    if (!R->got_or || !R->got_pos)
+    int got_or = R->f[MVNX_ORIENTATION].seen, got_pos = R->f[MVNX_POSITION].seen;
+    if (!got_or || !got_pos)
         return rd_fail(R, R->frame_line, "%s has no <%s>",
                        frame_desc(R, R->normal, d, sizeof d),
-                       R->got_or ? "position" : "orientation");
-    const double *ja = R->normal && R->got_ja ? R->ja : NULL;
-    if (check_values(R, R->normal, R->frame_line, R->q, R->p, ja))
+                       got_or ? "position" : "orientation");
+    if (check_values(R, R->normal, R->frame_line))
         return R->e->code;
     size_t ns = (size_t)h->n_segments;
     if (!R->normal) {
@@ -702,29 +1083,53 @@ static int frame_end(rd *R)
         snprintf(c->type, sizeof c->type, "%s", R->type);
         c->orientation = bf_malloc(ns * 4 * sizeof(double));
         c->position = bf_malloc(ns * 3 * sizeof(double));
-        memcpy(c->orientation, R->q, ns * 4 * sizeof(double));
-        memcpy(c->position, R->p, ns * 3 * sizeof(double));
+        memcpy(c->orientation, R->f[MVNX_ORIENTATION].v,
+               ns * 4 * sizeof(double));
+        memcpy(c->position, R->f[MVNX_POSITION].v, ns * 3 * sizeof(double));
         return 0;
     }
-    mvnx_frame f = {R->index, R->has_time, R->time_ms, R->has_epoch,
-                    R->epoch_ms, R->q, R->p, ja, R->frame_line};
+    mvnx_frame f;
+    memset(&f, 0, sizeof f);
+    f.index = R->index;
+    f.has_time = R->has_time;
+    f.time_ms = R->time_ms;
+    f.time_packable = R->has_time && R->time_packable;
+    f.time_packed = R->time_m;
+    f.time_decimals = R->time_dec;
+    f.has_epoch = R->has_epoch;
+    f.epoch_ms = R->epoch_ms;
+    f.orientation = R->f[MVNX_ORIENTATION].v;
+    f.position = R->f[MVNX_POSITION].v;
+    f.joint_angle = R->f[MVNX_JOINT_ANGLE].seen && h->n_joints
+                        ? R->f[MVNX_JOINT_ANGLE].v
+                        : NULL;
+    f.line = R->frame_line;
+    f.marker = R->has_marker ? (R->marker.p ? R->marker.p : "") : NULL;
     return deliver(R, &f);
 }
 
-static void collect(rd *R, int el, int depth)
+static void collect(rd *R, int el, int depth, int field)
 {
     R->coll_el = el;
     R->coll_depth = depth;
-    R->text.n = 0;
-    if (R->text.p)
-        R->text.p[0] = '\0';
+    R->coll_field = field;
+    buf_clear(&R->text);
 }
 
-static int element_start(rd *R, int depth)
+/* Remember an element of a frame that is not imported (once). */
+static void note_ignored(rd *R, const char *name)
 {
-    const char *name = (const char *)xmlTextReaderConstLocalName(R->r);
-    if (!name)
-        name = "";
+    size_t n = strlen(name), have = strlen(R->ignored);
+    for (const char *p = R->ignored; (p = strstr(p, name)) != NULL; p += n)
+        if ((p == R->ignored || p[-1] == ' ') && (p[n] == ' ' || !p[n]))
+            return;
+    if (have + n + 2 < sizeof R->ignored && n < 64)
+        snprintf(R->ignored + have, sizeof R->ignored - have, "%s%s",
+                 have ? " " : "", name);
+}
+
+static int element_start(rd *R, int depth, const char *name)
+{
     if (depth == 0) {
         if (R->root_seen)
             return rd_fail(R, cur_line(R), "more than one root element");
@@ -736,7 +1141,7 @@ static int element_start(rd *R, int depth)
         return refuse_v2(R);
     if (depth >= MAX_DEPTH)
         return 0;
-    int parent = R->path_el[depth - 1], el = EL_OTHER, rc = 0;
+    int parent = R->path_el[depth - 1], el = EL_OTHER, rc = 0, field = -1;
     switch (parent) {
     case EL_MVNX:
         if (!strcmp(name, "mvn")) {
@@ -752,34 +1157,78 @@ static int element_start(rd *R, int depth)
             rc = subject_start(R);
         }
         break;
-    case EL_SUBJECT:
+    case EL_SUBJECT: {
+        static const struct { const char *name; int el, ent; } lists[] = {
+            {"segments", EL_SEGMENTS, MVNX_SEGMENTS},
+            {"sensors", EL_SENSORS, MVNX_SENSORS},
+            {"joints", EL_JOINTS, MVNX_JOINTS},
+            {"ergonomicJointAngles", EL_ERGOS, MVNX_ERGO_JOINTS},
+            {"footContactDefinition", EL_CONTACTS, MVNX_FOOT_CONTACTS}};
         if (!strcmp(name, "comment")) {
             el = EL_COMMENT;
-        } else if (!strcmp(name, "segments")) {
-            el = EL_SEGMENTS;
-            if (R->segments_seen)
-                rc = rd_fail(R, cur_line(R), "more than one <segments>");
-            R->segments_seen = 1;
-        } else if (!strcmp(name, "joints")) {
-            el = EL_JOINTS;
-            if (R->joints_seen)
-                rc = rd_fail(R, cur_line(R), "more than one <joints>");
-            R->joints_seen = 1;
         } else if (!strcmp(name, "frames")) {
             el = EL_FRAMES;
             rc = frames_start(R);
+        } else {
+            for (size_t i = 0; i < BF_LEN(lists); i++)
+                if (!strcmp(name, lists[i].name)) {
+                    el = lists[i].el;
+                    if (R->frames_seen)
+                        rc = rd_fail(R, cur_line(R), "<%s> after <frames>",
+                                     name);
+                    else if (R->list_seen[lists[i].ent])
+                        rc = rd_fail(R, cur_line(R), "more than one <%s>",
+                                     name);
+                    R->list_seen[lists[i].ent] = 1;
+                    if (lists[i].ent == MVNX_SEGMENTS)
+                        R->segments_seen = 1;
+                }
         }
         break;
+    }
     case EL_SEGMENTS:
         if (!strcmp(name, "segment")) {
             el = EL_SEGMENT;
-            rc = label_start(R, 0);
+            rc = label_start(R, MVNX_SEGMENTS, "segment");
+        }
+        break;
+    case EL_SEGMENT:
+        if (!strcmp(name, "points"))
+            el = EL_POINTS;
+        break;
+    case EL_POINTS:
+        if (!strcmp(name, "point")) {
+            el = EL_POINT;
+            free(R->point_label);
+            R->point_label = attr_dup(R, "label");
+        }
+        break;
+    case EL_POINT:
+        if (!strcmp(name, "pos_b") || !strcmp(name, "pos_s"))
+            el = EL_POINT_POS;
+        break;
+    case EL_SENSORS:
+        if (!strcmp(name, "sensor")) {
+            el = EL_SENSOR;
+            rc = label_start(R, MVNX_SENSORS, "sensor");
         }
         break;
     case EL_JOINTS:
         if (!strcmp(name, "joint")) {
             el = EL_JOINT;
-            rc = label_start(R, 1);
+            rc = label_start(R, MVNX_JOINTS, "joint");
+        }
+        break;
+    case EL_ERGOS:
+        if (!strcmp(name, "ergonomicJointAngle")) {
+            el = EL_ERGO;
+            rc = label_start(R, MVNX_ERGO_JOINTS, "ergonomicJointAngle");
+        }
+        break;
+    case EL_CONTACTS:
+        if (!strcmp(name, "contactDefinition")) {
+            el = EL_CONTACT;
+            rc = label_start(R, MVNX_FOOT_CONTACTS, "contactDefinition");
         }
         break;
     case EL_FRAMES:
@@ -789,20 +1238,26 @@ static int element_start(rd *R, int depth)
         }
         break;
     case EL_FRAME:
-        if (!strcmp(name, "orientation"))
-            el = EL_ORIENT;
-        else if (!strcmp(name, "position"))
-            el = EL_POS;
-        else if (!strcmp(name, "jointAngle") && R->normal && R->h->n_joints)
-            el = EL_JANGLE;
+        for (int f = 0; f < MVNX_NFIELD; f++)
+            if (!strcmp(name, fields[f].element)) {
+                field = f;
+                break;
+            }
+        if (field == MVNX_ORIENTATION || field == MVNX_POSITION ||
+            (field >= 0 && R->normal))
+            el = EL_FIELD;
+        else if (R->normal && !strcmp(name, "marker"))
+            el = EL_MARKER;
+        else if (R->normal)
+            note_ignored(R, name);
         break;
     default:
         break;
     }
     R->path_el[depth] = el;
-    if (el == EL_COMMENT || el == EL_ORIENT || el == EL_POS ||
-        el == EL_JANGLE)
-        collect(R, el, depth);
+    if (el == EL_COMMENT || el == EL_FIELD || el == EL_POINT_POS ||
+        el == EL_MARKER)
+        collect(R, el, depth, field);
     return rc;
 }
 
@@ -818,8 +1273,17 @@ static int element_end(rd *R, int depth)
             char **dst = depth == 1 ? &R->h->comment : &R->h->subject_comment;
             if (!*dst)
                 *dst = bf_strdup(R->text.p ? R->text.p : "");
-        } else {
-            rc = values_end(R, el);
+        } else if (el == EL_FIELD) {
+            rc = field_end(R, R->coll_field);
+        } else if (el == EL_POINT_POS) {
+            rc = point_end(R);
+        } else if (el == EL_MARKER) {
+            if (R->has_marker)
+                buf_add(&R->marker, "\n", 1, MVNX_MARKER_MAX);
+            R->has_marker = 1;
+            size_t room = MVNX_MARKER_MAX - R->marker.n;
+            buf_add(&R->marker, R->text.p ? R->text.p : "",
+                    R->text.n < room ? R->text.n : room, MVNX_MARKER_MAX);
         }
         R->coll_el = EL_OTHER;
     }
@@ -839,37 +1303,106 @@ static int element_end(rd *R, int depth)
     return rc;
 }
 
-static int text_node(rd *R, int depth)
+/* --- SAX2 callbacks ------------------------------------------------ */
+
+static void sx_start(void *ctx, const xmlChar *local, const xmlChar *prefix,
+                     const xmlChar *uri, int nns, const xmlChar **ns,
+                     int nattrs, int ndefaulted, const xmlChar **attrs)
 {
-    if (R->coll_el == EL_OTHER || depth != R->coll_depth + 1)
-        return 0;
-    const char *v = (const char *)xmlTextReaderConstValue(R->r);
-    if (!v)
-        return 0;
-    size_t n = strlen(v);
-    if (R->coll_el == EL_COMMENT) {
-        size_t room = COMMENT_MAX - R->text.n;
-        buf_add(&R->text, v, n < room ? n : room, COMMENT_MAX);
-        return 0;
-    }
-    /* node boundaries (a comment inside the text) separate values */
-    if (buf_add(&R->text, " ", 1, TEXT_MAX) || buf_add(&R->text, v, n, TEXT_MAX)) {
-        char d[96];
-        return rd_fail(R, R->frame_line, "%s: element text longer than %zu "
-                                         "bytes",
-                       frame_desc(R, R->normal, d, sizeof d), TEXT_MAX);
-    }
-    return 0;
+    rd *R = ctx;
+    (void)prefix, (void)uri, (void)nns, (void)ns, (void)ndefaulted;
+    if (R->rc)
+        return;
+    R->attrs = attrs;
+    R->nattrs = nattrs;
+    int rc = element_start(R, R->depth++, local ? (const char *)local : "");
+    R->attrs = NULL;
+    R->nattrs = 0;
+    stop(R, rc);
 }
 
-/* Report a libxml2 error (or an unexpected end) in a useful way.  In
- * libxml2's incremental mode a file cut short is reported as "Extra
- * content at the end of the document": with the root still open, say that
- * the file is truncated. */
+static void sx_end(void *ctx, const xmlChar *local, const xmlChar *prefix,
+                   const xmlChar *uri)
+{
+    rd *R = ctx;
+    (void)local, (void)prefix, (void)uri;
+    if (R->rc)
+        return;
+    stop(R, element_end(R, --R->depth));
+}
+
+/* Text directly inside the element being collected. */
+static void sx_chars(void *ctx, const xmlChar *ch, int len)
+{
+    rd *R = ctx;
+    if (R->rc || R->coll_el == EL_OTHER || R->depth != R->coll_depth + 1)
+        return;
+    size_t n = (size_t)len;
+    if (R->coll_el == EL_COMMENT || R->coll_el == EL_MARKER) {
+        size_t max = R->coll_el == EL_COMMENT ? COMMENT_MAX : MVNX_MARKER_MAX;
+        size_t room = max - R->text.n;
+        buf_add(&R->text, (const char *)ch, n < room ? n : room, max);
+        return;
+    }
+    if (buf_add(&R->text, (const char *)ch, n, TEXT_MAX)) {
+        char d[96];
+        stop(R, rd_fail(R, R->frame_line, "%s: element text longer than %zu "
+                                          "bytes",
+                        frame_desc(R, R->normal, d, sizeof d), TEXT_MAX));
+    }
+}
+
+/* A comment inside a number list separates values (as a node boundary). */
+static void sx_comment(void *ctx, const xmlChar *value)
+{
+    rd *R = ctx;
+    (void)value;
+    if (R->coll_el != EL_OTHER && R->coll_el != EL_COMMENT &&
+        R->depth == R->coll_depth + 1)
+        sx_chars(ctx, (const xmlChar *)" ", 1);
+}
+
+static void sx_doctype(void *ctx, const xmlChar *name, const xmlChar *eid,
+                       const xmlChar *sid)
+{
+    rd *R = ctx;
+    (void)name, (void)eid, (void)sid;
+    stop(R, rd_fail(R, cur_line(R),
+                    "the file has a DOCTYPE: MVN never writes one, and DTDs "
+                    "and entities are refused (not an MVN export)"));
+}
+
+static void sx_reference(void *ctx, const xmlChar *name)
+{
+    rd *R = ctx;
+    (void)name;
+    stop(R, rd_fail(R, cur_line(R), "entity references are refused"));
+}
+
+static void sx_error(void *ctx, xmlErrorPtr err)
+{
+    rd *R = ctx;
+    if (!err || R->xml_err || err->level < XML_ERR_ERROR)
+        return;
+    R->xml_err = 1;
+    R->err_in_final = R->final_chunk;
+    R->xml_line = err->line;
+    snprintf(R->xml_msg, sizeof R->xml_msg, "%s",
+             err->message ? err->message : "error");
+    size_t n = strlen(R->xml_msg);
+    for (size_t i = 0; i < n; i++)
+        if (R->xml_msg[i] == '\n' || R->xml_msg[i] == '\r')
+            R->xml_msg[i] = ' ';
+    while (n && (R->xml_msg[n - 1] == '\n' || R->xml_msg[n - 1] == ' '))
+        R->xml_msg[--n] = '\0';
+}
+
+/* Report a libxml2 error in a useful way: an error at the end of the
+ * input with the root still open is a truncated file. */
 static int xml_fail(rd *R)
 {
     char where[160] = "";
-    const char *msg = R->xml_err ? R->xml_msg : "read error";
+    const char *msg = R->xml_err ? R->xml_msg : "parse error";
     if (R->h->n_frames)
         snprintf(where, sizeof where, " (last complete motion frame: index "
                                       "%lld)",
@@ -878,20 +1411,84 @@ static int xml_fail(rd *R)
         return rd_fail(R, R->xml_line, "no XML root element: not an MVNX "
                                        "file (%s)",
                        msg);
-    if (!R->root_closed && strstr(msg, "Extra content at the end")) {
-        /* the reader reports the end of a frame only once it has seen
-         * what follows, so a cut just after </frame> looks like a cut
-         * inside that frame: name it as "at" */
+    if (!R->root_closed && R->err_in_final) {
         char at[128] = "";
         if (R->in_frame && R->normal && R->has_index)
-            snprintf(at, sizeof at, ", at motion frame index %lld",
-                     R->index);
-        return rd_fail(R, xmlTextReaderGetParserLineNumber(R->r),
-                       "the file ends before </mvnx>: truncated%s%s", at,
-                       where);
+            snprintf(at, sizeof at, ", at motion frame index %lld", R->index);
+        return rd_fail(R, R->xml_line, "the file ends before </mvnx>: "
+                                       "truncated%s%s",
+                       at, where);
     }
     return rd_fail(R, R->xml_line, "not well-formed XML%s%s: %s",
                    R->root_closed ? "" : " (or truncated)", where, msg);
+}
+
+/* Feed the open file to the parser, block by block. */
+static int parse_fd(rd *R, int fd)
+{
+    xmlSAXHandler sax;
+    memset(&sax, 0, sizeof sax);
+    sax.initialized = XML_SAX2_MAGIC;
+    sax.startElementNs = sx_start;
+    sax.endElementNs = sx_end;
+    sax.characters = sx_chars;
+    sax.ignorableWhitespace = sx_chars;
+    sax.comment = sx_comment;
+    sax.internalSubset = sx_doctype;
+    sax.reference = sx_reference;
+    sax.serror = sx_error;
+    char *blk = bf_malloc(READ_BLOCK);
+    int rc = 0;
+    ssize_t k;
+    do
+        k = read(fd, blk, READ_BLOCK);
+    while (k < 0 && errno == EINTR);
+    if (k < 0) {
+        rc = bf_fail(R->e, BF_EX_IOERR, "%s: read error: %s", R->path,
+                     strerror(errno));
+        goto done;
+    }
+    /* the first bytes tell the parser the encoding */
+    int first = k < 4 ? (int)k : 4;
+    R->px = xmlCreatePushParserCtxt(&sax, R, blk, first, R->path);
+    if (!R->px) {
+        rc = bf_fail(R->e, BF_EX_SOFTWARE, "%s: cannot create an XML parser",
+                     R->path);
+        goto done;
+    }
+    /* No DTD loading, no entity substitution, no network; default size
+     * limits (no XML_PARSE_HUGE: an MVNX text node is a few KB). */
+    xmlCtxtUseOptions(R->px, XML_PARSE_NONET | XML_PARSE_NOCDATA);
+    const char *p = blk + first;
+    size_t n = (size_t)k - (size_t)first;
+    for (;;) {
+        if (n && xmlParseChunk(R->px, p, (int)n, 0) != 0)
+            break;
+        if (R->rc || R->xml_err)
+            break;
+        do
+            k = read(fd, blk, READ_BLOCK);
+        while (k < 0 && errno == EINTR);
+        if (k < 0) {
+            rc = bf_fail(R->e, BF_EX_IOERR, "%s: read error: %s", R->path,
+                         strerror(errno));
+            goto done;
+        }
+        if (k == 0) {
+            R->final_chunk = 1;
+            xmlParseChunk(R->px, NULL, 0, 1);
+            break;
+        }
+        p = blk;
+        n = (size_t)k;
+    }
+    if (R->rc)
+        rc = R->rc;
+    else if (R->xml_err || !R->px->wellFormed)
+        rc = xml_fail(R);
+done:
+    free(blk);
+    return rc;
 }
 
 int mvnx_read(const char *path, const mvnx_opts *opts, mvnx_header *h,
@@ -901,14 +1498,11 @@ int mvnx_read(const char *path, const mvnx_opts *opts, mvnx_header *h,
     int fd = -1, rc = 0;
     rd_init(&R, path, opts, h, cb, ctx, e);
     h->format = "mvnx";
-    if ((rc = bf_open_regular(path, "recording", &fd, e)) != 0)
+    rc = bf_open_regular(path, "recording", &fd, e);
+    if (rc)
         goto done;
     struct stat st;
-    if (fstat(fd, &st) != 0) {
-        rc = bf_fail(e, BF_EX_IOERR, "%s: %s", path, strerror(errno));
-        goto done;
-    }
-    if (st.st_size == 0) {
+    if (fstat(fd, &st) == 0 && st.st_size == 0) {
         rc = rd_fail(&R, 0, "the file is empty (0 bytes): not an MVNX file");
         goto done;
     }
@@ -917,61 +1511,9 @@ int mvnx_read(const char *path, const mvnx_opts *opts, mvnx_header *h,
         rc = bf_fail(e, BF_EX_SOFTWARE, "cannot create the C locale");
         goto done;
     }
-    R.q = bf_malloc(MVNX_MAX_SEG * 4 * sizeof(double));
-    R.p = bf_malloc(MVNX_MAX_SEG * 3 * sizeof(double));
-    R.ja = bf_malloc(MVNX_MAX_JOINT * 3 * sizeof(double));
-    /* No DTD loading, no entity substitution, no network; default size
-     * limits (no XML_PARSE_HUGE: an MVNX text node is a few KB). */
-    R.r = xmlReaderForFd(fd, path, NULL,
-                         XML_PARSE_NONET | XML_PARSE_BIG_LINES |
-                             XML_PARSE_NOCDATA);
-    if (!R.r) {
-        rc = bf_fail(e, BF_EX_SOFTWARE, "%s: cannot create an XML reader",
-                     path);
+    rc = parse_fd(&R, fd);
+    if (rc)
         goto done;
-    }
-    xmlTextReaderSetErrorHandler(R.r, xml_error, &R);
-    int ret;
-    while ((ret = xmlTextReaderRead(R.r)) == 1 && !R.xml_err) {
-        int type = xmlTextReaderNodeType(R.r);
-        int depth = xmlTextReaderDepth(R.r);
-        if (depth < 0) {
-            ret = -1;
-            break;
-        }
-        switch (type) {
-        case XML_READER_TYPE_DOCUMENT_TYPE:
-            rc = rd_fail(&R, cur_line(&R),
-                         "the file has a DOCTYPE: MVN never writes one, and "
-                         "DTDs and entities are refused (not an MVN export)");
-            break;
-        case XML_READER_TYPE_ENTITY_REFERENCE:
-        case XML_READER_TYPE_ENTITY:
-            rc = rd_fail(&R, cur_line(&R), "entity references are refused");
-            break;
-        case XML_READER_TYPE_ELEMENT:
-            rc = element_start(&R, depth);
-            if (!rc && xmlTextReaderIsEmptyElement(R.r))
-                rc = element_end(&R, depth);
-            break;
-        case XML_READER_TYPE_END_ELEMENT:
-            rc = element_end(&R, depth);
-            break;
-        case XML_READER_TYPE_TEXT:
-        case XML_READER_TYPE_CDATA:
-        case XML_READER_TYPE_SIGNIFICANT_WHITESPACE:
-            rc = text_node(&R, depth);
-            break;
-        default:
-            break;
-        }
-        if (rc)
-            goto done;
-    }
-    if (ret != 0 || R.xml_err) {
-        rc = xml_fail(&R);
-        goto done;
-    }
     if (!R.root_seen) {
         rc = rd_fail(&R, 0, "no <mvnx> root element: not an MVNX file");
         goto done;
@@ -981,9 +1523,11 @@ int mvnx_read(const char *path, const mvnx_opts *opts, mvnx_header *h,
         goto done;
     }
     rc = finish(&R);
+    if (rc == 0 && R.ignored[0])
+        h->ignored_elements = bf_strdup(R.ignored);
 done:
-    if (R.r)
-        xmlFreeTextReader(R.r);
+    if (R.px)
+        xmlFreeParserCtxt(R.px);
     if (fd >= 0)
         close(fd);
     rd_free(&R);
@@ -1140,13 +1684,34 @@ static int csv_header(rd *R, char *line, char *sep)
     return 0;
 }
 
-static int csv_number(rd *R, char *s, double *out)
+/* One number of a CSV cell into value slot i of F (decimal comma
+ * optional); 0 or -1. */
+static int csv_value(rd *R, char *s, fld_t *F, int i, int *packable,
+                     int *kmin, int *kmax)
 {
     if (R->o.csv_decimal_comma)
         for (char *p = s; *p; p++)
             if (*p == ',')
                 *p = '.';
-    return parse_double(s, R->c, out);
+    while (is_ws(*s))
+        s++;
+    const char *end;
+    long long m;
+    int k, plain;
+    if (!*s || !parse_token(s, R->c, &F->v[i], &m, &k, &plain, &end))
+        return -1;
+    while (is_ws(*end))
+        end++;
+    if (*end)
+        return -1;
+    F->m[i] = m;
+    F->k[i] = (signed char)k;
+    *packable &= plain;
+    if (k < *kmin)
+        *kmin = k;
+    if (k > *kmax)
+        *kmax = k;
+    return 0;
 }
 
 static int csv_row(rd *R, char *line, char sep, long lineno)
@@ -1157,21 +1722,33 @@ static int csv_row(rd *R, char *line, char sep, long lineno)
         return rd_fail(R, lineno, "%zu columns, expected %d like the header",
                        n, CSV_NCOL);
     double fr;
-    if (csv_number(R, fld[0], &fr) != 0 || !isfinite(fr) || fr != floor(fr) ||
-        fabs(fr) > 9007199254740992.0)
+    if (R->o.csv_decimal_comma)
+        for (char *p = fld[0]; *p; p++)
+            if (*p == ',')
+                *p = '.';
+    if (parse_double(fld[0], R->c, &fr) != 0 || !isfinite(fr) ||
+        fr != floor(fr) || fabs(fr) > 9007199254740992.0)
         return rd_fail(R, lineno, "Frame '%s' is not a frame number",
                        excerpt(fld[0], x, sizeof x));
     R->index = (long long)fr;
     R->has_index = 1;
+    fld_t *F = &R->f[MVNX_ORIENTATION];
+    int packable = 1, kmin = 99, kmax = 0;
     for (int k = 0; k < 4 * SK_NXSENS; k++)
-        if (csv_number(R, fld[1 + k], &R->q[k]) != 0)
+        if (csv_value(R, fld[1 + k], F, k, &packable, &kmin, &kmax) != 0)
             return rd_fail(R, lineno, "frame %lld: column '%s q%d' holds '%s', "
                                       "not a number",
                            R->index, excel_names[k / 4], k % 4,
                            excerpt(fld[1 + k], x, sizeof x));
-    if (check_values(R, 1, lineno, R->q, NULL, NULL))
+    pack_values(F, 4 * SK_NXSENS, packable, kmin, kmax);
+    F->seen = 1;
+    if (check_values(R, 1, lineno))
         return R->e->code;
-    mvnx_frame f = {R->index, 0, 0, 0, 0, R->q, NULL, NULL, lineno};
+    mvnx_frame f;
+    memset(&f, 0, sizeof f);
+    f.index = R->index;
+    f.orientation = F->v;
+    f.line = lineno;
     return deliver(R, &f);
 }
 
@@ -1200,7 +1777,6 @@ int mvnx_read_csv(const char *path, double rate_hz, const mvnx_opts *opts,
         rc = bf_fail(e, BF_EX_SOFTWARE, "cannot create the C locale");
         goto done;
     }
-    R.q = bf_malloc(MVNX_MAX_SEG * 4 * sizeof(double));
     if ((rc = bf_fopen_regular(path, "recording", &f, e)) != 0)
         goto done;
     long lineno = 0;
@@ -1277,6 +1853,17 @@ void mvnx_header_free(mvnx_header *h)
         free(h->segment_labels[i]);
     for (int i = 0; i < h->n_joints; i++)
         free(h->joint_labels[i]);
+    for (int i = 0; i < MVNX_MAX_LIST; i++) {
+        free(h->sensor_labels[i]);
+        free(h->ergo_labels[i]);
+        free(h->contact_labels[i]);
+    }
+    for (int i = 0; i < h->n_points; i++)
+        free(h->point_labels[i]);
+    free(h->point_labels);
+    free(h->point_segment);
+    free(h->point_pos);
+    free(h->ignored_elements);
     for (int i = 0; i < h->n_calib; i++) {
         free(h->calib[i].orientation);
         free(h->calib[i].position);

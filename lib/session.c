@@ -18,6 +18,8 @@
 #include <hdf5_hl.h>
 #include <xxhash.h>
 
+#include "zpool.h"
+
 #define CHUNK_MIN_BYTES (64u << 10)   /* smaller datasets are contiguous */
 #define CHUNK_BYTES (256u << 10)      /* target size of one chunk */
 #define DEFLATE_LEVEL 4
@@ -36,7 +38,13 @@ struct ss_file {
     int creating;     /* no session existed at ss_begin */
     int committed;
     mode_t mode;      /* permissions for the new file */
+    zp_pool *zp;      /* chunk compression (created on first use) */
+    struct ss_stream *streams; /* open streamed datasets */
+    int write_rc;     /* first error of a chunk write, 0 if none */
 };
+
+static void streams_drop(ss_file *s);
+static int streams_open(ss_file *s, bf_err *e);
 
 /* ---------------------------------------------------------------------- */
 /* HDF5 error reports                                                       */
@@ -96,9 +104,13 @@ static hid_t make_fapl(void)
     hid_t p = H5Pcreate(H5P_FILE_ACCESS);
     if (p < 0)
         return p;
-    /* v1.8 format: readable by every HDF5 >= 1.8 (MATLAB, h5py, HDFView),
-     * and no timestamps in object headers. */
-    H5Pset_libver_bounds(p, H5F_LIBVER_V18, H5F_LIBVER_V18);
+    /* v1.10 format: compact chunk indexes (extensible / fixed arrays: a
+     * few hundred bytes per dataset, not a 2 KiB B-tree node) and
+     * persistent free-space tracking (make_fcpl).  Readable by HDF5 >=
+     * 1.10 (h5py, MATLAB R2021b+, HDFView 3); h5format_convert or
+     * h5repack make a copy for older readers.  No timestamps in object
+     * headers. */
+    H5Pset_libver_bounds(p, H5F_LIBVER_V110, H5F_LIBVER_V110);
     /* We hold our own flock(2) on the file; HDF5's would conflict. */
     H5Pset_file_locking(p, 0, 1);
     /* H5Fclose fails (instead of silently deferring) if objects are open. */
@@ -111,6 +123,18 @@ static hid_t make_gcpl(hid_t cls)
     hid_t p = H5Pcreate(cls);
     if (p >= 0)
         H5Pset_obj_track_times(p, 0);
+    return p;
+}
+
+/* File creation properties: persistent free-space tracking, so that the
+ * space of a group deleted in an in-place commit is reused by later
+ * writes, in this session and the next (the file does not grow with
+ * reruns). */
+static hid_t make_fcpl(void)
+{
+    hid_t p = make_gcpl(H5P_FILE_CREATE);
+    if (p >= 0)
+        H5Pset_file_space_strategy(p, H5F_FSPACE_STRATEGY_FSM_AGGR, 1, 1);
     return p;
 }
 
@@ -916,7 +940,7 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
     rc = make_temp(s, &st, e);
     if (rc)
         goto done;
-    fcpl = make_gcpl(H5P_FILE_CREATE);
+    fcpl = make_fcpl();
     fapl = make_fapl();
     s->new_fid = H5Fcreate(s->tmp_path, H5F_ACC_TRUNC, fcpl, fapl);
     if (s->new_fid < 0) {
@@ -1012,6 +1036,9 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
     if (!s->stage || s->committed || s->new_fid < 0)
         return bf_fail(e, BF_EX_SOFTWARE, "%s: no open transaction to commit",
                        s->path);
+    if (s->streams)
+        return streams_open(s, e);
+    streams_drop(s); /* the compression threads are no longer needed */
     rc = write_history(s, command_line, e);
     if (rc)
         return rc;
@@ -1055,6 +1082,7 @@ void ss_close(ss_file *s)
 {
     if (!s)
         return;
+    streams_drop(s);
     if (s->new_fid >= 0 && H5Fclose(s->new_fid) < 0)
         H5Eclear2(H5E_DEFAULT);
     if (s->tmp_path)
@@ -1146,6 +1174,32 @@ static H5T_class_t dset_class(hid_t did)
     return c;
 }
 
+/* Decimals of a packed (fixed-point) integer dataset, or -1. */
+static int packed_decimals(hid_t did)
+{
+    long long k = -1;
+    if (dset_class(did) != H5T_INTEGER || !attr_int(did, "decimals", &k) ||
+        k < 0 || k > 22)
+        return -1;
+    return (int)k;
+}
+
+/* Physical values of a packed dataset read as doubles: m / 10^decimals,
+ * one correctly rounded division of two exact doubles (|m| < 2^53), so
+ * the value is the double nearest the decimal number m * 10^-decimals,
+ * the one strtod gives for the printed text. */
+static void unpack(hid_t did, double *v, size_t n)
+{
+    int k = packed_decimals(did);
+    if (k <= 0)
+        return;
+    double p = 1;
+    for (int i = 0; i < k; i++)
+        p *= 10;
+    for (size_t i = 0; i < n; i++)
+        v[i] /= p;
+}
+
 int ss_read(ss_file *s, const char *dset, int *rank, size_t dims[3],
             double **data, bf_err *e)
 {
@@ -1170,6 +1224,7 @@ int ss_read(ss_file *s, const char *dset, int *rank, size_t dims[3],
             free(buf);
             rc = h5_fail(s, e, BF_EX_IOERR, dset, "cannot read");
         } else {
+            unpack(did, buf, n);
             *rank = r;
             for (int i = 0; i < 3; i++)
                 dims[i] = (size_t)hd[i];
@@ -1535,27 +1590,21 @@ static int make_groups(ss_file *s, const char *obj, int self, bf_err *e)
     return rc;
 }
 
-/* Dataset creation properties: no timestamps, no fill; above
- * CHUNK_MIN_BYTES chunked (leading dimension split first, so whole rows
- * stay together) with shuffle + deflate.  Depends on the shape only. */
-static hid_t make_dcpl(int rank, const hsize_t *dims, hid_t ft, int compress)
+/* Chunk shape of a compressed dataset: the leading dimensions split first
+ * (chunk 1), then one dimension cut to fit CHUNK_BYTES, the rest whole, so
+ * whole rows stay together and every chunk is one contiguous run of the
+ * row-major data.  Returns 0 when the dataset is too small to chunk
+ * (<= CHUNK_MIN_BYTES: stored contiguous, uncompressed). */
+static int chunk_shape(int rank, const hsize_t *dims, size_t elsize,
+                       hsize_t chunk[3])
 {
-    hid_t p = H5Pcreate(H5P_DATASET_CREATE);
-    size_t elsize = H5Tget_size(ft);
-    if (p < 0)
-        return p;
-    H5Pset_obj_track_times(p, 0);
-    if (H5Tis_variable_str(ft) <= 0) /* HDF5 needs fills for VL data */
-        H5Pset_fill_time(p, H5D_FILL_TIME_NEVER);
     size_t total = elsize;
     for (int i = 0; i < rank; i++)
         total *= (size_t)dims[i];
-    if (!compress || rank < 1 || total <= CHUNK_MIN_BYTES)
-        return p;
-    hsize_t chunk[3];
+    if (rank < 1 || rank > 3 || total <= CHUNK_MIN_BYTES)
+        return 0;
     size_t budget = CHUNK_BYTES / elsize;
-    int d = 0;
-    for (; d < rank; d++) {
+    for (int d = 0; d < rank; d++) {
         size_t rest = 1;
         for (int j = d + 1; j < rank; j++)
             rest *= (size_t)dims[j];
@@ -1566,17 +1615,39 @@ static hid_t make_dcpl(int rank, const hsize_t *dims, hid_t ft, int compress)
                 chunk[d] = 1;
             for (int j = d + 1; j < rank; j++)
                 chunk[j] = dims[j];
-            break;
+            return 1;
         }
         chunk[d] = 1;
     }
+    return 1; /* rank 1 with one element past the budget: cannot happen */
+}
+
+/* Dataset creation properties: no timestamps, no fill; with `chunk`
+ * (rank dims) chunked with HDF5's shuffle + deflate filters (the chunks
+ * themselves are compressed by zpool and stored with direct chunk
+ * writes).  maxdims NULL = fixed size. */
+static hid_t make_dcpl(int rank, const hsize_t *chunk, hid_t ft)
+{
+    hid_t p = H5Pcreate(H5P_DATASET_CREATE);
+    if (p < 0)
+        return p;
+    H5Pset_obj_track_times(p, 0);
+    if (H5Tis_variable_str(ft) <= 0) /* HDF5 needs fills for VL data */
+        H5Pset_fill_time(p, H5D_FILL_TIME_NEVER);
+    if (!chunk)
+        return p;
     H5Pset_chunk(p, rank, chunk);
     H5Pset_shuffle(p);
     H5Pset_deflate(p, DEFLATE_LEVEL);
     return p;
 }
 
-/* Create dataset `dset` of the new file and write `buf` (memory type mt). */
+static int write_chunks(ss_file *s, hid_t did, const char *dset, int rank,
+                        const hsize_t *dims, const hsize_t *chunk,
+                        size_t elsize, const void *buf, bf_err *e);
+
+/* Create dataset `dset` of the new file and write `buf` (memory type mt,
+ * the same size as ft). */
 static int write_dset(ss_file *s, const char *dset, hid_t ft, hid_t mt,
                       int rank, const hsize_t *dims, const void *buf,
                       int compress, const char *units, bf_err *e)
@@ -1584,6 +1655,7 @@ static int write_dset(ss_file *s, const char *dset, hid_t ft, hid_t mt,
     int rc = check_write(s, dset, 0, e);
     hid_t sp = H5I_INVALID_HID, dcpl = H5I_INVALID_HID, d = H5I_INVALID_HID;
     size_t total = 1;
+    hsize_t chunk[3];
     if (rc)
         return rc;
     for (int i = 0; i < rank; i++)
@@ -1597,16 +1669,21 @@ static int write_dset(ss_file *s, const char *dset, hid_t ft, hid_t mt,
     rc = make_groups(s, dset, 0, e);
     if (rc)
         return rc;
+    int chunked = compress && H5Tis_variable_str(ft) <= 0 &&
+                  chunk_shape(rank, dims, H5Tget_size(ft), chunk);
     sp = H5Screate_simple(rank, dims, NULL);
-    dcpl = make_dcpl(rank, dims, ft, compress);
+    dcpl = make_dcpl(rank, chunked ? chunk : NULL, ft);
     if (sp >= 0 && dcpl >= 0)
         d = H5Dcreate2(s->new_fid, dset, ft, sp, H5P_DEFAULT, dcpl,
                        H5P_DEFAULT);
     if (d < 0)
         rc = h5_fail(s, e, BF_EX_IOERR, dset, "cannot create dataset");
+    else if (chunked && H5Tequal(mt, ft) > 0) /* bytes as stored */
+        rc = write_chunks(s, d, dset, rank, dims, chunk, H5Tget_size(ft), buf,
+                          e);
     else if (total && H5Dwrite(d, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
         rc = h5_fail(s, e, BF_EX_IOERR, dset, "cannot write");
-    else if (units && put_attr_str(d, "units", units) < 0)
+    if (!rc && units && put_attr_str(d, "units", units) < 0)
         rc = h5_fail(s, e, BF_EX_IOERR, dset, "cannot write units");
     close_id(&d, H5Dclose);
     close_id(&dcpl, H5Pclose);
@@ -1829,6 +1906,8 @@ int ss_hash_dataset(ss_file *s, const char *dset, uint64_t *h, bf_err *e)
     XXH3_64bits_reset(st);
     hash_u64(st, (uint64_t)c);
     hash_u64(st, (uint64_t)rank);
+    if (packed_decimals(did) >= 0) /* the same integers mean other values */
+        hash_u64(st, 0x706b6400u + (uint64_t)packed_decimals(did));
     size_t total = 1, row = 1;
     for (int i = 0; i < rank; i++) {
         hash_u64(st, dims[i]);
@@ -1999,4 +2078,379 @@ int ss_provenance(ss_file *s, const ss_prov *p, bf_err *e)
     close_id(&g, H5Oclose);
     free(in);
     return rc;
+}
+
+/* ---------------------------------------------------------------------- */
+/* compressed chunks: zpool workers, direct chunk writes, streams           */
+
+#define ZP_LEVEL 1          /* libdeflate level (measured: tests/bench) */
+#define ZP_MAX_WORKERS 4
+#define ZP_MAX_IN_FLIGHT(s) (2 * (size_t)zp_workers_of(s) + 4)
+#define SKIP_DEFLATE (1u << 1) /* filter mask: pipeline = shuffle, deflate */
+
+/* Where a chunk goes: a dataset and its chunk grid. */
+typedef struct chunk_target {
+    hid_t did;
+    int rank;
+    hsize_t dims[3];   /* dataset shape (dims[0] grows for a stream) */
+    hsize_t chunk[3];
+    hsize_t extent0;   /* current length of dimension 0 in the file */
+    const char *name;  /* for messages */
+    int stream;        /* 1: an extendible stream */
+    const size_t *rows; /* a stream's rows appended so far */
+} chunk_target;
+
+struct ss_stream {
+    ss_file *s;
+    struct ss_stream *next;    /* the session's list of open streams */
+    char *name;
+    chunk_target tg;
+    size_t elsize, row_bytes;  /* bytes of one element / one row */
+    size_t chunk_rows;
+    unsigned char *buf;        /* the chunk being filled */
+    size_t buf_rows;
+    size_t rows;               /* rows appended */
+    size_t chunks;             /* chunks submitted */
+};
+
+static int zp_workers_of(ss_file *s)
+{
+    (void)s;
+    return zp_default_workers(ZP_MAX_WORKERS);
+}
+
+static zp_pool *pool_of(ss_file *s)
+{
+    if (!s->zp)
+        s->zp = zp_new(zp_workers_of(s), ZP_LEVEL);
+    return s->zp;
+}
+
+/* Offset (in elements, per dimension) of chunk `index` of t, counting
+ * chunks in row-major order of the chunk grid. */
+static void chunk_offset(const chunk_target *t, size_t index, hsize_t *off)
+{
+    for (int d = t->rank - 1; d >= 0; d--) {
+        hsize_t per = t->stream && d == 0
+                          ? (hsize_t)-1
+                          : (t->dims[d] + t->chunk[d] - 1) / t->chunk[d];
+        hsize_t k = d == 0 ? (hsize_t)index : (hsize_t)index % per;
+        off[d] = k * t->chunk[d];
+        if (d > 0)
+            index /= (size_t)per;
+    }
+}
+
+/* Store one finished job (unless a write failed before: then drop it). */
+static void put_chunk(ss_file *s, zp_job *j)
+{
+    chunk_target *t = j->tag;
+    hsize_t off[3] = {0, 0, 0};
+    if (s->write_rc == 0) {
+        chunk_offset(t, j->index, off);
+        if (t->stream) {
+            hsize_t need = off[0] + t->chunk[0];
+            if (need > *t->rows)
+                need = *t->rows;
+            if (need > t->extent0) {
+                hsize_t ext[3] = {need, t->dims[1], t->dims[2]};
+                if (H5Dset_extent(t->did, ext) < 0)
+                    s->write_rc = -1;
+                else
+                    t->extent0 = need;
+            }
+        }
+        if (s->write_rc == 0 &&
+            H5Dwrite_chunk(t->did, H5P_DEFAULT,
+                           j->deflated ? 0u : SKIP_DEFLATE, off, j->out_n,
+                           j->out) < 0)
+            s->write_rc = -1; /* pump() makes the message */
+    }
+    zp_job_free(j);
+}
+
+/* Write the finished jobs at the head of the queue; with `limit`, wait
+ * (helping to compress) until at most `limit` jobs are in flight. */
+static int pump(ss_file *s, size_t limit, const char *dset, bf_err *e)
+{
+    zp_job *j;
+    while ((j = zp_next(s->zp, zp_in_flight(s->zp) > limit)) != NULL)
+        put_chunk(s, j);
+    if (s->write_rc)
+        return h5_fail(s, e, BF_EX_IOERR, dset, "cannot write");
+    return 0;
+}
+
+/* Queue one chunk (raw: chunk bytes, malloc'd; ownership passes). */
+static int submit_chunk(ss_file *s, chunk_target *t, size_t index,
+                        unsigned char *raw, size_t n, size_t elsize,
+                        bf_err *e)
+{
+    zp_job *j = bf_calloc(1, sizeof *j);
+    j->raw = raw;
+    j->raw_n = n;
+    j->elsize = elsize;
+    j->tag = t;
+    j->index = index;
+    zp_submit(pool_of(s), j);
+    return pump(s, ZP_MAX_IN_FLIGHT(s), t->name, e);
+}
+
+/* Compress and store every chunk of a fixed-size dataset (make_dcpl's
+ * shape: each chunk is one contiguous run of buf; an edge chunk is padded
+ * with zeros to the full chunk size, as HDF5 stores it). */
+static int write_chunks(ss_file *s, hid_t did, const char *dset, int rank,
+                        const hsize_t *dims, const hsize_t *chunk,
+                        size_t elsize, const void *buf, bf_err *e)
+{
+    chunk_target t = {did, rank, {1, 1, 1}, {1, 1, 1}, 0, dset, 0, NULL};
+    size_t nchunks = 1, chunk_n = elsize;
+    int rc = 0;
+    for (int d = 0; d < rank; d++) {
+        t.dims[d] = dims[d];
+        t.chunk[d] = chunk[d];
+        nchunks *= (size_t)((dims[d] + chunk[d] - 1) / chunk[d]);
+        chunk_n *= (size_t)chunk[d];
+    }
+    int d_cut = 0;
+    for (int d = 0; d < rank; d++)
+        if (t.chunk[d] != t.dims[d])
+            d_cut = d;
+    s->write_rc = 0;
+    for (size_t k = 0; k < nchunks && rc == 0; k++) {
+        hsize_t off[3] = {0, 0, 0};
+        chunk_offset(&t, k, off);
+        /* the chunk's elements: one run of the row-major data, along the
+         * last dimension the chunk cuts (d_cut) and whole after it */
+        size_t start = 0, stride = 1, count = 0;
+        for (int d = rank - 1; d >= 0; d--) {
+            start += (size_t)off[d] * stride;
+            if (d == d_cut) {
+                hsize_t left = t.dims[d] - off[d];
+                count = (size_t)(left < t.chunk[d] ? left : t.chunk[d]) *
+                        stride;
+            }
+            stride *= (size_t)t.dims[d];
+        }
+        unsigned char *raw = bf_malloc(chunk_n);
+        size_t bytes = count * elsize;
+        if (bytes > chunk_n)
+            bytes = chunk_n;
+        memcpy(raw, (const unsigned char *)buf + start * elsize, bytes);
+        memset(raw + bytes, 0, chunk_n - bytes);
+        rc = submit_chunk(s, &t, k, raw, chunk_n, elsize, e);
+    }
+    if (rc == 0)
+        rc = pump(s, 0, dset, e);
+    else /* t goes out of scope: no job may refer to it */
+        while (zp_in_flight(s->zp))
+            zp_job_free(zp_next(s->zp, 1));
+    return rc;
+}
+
+/* --- streams ----------------------------------------------------------- */
+
+static hid_t stream_ftype(ss_type type, size_t *elsize)
+{
+    switch (type) {
+    case SS_F64: *elsize = 8; return H5T_IEEE_F64LE;
+    case SS_I32: *elsize = 4; return H5T_STD_I32LE;
+    case SS_I64: *elsize = 8; return H5T_STD_I64LE;
+    case SS_U8: *elsize = 1; return H5T_STD_U8LE;
+    }
+    *elsize = 0;
+    return H5I_INVALID_HID;
+}
+
+/* Attributes of a packed (fixed-point) dataset: decimals and the CF
+ * scale_factor 10^-decimals. */
+static herr_t put_packed_attrs(hid_t d, int decimals)
+{
+    double sf = 1;
+    for (int i = 0; i < decimals; i++)
+        sf /= 10;
+    if (put_attr_num(d, "decimals", H5T_STD_I32LE, H5T_NATIVE_INT,
+                     &decimals) < 0 ||
+        put_attr_num(d, "scale_factor", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                     &sf) < 0)
+        return -1;
+    return 0;
+}
+
+static void stream_free(ss_stream *st)
+{
+    ss_file *s = st->s;
+    for (ss_stream **p = &s->streams; *p; p = &(*p)->next)
+        if (*p == st) {
+            *p = st->next;
+            break;
+        }
+    close_id(&st->tg.did, H5Dclose);
+    free(st->buf);
+    free(st->name);
+    free(st);
+}
+
+static void streams_drop(ss_file *s)
+{
+    zp_free(s->zp); /* drops the chunks in flight */
+    s->zp = NULL;
+    while (s->streams)
+        stream_free(s->streams);
+}
+
+static int streams_open(ss_file *s, bf_err *e)
+{
+    return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: streamed dataset not ended "
+                   "before the commit", s->path, s->streams->name);
+}
+
+int ss_stream_begin(ss_file *s, const char *dset, ss_type type, int row_rank,
+                    const size_t row_dims[], int decimals, const char *units,
+                    ss_stream **out, bf_err *e)
+{
+    size_t elsize;
+    hid_t ft = stream_ftype(type, &elsize);
+    hid_t sp = H5I_INVALID_HID, dcpl = H5I_INVALID_HID;
+    int rc = check_write(s, dset, 0, e);
+    *out = NULL;
+    if (rc)
+        return rc;
+    if (ft < 0 || row_rank < 0 || row_rank > 2 ||
+        (decimals >= 0 && (type == SS_F64 || decimals > 22)))
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: invalid stream (type %d, "
+                       "row rank %d, decimals %d)", s->path, dset, (int)type,
+                       row_rank, decimals);
+    if (!units || !*units)
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: numeric datasets need "
+                       "units (\"1\" if none)", s->path, dset);
+    if (path_exists(s->new_fid, dset))
+        return bf_fail(e, BF_EX_SOFTWARE,
+                       "%s: %s: already written in this transaction", s->path,
+                       dset);
+    if ((rc = make_groups(s, dset, 0, e)))
+        return rc;
+    ss_stream *st = bf_calloc(1, sizeof *st);
+    st->s = s;
+    st->name = bf_strdup(dset);
+    st->elsize = elsize;
+    st->row_bytes = elsize;
+    st->tg.rank = 1 + row_rank;
+    st->tg.dims[0] = st->tg.dims[1] = st->tg.dims[2] = 1;
+    st->tg.dims[0] = 0;
+    for (int i = 0; i < row_rank; i++) {
+        st->tg.dims[1 + i] = row_dims[i];
+        st->row_bytes *= row_dims[i];
+    }
+    if (st->row_bytes == 0) {
+        free(st->name);
+        free(st);
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: empty rows", s->path, dset);
+    }
+    st->chunk_rows = CHUNK_BYTES / st->row_bytes;
+    if (st->chunk_rows < 1)
+        st->chunk_rows = 1;
+    st->tg.chunk[0] = st->chunk_rows;
+    for (int i = 1; i < 3; i++)
+        st->tg.chunk[i] = st->tg.dims[i];
+    st->tg.name = st->name;
+    st->tg.stream = 1;
+    st->tg.rows = &st->rows;
+    st->tg.did = H5I_INVALID_HID;
+    st->buf = bf_malloc(st->chunk_rows * st->row_bytes);
+    st->next = s->streams;
+    s->streams = st;
+    hsize_t max[3] = {H5S_UNLIMITED, st->tg.dims[1], st->tg.dims[2]};
+    sp = H5Screate_simple(st->tg.rank, st->tg.dims, max);
+    dcpl = make_dcpl(st->tg.rank, st->tg.chunk, ft);
+    if (sp >= 0 && dcpl >= 0)
+        st->tg.did = H5Dcreate2(s->new_fid, dset, ft, sp, H5P_DEFAULT, dcpl,
+                                H5P_DEFAULT);
+    if (st->tg.did < 0)
+        rc = h5_fail(s, e, BF_EX_IOERR, dset, "cannot create dataset");
+    else if (put_attr_str(st->tg.did, "units", units) < 0 ||
+             (decimals >= 0 && put_packed_attrs(st->tg.did, decimals) < 0))
+        rc = h5_fail(s, e, BF_EX_IOERR, dset, "cannot write attributes");
+    close_id(&dcpl, H5Pclose);
+    close_id(&sp, H5Sclose);
+    if (rc) {
+        stream_free(st);
+        return rc;
+    }
+    *out = st;
+    return 0;
+}
+
+/* Queue the stream's full (or, at the end, partial) chunk. */
+static int stream_flush(ss_stream *st, bf_err *e)
+{
+    size_t n = st->chunk_rows * st->row_bytes, used = st->buf_rows *
+                                                     st->row_bytes;
+    unsigned char *raw = st->buf;
+    memset(raw + used, 0, n - used);
+    st->buf = bf_malloc(n);
+    st->buf_rows = 0;
+    return submit_chunk(st->s, &st->tg, st->chunks++, raw, n, st->elsize, e);
+}
+
+int ss_stream_append(ss_stream *st, const void *rows, size_t n, bf_err *e)
+{
+    const unsigned char *p = rows;
+    while (n > 0) {
+        size_t take = st->chunk_rows - st->buf_rows;
+        if (take > n)
+            take = n;
+        memcpy(st->buf + st->buf_rows * st->row_bytes, p,
+               take * st->row_bytes);
+        st->buf_rows += take;
+        st->rows += take;
+        p += take * st->row_bytes;
+        n -= take;
+        if (st->buf_rows == st->chunk_rows) {
+            int rc = stream_flush(st, e);
+            if (rc)
+                return rc;
+        }
+    }
+    return 0;
+}
+
+size_t ss_stream_rows(const ss_stream *st)
+{
+    return st->rows;
+}
+
+int ss_stream_end(ss_stream *st, bf_err *e)
+{
+    ss_file *s = st->s;
+    int rc = 0;
+    if (st->buf_rows)
+        rc = stream_flush(st, e);
+    if (!rc)
+        rc = pump(s, 0, st->name, e);
+    if (!rc && st->tg.extent0 != st->rows) {
+        hsize_t ext[3] = {st->rows, st->tg.dims[1], st->tg.dims[2]};
+        if (H5Dset_extent(st->tg.did, ext) < 0)
+            rc = h5_fail(s, e, BF_EX_IOERR, st->name, "cannot set its length");
+    }
+    if (rc) { /* chunks of this stream may still be queued: drop them all */
+        streams_drop(s);
+        return rc;
+    }
+    stream_free(st);
+    return 0;
+}
+
+int ss_reset_group(ss_file *s, bf_err *e)
+{
+    int rc = check_write(s, s->group ? s->group : "/", 1, e);
+    if (rc)
+        return rc;
+    streams_drop(s);
+    s->write_rc = 0;
+    if (H5Lexists(s->new_fid, s->group, H5P_DEFAULT) > 0 &&
+        H5Ldelete(s->new_fid, s->group, H5P_DEFAULT) < 0)
+        return h5_fail(s, e, BF_EX_IOERR, s->group, "cannot discard");
+    H5Eclear2(H5E_DEFAULT);
+    return 0;
 }

@@ -35,7 +35,9 @@
  *
  * Writes are only allowed inside the transaction's own group ("/pca/...").
  * Every numeric dataset gets a `units` attribute.  Object timestamps are
- * not stored, so identical content gives identical bytes.
+ * not stored, so identical content gives identical bytes.  Datasets above
+ * 64 KiB are chunked with shuffle + deflate; their chunks are compressed
+ * by worker threads (lib/zpool.h) and stored with direct chunk writes.
  *
  * Root attributes: schema_version (int), software ("bodyflight 0.2.0"),
  * created (UTC, "2024-05-01T12:00:00Z"), history (a 1-D array of
@@ -97,8 +99,11 @@ const char *ss_path(const ss_file *s);
 int ss_exists(ss_file *s, const char *obj);
 
 /* Read a numeric dataset of rank <= 3 as doubles.  dims[0..rank-1] are
- * filled (unused dims = 1); *data is malloc'd, caller frees.  Errors name
- * the file and dataset: missing = BF_EX_NOINPUT, wrong rank = DATAERR. */
+ * filled (unused dims = 1); *data is malloc'd, caller frees.  A packed
+ * dataset (integers with a `decimals` attribute, see ss_stream_begin)
+ * reads as its values, exactly the doubles strtod gives for the decimal
+ * numbers.  Errors name the file and dataset: missing = BF_EX_NOINPUT,
+ * wrong rank = DATAERR. */
 int ss_read(ss_file *s, const char *dset, int *rank, size_t dims[3],
             double **data, bf_err *e);
 
@@ -182,6 +187,47 @@ typedef struct ss_series {
  * dimension 0.  Returns 0 or the first error. */
 int ss_write_series(ss_file *s, const char *group, size_t n,
                     const ss_series *ts, size_t n_ts, bf_err *e);
+
+/* --- streamed datasets: long recordings in bounded memory ------------ */
+
+/* Element types of a streamed dataset (stored little-endian). */
+typedef enum ss_type { SS_F64, SS_I32, SS_I64, SS_U8 } ss_type;
+
+typedef struct ss_stream ss_stream;
+
+/* Begin dataset `dset` of the transaction's group as an extendible array
+ * of rows, shape [n, row_dims[0], row_dims[1]] (row_rank 0, 1 or 2 of
+ * them), n growing with each ss_stream_append.  Rows are gathered into
+ * chunks of about 256 KiB, which worker threads compress (HDF5's built-in
+ * shuffle + deflate filters, so any HDF5 reader reads them) and the
+ * caller's thread stores with direct chunk writes: memory stays bounded
+ * whatever n, and the caller's thread only copies rows.
+ * decimals >= 0 (integer types only) makes a packed fixed-point dataset:
+ * value = stored integer / 10^decimals, with attributes `decimals` (int32)
+ * and `scale_factor` (float64 10^-decimals, the CF convention for packed
+ * data, which netCDF-aware readers apply); ss_read returns the values.
+ * decimals < 0: the numbers as stored.  units as for ss_write.
+ * The session owns the stream: it ends with ss_stream_end, or goes with
+ * ss_reset_group / ss_close.  ss_commit refuses while a stream is open. */
+int ss_stream_begin(ss_file *s, const char *dset, ss_type type, int row_rank,
+                    const size_t row_dims[], int decimals, const char *units,
+                    ss_stream **out, bf_err *e);
+
+/* Append n rows (n x row elements of the stream's type, native order,
+ * copied).  Returns 0 or BF_EX_IOERR when storing a chunk failed (then
+ * only ss_close remains). */
+int ss_stream_append(ss_stream *st, const void *rows, size_t n, bf_err *e);
+
+/* Rows appended so far. */
+size_t ss_stream_rows(const ss_stream *st);
+
+/* Store the last rows and give the dataset its final length; st is freed
+ * (also on error). */
+int ss_stream_end(ss_stream *st, bf_err *e);
+
+/* Discard everything the transaction wrote into its own group (datasets,
+ * open streams, attributes), so the stage can start it over. */
+int ss_reset_group(ss_file *s, bf_err *e);
 
 /* --- provenance and incremental reruns (design.md) ------------------- */
 

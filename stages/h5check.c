@@ -12,6 +12,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <limits.h>
+#include <math.h>
 #include <regex.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -234,8 +235,12 @@ static int ymeaning(hc_yaml *y, yaml_node_t *map)
     return 0;
 }
 
+/* "packed" (datasets only): fixed-point numbers, int32 with attributes
+ * decimals (int32) and scale_factor (float64 = 10^-decimals), value =
+ * stored / 10^decimals; or float64 when the source had numbers that are
+ * not such decimals (see ss_stream_begin). */
 static const char *const DTYPES[] = {"float64", "float32", "int64", "int32",
-                                     "string", NULL};
+                                     "string", "packed", NULL};
 
 static int check_dtype(hc_yaml *y, yaml_node_t *n, const char *dt)
 {
@@ -243,7 +248,7 @@ static int check_dtype(hc_yaml *y, yaml_node_t *n, const char *dt)
         if (dt && !strcmp(dt, DTYPES[i]))
             return 0;
     return yfail(y, n, "dtype '%s' is not one of float64 float32 int64 "
-                 "int32 string", dt ? dt : "?");
+                 "int32 string packed", dt ? dt : "?");
 }
 
 /* Attributes h5check itself accounts for on datasets: `units` (checked
@@ -251,6 +256,10 @@ static int check_dtype(hc_yaml *y, yaml_node_t *n, const char *dt)
 static const char *const DS_IMPLICIT[] = {"units", "CLASS", "NAME",
                                           "REFERENCE_LIST", "DIMENSION_LIST",
                                           NULL};
+/* The same for a packed dataset (its decimals and scale_factor). */
+static const char *const DS_IMPLICIT_PACKED[] = {
+    "units", "CLASS", "NAME", "REFERENCE_LIST", "DIMENSION_LIST", "decimals",
+    "scale_factor", NULL};
 
 /* A list of attribute declarations.  on_dataset: names of DS_IMPLICIT are
  * refused (they are not declared by hand). */
@@ -957,6 +966,51 @@ static void check_scales(hc_ctx *c, hid_t ds, const char *path,
                 dim, want);
 }
 
+/* A packed dataset: int32 with decimals 0..22 and scale_factor =
+ * 10^-decimals, or float64 without them. */
+static void check_packed(hc_ctx *c, hid_t ds, const char *path,
+                         const char *dt)
+{
+    int has_d = H5Aexists(ds, "decimals") > 0;
+    int has_s = H5Aexists(ds, "scale_factor") > 0;
+    if (!strcmp(dt, "float64")) {
+        if (has_d || has_s)
+            problem(c, path, "float64 (packed: the unpacked form) with a "
+                    "decimals or scale_factor attribute");
+        return;
+    }
+    if (strcmp(dt, "int32")) {
+        problem(c, path, "dtype is %s, schema says packed (int32 with "
+                "decimals, or float64)", dt);
+        return;
+    }
+    long long k = -1;
+    double sf = 0;
+    hid_t a = has_d ? H5Aopen(ds, "decimals", H5P_DEFAULT) : H5I_INVALID_HID;
+    hid_t t = a >= 0 ? H5Aget_type(a) : H5I_INVALID_HID;
+    if (a < 0 || H5Tget_class(t) != H5T_INTEGER ||
+        H5Aread(a, H5T_NATIVE_LLONG, &k) < 0 || k < 0 || k > 22)
+        problem(c, path, "packed int32 without an integer attribute "
+                "decimals (0..22)");
+    if (t >= 0)
+        H5Tclose(t);
+    if (a >= 0)
+        H5Aclose(a);
+    a = has_s ? H5Aopen(ds, "scale_factor", H5P_DEFAULT) : H5I_INVALID_HID;
+    t = a >= 0 ? H5Aget_type(a) : H5I_INVALID_HID;
+    if (a < 0 || H5Tget_class(t) != H5T_FLOAT ||
+        H5Aread(a, H5T_NATIVE_DOUBLE, &sf) < 0)
+        problem(c, path, "packed int32 without a float attribute "
+                "scale_factor");
+    else if (k >= 0 && fabs(sf * pow(10, (double)k) - 1) > 1e-12)
+        problem(c, path, "scale_factor %g is not 10^-%lld (decimals)", sf, k);
+    if (t >= 0)
+        H5Tclose(t);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Eclear2(H5E_DEFAULT);
+}
+
 static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
                           const hc_stage *st, hc_dset *d, const char *scope)
 {
@@ -967,7 +1021,10 @@ static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
     const char *dt = dtype_name(t);
     d->matches++;
     c->ndatasets++;
-    if (strcmp(dt, d->dtype))
+    int packed = !strcmp(d->dtype, "packed");
+    if (packed)
+        check_packed(c, ds, path, dt);
+    else if (strcmp(dt, d->dtype))
         problem(c, path, "dtype is %s, schema says %s", dt, d->dtype);
     if (rank != d->rank) {
         char shape[256];
@@ -1014,7 +1071,8 @@ static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
         free(units);
     }
     check_attrs(c, ds, path, st->file, d->attrs, d->nattrs, NULL, 0,
-                d->nunits ? DS_IMPLICIT : DS_IMPLICIT + 1);
+                packed ? DS_IMPLICIT_PACKED
+                : d->nunits ? DS_IMPLICIT : DS_IMPLICIT + 1);
     H5Eclear2(H5E_DEFAULT);
     H5Sclose(sp);
     H5Tclose(t);
@@ -1245,8 +1303,11 @@ static int template_group(const char *out, const hc_stage *st, bf_err *e)
         } else if (!strcmp(d->dtype, "int64") && d->rank == 1) {
             long long *v = bf_calloc(total ? total : 1, sizeof *v);
             rc = ss_write_ints(f, path, total, v, e);
+            if (!rc && d->nunits && strcmp(d->units[0], "1"))
+                rc = ss_write_attr_string(f, path, "units", d->units[0], e);
             free(v);
-        } else if (!strcmp(d->dtype, "float64") && d->rank <= 3) {
+        } else if ((!strcmp(d->dtype, "float64") ||
+                    !strcmp(d->dtype, "packed")) && d->rank <= 3) {
             double *v = bf_calloc(total ? total : 1, sizeof *v);
             rc = ss_write(f, path, d->rank, dims, v, d->units[0], e);
             free(v);

@@ -32,6 +32,7 @@
  * On any error nothing is written: the session stays as it was.
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -63,16 +64,6 @@ typedef struct settings {
     int csv_decimal_comma;
     long csv_version;
 } settings;
-
-/* The motion frames gathered while the file streams. */
-typedef struct frames {
-    const char *path;
-    size_t n, cap;
-    int nj;                      /* joints per frame (0: no jointAngle) */
-    int has_time, has_epoch, has_pos;
-    double *q, *p, *ja, *time_ms; /* n x 23 x 4, n x 23 x 3, n x nj x 3 */
-    long long *index, *epoch;
-} frames;
 
 static int read_settings(cli_stage *st, settings *s)
 {
@@ -141,63 +132,259 @@ static int detect_format(const char *path, bf_err *e, int *fmt)
     return 0;
 }
 
-/* mvnx_frame_cb: check the segment list once, then copy the frame. */
-static int gather(void *ctx, const mvnx_header *h, const mvnx_frame *f,
-                  bf_err *e)
+/* --- the import: frames streamed into chunked datasets ---------------- */
+
+#define MAX_RESTARTS 40          /* bounded: each one widens one dataset */
+#define MARKER_BYTES_MAX ((size_t)4 << 20)
+#define PACK_MAX_DECIMALS 9
+
+/* How each per-frame element is stored: packed int32 with at least
+ * `dec` decimals, or float64.  A value that does not fit (more decimals,
+ * out of int32 range, not a plain decimal) widens its dataset and the
+ * import starts over: rare (MVN prints a fixed 6 decimals), bounded, and
+ * the stored numbers are always exactly the file's. */
+typedef struct plan {
+    int f64[MVNX_NFIELD + 1];    /* the last slot: time_ms */
+    int dec[MVNX_NFIELD + 1];
+} plan;
+
+enum { TIME_MS = MVNX_NFIELD };  /* plan slot of the `time` attribute */
+
+/* One imported element: its stream and row layout. */
+typedef struct col {
+    ss_stream *s;
+    int packed, dec;             /* int32 at dec decimals, or float64 */
+    int nval;                    /* values per row (after the 23-segment cut) */
+    int ent, comp;               /* entities, components per row */
+} col;
+
+typedef struct imp {
+    cli_stage *st;
+    const char *path;
+    int csv;
+    double want_rate;            /* xsens2h5.frame_rate (0: the file's) */
+    plan *pl;
+    int restart;                 /* 1: the plan changed, read again */
+    int started;
+    double rate;
+    long long index0, last_index;
+    size_t n;
+    col c[MVNX_NFIELD + 1];      /* + time_ms */
+    ss_stream *time, *index, *epoch;
+    int has_time, has_epoch;
+    int32_t *row32;
+    double *row64;
+    /* markers: row numbers and texts (bounded) */
+    size_t n_markers, marker_bytes, marker_cap;
+    long long *marker_row;
+    char **marker_text;
+} imp;
+
+/* Entities of field f that are imported (segments past the 23 MVN ones,
+ * props, are not). */
+static int field_entities(const mvnx_header *h, int f)
 {
-    frames *F = ctx;
-    if (F->n == 0) {
-        if (h->n_segments < SK_NXSENS)
+    const mvnx_field_desc *d = mvnx_field_info(f);
+    switch (d->entity) {
+    case MVNX_SEGMENTS: return SK_NXSENS;
+    case MVNX_SENSORS: return h->n_sensors;
+    case MVNX_JOINTS: return h->n_joints;
+    case MVNX_ERGO_JOINTS: return h->n_ergo;
+    case MVNX_FOOT_CONTACTS: return h->n_contacts;
+    default: return 1;
+    }
+}
+
+/* Ask for a wider dataset for slot k and stop reading (the caller reads
+ * the file again). */
+static int widen(imp *I, int k, int dec, bf_err *e)
+{
+    if (dec > I->pl->dec[k] && dec <= PACK_MAX_DECIMALS && !I->pl->f64[k])
+        I->pl->dec[k] = dec;
+    else
+        I->pl->f64[k] = 1;
+    I->restart = 1;
+    return bf_fail(e, BF_EX_SOFTWARE, "restart");
+}
+
+/* The values of one element as the stored row: int32 m * 10^(dec - d)
+ * (exact), or the doubles.  Returns 0, or asks for a wider dataset. */
+static int put_row(imp *I, int k, const mvnx_values *v, bf_err *e)
+{
+    col *c = &I->c[k];
+    if (!c->packed)
+        return ss_stream_append(c->s, v->v, 1, e);
+    if (!v->packed || v->decimals > c->dec)
+        return widen(I, k, v->packed ? v->decimals : 99, e);
+    long long up = 1;
+    for (int i = v->decimals; i < c->dec; i++)
+        up *= 10;
+    for (int i = 0; i < c->nval; i++) {
+        long long p = v->packed[i];
+        if (p > INT32_MAX || p < INT32_MIN)
+            return widen(I, k, 99, e);
+        p *= up; /* |p| < 2^31 10^9: no overflow */
+        if (p > INT32_MAX || p < INT32_MIN)
+            return widen(I, k, 99, e);
+        I->row32[i] = (int32_t)p;
+    }
+    return ss_stream_append(c->s, I->row32, 1, e);
+}
+
+static int begin_col(imp *I, int k, const char *name, int row_rank,
+                     const size_t *dims, int dec, const char *units,
+                     bf_err *e)
+{
+    col *c = &I->c[k];
+    char path[96];
+    snprintf(path, sizeof path, "/xsens/%s", name);
+    c->packed = !I->pl->f64[k];
+    c->dec = dec > I->pl->dec[k] ? dec : I->pl->dec[k];
+    if (c->packed && c->dec > PACK_MAX_DECIMALS) {
+        I->pl->f64[k] = 1;
+        c->packed = 0;
+    }
+    return ss_stream_begin(I->st->session, path, c->packed ? SS_I32 : SS_F64,
+                           row_rank, dims, c->packed ? c->dec : -1, units,
+                           &c->s, e);
+}
+
+/* First motion frame: check the body model and open the streams. */
+static int start(imp *I, const mvnx_header *h, const mvnx_frame *f,
+                 bf_err *e)
+{
+    if (h->n_segments < SK_NXSENS)
+        return bf_fail(e, BF_EX_DATAERR,
+                       "%s: %d segments, expected the 23 of an MVN body "
+                       "model",
+                       I->path, h->n_segments);
+    for (int s = 0; s < SK_NXSENS; s++)
+        if (strcmp(h->segment_labels[s], sk_xsens_label(s)) != 0)
             return bf_fail(e, BF_EX_DATAERR,
-                           "%s: %d segments, expected the 23 of an MVN "
-                           "body model",
-                           F->path, h->n_segments);
-        for (int s = 0; s < SK_NXSENS; s++)
-            if (strcmp(h->segment_labels[s], sk_xsens_label(s)) != 0)
-                return bf_fail(e, BF_EX_DATAERR,
-                               "%s: segment %d is '%s', expected '%s' (the "
-                               "MVN segment order)",
-                               F->path, s + 1, h->segment_labels[s],
-                               sk_xsens_label(s));
-        F->nj = f->joint_angle ? h->n_joints : 0;
-        F->has_time = f->has_time;
-        F->has_epoch = f->has_epoch;
-        F->has_pos = f->position != NULL;
+                           "%s: segment %d is '%s', expected '%s' (the MVN "
+                           "segment order)",
+                           I->path, s + 1, h->segment_labels[s],
+                           sk_xsens_label(s));
+    I->rate = h->frame_rate;
+    if (!I->csv && I->want_rate > 0 && I->want_rate != I->rate)
+        return bf_fail(e, BF_EX_USAGE,
+                       "%s: xsens2h5.frame_rate = %g but the file says "
+                       "frameRate = %g; leave frame_rate at 0 for MVNX input",
+                       I->path, I->want_rate, I->rate);
+    ss_file *s = I->st->session;
+    int rc = 0, most = 1;
+    for (int k = 0; k < MVNX_NFIELD && !rc; k++) {
+        const mvnx_values *v = &f->field[k];
+        if (!v->n)
+            continue;
+        const mvnx_field_desc *d = mvnx_field_info(k);
+        int ent = field_entities(h, k);
+        col *c = &I->c[k];
+        c->ent = ent;
+        c->comp = d->components;
+        c->nval = ent * d->components;
+        size_t dims[2] = {(size_t)ent, (size_t)d->components};
+        int rank = d->entity == MVNX_BODY ? 1 : d->components == 1 ? 1 : 2;
+        if (d->entity == MVNX_BODY)
+            dims[0] = (size_t)d->components;
+        rc = begin_col(I, k, d->name, rank, dims,
+                       v->packed ? v->decimals : 99, d->units, e);
+        if (c->nval > most)
+            most = c->nval;
     }
-    if (F->n == F->cap) {
-        size_t cap = F->cap ? 2 * F->cap : 1024, nj = (size_t)F->nj;
-        F->q = bf_realloc(F->q, cap * SK_NXSENS * 4 * sizeof(double));
-        F->p = bf_realloc(F->p, F->has_pos ? cap * SK_NXSENS * 3 * sizeof(double) : 1);
-        F->ja = bf_realloc(F->ja, nj ? cap * nj * 3 * sizeof(double) : 1);
-        F->time_ms = bf_realloc(F->time_ms, cap * sizeof(double));
-        F->index = bf_realloc(F->index, cap * sizeof(long long));
-        F->epoch = bf_realloc(F->epoch, cap * sizeof(long long));
-        F->cap = cap;
+    I->has_time = f->has_time;
+    I->has_epoch = f->has_epoch;
+    if (!rc && f->has_time) {
+        I->c[TIME_MS].nval = I->c[TIME_MS].ent = I->c[TIME_MS].comp = 1;
+        rc = begin_col(I, TIME_MS, "time_ms", 0, NULL,
+                       f->time_packable ? f->time_decimals : 99, "ms", e);
     }
-    size_t i = F->n++;
-    /* segments past the 23 (props) are not imported */
-    memcpy(F->q + i * SK_NXSENS * 4, f->orientation,
-           SK_NXSENS * 4 * sizeof(double));
-    if (F->has_pos)
-        memcpy(F->p + i * SK_NXSENS * 3, f->position,
-               SK_NXSENS * 3 * sizeof(double));
-    if (F->nj)
-        memcpy(F->ja + i * (size_t)F->nj * 3, f->joint_angle,
-               (size_t)F->nj * 3 * sizeof(double));
-    F->time_ms[i] = f->time_ms;
-    F->index[i] = f->index;
-    F->epoch[i] = f->epoch_ms;
+    if (!rc)
+        rc = ss_stream_begin(s, "/xsens/time", SS_F64, 0, NULL, -1, "s",
+                             &I->time, e);
+    if (!rc)
+        rc = ss_stream_begin(s, "/xsens/frame_index", SS_I64, 0, NULL, -1,
+                             "1", &I->index, e);
+    if (!rc && f->has_epoch)
+        rc = ss_stream_begin(s, "/xsens/epoch_ms", SS_I64, 0, NULL, -1, "ms",
+                             &I->epoch, e);
+    I->row32 = bf_malloc((size_t)most * sizeof *I->row32);
+    I->index0 = f->index;
+    I->started = 1;
+    return rc;
+}
+
+static int keep_marker(imp *I, const char *text, bf_err *e)
+{
+    size_t n = strlen(text);
+    if (I->marker_bytes + n > MARKER_BYTES_MAX)
+        return bf_fail(e, BF_EX_DATAERR,
+                       "%s: more than %zu bytes of <marker> text: not an MVN "
+                       "export",
+                       I->path, MARKER_BYTES_MAX);
+    if (I->n_markers == I->marker_cap) {
+        I->marker_cap = I->marker_cap ? 2 * I->marker_cap : 16;
+        I->marker_row = bf_realloc(I->marker_row,
+                                   I->marker_cap * sizeof *I->marker_row);
+        I->marker_text = bf_realloc(I->marker_text,
+                                    I->marker_cap * sizeof *I->marker_text);
+    }
+    I->marker_row[I->n_markers] = (long long)I->n;
+    I->marker_text[I->n_markers++] = bf_strdup(text);
+    I->marker_bytes += n;
     return 0;
 }
 
-static void frames_free(frames *F)
+/* mvnx_frame_cb: one motion frame into the streams. */
+static int on_frame(void *ctx, const mvnx_header *h, const mvnx_frame *f,
+                    bf_err *e)
 {
-    free(F->q);
-    free(F->p);
-    free(F->ja);
-    free(F->time_ms);
-    free(F->index);
-    free(F->epoch);
+    imp *I = ctx;
+    int rc = 0;
+    if (!I->started && (rc = start(I, h, f, e)))
+        return rc;
+    for (int k = 0; k < MVNX_NFIELD && !rc; k++)
+        if (I->c[k].s)
+            rc = put_row(I, k, &f->field[k], e);
+    if (!rc && I->has_time) {
+        mvnx_values t = {1, &f->time_ms,
+                         f->time_packable ? &f->time_packed : NULL,
+                         f->time_decimals};
+        rc = put_row(I, TIME_MS, &t, e);
+    }
+    double tm = (double)(f->index - I->index0) / I->rate;
+    long long ix = f->index, ep = f->epoch_ms;
+    if (!rc)
+        rc = ss_stream_append(I->time, &tm, 1, e);
+    if (!rc)
+        rc = ss_stream_append(I->index, &ix, 1, e);
+    if (!rc && I->epoch)
+        rc = ss_stream_append(I->epoch, &ep, 1, e);
+    if (!rc && f->marker)
+        rc = keep_marker(I, f->marker, e);
+    I->last_index = f->index;
+    I->n++;
+    return rc;
+}
+
+static void imp_clear(imp *I)
+{
+    free(I->row32);
+    for (size_t i = 0; i < I->n_markers; i++)
+        free(I->marker_text[i]);
+    free(I->marker_text);
+    free(I->marker_row);
+    cli_stage *st = I->st;
+    const char *path = I->path;
+    int csv = I->csv;
+    double want = I->want_rate;
+    plan *pl = I->pl;
+    memset(I, 0, sizeof *I);
+    I->st = st;
+    I->path = path;
+    I->csv = csv;
+    I->want_rate = want;
+    I->pl = pl;
 }
 
 /* Optional string attribute (absent in the file: not written). */
@@ -206,87 +393,218 @@ static int put_str(ss_file *s, const char *name, const char *v, bf_err *e)
     return v ? ss_write_attr_string(s, "/xsens", name, v, e) : 0;
 }
 
-static int write_xsens(cli_stage *st, const mvnx_header *h, const frames *F,
-                       double rate, long version)
+/* A label list as a names dataset (only when the file names them all). */
+static int put_names(ss_file *s, const char *dset, int n, char *const *l,
+                     bf_err *e)
 {
-    ss_file *s = st->session;
-    bf_err *e = &st->err;
-    const size_t n = F->n, S = SK_NXSENS, J = (size_t)F->nj;
+    for (int i = 0; i < n; i++)
+        if (!l[i])
+            return 0;
+    return n > 0 ? ss_write_strings(s, dset, (size_t)n,
+                                    (const char *const *)l, e)
+                 : 0;
+}
+
+/* The names dataset of an entity list and its scale label (NULL if the
+ * file does not name the entities). */
+static const char *names_of(const mvnx_header *h, int ent, const char **label)
+{
+    char *const *l = NULL;
+    int n = 0;
+    const char *d = NULL;
+    switch (ent) {
+    case MVNX_SEGMENTS:
+        *label = "segment";
+        return "/xsens/segment_names";
+    case MVNX_SENSORS:
+        l = h->sensor_labels, n = h->n_sensors, d = "/xsens/sensor_names";
+        *label = "sensor";
+        break;
+    case MVNX_JOINTS:
+        l = h->joint_labels, n = h->n_joints, d = "/xsens/joint_names";
+        *label = "joint";
+        break;
+    case MVNX_ERGO_JOINTS:
+        l = h->ergo_labels, n = h->n_ergo, d = "/xsens/ergo_joint_names";
+        *label = "ergonomic joint";
+        break;
+    case MVNX_FOOT_CONTACTS:
+        l = h->contact_labels, n = h->n_contacts,
+        d = "/xsens/foot_contact_names";
+        *label = "foot contact";
+        break;
+    default:
+        return NULL;
+    }
+    if (n <= 0 || n > MVNX_MAX_LIST)
+        return NULL;
+    for (int i = 0; i < n; i++)
+        if (!l[i])
+            return NULL;
+    return d;
+}
+
+/* After the last frame: end the streams, write the header's datasets,
+ * attach the scales, write the attributes. */
+static int finish_import(imp *I, const mvnx_header *h, long version,
+                         bf_err *e)
+{
+    ss_file *s = I->st->session;
     int rc = 0;
-    double *t = bf_malloc(n * sizeof *t), *ep = NULL;
-    for (size_t i = 0; i < n; i++)
-        t[i] = (double)(F->index[i] - F->index[0]) / rate;
+    for (int k = 0; k <= MVNX_NFIELD && !rc; k++)
+        if (I->c[k].s) {
+            rc = ss_stream_end(I->c[k].s, e);
+            I->c[k].s = NULL;
+        }
+    if (!rc)
+        rc = ss_stream_end(I->time, e);
+    if (!rc)
+        rc = ss_stream_end(I->index, e);
+    if (!rc && I->epoch)
+        rc = ss_stream_end(I->epoch, e);
+    I->time = I->index = I->epoch = NULL;
     const char *seg[SK_NXSENS];
-    for (size_t k = 0; k < S; k++)
+    for (int k = 0; k < SK_NXSENS; k++)
         seg[k] = h->segment_labels[k];
-    size_t dq[3] = {n, S, 4}, dp[3] = {n, S, 3}, dj[3] = {n, J, 3};
-    if ((rc = ss_write(s, "/xsens/orientation", 3, dq, F->q, "1", e)) ||
-        (rc = ss_write_vector(s, "/xsens/time", n, t, "s", e)) ||
-        (rc = ss_write_ints(s, "/xsens/frame_index", n, F->index, e)) ||
-        (rc = ss_write_strings(s, "/xsens/segment_names", S, seg, e)) ||
-        (rc = ss_attach_scale(s, "/xsens/orientation", 0, "/xsens/time",
-                              "time", e)) ||
-        (rc = ss_attach_scale(s, "/xsens/orientation", 1,
-                              "/xsens/segment_names", "segment", e)))
-        goto done;
-    if (F->has_pos &&
-        ((rc = ss_write(s, "/xsens/position", 3, dp, F->p, "m", e)) ||
-         (rc = ss_attach_scale(s, "/xsens/position", 0, "/xsens/time",
-                               "time", e)) ||
-         (rc = ss_attach_scale(s, "/xsens/position", 1,
-                               "/xsens/segment_names", "segment", e))))
-        goto done;
-    if (F->has_time &&
-        (rc = ss_write_vector(s, "/xsens/time_ms", n, F->time_ms, "ms", e)))
-        goto done;
-    if (F->has_epoch) { /* float64 like the schema: exact below 2^53 ms */
-        ep = bf_malloc(n * sizeof *ep);
-        for (size_t i = 0; i < n; i++)
-            ep[i] = (double)F->epoch[i];
-        if ((rc = ss_write_vector(s, "/xsens/epoch_ms", n, ep, "ms", e)))
-            goto done;
+    if (!rc)
+        rc = ss_write_strings(s, "/xsens/segment_names", SK_NXSENS, seg, e);
+    if (!rc)
+        rc = put_names(s, "/xsens/joint_names", h->n_joints, h->joint_labels,
+                       e);
+    if (!rc && h->n_sensors > 0)
+        rc = put_names(s, "/xsens/sensor_names", h->n_sensors,
+                       h->sensor_labels, e);
+    if (!rc && h->n_ergo > 0)
+        rc = put_names(s, "/xsens/ergo_joint_names", h->n_ergo,
+                       h->ergo_labels, e);
+    if (!rc && h->n_contacts > 0)
+        rc = put_names(s, "/xsens/foot_contact_names", h->n_contacts,
+                       h->contact_labels, e);
+    for (int k = 0; k < MVNX_NFIELD && !rc; k++) {
+        if (!I->c[k].nval)
+            continue;
+        const mvnx_field_desc *d = mvnx_field_info(k);
+        char path[96];
+        snprintf(path, sizeof path, "/xsens/%s", d->name);
+        rc = ss_attach_scale(s, path, 0, "/xsens/time", "time", e);
+        const char *label = NULL, *names = names_of(h, d->entity, &label);
+        if (!rc && names)
+            rc = ss_attach_scale(s, path, 1, names, label, e);
+        if (!rc)
+            rc = ss_write_attr_string(s, path, "description", d->meaning, e);
     }
-    if (J) {
-        const char *const *jn = (const char *const *)h->joint_labels;
-        if ((rc = ss_write(s, "/xsens/joint_angle", 3, dj, F->ja, "deg", e)) ||
-            (rc = ss_write_strings(s, "/xsens/joint_names", J, jn, e)) ||
-            (rc = ss_attach_scale(s, "/xsens/joint_angle", 0, "/xsens/time",
-                                  "time", e)) ||
-            (rc = ss_attach_scale(s, "/xsens/joint_angle", 1,
-                                  "/xsens/joint_names", "joint", e)))
-            goto done;
-    }
-    for (int c = 0; c < h->n_calib; c++) {
+    if (!rc && I->has_time)
+        rc = ss_attach_scale(s, "/xsens/time_ms", 0, "/xsens/time", "time",
+                             e);
+    for (int c = 0; c < h->n_calib && !rc; c++) {
         char qn[96], pn[96];
         snprintf(qn, sizeof qn, "/xsens/calibration/%s/orientation",
                  h->calib[c].type);
         snprintf(pn, sizeof pn, "/xsens/calibration/%s/position",
                  h->calib[c].type);
-        if ((rc = ss_write_matrix(s, qn, S, 4, h->calib[c].orientation, "1",
-                                  e)) ||
-            (rc = ss_write_matrix(s, pn, S, 3, h->calib[c].position, "m", e)))
-            goto done;
+        if ((rc = ss_write_matrix(s, qn, SK_NXSENS, 4,
+                                  h->calib[c].orientation, "1", e)) == 0)
+            rc = ss_write_matrix(s, pn, SK_NXSENS, 3, h->calib[c].position,
+                                 "m", e);
     }
-    if ((rc = ss_write_attr_double(s, "/xsens", "mvnx_version",
-                                   (double)version, e)) ||
-        (rc = ss_write_attr_double(s, "/xsens", "frame_rate", rate, e)) ||
-        (rc = ss_write_attr_string(s, "/xsens", "source_format", h->format,
-                                   e)) ||
-        (rc = put_str(s, "configuration", h->configuration, e)) ||
-        (rc = put_str(s, "mvn_version", h->mvn_version, e)) ||
-        (rc = put_str(s, "mvn_build", h->mvn_build, e)) ||
-        (rc = put_str(s, "subject_label", h->subject_label, e)) ||
-        (rc = put_str(s, "rec_date", h->rec_date, e)) ||
-        (rc = put_str(s, "comment", h->comment, e)) ||
-        (rc = put_str(s, "subject_comment", h->subject_comment, e)))
-        goto done;
-    if (h->n_gaps)
+    /* segment points of the 23 segments: "Segment/point" names */
+    size_t np = 0;
+    for (int i = 0; i < h->n_points; i++)
+        np += h->point_segment[i] < SK_NXSENS;
+    if (!rc && np) {
+        char **pn = bf_calloc(np, sizeof *pn);
+        double *pp = bf_malloc(np * 3 * sizeof *pp);
+        long long *ps = bf_malloc(np * sizeof *ps);
+        size_t j = 0;
+        for (int i = 0; i < h->n_points; i++) {
+            int sg = h->point_segment[i];
+            if (sg >= SK_NXSENS)
+                continue;
+            size_t len = strlen(h->segment_labels[sg]) +
+                         strlen(h->point_labels[i]) + 2;
+            pn[j] = bf_malloc(len);
+            snprintf(pn[j], len, "%s/%s", h->segment_labels[sg],
+                     h->point_labels[i]);
+            memcpy(pp + 3 * j, h->point_pos + 3 * i, 3 * sizeof *pp);
+            ps[j++] = sg;
+        }
+        rc = ss_write_strings(s, "/xsens/point_names", np,
+                              (const char *const *)pn, e);
+        if (!rc)
+            rc = ss_write_matrix(s, "/xsens/point_position", np, 3, pp, "m",
+                                 e);
+        if (!rc)
+            rc = ss_write_ints(s, "/xsens/point_segment", np, ps, e);
+        if (!rc)
+            rc = ss_attach_scale(s, "/xsens/point_position", 0,
+                                 "/xsens/point_names", "point", e);
+        for (size_t i = 0; i < np; i++)
+            free(pn[i]);
+        free(pn);
+        free(pp);
+        free(ps);
+    }
+    if (!rc && I->n_markers) {
+        rc = ss_write_ints(s, "/xsens/marker_frame", I->n_markers,
+                           I->marker_row, e);
+        if (!rc)
+            rc = ss_write_strings(s, "/xsens/marker_text", I->n_markers,
+                                  (const char *const *)I->marker_text, e);
+    }
+    long long stride = h->index_stride > 0 ? h->index_stride : 1;
+    if (!rc &&
+        ((rc = ss_write_attr_double(s, "/xsens", "mvnx_version",
+                                    (double)version, e)) ||
+         (rc = ss_write_attr_double(s, "/xsens", "frame_rate", I->rate, e)) ||
+         (rc = ss_write_attr_double(s, "/xsens", "index_stride",
+                                    (double)stride, e)) ||
+         (rc = ss_write_attr_double(s, "/xsens", "sample_rate",
+                                    I->rate / (double)stride, e)) ||
+         (rc = ss_write_attr_string(s, "/xsens", "source_format", h->format,
+                                    e)) ||
+         (rc = put_str(s, "configuration", h->configuration, e)) ||
+         (rc = put_str(s, "mvn_version", h->mvn_version, e)) ||
+         (rc = put_str(s, "mvn_build", h->mvn_build, e)) ||
+         (rc = put_str(s, "subject_label", h->subject_label, e)) ||
+         (rc = put_str(s, "rec_date", h->rec_date, e)) ||
+         (rc = put_str(s, "comment", h->comment, e)) ||
+         (rc = put_str(s, "subject_comment", h->subject_comment, e)) ||
+         (rc = put_str(s, "elements_not_imported", h->ignored_elements, e))))
+        return rc;
+    if (!rc && h->time_rate > 0)
+        rc = ss_write_attr_double(s, "/xsens", "time_rate", h->time_rate, e);
+    if (!rc && h->n_gaps)
         rc = ss_write_attr_double(s, "/xsens", "n_missing_frames",
                                   (double)h->n_missing, e);
-done:
-    free(t);
-    free(ep);
     return rc;
+}
+
+/* Read the recording into /xsens, starting over with a wider plan when a
+ * value does not fit its dataset. */
+static int import(imp *I, int fmt, const settings *set, mvnx_header *h,
+                  bf_err *e)
+{
+    mvnx_opts o;
+    mvnx_opts_default(&o);
+    o.max_norm_error = set->max_norm_error;
+    o.allow_gaps = set->allow_gaps;
+    o.csv_decimal_comma = set->csv_decimal_comma;
+    for (int pass = 0;; pass++) {
+        int rc = fmt == FMT_CSV
+                     ? mvnx_read_csv(I->path, set->frame_rate, &o, h,
+                                     on_frame, I, e)
+                     : mvnx_read(I->path, &o, h, on_frame, I, e);
+        if (!rc || !I->restart)
+            return rc;
+        if (pass >= MAX_RESTARTS)
+            return bf_fail(e, BF_EX_SOFTWARE, "%s: the import did not settle "
+                           "on a storage plan", I->path);
+        bf_err_clear(e);
+        mvnx_header_free(h);
+        imp_clear(I);
+        if ((rc = ss_reset_group(I->st->session, e)))
+            return rc;
+    }
 }
 
 int main(int argc, char **argv)
@@ -294,9 +612,11 @@ int main(int argc, char **argv)
     cli_stage st;
     settings set;
     mvnx_header h;
-    frames F;
+    imp I;
+    plan pl;
     memset(&h, 0, sizeof h);
-    memset(&F, 0, sizeof F);
+    memset(&I, 0, sizeof I);
+    memset(&pl, 0, sizeof pl);
     char *input = NULL;
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
@@ -320,46 +640,51 @@ int main(int argc, char **argv)
     const char *inputs[1] = {input};
     if (cli_open(&st, inputs, 1) || st.up_to_date)
         goto done;
-
-    mvnx_opts o;
-    mvnx_opts_default(&o);
-    o.max_norm_error = set.max_norm_error;
-    o.allow_gaps = set.allow_gaps;
-    o.csv_decimal_comma = set.csv_decimal_comma;
-    F.path = rec;
-    int rc = fmt == FMT_CSV
-                 ? mvnx_read_csv(rec, set.frame_rate, &o, &h, gather, &F, e)
-                 : mvnx_read(rec, &o, &h, gather, &F, e);
-    if (rc)
+    I.st = &st;
+    I.path = rec;
+    I.csv = fmt == FMT_CSV;
+    I.want_rate = set.frame_rate;
+    I.pl = &pl;
+    if (import(&I, fmt, &set, &h, e))
         goto done;
-    double rate = h.frame_rate;
-    if (fmt == FMT_MVNX && set.frame_rate > 0 && set.frame_rate != rate) {
-        bf_fail(e, BF_EX_USAGE,
-                "%s: xsens2h5.frame_rate = %g but the file says frameRate = "
-                "%g; leave frame_rate at 0 for MVNX input",
-                rec, set.frame_rate, rate);
-        goto done;
-    }
     long version = fmt == FMT_CSV ? set.csv_version : h.version;
-    if (write_xsens(&st, &h, &F, rate, version))
+    if (finish_import(&I, &h, version, e))
         goto done;
-    char cal[256] = "";
-    for (int c = 0; c < h.n_calib; c++)
-        snprintf(cal + strlen(cal), sizeof cal - strlen(cal), "%s%s",
-                 c ? ", " : "", h.calib[c].type);
-    if (fmt == FMT_CSV)
+    double span = (double)(I.last_index - I.index0) / I.rate;
+    if (fmt == FMT_CSV) {
         cli_info(&st, "%s: CSV, %zu frames at %g Hz (%.2f s), quaternions "
                       "only",
-                 rec, F.n, rate,
-                 (double)(F.index[F.n - 1] - F.index[0]) / rate);
-    else
+                 rec, I.n, I.rate, span);
+    } else {
+        char cal[256] = "", el[1024] = "";
+        for (int c = 0; c < h.n_calib; c++)
+            snprintf(cal + strlen(cal), sizeof cal - strlen(cal), "%s%s",
+                     c ? ", " : "", h.calib[c].type);
+        for (int k = 0; k < MVNX_NFIELD; k++)
+            if (I.c[k].nval)
+                snprintf(el + strlen(el), sizeof el - strlen(el), "%s%s",
+                         el[0] ? " " : "", mvnx_field_info(k)->element);
         cli_info(&st, "%s: MVNX %d, %s, %zu frames at %g Hz (%.2f s), "
-                      "calibration frames: %s%s",
-                 rec, h.version, h.configuration ? h.configuration
-                                                 : "configuration not given",
-                 F.n, rate, (double)(F.index[F.n - 1] - F.index[0]) / rate,
-                 h.n_calib ? cal : "none",
-                 F.nj ? ", MVN jointAngle" : "");
+                      "calibration frames: %s; elements: %s%s",
+                 rec, h.version,
+                 h.configuration ? h.configuration
+                                 : "configuration not given",
+                 I.n, I.rate, span, h.n_calib ? cal : "none", el,
+                 I.n_markers ? ", marker" : "");
+    }
+    if (h.index_stride > 1)
+        cli_info(&st, "every %lld-th frame was exported: %g Hz of the %g Hz "
+                      "recording (/xsens sample_rate)",
+                 h.index_stride, I.rate / (double)h.index_stride, I.rate);
+    if (h.time_rate > 0 && fabs(h.time_rate - I.rate) > 0.02 * I.rate)
+        cli_info(&st, "warning: the frames' time attribute advances %.4g "
+                      "index steps per second, not the frameRate %g: "
+                      "/xsens/time follows frameRate, /xsens/time_ms keeps "
+                      "the recorded times",
+                 h.time_rate, I.rate);
+    if (h.ignored_elements)
+        cli_info(&st, "not imported (unknown per-frame elements): %s",
+                 h.ignored_elements);
     if (h.n_gaps)
         cli_info(&st, "warning: %zu gaps in the frame index, %lld frames "
                       "missing (accepted: allow_gaps)",
@@ -367,7 +692,7 @@ int main(int argc, char **argv)
     cli_commit(&st);
 done:
     free(input);
-    frames_free(&F);
+    imp_clear(&I);
     mvnx_header_free(&h);
     return cli_end(&st);
 }

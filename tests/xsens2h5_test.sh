@@ -8,8 +8,9 @@ D=${BF_TESTDATA:-tests/data}/mvnx
 V4=$D/upperbody_v4_60hz.mvnx
 V3=$D/fullbody_v3_240hz_4frames.mvnx
 
-# h5dump of one dataset or attribute, values only
-dset() { h5dump -d "$2" -O /dev/null "$1" 2>/dev/null; }
+# h5dump of one dataset's values (no attributes: scale references name
+# addresses that differ between files)
+dset() { h5dump -A 0 -d "$2" "$1" 2>/dev/null | sed 1d; }
 attr() { h5dump -a "$2" "$1" 2>/dev/null; }
 
 # --- v4 --------------------------------------------------------------------
@@ -17,24 +18,27 @@ S4=$T/v4.h5
 t_ok "import v4" "$X" "$V4" "$S4"
 t_grep "summary names the frames" "112 frames at 60 Hz" "$T_LOG"
 h5ls -r "$S4" > "$T/v4.ls" 2>&1
-t_grep "orientation 112 x 23 x 4" '^/xsens/orientation +Dataset \{112, 23, 4\}' "$T/v4.ls"
-t_grep "position 112 x 23 x 3" '^/xsens/position +Dataset \{112, 23, 3\}' "$T/v4.ls"
-t_grep "joint_angle 112 x 22 x 3" '^/xsens/joint_angle +Dataset \{112, 22, 3\}' "$T/v4.ls"
-t_grep "time" '^/xsens/time +Dataset \{112\}' "$T/v4.ls"
-t_grep "time_ms" '^/xsens/time_ms +Dataset \{112\}' "$T/v4.ls"
-t_grep "epoch_ms" '^/xsens/epoch_ms +Dataset \{112\}' "$T/v4.ls"
-t_grep "frame_index" '^/xsens/frame_index +Dataset \{112\}' "$T/v4.ls"
+t_grep "orientation 112 x 23 x 4" '^/xsens/orientation +Dataset \{112/Inf, 23, 4\}' "$T/v4.ls"
+t_grep "position 112 x 23 x 3" '^/xsens/position +Dataset \{112/Inf, 23, 3\}' "$T/v4.ls"
+t_grep "joint_angle 112 x 22 x 3" '^/xsens/joint_angle +Dataset \{112/Inf, 22, 3\}' "$T/v4.ls"
+t_grep "time" '^/xsens/time +Dataset \{112/Inf\}' "$T/v4.ls"
+t_grep "time_ms" '^/xsens/time_ms +Dataset \{112/Inf\}' "$T/v4.ls"
+t_grep "epoch_ms" '^/xsens/epoch_ms +Dataset \{112/Inf\}' "$T/v4.ls"
+t_grep "frame_index" '^/xsens/frame_index +Dataset \{112/Inf\}' "$T/v4.ls"
 t_grep "segment_names" '^/xsens/segment_names +Dataset \{23\}' "$T/v4.ls"
 t_grep "joint_names" '^/xsens/joint_names +Dataset \{22\}' "$T/v4.ls"
 for c in identity tpose tpose-isb; do
     t_grep "calibration $c" "^/xsens/calibration/$c/orientation +Dataset \\{23, 4\\}" "$T/v4.ls"
     t_grep "calibration $c position" "^/xsens/calibration/$c/position +Dataset \\{23, 3\\}" "$T/v4.ls"
 done
-h5dump -m %.9g -w 0 -d /xsens/orientation -s 0,0,0 -c 1,1,4 "$S4" > "$T/q0" 2>&1
-t_grep "frame 0 Pelvis quaternion" '0\.988107, 0\.008481, -0\.146731, -0\.045195' "$T/q0"
+# the recording is stored as the printed numbers: integers at 6 decimals
+h5dump -w 0 -d /xsens/orientation -s 0,0,0 -c 1,1,4 "$S4" > "$T/q0" 2>&1
+t_grep "frame 0 Pelvis quaternion, as printed" '988107, 8481, -146731, -45195' "$T/q0"
+t_grep "orientation: 6 decimals" 'ATTRIBUTE "decimals".*\(0\): 6' "$(tr -d '\n' < "$T/q0" > "$T/q0.1"; echo "$T/q0.1")"
+t_grep "orientation: CF scale_factor 1e-06" 'ATTRIBUTE "scale_factor".*\(0\): 1e-06' "$T/q0.1"
 h5dump -m %.9g -w 0 -d /xsens/calibration/tpose-isb/orientation -s 8,0 -c 1,4 "$S4" > "$T/isb" 2>&1
 t_grep "tpose-isb RightUpperArm" '0\.707107, -0\.707107, 0, 0' "$T/isb"
-h5dump -m %.15g -w 0 -d /xsens/epoch_ms -s 0 -c 1 "$S4" > "$T/ms" 2>&1
+h5dump -w 0 -d /xsens/epoch_ms -s 0 -c 1 "$S4" > "$T/ms" 2>&1
 t_grep "epoch ms" '1542082631842' "$T/ms"
 h5dump -m %.9g -w 0 -d /xsens/time -s 111 -c 1 "$S4" > "$T/t" 2>&1
 t_grep "time = (index - index0) / rate" '1\.85' "$T/t"
@@ -57,13 +61,13 @@ t_ok "rerun leaves the file as it was" cmp "$S4" "$T/v4.bak"
 # --- v3 --------------------------------------------------------------------
 S3=$T/v3.h5
 t_ok "import v3" "$X" "$V3" "$S3"
-h5dump -m %.9g -w 0 -d /xsens/joint_angle -s 2,15,0 -c 1,1,3 "$S3" > "$T/knee" 2>&1
-t_grep "v3 jRightKnee at frame 2" '2\.528243, -10\.207265, 3\.179121' "$T/knee"
+h5dump -w 0 -d /xsens/joint_angle -s 2,15,0 -c 1,1,3 "$S3" > "$T/knee" 2>&1
+t_grep "v3 jRightKnee at frame 2" '2528243, -10207265, 3179121' "$T/knee"
 h5dump -d /xsens/joint_names "$S3" > "$T/jn" 2>&1
 t_grep "v3 joints named j*C7Shoulder" 'jRightC7Shoulder' "$T/jn"
 h5ls -r "$S3" > "$T/v3.ls" 2>&1
 t_grep "v3 npose" '^/xsens/calibration/npose/orientation' "$T/v3.ls"
-t_grep "v3 4 frames" '^/xsens/orientation +Dataset \{4, 23, 4\}' "$T/v3.ls"
+t_grep "v3 4 frames" '^/xsens/orientation +Dataset \{4/Inf, 23, 4\}' "$T/v3.ls"
 
 # --- CSV made from the v4 file ---------------------------------------------
 CSV=$T/quat.csv
