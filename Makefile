@@ -78,7 +78,8 @@ demo: deps
 	$(MAKE) -j$(NPROC) all
 	./pipeline.sh
 
-bench: deps
+bench:
+	@./tests/deps.sh --bench
 	$(MAKE) -j$(NPROC) all
 	@./tests/bench.sh
 

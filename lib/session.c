@@ -2103,7 +2103,9 @@ typedef struct chunk_target {
 struct ss_stream {
     ss_file *s;
     struct ss_stream *next;    /* the session's list of open streams */
-    char *name;
+    char *name, *units;
+    hid_t ftype;               /* stored type */
+    int decimals;              /* packed: >= 0 */
     chunk_target tg;
     size_t elsize, row_bytes;  /* bytes of one element / one row */
     size_t chunk_rows;
@@ -2288,6 +2290,7 @@ static void stream_free(ss_stream *st)
     close_id(&st->tg.did, H5Dclose);
     free(st->buf);
     free(st->name);
+    free(st->units);
     free(st);
 }
 
@@ -2311,7 +2314,6 @@ int ss_stream_begin(ss_file *s, const char *dset, ss_type type, int row_rank,
 {
     size_t elsize;
     hid_t ft = stream_ftype(type, &elsize);
-    hid_t sp = H5I_INVALID_HID, dcpl = H5I_INVALID_HID;
     int rc = check_write(s, dset, 0, e);
     *out = NULL;
     if (rc)
@@ -2328,31 +2330,32 @@ int ss_stream_begin(ss_file *s, const char *dset, ss_type type, int row_rank,
         return bf_fail(e, BF_EX_SOFTWARE,
                        "%s: %s: already written in this transaction", s->path,
                        dset);
+    for (ss_stream *o = s->streams; o; o = o->next)
+        if (!strcmp(o->name, dset))
+            return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: already streamed in "
+                           "this transaction", s->path, dset);
+    size_t row_bytes = elsize;
+    for (int i = 0; i < row_rank; i++)
+        row_bytes *= row_dims[i];
+    if (row_bytes == 0)
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: empty rows", s->path, dset);
     if ((rc = make_groups(s, dset, 0, e)))
         return rc;
     ss_stream *st = bf_calloc(1, sizeof *st);
     st->s = s;
     st->name = bf_strdup(dset);
+    st->units = bf_strdup(units);
+    st->ftype = ft;
+    st->decimals = decimals;
     st->elsize = elsize;
-    st->row_bytes = elsize;
+    st->row_bytes = row_bytes;
     st->tg.rank = 1 + row_rank;
-    st->tg.dims[0] = st->tg.dims[1] = st->tg.dims[2] = 1;
     st->tg.dims[0] = 0;
-    for (int i = 0; i < row_rank; i++) {
-        st->tg.dims[1 + i] = row_dims[i];
-        st->row_bytes *= row_dims[i];
-    }
-    if (st->row_bytes == 0) {
-        free(st->name);
-        free(st);
-        return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: empty rows", s->path, dset);
-    }
+    st->tg.dims[1] = row_rank > 0 ? row_dims[0] : 1;
+    st->tg.dims[2] = row_rank > 1 ? row_dims[1] : 1;
     st->chunk_rows = CHUNK_BYTES / st->row_bytes;
     if (st->chunk_rows < 1)
         st->chunk_rows = 1;
-    st->tg.chunk[0] = st->chunk_rows;
-    for (int i = 1; i < 3; i++)
-        st->tg.chunk[i] = st->tg.dims[i];
     st->tg.name = st->name;
     st->tg.stream = 1;
     st->tg.rows = &st->rows;
@@ -2360,30 +2363,45 @@ int ss_stream_begin(ss_file *s, const char *dset, ss_type type, int row_rank,
     st->buf = bf_malloc(st->chunk_rows * st->row_bytes);
     st->next = s->streams;
     s->streams = st;
-    hsize_t max[3] = {H5S_UNLIMITED, st->tg.dims[1], st->tg.dims[2]};
-    sp = H5Screate_simple(st->tg.rank, st->tg.dims, max);
-    dcpl = make_dcpl(st->tg.rank, st->tg.chunk, ft);
-    if (sp >= 0 && dcpl >= 0)
-        st->tg.did = H5Dcreate2(s->new_fid, dset, ft, sp, H5P_DEFAULT, dcpl,
-                                H5P_DEFAULT);
-    if (st->tg.did < 0)
-        rc = h5_fail(s, e, BF_EX_IOERR, dset, "cannot create dataset");
-    else if (put_attr_str(st->tg.did, "units", units) < 0 ||
-             (decimals >= 0 && put_packed_attrs(st->tg.did, decimals) < 0))
-        rc = h5_fail(s, e, BF_EX_IOERR, dset, "cannot write attributes");
-    close_id(&dcpl, H5Pclose);
-    close_id(&sp, H5Sclose);
-    if (rc) {
-        stream_free(st);
-        return rc;
-    }
     *out = st;
     return 0;
+}
+
+/* Create the stream's dataset with chunks of `rows` rows: at the first
+ * full chunk, or at the end (then the chunks fit a short recording). */
+static int stream_create(ss_stream *st, size_t rows, bf_err *e)
+{
+    ss_file *s = st->s;
+    hid_t sp = H5I_INVALID_HID, dcpl = H5I_INVALID_HID;
+    int rc = 0;
+    st->tg.chunk[0] = rows ? rows : 1;
+    for (int i = 1; i < 3; i++)
+        st->tg.chunk[i] = st->tg.dims[i];
+    hsize_t max[3] = {H5S_UNLIMITED, st->tg.dims[1], st->tg.dims[2]};
+    sp = H5Screate_simple(st->tg.rank, st->tg.dims, max);
+    dcpl = make_dcpl(st->tg.rank, st->tg.chunk, st->ftype);
+    if (sp >= 0 && dcpl >= 0)
+        st->tg.did = H5Dcreate2(s->new_fid, st->name, st->ftype, sp,
+                                H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (st->tg.did < 0)
+        rc = h5_fail(s, e, BF_EX_IOERR, st->name, "cannot create dataset");
+    else if (put_attr_str(st->tg.did, "units", st->units) < 0 ||
+             (st->decimals >= 0 &&
+              put_packed_attrs(st->tg.did, st->decimals) < 0))
+        rc = h5_fail(s, e, BF_EX_IOERR, st->name, "cannot write attributes");
+    close_id(&dcpl, H5Pclose);
+    close_id(&sp, H5Sclose);
+    return rc;
 }
 
 /* Queue the stream's full (or, at the end, partial) chunk. */
 static int stream_flush(ss_stream *st, bf_err *e)
 {
+    if (st->tg.did < 0) {
+        int rc = stream_create(st, st->chunk_rows, e);
+        if (rc)
+            return rc;
+    }
     size_t n = st->chunk_rows * st->row_bytes, used = st->buf_rows *
                                                      st->row_bytes;
     unsigned char *raw = st->buf;
@@ -2424,7 +2442,11 @@ int ss_stream_end(ss_stream *st, bf_err *e)
 {
     ss_file *s = st->s;
     int rc = 0;
-    if (st->buf_rows)
+    if (st->tg.did < 0) { /* fewer rows than a chunk: chunks of that size */
+        st->chunk_rows = st->rows ? st->rows : 1;
+        rc = stream_create(st, st->chunk_rows, e);
+    }
+    if (!rc && st->buf_rows)
         rc = stream_flush(st, e);
     if (!rc)
         rc = pump(s, 0, st->name, e);

@@ -2,8 +2,10 @@
 """tests/bench_import.py - helpers of the import benchmark (tests/bench_xsens2h5.sh).
 
   bench_import.py repeat SRC.mvnx OUT.mvnx FRAMES
+  bench_import.py repeat SRC.mvnx OUT.mvnx SIZEM
       Write an MVNX made of SRC's real motion frames repeated (in order, the
-      whole sequence again and again) until FRAMES motion frames: SRC's
+      whole sequence again and again) until FRAMES motion frames, or until
+      the file holds at least SIZE megabytes (10^6 bytes; "200M"): SRC's
       header and calibration frames, then the frames with new consecutive
       index, time and ms attributes, then SRC's closing tags.  The element
       text of every frame is SRC's, byte for byte.
@@ -41,7 +43,7 @@ ELEMENTS = {
 }
 
 
-def repeat(src, out, frames):
+def repeat(src, out, count):
     text = open(src, "rb").read()
     starts = [m.start() for m in re.finditer(rb'<frame [^>]*type="normal"', text)]
     if not starts:
@@ -56,16 +58,21 @@ def repeat(src, out, frames):
         bodies.append(body)
     head = text[:starts[0]]
     tail = text[end:]
+    target = float(count[:-1]) * 1e6 if count.endswith("M") else None
+    frames = None if target else int(count)
     rate = float(re.search(rb'frameRate="([0-9.]+)"', text).group(1))
     ms0 = 1542082631842
     with open(out + ".tmp", "wb") as f:
         f.write(head)
         nb = len(bodies)
-        for i in range(frames):
-            t = (i * 1000 + 500) // int(rate) if rate >= 1 else i * 1000
+        i = 0
+        while (i < frames) if frames is not None else \
+                (f.tell() + len(tail) < target):
+            t = int(i * 1000 / rate + 0.5)  # ms since the first frame
             f.write(b'<frame time="%d" index="%d" tc="00:00:00:00" ms="%d" '
                     b'type="normal">' % (t, i, ms0 + t))
             f.write(bodies[i % nb])
+            i += 1
         f.write(tail)
     os.rename(out + ".tmp", out)
 
@@ -118,7 +125,7 @@ def read(src, outdir, only=None):
 
 if __name__ == "__main__":
     if len(sys.argv) == 5 and sys.argv[1] == "repeat":
-        repeat(sys.argv[2], sys.argv[3], int(sys.argv[4]))
+        repeat(sys.argv[2], sys.argv[3], sys.argv[4])
     elif len(sys.argv) == 4 and sys.argv[1] == "read":
         read(sys.argv[2], sys.argv[3])
     elif len(sys.argv) == 5 and sys.argv[1] == "read":

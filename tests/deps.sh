@@ -1,8 +1,11 @@
 #!/bin/sh
-# Install the Debian packages bodyflight needs, when missing.
+# Install the Debian packages bodyflight needs, when missing
+# (--bench: also those of `make bench`).
 # As root: installs them with apt-get.  Otherwise: prints the exact command.
 set -eu
 PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libdeflate-dev gnuplot-nox time"
+# make bench also runs a Python peer of the importer (tests/bench_import.py)
+[ "${1:-}" = --bench ] && PKGS="$PKGS python3-numpy"
 missing=""
 for p in $PKGS; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
