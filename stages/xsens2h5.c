@@ -676,7 +676,13 @@ int main(int argc, char **argv)
         cli_info(&st, "every %lld-th frame was exported: %g Hz of the %g Hz "
                       "recording (/xsens sample_rate)",
                  h.index_stride, I.rate / (double)h.index_stride, I.rate);
-    if (h.time_rate > 0 && fabs(h.time_rate - I.rate) > 0.02 * I.rate)
+    /* the time attribute is whole ms, up to 1.5 ms off the grid (xsens.md
+     * 1.4): compare the spans, not the rates of a short recording */
+    double span_ms = span * 1000,
+           time_span_ms = h.time_rate > 0 ? (double)(I.last_index - I.index0) *
+                                                1000 / h.time_rate
+                                          : span_ms;
+    if (fabs(time_span_ms - span_ms) > fmax(2.0, 0.02 * span_ms))
         cli_info(&st, "warning: the frames' time attribute advances %.4g "
                       "index steps per second, not the frameRate %g: "
                       "/xsens/time follows frameRate, /xsens/time_ms keeps "

@@ -58,6 +58,39 @@ t_ok "rerun" "$X" "$V4" "$S4"
 t_grep "rerun says up to date" "up to date" "$T_LOG"
 t_ok "rerun leaves the file as it was" cmp "$S4" "$T/v4.bak"
 
+# --- every optional element of the v4 sample: units, labels, scales --------
+for du in velocity:m/s acceleration:m/s^2 angular_velocity:rad/s \
+          angular_acceleration:rad/s^2 foot_contacts:1 \
+          sensor_free_acceleration:m/s^2 sensor_magnetic_field:a.u. \
+          sensor_orientation:1 joint_angle_xzy:deg joint_angle_ergo:deg \
+          center_of_mass:m; do
+    d=${du%%:*} u=${du#*:}
+    t_grep "v4 $d imported" "^/xsens/$d +Dataset \\{112/Inf" "$T/v4.ls"
+    h5dump -A -d "/xsens/$d" "$S4" 2>/dev/null | tr -d '\n' > "$T/a.$d"
+    t_grep "v4 $d: units $u" "\"units\".*\\(0\\): \"$(printf '%s' "$u" | sed 's/\^/\\^/')\"" "$T/a.$d"
+    t_grep "v4 $d: description" '"description"' "$T/a.$d"
+done
+t_grep "v4 sensors: 11 x 3" '^/xsens/sensor_free_acceleration +Dataset \{112/Inf, 11, 3\}' "$T/v4.ls"
+t_grep "v4 foot contacts: 4" '^/xsens/foot_contacts +Dataset \{112/Inf, 4\}' "$T/v4.ls"
+t_grep "v4 ergonomic joints: 4 x 3" '^/xsens/joint_angle_ergo +Dataset \{112/Inf, 4, 3\}' "$T/v4.ls"
+h5dump -d /xsens/sensor_names -d /xsens/ergo_joint_names -d /xsens/foot_contact_names -d /xsens/point_names "$S4" > "$T/names" 2>&1
+t_grep "sensor labels" '"RightHand"' "$T/names"
+t_grep "ergonomic joint labels" '"T8_Head"' "$T/names"
+t_grep "foot contact labels" '"LeftFoot_Heel"' "$T/names"
+t_grep "segment points" '"Pelvis/jL5S1"' "$T/names"
+t_grep "sensor scale attached" 'DATASET [0-9]+ "/xsens/sensor_names"' "$T/a.sensor_orientation"
+t_grep "foot contact scale attached" 'DATASET [0-9]+ "/xsens/foot_contact_names"' "$T/a.foot_contacts"
+h5dump -w 0 -d /xsens/center_of_mass -s 0,0 -c 1,3 "$S4" > "$T/com" 2>&1
+t_grep "centre of mass, frame 0" '31696, -8734, 51804' "$T/com"
+h5dump -w 0 -d /xsens/foot_contacts -s 0,0 -c 1,4 "$S4" > "$T/fc" 2>&1
+t_grep "foot contacts, frame 0" '1, 1, 1, 1' "$T/fc"
+h5dump -w 0 -d /xsens/sensor_free_acceleration -s 0,0,0 -c 1,1,3 "$S4" > "$T/sfa" 2>&1
+t_grep "sensor free acceleration, frame 0" '-27436, 163358, -87386' "$T/sfa"
+h5dump -m %.9g -w 0 -d /xsens/point_position -s 1,0 -c 1,3 "$S4" > "$T/pt" 2>&1
+t_grep "point Pelvis/jL5S1 in the segment frame" '-0\.00022, 0, 0\.11496' "$T/pt"
+t_grep "sample_rate 60" '"sample_rate"' "$T/attrs"
+t_grep "index_stride 1" '"index_stride"' "$T/attrs"
+
 # --- v3 --------------------------------------------------------------------
 S3=$T/v3.h5
 t_ok "import v3" "$X" "$V3" "$S3"
@@ -97,6 +130,38 @@ t_true "CSV: no /xsens/position" sh -c "! grep -q '^/xsens/position' '$T/csv.ls'
 h5dump -A -g /xsens "$SC" > "$T/csv.attrs" 2>&1
 t_grep "CSV source_format" '"csv"' "$T/csv.attrs"
 t_code 64 "MVNX with a contradicting frame_rate" "$X" --set xsens2h5.frame_rate=100 "$V4" "$T/fr.h5"
+
+# --- export quirks -----------------------------------------------------------
+Q=$T/quirks
+mkdir -p "$Q"
+# markers in frames 10 and 40 (text with an escaped ampersand)
+awk '{ print } /<frame .*index="(10|40)" /{ print "<marker>take off &amp; turn</marker>" }' "$V4" > "$Q/marker.mvnx"
+t_ok "markers imported" "$X" "$Q/marker.mvnx" "$Q/marker.h5"
+h5dump -d /xsens/marker_frame -d /xsens/marker_text "$Q/marker.h5" > "$Q/m" 2>&1
+t_grep "marker frames 10 and 40" '\(0\): 10, 40' "$Q/m"
+t_grep "marker text unescaped" '"take off & turn"' "$Q/m"
+# an export keeping every 4th frame: not gaps; the rate of what is stored
+awk '/<frame / { skip = 0 } /<frame .*type="normal"/ { match($0, /index="[0-9]+"/); i = substr($0, RSTART + 7, RLENGTH - 8) + 0; skip = i % 4 != 0 }
+     !skip { print } /<\/frame>/ { skip = 0 }' "$V4" > "$Q/stride.mvnx"
+t_ok "every 4th frame: accepted" "$X" "$Q/stride.mvnx" "$Q/stride.h5"
+t_grep "stride named" 'every 4-th frame was exported: 15 Hz of the 60 Hz' "$T_LOG"
+h5dump -a /xsens/index_stride -a /xsens/sample_rate "$Q/stride.h5" > "$Q/s" 2>&1
+t_grep "index_stride 4" '\(0\): 4$' "$Q/s"
+t_grep "sample_rate 15" '\(0\): 15$' "$Q/s"
+h5dump -m %.9g -w 0 -d /xsens/time -s 1 -c 1 "$Q/stride.h5" > "$Q/t" 2>&1
+t_grep "time of the 2nd stored frame = 4/60 s" '0\.0666666' "$Q/t"
+# frameRate that contradicts the time attribute: warned, both kept
+sed 's/frameRate="60"/frameRate="120"/' "$V4" > "$Q/rate.mvnx"
+t_ok "frameRate against time: imported" "$X" "$Q/rate.mvnx" "$Q/rate.h5"
+t_grep "frameRate against time: warned" 'time attribute advances 60.* not the frameRate 120' "$T_LOG"
+h5dump -a /xsens/time_rate "$Q/rate.h5" > "$Q/r" 2>&1
+t_grep "time_rate stored" '\(0\): 6[01]' "$Q/r"
+# an element xsens2h5 does not know: named, not silently dropped
+awk '{ print } /<frame .*type="normal"/ { print "<fingerTrackingLeft>1 2 3</fingerTrackingLeft>" }' "$V4" > "$Q/finger.mvnx"
+t_ok "unknown element: imported" "$X" "$Q/finger.mvnx" "$Q/finger.h5"
+t_grep "unknown element: named" 'not imported .*fingerTrackingLeft' "$T_LOG"
+h5dump -a /xsens/elements_not_imported "$Q/finger.h5" > "$Q/f" 2>&1
+t_grep "unknown element: attribute" '"fingerTrackingLeft"' "$Q/f"
 
 # --- bad recordings: exit 65, message names the file, session untouched ----
 B=$T/bad
