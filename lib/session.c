@@ -10,9 +10,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/file.h>
+#include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
+
+#include <linux/fs.h> /* FICLONE */
 
 #include <hdf5.h>
 #include <hdf5_hl.h>
@@ -41,6 +44,7 @@ struct ss_file {
     zp_pool *zp;      /* chunk compression (created on first use) */
     struct ss_stream *streams; /* open streamed datasets */
     int write_rc;     /* first error of a chunk write, 0 if none */
+    int in_place;     /* the new file is a copy of the old one */
 };
 
 static void streams_drop(ss_file *s);
@@ -892,6 +896,198 @@ done:
     return rc;
 }
 
+/* ---------------------------------------------------------------------- */
+/* in-place commits: copy the file, then rewrite only the stage's group     */
+
+#define COMPACT_FRACTION 4 /* rewrite when free space > 1/4 of the file */
+#define IN_PLACE_MIN_BYTES ((off_t)4 << 20) /* smaller files: rewrite */
+#define IN_PLACE_MAX 16   /* in-place commits between two rewrites */
+#define IN_PLACE_ATTR "in_place_commits"
+
+/* Commit strategy: BF_COMMIT=copy (in place whenever the file allows it,
+ * whatever its size) or rewrite (never in place), for diagnostics and
+ * benchmarks; otherwise automatic (in_place_wanted). */
+static int commit_mode(void)
+{
+    const char *m = getenv("BF_COMMIT");
+    if (m && !strcmp(m, "copy"))
+        return 1;
+    if (m && !strcmp(m, "rewrite"))
+        return -1;
+    return 0;
+}
+
+/* Bytes of raw data the datasets under the stage's group hold. */
+typedef struct group_bytes { hid_t fid; const char *group; hsize_t n; } group_bytes;
+
+static herr_t add_dset_bytes(hid_t g, const char *name, const H5O_info_t *info,
+                             void *data)
+{
+    group_bytes *b = data;
+    if (info->type == H5O_TYPE_DATASET) {
+        hid_t d = H5Dopen2(g, name, H5P_DEFAULT);
+        if (d >= 0) {
+            b->n += H5Dget_storage_size(d);
+            H5Dclose(d);
+        }
+    }
+    return 0;
+}
+
+/* Copy and rewrite in place when the old file tracks its free space
+ * persistently (sessions written by this version; older ones are
+ * rewritten once, which converts them), has little free space (else a
+ * rewrite compacts it), and the stage's own group is not most of it
+ * (then copying the other groups is cheaper). */
+static int in_place_wanted(ss_file *s, off_t size)
+{
+    int mode = commit_mode();
+    if (mode < 0)
+        return 0;
+    hid_t fcpl = H5Fget_create_plist(s->old_fid);
+    H5F_fspace_strategy_t strategy;
+    hbool_t persist = 0;
+    hsize_t threshold;
+    if (fcpl < 0 ||
+        H5Pget_file_space_strategy(fcpl, &strategy, &persist, &threshold) < 0)
+        persist = 0;
+    close_id(&fcpl, H5Pclose);
+    H5Eclear2(H5E_DEFAULT);
+    if (!persist)
+        return 0; /* HDF5 would lose the freed space at close */
+    /* HDF5 never reclaims the global-heap space of variable-length strings
+     * (history, provenance, names) of deleted objects: after IN_PLACE_MAX
+     * in-place commits a rewrite drops it; small files are rewritten (it
+     * is cheap and keeps them compact) */
+    long long count = 0;
+    hid_t root = H5Gopen2(s->old_fid, "/", H5P_DEFAULT);
+    if (root >= 0)
+        attr_int(root, IN_PLACE_ATTR, &count);
+    close_id(&root, H5Gclose);
+    if (count >= IN_PLACE_MAX)
+        return 0;
+    if (mode > 0)
+        return 1;
+    if (size < IN_PLACE_MIN_BYTES)
+        return 0;
+    hssize_t free_bytes = H5Fget_freespace(s->old_fid);
+    group_bytes own = {s->old_fid, s->group, 0};
+    if (path_exists(s->old_fid, s->group)) {
+        hid_t g = H5Gopen2(s->old_fid, s->group, H5P_DEFAULT);
+        if (g >= 0)
+            H5Ovisit2(g, H5_INDEX_NAME, H5_ITER_INC, add_dset_bytes, &own,
+                      H5O_INFO_BASIC);
+        close_id(&g, H5Gclose);
+    }
+    H5Eclear2(H5E_DEFAULT);
+    return free_bytes >= 0 && free_bytes <= size / COMPACT_FRACTION &&
+           own.n <= (hsize_t)size / 2;
+}
+
+/* Copy size bytes of src into dst: a reflink where the filesystem shares
+ * blocks (FICLONE: btrfs, XFS, ...), else copy_file_range(2) (copied in
+ * the kernel, or on the server for NFS 4.2), else read/write.  Returns 0
+ * or an errno. */
+static int copy_bytes(int src, int dst, off_t size)
+{
+#ifdef FICLONE
+    if (ioctl(dst, FICLONE, src) == 0)
+        return 0;
+#endif
+    off_t in = 0, out = 0;
+    while (in < size) {
+        ssize_t k = copy_file_range(src, &in, dst, &out, (size_t)(size - in),
+                                    0);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0)
+            break;
+    }
+    if (in >= size)
+        return 0;
+    if (in > 0 && errno != EXDEV && errno != ENOSYS && errno != EOPNOTSUPP &&
+        errno != EINVAL)
+        return errno ? errno : EIO;
+    char *buf = bf_malloc(1u << 20);
+    int err = 0;
+    for (off_t at = in; at < size && !err;) {
+        ssize_t k = pread(src, buf, 1u << 20, at);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k <= 0) {
+            err = k < 0 ? errno : EIO;
+            break;
+        }
+        for (ssize_t w = 0; w < k && !err;) {
+            ssize_t r = pwrite(dst, buf + w, (size_t)(k - w), at + w);
+            if (r < 0 && errno == EINTR)
+                continue;
+            if (r <= 0)
+                err = r < 0 ? errno : EIO;
+            else
+                w += r;
+        }
+        at += k;
+    }
+    free(buf);
+    return err;
+}
+
+/* Root attribute in_place_commits: in-place commits since the last
+ * rewrite (absent after a rewrite). */
+static int put_commit_count(ss_file *s, bf_err *e)
+{
+    hid_t ro = s->old_fid >= 0 ? H5Gopen2(s->old_fid, "/", H5P_DEFAULT)
+                               : H5I_INVALID_HID;
+    hid_t rn = H5Gopen2(s->new_fid, "/", H5P_DEFAULT);
+    long long old = 0;
+    int rc = 0;
+    if (ro >= 0)
+        attr_int(ro, IN_PLACE_ATTR, &old);
+    if (rn < 0) {
+        rc = h5_fail(s, e, BF_EX_IOERR, "/", "cannot open the root group");
+    } else if (s->in_place) {
+        int v = (int)old + 1;
+        if (put_attr_num(rn, IN_PLACE_ATTR, H5T_STD_I32LE, H5T_NATIVE_INT,
+                         &v) < 0)
+            rc = h5_fail(s, e, BF_EX_IOERR, "/", "cannot write "
+                         IN_PLACE_ATTR);
+    } else if (H5Aexists(rn, IN_PLACE_ATTR) > 0 &&
+               H5Adelete(rn, IN_PLACE_ATTR) < 0) {
+        rc = h5_fail(s, e, BF_EX_IOERR, "/", "cannot delete " IN_PLACE_ATTR);
+    }
+    H5Eclear2(H5E_DEFAULT);
+    close_id(&rn, H5Gclose);
+    close_id(&ro, H5Gclose);
+    return rc;
+}
+
+/* The new file as a copy of the old one without the stage's group: its
+ * space goes to the free-space tracking and is reused by the stage's
+ * writes, so the file does not grow. */
+static int begin_in_place(ss_file *s, off_t size, bf_err *e)
+{
+    int err = copy_bytes(s->lock_fd, s->tmp_fd, size);
+    if (err)
+        return bf_fail(e, err == ENOSPC || err == EDQUOT ? BF_EX_IOERR
+                                                         : BF_EX_CANTCREAT,
+                       "%s: cannot copy the session into %s: %s", s->path,
+                       s->tmp_path, strerror(err));
+    hid_t fapl = make_fapl();
+    s->new_fid = H5Fopen(s->tmp_path, H5F_ACC_RDWR, fapl);
+    close_id(&fapl, H5Pclose);
+    if (s->new_fid < 0)
+        return h5_fail(s, e, BF_EX_CANTCREAT, NULL,
+                       "cannot open the copy of the session");
+    if (H5Lexists(s->new_fid, s->group, H5P_DEFAULT) > 0 &&
+        H5Ldelete(s->new_fid, s->group, H5P_DEFAULT) < 0)
+        return h5_fail(s, e, BF_EX_IOERR, s->group,
+                       "cannot remove the stage's old group from the copy");
+    H5Eclear2(H5E_DEFAULT);
+    s->in_place = 1;
+    return 0;
+}
+
 static int valid_stage(const char *stage)
 {
     if (!stage || !*stage || !strcmp(stage, ".") || !strcmp(stage, ".."))
@@ -940,6 +1136,10 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
     rc = make_temp(s, &st, e);
     if (rc)
         goto done;
+    if (!s->creating && in_place_wanted(s, st.st_size)) {
+        rc = begin_in_place(s, st.st_size, e);
+        goto done;
+    }
     fcpl = make_fcpl();
     fapl = make_fapl();
     s->new_fid = H5Fcreate(s->tmp_path, H5F_ACC_TRUNC, fcpl, fapl);
@@ -1040,6 +1240,8 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
         return streams_open(s, e);
     streams_drop(s); /* the compression threads are no longer needed */
     rc = write_history(s, command_line, e);
+    if (!rc)
+        rc = put_commit_count(s, e);
     if (rc)
         return rc;
     herr_t r = H5Fclose(s->new_fid);
@@ -2171,13 +2373,14 @@ static void put_chunk(ss_file *s, zp_job *j)
     zp_job_free(j);
 }
 
-/* Write the finished jobs at the head of the queue; with `limit`, wait
- * (helping to compress) until at most `limit` jobs are in flight. */
+/* Store the oldest jobs (waiting for them, and helping to compress)
+ * until at most `limit` are in flight.  Only the count decides which
+ * chunks are stored when, never how fast a worker was: the file's layout
+ * depends on the data alone (identical content gives identical bytes). */
 static int pump(ss_file *s, size_t limit, const char *dset, bf_err *e)
 {
-    zp_job *j;
-    while ((j = zp_next(s->zp, zp_in_flight(s->zp) > limit)) != NULL)
-        put_chunk(s, j);
+    while (zp_in_flight(s->zp) > limit)
+        put_chunk(s, zp_next(s->zp, 1));
     if (s->write_rc)
         return h5_fail(s, e, BF_EX_IOERR, dset, "cannot write");
     return 0;

@@ -13,15 +13,32 @@
  *     ss_close(s)                                            // always
  *
  * Reads see the file as it was when the transaction began.  Writes go to
- * a new file beside the session (".NAME.h5.XXXXXX.tmp"): every top-level group
- * of the old file except the stage's own is copied into it, then the stage
- * writes its group afresh, so reruns never grow the file.  ss_commit
- * flushes, fsyncs and rename(2)s it over the session: a stage that fails,
- * is killed (even SIGKILL) or fills the disk leaves the old file exactly as
- * it was.  ss_close without ss_commit discards the new file.  Copied
- * groups keep their attributes and dimension scales (re-attached in the
- * new file); a stage may attach scales only within its own group.  A
- * temp file left by a killed writer is removed by the next writer.
+ * a new file beside the session (".NAME.h5.XXXXXX.tmp"), made one of two
+ * ways:
+ *   - copied in place: the session's bytes are copied (a reflink where the
+ *     filesystem shares blocks, as XFS and btrfs do: no data is copied;
+ *     else copy_file_range(2), in the kernel), the stage's old group is
+ *     deleted from the copy and the stage writes its group afresh; the
+ *     file tracks its free space persistently (HDF5 1.10 format), so the
+ *     space of the old group is reused and reruns do not grow the file.
+ *     Chosen for sessions of 4 MiB and more whose free space is under a
+ *     quarter of the file and whose stage group is under half of it;
+ *   - rewritten: every top-level group of the old file except the stage's
+ *     own is copied into a fresh file (HDF5 object copies).  For small
+ *     files, files of older versions (which do not track free space: the
+ *     rewrite converts them), and every 16th commit (root attribute
+ *     in_place_commits counts the others): HDF5 never reclaims the
+ *     variable-length strings of deleted objects, the rewrite drops them.
+ *   BF_COMMIT=copy or BF_COMMIT=rewrite in the environment forces one
+ *   (copy still rewrites every 16th commit and files that do not track
+ *   their free space); for diagnostics and benchmarks.
+ * ss_commit flushes, fsyncs and rename(2)s the new file over the session:
+ * a stage that fails, is killed (even SIGKILL) or fills the disk leaves
+ * the old file exactly as it was.  ss_close without ss_commit discards the
+ * new file.  Copied groups keep their attributes and dimension scales
+ * (re-attached in the new file); a stage may attach scales only within
+ * its own group.  A temp file left by a killed writer is removed by the
+ * next writer.
  * Creating a session is atomic too: the file appears (link(2)) only when
  * the creating transaction commits; a failed first stage leaves no file.
  *
@@ -35,7 +52,7 @@
  *
  * Writes are only allowed inside the transaction's own group ("/pca/...").
  * Every numeric dataset gets a `units` attribute.  Object timestamps are
- * not stored, so identical content gives identical bytes.  Datasets above
+ * not stored, so the same runs give identical bytes.  Datasets above
  * 64 KiB are chunked with shuffle + deflate; their chunks are compressed
  * by worker threads (lib/zpool.h) and stored with direct chunk writes.
  *

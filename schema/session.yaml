@@ -16,11 +16,18 @@
 # * A dataset may carry a one-line `description` attribute (what it is, for
 #   a reader in HDFView or h5py), declared in its stage's schema.
 # * Strings are variable-length UTF-8.  String attributes are scalar.
-# * Object timestamps are not stored, so identical content gives identical
+# * Object timestamps are not stored, so the same runs give identical
 #   bytes; large datasets are chunked (whole rows where they fit in
-#   256 KiB) and compressed with shuffle + deflate level 4.
-# * Commits are atomic (a new file renamed over the old); a writer holds an
-#   exclusive flock(2) on the file, readers a shared one.
+#   256 KiB) and compressed with HDF5's shuffle + deflate filters (zlib
+#   streams written by libdeflate); the recording's numbers are stored as
+#   printed (dtype `packed` below: int32 with `decimals` and the CF
+#   `scale_factor`).  HDF5 1.10 file format (h5py, MATLAB R2021b+,
+#   HDFView 3; `h5format_convert` or `h5repack` for older readers), with
+#   persistent free-space tracking.
+# * Commits are atomic (a new file renamed over the old; lib/session.h: the
+#   new file is a copy with the stage's group rewritten in place, or a
+#   rewrite); a writer holds an exclusive lock on the file, readers a
+#   shared one (flock(2), or the fallbacks of lib/lock.h).
 schema_version: 1
 
 root_attributes:
@@ -41,6 +48,13 @@ root_attributes:
     meaning: One line per committed stage run, oldest first
       ("<UTC time> <stage> <version> <command line>", CF/NCO style); a
       1-D array of strings, at most the last 500 lines are kept.
+  - name: in_place_commits
+    dtype: int32
+    optional: true
+    meaning: Commits since the file was last rewritten whole that copied it
+      and rewrote only their stage's group (session.h); absent after a
+      rewrite.  Every 16th commit rewrites the file, which drops the
+      variable-length strings of deleted objects HDF5 does not reclaim.
 
 # Attributes every stage group carries (written by ss_provenance).
 provenance_attributes:
@@ -88,7 +102,12 @@ provenance_attributes:
 #       meaning: ...
 #   attributes:             # group attributes besides the provenance ones
 #     - name: frame_rate
-#       dtype: float64      # float64 float32 int64 int32 string
+#       dtype: float64      # float64 float32 int64 int32 string, or
+#                           # packed (datasets): int32 holding fixed-point
+#                           # numbers, value = stored / 10^decimals, with
+#                           # attributes decimals (int32) and scale_factor
+#                           # (float64 = 10^-decimals); or float64 when the
+#                           # source's numbers were not such decimals
 #       units: Hz           # [doc] optional, for numbers
 #       shape: [H]          # optional: a 1-D array (default: one value)
 #       value: 1            # optional: the integer value it must have

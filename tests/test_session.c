@@ -849,6 +849,272 @@ static void test_reruns(th_state *t)
     unsetenv("SOURCE_DATE_EPOCH");
 }
 
+
+/* ---- in-place commits -------------------------------------------------- */
+
+static long long root_int(const char *path, const char *name)
+{
+    hid_t f = raw_open(path, H5F_ACC_RDONLY);
+    long long v = -1;
+    if (f >= 0 && H5Aexists(f, name) > 0) {
+        hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+        H5Aread(a, H5T_NATIVE_LLONG, &v);
+        H5Aclose(a);
+    }
+    if (f >= 0)
+        H5Fclose(f);
+    H5Eclear2(H5E_DEFAULT);
+    return v;
+}
+
+static int persists_free_space(const char *path)
+{
+    hid_t f = raw_open(path, H5F_ACC_RDONLY);
+    hid_t p = f >= 0 ? H5Fget_create_plist(f) : H5I_INVALID_HID;
+    H5F_fspace_strategy_t st;
+    hbool_t persist = 0;
+    hsize_t th;
+    if (p < 0 || H5Pget_file_space_strategy(p, &st, &persist, &th) < 0)
+        persist = 0;
+    if (p >= 0)
+        H5Pclose(p);
+    if (f >= 0)
+        H5Fclose(f);
+    return persist;
+}
+
+/* Commits that copy the file and rewrite the stage's group in place keep
+ * every other group intact, reuse the freed space (the file stays the
+ * size of its content), and a rewrite every IN_PLACE_MAX commits drops the
+ * variable-length strings HDF5 does not reclaim; a SIGKILL at any instant
+ * leaves one complete version. */
+static void test_in_place(th_state *t)
+{
+    char path[512];
+    bf_err e;
+    bf_err_clear(&e);
+    setenv("BF_COMMIT", "copy", 1);
+    fresh(path, sizeof path, "inplace.h5");
+    TH_EQ(t, write_euler(path, 2000, 0, &e), 0);
+    long size[41], most = 0, least = 1L << 40;
+    int cycled = 0;
+    for (int k = 1; k <= 40; k++) {
+        TH_EQ(t, write_pca(path, 45, 2000, (double)k, &e), 0);
+        size[k] = file_size(path);
+        long long c = root_int(path, "in_place_commits");
+        if (k > 2) {
+            most = size[k] > most ? size[k] : most;
+            least = size[k] < least ? size[k] : least;
+        }
+        cycled += c == -1; /* a rewrite: the counter is gone */
+    }
+    printf("in place: sizes %ld (1) %ld (2), %ld..%ld (3..40) bytes, %d "
+           "rewrites\n", size[1], size[2], least, most, cycled);
+    /* the pca group (720 kB raw) is rewritten 40 times: the file keeps
+     * its size, up to the strings of 16 commits */
+    TH_CHECK(t, most - size[2] <= 16 * 8192);
+    TH_CHECK(t, cycled >= 2 && cycled <= 4);
+    TH_CHECK(t, size[2] < 2 * size[1]);
+    TH_CHECK(t, euler_scales_ok(path));
+    ss_file *s;
+    double v = 0, *d = NULL;
+    size_t r, c;
+    TH_EQ(t, ss_open_read(path, &s, &e), 0);
+    TH_EQ(t, ss_read_attr_double(s, "/pca", "value", &v, &e), 0);
+    TH_NEAR(t, v, 40, 0);
+    TH_EQ(t, ss_read_matrix(s, "/euler/angles", 3, 2000, &r, &c, &d, &e), 0);
+    TH_NEAR(t, d ? d[5999] : 0, 0.001 * 5999, 0);
+    free(d);
+    char *h = NULL;
+    TH_EQ(t, ss_read_attr_string(s, "/", "history", &h, &e), 0);
+    int lines = 1;
+    for (char *q = h; q && *q; q++)
+        lines += *q == '\n';
+    TH_EQ(t, lines, 41);
+    free(h);
+    ss_close(s);
+    TH_CHECK(t, persists_free_space(path));
+
+    /* killed at arbitrary instants of copying and committing */
+    int last = 40;
+    for (int round = 0; round < 4; round++) {
+        pid_t pid = fork();
+        if (pid == 0) {
+            for (int k = last + 1;; k++) {
+                bf_err ce;
+                bf_err_clear(&ce);
+                if (write_pca(path, 45, 2000, (double)k, &ce))
+                    _exit(3);
+            }
+        }
+        struct timespec ts = {0, 2000000L + 7000000L * round};
+        nanosleep(&ts, NULL);
+        kill(pid, SIGKILL);
+        int st;
+        waitpid(pid, &st, 0);
+        TH_CHECK(t, WIFSIGNALED(st));
+        TH_EQ(t, ss_open_read(path, &s, &e), 0);
+        v = -1;
+        TH_EQ(t, ss_read_attr_double(s, "/pca", "value", &v, &e), 0);
+        int consistent = 1;
+        if (ss_read_matrix(s, "/pca/pc", 45, 2000, &r, &c, &d, &e) == 0)
+            for (size_t i = 0; i < r * c; i++)
+                consistent &= d[i] == v;
+        else
+            consistent = 0;
+        free(d);
+        d = NULL;
+        ss_close(s);
+        TH_CHECK(t, consistent && v >= last);
+        last = (int)v;
+        TH_CHECK(t, euler_scales_ok(path));
+    }
+    unsetenv("BF_COMMIT");
+}
+
+/* A session written by an older bodyflight (HDF5 1.8 format, free space
+ * not tracked) is rewritten by its next commit, into the 1.10 format with
+ * persistent free-space tracking; the content is kept. */
+static void test_convert_old(th_state *t)
+{
+    char path[512];
+    bf_err e;
+    bf_err_clear(&e);
+    fresh(path, sizeof path, "old18.h5");
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
+    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
+    int one = 1;
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(f, "schema_version", H5T_STD_I32LE, sp, H5P_DEFAULT,
+                         H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_INT, &one);
+    H5Aclose(a);
+    hsize_t n = 5;
+    hid_t sp1 = H5Screate_simple(1, &n, NULL);
+    hid_t g = H5Gcreate2(f, "/xsens", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t d = H5Dcreate2(g, "time", H5T_IEEE_F64LE, sp1, H5P_DEFAULT,
+                         H5P_DEFAULT, H5P_DEFAULT);
+    double tv[5] = {0, 1, 2, 3, 4};
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, tv);
+    H5Dclose(d);
+    H5Gclose(g);
+    H5Sclose(sp1);
+    H5Sclose(sp);
+    H5Fclose(f);
+    TH_CHECK(t, !persists_free_space(path));
+    setenv("BF_COMMIT", "copy", 1); /* asks for in place: not possible */
+    TH_EQ(t, write_pca(path, 2, 2, 1.0, &e), 0);
+    unsetenv("BF_COMMIT");
+    TH_CHECK(t, persists_free_space(path));
+    TH_EQ(t, root_int(path, "in_place_commits"), -1);
+    ss_file *s;
+    double *v = NULL;
+    size_t r, c;
+    TH_EQ(t, ss_open_read(path, &s, &e), 0);
+    TH_EQ(t, ss_read_matrix(s, "/xsens/time", 5, 1, &r, &c, &v, &e), 0);
+    TH_NEAR(t, v ? v[4] : 0, 4, 0);
+    free(v);
+    ss_close(s);
+}
+
+/* Streamed datasets: rows across many chunks (and a final partial one)
+ * read back exactly, packed ones as their values; a short stream gets
+ * chunks of its own length; a stream left open refuses the commit. */
+static void test_streams(th_state *t)
+{
+    char path[512];
+    bf_err e;
+    bf_err_clear(&e);
+    fresh(path, sizeof path, "stream.h5");
+    ss_file *s;
+    TH_EQ(t, ss_begin(path, "xsens", SS_CREATE_YES, 0, &s, &e), 0);
+    size_t rd[2] = {23, 4};
+    ss_stream *q, *x, *n, *o, *dup;
+    TH_EQ(t, ss_stream_begin(s, "/xsens/q", SS_I32, 2, rd, 6, "1", &q, &e), 0);
+    TH_EQ(t, ss_stream_begin(s, "/xsens/x", SS_F64, 0, NULL, -1, "s", &x, &e),
+          0);
+    TH_EQ(t, ss_stream_begin(s, "/xsens/n", SS_I64, 0, NULL, -1, "1", &n, &e),
+          0);
+    TH_EQ(t, ss_stream_begin(s, "/xsens/o", SS_U8, 1, rd, -1, "1", &o, &e), 0);
+    TH_EQ(t, ss_stream_begin(s, "/xsens/q", SS_I32, 2, rd, 6, "1", &dup, &e),
+          BF_EX_SOFTWARE);
+    bf_err_clear(&e);
+    const size_t N = 5000; /* 7 chunks of 712 rows and a partial one */
+    uint64_t rng = 99;
+    int32_t row[92];
+    long long sum = 0;
+    for (size_t i = 0; i < N; i++) {
+        for (int k = 0; k < 92; k++) {
+            row[k] = (int32_t)(rng_next(&rng) % 2000001) - 1000000;
+            sum += row[k];
+        }
+        double xv = (double)i / 240;
+        long long nv = (long long)i * 1000003LL;
+        TH_CHECK(t, ss_stream_append(q, row, 1, &e) == 0 &&
+                        ss_stream_append(x, &xv, 1, &e) == 0 &&
+                        ss_stream_append(n, &nv, 1, &e) == 0);
+    }
+    unsigned char few[3 * 23] = {1, 2, 3};
+    TH_EQ(t, ss_stream_append(o, few, 3, &e), 0);
+    TH_EQ(t, ss_stream_rows(q), N);
+    TH_EQ(t, ss_commit(s, "test", &e), BF_EX_SOFTWARE); /* still open */
+    TH_CHECK(t, strstr(e.msg, "not ended") != NULL);
+    bf_err_clear(&e);
+    TH_EQ(t, ss_stream_end(q, &e), 0);
+    TH_EQ(t, ss_stream_end(x, &e), 0);
+    TH_EQ(t, ss_stream_end(n, &e), 0);
+    TH_EQ(t, ss_stream_end(o, &e), 0);
+    ss_prov p = {"xsens2h5", BF_VERSION, "{}\n", 0, NULL, NULL};
+    TH_EQ(t, ss_provenance(s, &p, &e), 0);
+    TH_EQ(t, ss_commit(s, "test", &e), 0);
+    ss_close(s);
+    TH_EQ(t, ss_open_read(path, &s, &e), 0);
+    int rank;
+    size_t dims[3];
+    double *v = NULL;
+    TH_EQ(t, ss_read(s, "/xsens/q", &rank, dims, &v, &e), 0);
+    TH_CHECK(t, rank == 3 && dims[0] == N && dims[1] == 23 && dims[2] == 4);
+    double vs = 0;
+    int exact = 1;
+    rng = 99;
+    for (size_t i = 0; v && i < N * 92; i++) {
+        int32_t m = (int32_t)(rng_next(&rng) % 2000001) - 1000000;
+        double want = (double)m / 1e6;
+        exact &= memcmp(&want, &v[i], sizeof want) == 0;
+        vs += v[i];
+    }
+    TH_CHECK(t, exact); /* m / 10^6, the correctly rounded value */
+    TH_NEAR(t, vs, (double)sum / 1e6, 1e-6);
+    free(v);
+    long long *iv = NULL;
+    size_t ni = 0;
+    TH_EQ(t, ss_read_ints(s, "/xsens/n", &ni, &iv, &e), 0);
+    TH_CHECK(t, ni == N && iv && iv[N - 1] == (long long)(N - 1) * 1000003LL);
+    free(iv);
+    TH_EQ(t, ss_read(s, "/xsens/o", &rank, dims, &v, &e), 0);
+    TH_CHECK(t, dims[0] == 3 && v && v[0] == 1 && v[2] == 3 && v[68] == 0);
+    free(v);
+    ss_close(s);
+    /* the short stream is chunked to its 3 rows; q in 712-row chunks */
+    hid_t f = raw_open(path, H5F_ACC_RDONLY);
+    hsize_t ch[3] = {0, 0, 0};
+    hid_t d = H5Dopen2(f, "/xsens/o", H5P_DEFAULT), pl = H5Dget_create_plist(d);
+    H5Pget_chunk(pl, 3, ch);
+    TH_EQ(t, ch[0], 3);
+    H5Pclose(pl);
+    H5Dclose(d);
+    d = H5Dopen2(f, "/xsens/q", H5P_DEFAULT);
+    pl = H5Dget_create_plist(d);
+    H5Pget_chunk(pl, 3, ch);
+    TH_EQ(t, ch[0], 712);
+    TH_EQ(t, H5Pget_nfilters(pl), 2); /* shuffle, deflate: any HDF5 reads it */
+    H5Pclose(pl);
+    H5Dclose(d);
+    H5Fclose(f);
+}
+
 /* How many references to /euler/time or /euler/dof_names (forward, on
  * angles) and to /euler/angles (back, on the scales) h5dump, an
  * independent reader, finds. */
@@ -1274,8 +1540,85 @@ static int bench(const char *path)
     return 0;
 }
 
+
+/* "test_session bench-commit FILE MB": a session of MB megabytes (an
+ * /xsens group holding that much incompressible data in 256 KiB chunks),
+ * then commits of a small stage group on top of it, rewriting the file
+ * (HDF5 object copies of every other group into a new file) and copying it
+ * (a kernel-side copy, then the group rewritten in place); prints the
+ * median of 3 commits of each and the file size after. */
+static int bench_commit(const char *path, long mb)
+{
+    bf_err e;
+    ss_file *s;
+    bf_err_clear(&e);
+    unlink(path);
+    int rc = ss_begin(path, "xsens", SS_CREATE_YES, 0, &s, &e);
+    double tv[4] = {0, 1, 2, 3};
+    if (!rc) rc = ss_write_vector(s, "/xsens/time", 4, tv, "s", &e);
+    if (!rc) rc = ss_commit(s, "bench", &e);
+    ss_close(s);
+    if (rc) {
+        fprintf(stderr, "%s\n", e.msg);
+        return 1;
+    }
+    /* the bulk: contiguous, uncompressed, written in 16 MiB slabs */
+    hid_t f = raw_open(path, H5F_ACC_RDWR);
+    hsize_t n = (hsize_t)mb * 1000000 / 8, slab = 2u << 20;
+    hid_t fsp = H5Screate_simple(1, &n, NULL), dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    hsize_t chunk = 32768; /* 256 KiB chunks, as the session's datasets */
+    H5Pset_chunk(dcpl, 1, &chunk);
+    hid_t d = H5Dcreate2(f, "/xsens/bulk", H5T_IEEE_F64LE, fsp, H5P_DEFAULT,
+                         dcpl, H5P_DEFAULT);
+    H5Pclose(dcpl);
+    double *buf = malloc(slab * sizeof *buf);
+    uint64_t x = 12345;
+    for (hsize_t at = 0; at < n; at += slab) {
+        hsize_t k = n - at < slab ? n - at : slab;
+        for (hsize_t i = 0; i < k; i++)
+            buf[i] = (double)(rng_next(&x) >> 11);
+        hid_t msp = H5Screate_simple(1, &k, NULL);
+        H5Sselect_hyperslab(fsp, H5S_SELECT_SET, &at, NULL, &k, NULL);
+        H5Dwrite(d, H5T_NATIVE_DOUBLE, msp, fsp, H5P_DEFAULT, buf);
+        H5Sclose(msp);
+    }
+    free(buf);
+    H5Dclose(d);
+    H5Sclose(fsp);
+    H5Fclose(f);
+    printf("commit on a %ld MB session (%ld bytes):", mb, file_size(path));
+    static const char *const modes[2] = {"rewrite", "copy"};
+    for (int m = 0; m < 2; m++) {
+        setenv("BF_COMMIT", modes[m], 1);
+        double tk[3];
+        for (int k = 0; k < 3; k++) {
+            double t0 = bf_now();
+            if (write_pca(path, 45, 2000, (double)k, &e)) {
+                fprintf(stderr, "%s\n", e.msg);
+                return 1;
+            }
+            tk[k] = bf_now() - t0;
+        }
+        for (int i = 0; i < 3; i++) /* median */
+            for (int j = i + 1; j < 3; j++)
+                if (tk[j] < tk[i]) {
+                    double w = tk[i];
+                    tk[i] = tk[j];
+                    tk[j] = w;
+                }
+        printf(" %s %.2f s%s", m ? "copy + in place" : "rewrite", tk[1],
+               m ? "" : ",");
+    }
+    unsetenv("BF_COMMIT");
+    printf(" (median of 3; file %ld bytes after)\n", file_size(path));
+    unlink(path);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 4 && !strcmp(argv[1], "bench-commit"))
+        return bench_commit(argv[2], atol(argv[3]));
     if (argc == 3 && !strcmp(argv[1], "bench"))
         return bench(argv[2]);
     if (argc == 5 && !strcmp(argv[1], "child"))
@@ -1288,6 +1631,9 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_sigkill);
     TH_RUN(&t, test_write_error);
     TH_RUN(&t, test_reruns);
+    TH_RUN(&t, test_in_place);
+    TH_RUN(&t, test_convert_old);
+    TH_RUN(&t, test_streams);
     TH_RUN(&t, test_copy_groups);
     TH_RUN(&t, test_lock);
     TH_RUN(&t, test_hash);
