@@ -21,6 +21,7 @@
 #include <hdf5_hl.h>
 #include <xxhash.h>
 
+#include "lock.h"
 #include "zpool.h"
 
 #define CHUNK_MIN_BYTES (64u << 10)   /* smaller datasets are contiguous */
@@ -45,6 +46,7 @@ struct ss_file {
     struct ss_stream *streams; /* open streamed datasets */
     int write_rc;     /* first error of a chunk write, 0 if none */
     int in_place;     /* the new file is a copy of the old one */
+    char *lockfile;   /* lock file held (lock.h fallback), or NULL */
 };
 
 static void streams_drop(ss_file *s);
@@ -232,17 +234,36 @@ static int missing(const ss_file *s, const char *obj, bf_err *e)
 /* ---------------------------------------------------------------------- */
 /* locks and files                                                          */
 
-/* flock(fd, op) retrying until `deadline` (monotonic seconds).  Returns 0,
- * EWOULDBLOCK on timeout or another errno. */
-static int lock_until(int fd, int op, double deadline)
+/* Lock fd (op: LOCK_SH / LOCK_EX) retrying until `deadline` (monotonic
+ * seconds), by flock or its fallbacks (lock.h): an OFD fcntl lock where
+ * flock is unsupported, the lock file beside `path` where neither works
+ * (*lockfile is then set; readers take no lock there).  Returns 0,
+ * EWOULDBLOCK on timeout (holder: who holds a lock file) or another
+ * errno. */
+static int lock_until(int fd, int op, double deadline, const char *path,
+                      char **lockfile, char *holder, size_t holder_n)
 {
+    int excl = op == LOCK_EX, use_file = lk_forced() == LK_FILE, method;
     for (;;) {
-        if (flock(fd, op | LOCK_NB) == 0)
-            return 0;
-        if (errno == EINTR)
-            continue;
-        if (errno != EWOULDBLOCK)
-            return errno;
+        int r = EWOULDBLOCK;
+        if (!use_file) {
+            r = lk_try(fd, excl, &method);
+            if (r == 0)
+                return 0;
+            if (lk_unsupported(r) && lk_forced() == LK_AUTO)
+                use_file = 1; /* neither flock nor fcntl on this mount */
+            else if (r != EWOULDBLOCK)
+                return r;
+        }
+        if (use_file) {
+            if (!excl || *lockfile)
+                return 0;
+            r = lk_file_try(path, lockfile, holder, holder_n);
+            if (r == 0)
+                return 0;
+            if (r != EWOULDBLOCK)
+                return r;
+        }
         if (bf_now() >= deadline)
             return EWOULDBLOCK;
         struct timespec ts = {0, LOCK_POLL_NS};
@@ -250,17 +271,24 @@ static int lock_until(int fd, int op, double deadline)
     }
 }
 
-/* Open `path` and flock it (op), making sure that after locking the path
+/* Open `path` and lock it (op), making sure that after locking the path
  * still names the locked inode (a committing writer may have renamed a new
  * file over it: then retry on the new one).  *fd = -1 and 0 returned when
- * the file does not exist. */
+ * the file does not exist.  *lockfile: the lock file taken (lock_until),
+ * released by the caller. */
 static int open_locked(const char *path, int op, double wait_s, int *fd,
-                       struct stat *st, bf_err *e)
+                       struct stat *st, char **lockfile, bf_err *e)
 {
     double deadline = bf_now() + (wait_s > 0 ? wait_s : 0);
     *fd = -1;
     for (;;) {
-        int f = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+        /* a writer opens it writable when it may: an exclusive fcntl lock
+         * (the fallback) needs that; a read-only file is still replaced by
+         * rename, so then read-only */
+        int f = op == LOCK_EX ? open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC)
+                              : -1;
+        if (f < 0)
+            f = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
         if (f < 0) {
             if (errno == ENOENT)
                 return 0;
@@ -273,7 +301,18 @@ static int open_locked(const char *path, int op, double wait_s, int *fd,
                            "%s: not a regular file (expected an HDF5 "
                            "session file)", path);
         }
-        int r = lock_until(f, op, deadline);
+        char holder[320] = "";
+        int r = lock_until(f, op, deadline, path, lockfile, holder,
+                           sizeof holder);
+        if (r == EWOULDBLOCK && holder[0]) {
+            close(f);
+            return bf_fail(e, BF_EX_IOERR,
+                           "%s: locked by another program (lock file beside "
+                           "it, held by %s; waited %.0f s); run again when "
+                           "it has finished, or remove the lock file if no "
+                           "bodyflight program runs there", path, holder,
+                           wait_s > 0 ? wait_s : 0);
+        }
         if (r == EWOULDBLOCK) {
             close(f);
             return bf_fail(e, BF_EX_IOERR,
@@ -401,7 +440,8 @@ int ss_open_read_wait(const char *path, double wait_s, ss_file **out,
     ss_file *s = ss_new(path);
     *out = NULL;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    rc = open_locked(path, LOCK_SH, wait_s, &s->lock_fd, &st, e);
+    rc = open_locked(path, LOCK_SH, wait_s, &s->lock_fd, &st, &s->lockfile,
+                     e);
     if (rc == 0 && s->lock_fd < 0)
         rc = bf_fail(e, BF_EX_NOINPUT, "%s: no such session file", path);
     if (rc == 0)
@@ -466,14 +506,17 @@ static void clean_stale(const char *dir, const char *base,
         size_t n = strlen(dir) + strlen(de->d_name) + 2;
         char *p = bf_malloc(n);
         snprintf(p, n, "%s/%s", dir, de->d_name);
-        int f = open(p, O_RDONLY | O_CLOEXEC);
+        /* writable when possible: an exclusive fcntl lock needs it */
+        int f = open(p, O_RDWR | O_CLOEXEC), method, r;
+        if (f < 0)
+            f = open(p, O_RDONLY | O_CLOEXEC);
         struct stat st;
         if (f >= 0) {
             if (fstat(f, &st) == 0 && st.st_ino == session->st_ino &&
                 st.st_dev == session->st_dev)
                 unlink(p);
-            else if (flock(f, LOCK_EX | LOCK_NB) == 0)
-                unlink(p);
+            else if ((r = lk_try(f, 1, &method)) == 0 || lk_unsupported(r))
+                unlink(p); /* no live writer holds it */
             close(f);
         }
         free(p);
@@ -502,7 +545,8 @@ static int make_temp(ss_file *s, const struct stat *st, bf_err *e)
         snprintf(p, n, "%s/.%s.%06lx.tmp", dir, base, x);
         int f = open(p, O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
         if (f >= 0) {
-            if (flock(f, LOCK_EX | LOCK_NB) != 0 ||
+            int method, lr = lk_try(f, 1, &method);
+            if ((lr != 0 && !lk_unsupported(lr)) ||
                 (!s->creating && fchmod(f, s->mode) != 0)) {
                 rc = bf_fail(e, BF_EX_CANTCREAT, "%s: cannot prepare: %s", p,
                              strerror(errno));
@@ -1116,7 +1160,8 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
     s->stage = bf_strdup(stage);
     s->group = bf_malloc(strlen(stage) + 2);
     sprintf(s->group, "/%s", stage);
-    rc = open_locked(path, LOCK_EX, wait_s, &s->lock_fd, &st, e);
+    rc = open_locked(path, LOCK_EX, wait_s, &s->lock_fd, &st, &s->lockfile,
+                     e);
     if (rc)
         goto done;
     if (s->lock_fd < 0) {
@@ -1173,6 +1218,108 @@ done:
     }
     *out = s;
     return 0;
+}
+
+/* --- reproducible bytes: the superblock extension's timestamps -------- */
+
+/* Bob Jenkins' lookup3 hashlittle (public domain), the checksum of HDF5's
+ * metadata (H5_checksum_metadata), byte by byte. */
+#define ROT32(x, k) (((x) << (k)) | ((x) >> (32 - (k))))
+static uint32_t lookup3(const unsigned char *k, size_t n)
+{
+    uint32_t a, b, c;
+    a = b = c = 0xdeadbeefu + (uint32_t)n;
+    while (n > 12) {
+        a += k[0] + ((uint32_t)k[1] << 8) + ((uint32_t)k[2] << 16) +
+             ((uint32_t)k[3] << 24);
+        b += k[4] + ((uint32_t)k[5] << 8) + ((uint32_t)k[6] << 16) +
+             ((uint32_t)k[7] << 24);
+        c += k[8] + ((uint32_t)k[9] << 8) + ((uint32_t)k[10] << 16) +
+             ((uint32_t)k[11] << 24);
+        a -= c; a ^= ROT32(c, 4);  c += b;
+        b -= a; b ^= ROT32(a, 6);  a += c;
+        c -= b; c ^= ROT32(b, 8);  b += a;
+        a -= c; a ^= ROT32(c, 16); c += b;
+        b -= a; b ^= ROT32(a, 19); a += c;
+        c -= b; c ^= ROT32(b, 4);  b += a;
+        n -= 12;
+        k += 12;
+    }
+    switch (n) { /* the last bytes, falling through */
+    case 12: c += (uint32_t)k[11] << 24; /* fall through */
+    case 11: c += (uint32_t)k[10] << 16; /* fall through */
+    case 10: c += (uint32_t)k[9] << 8;   /* fall through */
+    case 9: c += k[8];                   /* fall through */
+    case 8: b += (uint32_t)k[7] << 24;   /* fall through */
+    case 7: b += (uint32_t)k[6] << 16;   /* fall through */
+    case 6: b += (uint32_t)k[5] << 8;    /* fall through */
+    case 5: b += k[4];                   /* fall through */
+    case 4: a += (uint32_t)k[3] << 24;   /* fall through */
+    case 3: a += (uint32_t)k[2] << 16;   /* fall through */
+    case 2: a += (uint32_t)k[1] << 8;    /* fall through */
+    case 1: a += k[0]; break;
+    case 0: return c;
+    }
+    c ^= b; c -= ROT32(b, 14);
+    a ^= c; a -= ROT32(c, 11);
+    b ^= a; b -= ROT32(a, 25);
+    c ^= b; c -= ROT32(b, 16);
+    a ^= c; a -= ROT32(c, 4);
+    b ^= a; b -= ROT32(a, 14);
+    c ^= b; c -= ROT32(b, 24);
+    return c;
+}
+
+static uint64_t le_get(const unsigned char *p, int n)
+{
+    uint64_t v = 0;
+    for (int i = n - 1; i >= 0; i--)
+        v = (v << 8) | p[i];
+    return v;
+}
+
+/* HDF5 creates the superblock extension (which holds the persistent
+ * free-space information) with the library's default object creation
+ * properties, so it records access, modification, change and birth times,
+ * updated at every close: with SOURCE_DATE_EPOCH set, give them that time
+ * (and the header its checksum), so the same runs give the same bytes.
+ * The header is only rewritten when its checksum, recomputed first,
+ * matches: a layout not understood here is left alone. */
+static void fix_ext_times(int fd)
+{
+    const char *sde = getenv("SOURCE_DATE_EPOCH");
+    char *end;
+    long long when = sde && *sde ? strtoll(sde, &end, 10) : -1;
+    if (when < 0 || *end || when > 0xffffffffLL)
+        return;
+    unsigned char sb[48], oh[4096];
+    if (pread(fd, sb, sizeof sb, 0) != (ssize_t)sizeof sb ||
+        memcmp(sb, "\x89HDF\r\n\x1a\n", 8) != 0 || sb[8] < 2 ||
+        sb[9] != 8 || sb[10] != 8)
+        return;
+    uint64_t ext = le_get(sb + 20, 8);
+    if (ext == UINT64_MAX)
+        return;
+    ssize_t got = pread(fd, oh, sizeof oh, (off_t)ext);
+    if (got < 32 || memcmp(oh, "OHDR", 4) != 0 || oh[4] != 2 ||
+        !(oh[5] & 0x20))
+        return;
+    size_t at = 6 + 16 + ((oh[5] & 0x10) ? 4 : 0);
+    int sz = 1 << (oh[5] & 3);
+    uint64_t chunk0 = le_get(oh + at, sz);
+    size_t len = at + (size_t)sz + (size_t)chunk0;
+    if (len + 4 > (size_t)got ||
+        lookup3(oh, len) != (uint32_t)le_get(oh + len, 4))
+        return;
+    for (int i = 0; i < 4; i++)
+        for (int b = 0; b < 4; b++)
+            oh[6 + 4 * i + b] = (unsigned char)((uint64_t)when >> (8 * b));
+    uint32_t c = lookup3(oh, len);
+    for (int b = 0; b < 4; b++)
+        oh[len + (size_t)b] = (unsigned char)(c >> (8 * b));
+    if (pwrite(fd, oh + 6, 16, (off_t)ext + 6) != 16 ||
+        pwrite(fd, oh + len, 4, (off_t)(ext + len)) != 4)
+        return; /* the times stay what they were: only reproducibility */
 }
 
 /* Old history lines + one new line (at most SS_HISTORY_MAX kept). */
@@ -1250,6 +1397,7 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
         return h5_fail(s, e, BF_EX_IOERR, NULL,
                        "cannot finish writing the new session file; the "
                        "session is unchanged");
+    fix_ext_times(s->tmp_fd);
     if (fsync(s->tmp_fd) != 0)
         return bf_fail(e, BF_EX_IOERR,
                        "%s: cannot sync the new session file: %s; the "
@@ -1295,6 +1443,7 @@ void ss_close(ss_file *s)
         H5Eclear2(H5E_DEFAULT);
     if (s->lock_fd >= 0)
         close(s->lock_fd);
+    lk_file_release(s->lockfile);
     free(s->tmp_path);
     free(s->group);
     free(s->stage);

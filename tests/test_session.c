@@ -1,6 +1,7 @@
 /* test_session.c - the session file: round trips, errors, atomic commits
  * under SIGKILL and write errors, locking, reruns, hashing, provenance. */
 #include "harness.h"
+#include "lock.h"
 #include "session.h"
 
 #include <dirent.h>
@@ -1115,6 +1116,76 @@ static void test_streams(th_state *t)
     H5Fclose(f);
 }
 
+/* Each locking method of lock.h (forced with BF_LOCK, as on a filesystem
+ * where flock is unsupported) keeps a second writer out; readers share
+ * with flock and fcntl locks and are kept out by a writer; a lock file
+ * lets readers in, names its holder, is taken over from a writer that
+ * died on this host, and not from another host. */
+static pid_t spawn(const char *mode, const char *path, int fd);
+
+static void test_lock_methods(th_state *t)
+{
+    char path[512], lf[600];
+    bf_err e;
+    ss_file *s, *r;
+    int st;
+    bf_err_clear(&e);
+    TH_CHECK(t, lk_unsupported(ENOLCK) && lk_unsupported(EOPNOTSUPP) &&
+                    lk_unsupported(ENOSYS) && !lk_unsupported(EWOULDBLOCK) &&
+                    !lk_unsupported(EBADF));
+    static const char *const m[3] = {"flock", "fcntl", "lockfile"};
+    for (int k = 0; k < 3; k++) {
+        setenv("BF_LOCK", m[k], 1);
+        fresh(path, sizeof path, "lockm.h5");
+        TH_EQ(t, write_euler(path, 10, 0, &e), 0);
+        /* readers share */
+        TH_EQ(t, ss_open_read(path, &r, &e), 0);
+        TH_EQ(t, ss_open_read_wait(path, 0, &s, &e), 0);
+        ss_close(s);
+        ss_close(r);
+        TH_EQ(t, ss_begin(path, "pca", SS_CREATE_NO, 0, &s, &e), 0);
+        pid_t pid = spawn(k < 2 ? "busy" : "busy-writer", path, -1);
+        waitpid(pid, &st, 0);
+        TH_CHECK(t, WIFEXITED(st) && WEXITSTATUS(st) == 0);
+        snprintf(lf, sizeof lf, "%.*s/.lockm.h5.lock",
+                 (int)(strrchr(path, '/') - path), path);
+        TH_EQ(t, access(lf, F_OK) == 0, k == 2);
+        TH_EQ(t, ss_write_attr_double(s, "/pca", "value", 3, &e), 0);
+        TH_EQ(t, ss_commit(s, "pca", &e), 0);
+        ss_close(s);
+        TH_EQ(t, access(lf, F_OK) == 0, 0); /* released */
+        /* the commit happened */
+        TH_EQ(t, ss_open_read(path, &r, &e), 0);
+        TH_CHECK(t, ss_exists(r, "/pca") && ss_exists(r, "/euler/angles"));
+        ss_close(r);
+    }
+    /* lock files left behind */
+    char host[256] = "";
+    gethostname(host, sizeof host - 1);
+    pid_t dead = fork();
+    if (dead == 0)
+        _exit(0);
+    waitpid(dead, &st, 0); /* a pid that no longer runs */
+    FILE *f = fopen(lf, "w");
+    fprintf(f, "%s %ld\n", host, (long)dead);
+    fclose(f);
+    TH_EQ(t, ss_begin(path, "pca", SS_CREATE_NO, 0, &s, &e), 0);
+    TH_EQ(t, ss_commit(s, "pca", &e), 0);
+    ss_close(s);
+    TH_EQ(t, access(lf, F_OK) == 0, 0);
+    f = fopen(lf, "w");
+    fprintf(f, "another-host.example 4242\n");
+    fclose(f);
+    TH_EQ(t, ss_begin(path, "pca", SS_CREATE_NO, 0.1, &s, &e), BF_EX_IOERR);
+    TH_CHECK(t, strstr(e.msg, path) && strstr(e.msg, "another-host.example "
+                                                     "pid") == NULL &&
+                    strstr(e.msg, "another-host.example 4242") &&
+                    strstr(e.msg, "remove the lock file"));
+    ss_close(s);
+    unlink(lf);
+    unsetenv("BF_LOCK");
+}
+
 /* How many references to /euler/time or /euler/dof_names (forward, on
  * angles) and to /euler/angles (back, on the scales) h5dump, an
  * independent reader, finds. */
@@ -1233,6 +1304,19 @@ static int child_main(const char *mode, const char *path, int fd)
         if (rc)
             fprintf(stderr, "child wait: %s\n", ce.msg);
         return rc;
+    }
+    if (!strcmp(mode, "busy-writer")) {
+        /* another writer holds the session: fail at once, naming it; a
+         * reader goes on (lock files: readers take no lock) */
+        rc = ss_begin(path, "euler", SS_CREATE_NO, 0, &s, &ce);
+        if (rc != BF_EX_IOERR || !strstr(ce.msg, path) ||
+            !strstr(ce.msg, "locked"))
+            return 1;
+        fprintf(stderr, "%s\n", ce.msg);
+        bf_err_clear(&ce);
+        rc = ss_open_read_wait(path, 0.05, &s, &ce);
+        ss_close(s);
+        return rc == 0 ? 0 : 2;
     }
     if (!strcmp(mode, "create")) {
         rc = ss_begin(path, "xsens", SS_CREATE_YES, 0, &s, &ce);
@@ -1636,6 +1720,7 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_streams);
     TH_RUN(&t, test_copy_groups);
     TH_RUN(&t, test_lock);
+    TH_RUN(&t, test_lock_methods);
     TH_RUN(&t, test_hash);
     TH_RUN(&t, test_up_to_date);
     return th_done(&t);
