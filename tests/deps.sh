@@ -3,7 +3,7 @@
 # (--bench: also those of `make bench`).
 # As root: installs them with apt-get.  Otherwise: prints the exact command.
 set -eu
-PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libdeflate-dev gnuplot-nox time"
+PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libdeflate-dev gnuplot-nox time locales"
 # make bench also runs a Python peer of the importer (tests/bench_import.py)
 [ "${1:-}" = --bench ] && PKGS="$PKGS python3-numpy"
 missing=""
