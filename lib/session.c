@@ -2058,6 +2058,40 @@ int ss_write(ss_file *s, const char *dset, int rank, const size_t dims[],
                       data, 1, units, e);
 }
 
+int ss_write_f32(ss_file *s, const char *dset, int rank, const size_t dims[],
+                 const double *data, const char *units, bf_err *e)
+{
+    hsize_t hd[3];
+    size_t n = 1;
+    if (rank < 1 || rank > 3)
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: rank %d not in 1..3",
+                       s->path, dset, rank);
+    if (!units || !*units)
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: numeric datasets need "
+                       "units (\"1\" if none)", s->path, dset);
+    for (int i = 0; i < rank; i++) {
+        hd[i] = dims[i];
+        n *= dims[i];
+    }
+    if (n && !data)
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: no data", s->path, dset);
+    float *f = bf_malloc((n ? n : 1) * sizeof *f);
+    for (size_t i = 0; i < n; i++)
+        f[i] = (float)data[i]; /* IEEE round to nearest */
+    int rc = write_dset(s, dset, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, rank, hd,
+                        f, 1, units, e);
+    free(f);
+    return rc;
+}
+
+int ss_write_matrix_f32(ss_file *s, const char *dset, size_t rows,
+                        size_t cols, const double *data, const char *units,
+                        bf_err *e)
+{
+    size_t d[2] = {rows, cols};
+    return ss_write_f32(s, dset, 2, d, data, units, e);
+}
+
 int ss_write_vector(ss_file *s, const char *dset, size_t n,
                     const double *data, const char *units, bf_err *e)
 {

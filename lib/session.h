@@ -172,6 +172,16 @@ int ss_write_vector(ss_file *s, const char *dset, size_t n,
                     const double *data, const char *units, bf_err *e);
 int ss_write_matrix(ss_file *s, const char *dset, size_t rows, size_t cols,
                     const double *data, const char *units, bf_err *e);
+/* The same stored as float32 (each value rounded to the nearest IEEE
+ * single: relative error <= 2^-24, e.g. <= 2.4e-7 rad for an angle under
+ * 4 rad): for full-rate derived data whose schema says that precision is
+ * enough (finer than what it is derived from); half the size.  Reads give
+ * doubles as always. */
+int ss_write_f32(ss_file *s, const char *dset, int rank, const size_t dims[],
+                 const double *data, const char *units, bf_err *e);
+int ss_write_matrix_f32(ss_file *s, const char *dset, size_t rows,
+                        size_t cols, const double *data, const char *units,
+                        bf_err *e);
 /* Write a 1-D variable-length string dataset. */
 int ss_write_strings(ss_file *s, const char *dset, size_t n,
                      const char *const *strs, bf_err *e);

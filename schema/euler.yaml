@@ -63,7 +63,7 @@ attributes:
 datasets:
   - path: /euler/angles
     shape: [45, N]
-    dtype: float64
+    dtype: float32
     units: rad
     scales: [dof_names, time]
     attributes:
@@ -73,7 +73,11 @@ datasets:
       Ry(theta) Rx(phi) between the 16 mapped segments (model.md 1-2), with
       project segment frames R_k = R(q_native,k) C_k; the MVNX v3 arm chain
       is converted with q_native = q conj(q_npose).  Each row unwrapped in
-      time (no 2 pi jumps).  Rows with dof_valid = 0 are 0.
+      time (no 2 pi jumps).  Rows with dof_valid = 0 are 0.  Precision -
+      float32, each angle the nearest single to the computed double
+      (error <= 2^-24 |angle|, <= 2.4e-7 rad below 4 rad), finer than the
+      recording allows (its 6-decimal quaternions carry angles only to about
+      1e-6 rad).  Half the size of float64; the analysis reads these values.
   - path: /euler/dof_names
     shape: [45]
     dtype: string

@@ -159,14 +159,19 @@ datasets:
     meaning: s_i / sum s, the literal reading of "normalised S", kept for comparison.
   - path: /pca/control_signals
     shape: [45, N]
-    dtype: float64
+    dtype: float32
     units: rad
     scales: [~, time]
     meaning: >
       alpha_i(t), row i = control signal (pattern angle) of PC_(i+1):
       PC^T * centred data (Eq. 2; exact coordinates when weighted), zero
-      mean.  neutral_pose + PC * control_signals = the recorded angles
-      (Eq. 3) to rounding (~1e-15 rad).
+      mean.  Stored as float32 (each value the nearest single, relative
+      error <= 2^-24; derived from /euler/angles, itself float32), so
+      neutral_pose + PC * control_signals gives the recorded angles (Eq. 3)
+      within 2^-24 sum_i |PC_ki alpha_i| (~1e-7 rad) - the same precision
+      as /euler/angles, half the size of float64.  It is stored at all
+      (it is PC^T (angles - neutral)) because sim replays it and the
+      figures plot it.
   - path: /pca/dominant_frequency
     shape: [45]
     dtype: float64

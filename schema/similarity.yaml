@@ -81,20 +81,23 @@ datasets:
     meaning: Err_n = sum_k |Omega_45(k) - Omega_n(k)| dt (Eq. 6); for n = 0, Err_0 = sum_k |Omega_45(k)| dt.
   - path: /similarity/omega
     shape: [C, N]
-    dtype: float64
+    dtype: float32
     units: rad/s
     scales: [~, time]
     meaning: >
       Omega_n(t), the simulated yaw rate of pose_n at each frame (row 0 of
       n = 0 is the flight of the constant neutral pose, which need not be
       zero: the mean pose may turn).  omega[k] is sampled after k frame
-      intervals, k = 0 right after the trim.
+      intervals, k = 0 right after the trim.  float32 (relative error <=
+      2^-24, <= 4.8e-7 rad/s below 8 rad/s, far below the simulator's own
+      integration error); Sim_n is computed from the unrounded flights.
   - path: /similarity/reference
     shape: [N]
-    dtype: float64
+    dtype: float32
     units: rad/s
     scales: [time]
-    meaning: Omega_45, the flight of the exact recorded pose (all 45 components), always stored.
+    meaning: Omega_45, the flight of the exact recorded pose (all 45
+      components), always stored; float32 like omega.
   - path: /similarity/trim_settled
     shape: [F]
     dtype: int64

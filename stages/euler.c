@@ -321,7 +321,8 @@ static int write_outputs(cli_stage *st, const recording *rec, size_t n,
     if ((rc = ss_write_strings(s, "/euler/dof_names", SK_NDOF,
                                sk_dof_names(), e)) ||
         (rc = ss_write_vector(s, "/euler/time", n, t, "s", e)) ||
-        (rc = ss_write_matrix(s, "/euler/angles", SK_NDOF, n, ang, "rad", e)) ||
+        (rc = ss_write_matrix_f32(s, "/euler/angles", SK_NDOF, n, ang, "rad",
+                                  e)) ||
         (rc = ss_write_ints(s, "/euler/dof_valid", SK_NDOF, dv, e)) ||
         (rc = ss_write_matrix(s, "/euler/attitude", n, 4, att, "1", e)) ||
         (rc = ss_write_matrix(s, "/euler/angular_velocity", n, 3, w, "rad/s",

@@ -1307,9 +1307,12 @@ static int template_group(const char *out, const hc_stage *st, bf_err *e)
                 rc = ss_write_attr_string(f, path, "units", d->units[0], e);
             free(v);
         } else if ((!strcmp(d->dtype, "float64") ||
+                    !strcmp(d->dtype, "float32") ||
                     !strcmp(d->dtype, "packed")) && d->rank <= 3) {
             double *v = bf_calloc(total ? total : 1, sizeof *v);
-            rc = ss_write(f, path, d->rank, dims, v, d->units[0], e);
+            rc = !strcmp(d->dtype, "float32")
+                     ? ss_write_f32(f, path, d->rank, dims, v, d->units[0], e)
+                     : ss_write(f, path, d->rank, dims, v, d->units[0], e);
             free(v);
         } else {
             rc = bf_fail(e, BF_EX_SOFTWARE, "%s: %s: --template cannot write "

@@ -228,7 +228,8 @@ static int write_all(cli_stage *st, const settings *o, const pca_result *r,
         (rc = ss_write_vector(s, "/pca/explained", M, r->explained, "1", e)) ||
         (rc = ss_write_vector(s, "/pca/cumulative", M, r->cumulative, "1", e)) ||
         (rc = ss_write_vector(s, "/pca/singular_fractions", M, r->singular_fractions, "1", e)) ||
-        (rc = ss_write_matrix(s, "/pca/control_signals", M, n, r->control, "rad", e)) ||
+        (rc = ss_write_matrix_f32(s, "/pca/control_signals", M, n, r->control,
+                                  "rad", e)) ||
         (rc = ss_attach_scale(s, "/pca/control_signals", 1, "/pca/time", "time", e)) ||
         (rc = ss_write_vector(s, "/pca/dominant_frequency", M, domf, "Hz", e)) ||
         (rc = ss_write_vector(s, "/pca/yaw_rate_frequency", 1, &fyaw, "Hz", e)) ||

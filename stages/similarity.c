@@ -142,9 +142,11 @@ int main(int argc, char **argv)
         ss_write_vector(s, "/similarity/time", N, md.time, "s", e) ||
         ss_write_vector(s, "/similarity/sim", count, sim, "1", e) ||
         ss_write_vector(s, "/similarity/err", count, err, "rad", e) ||
-        ss_write_matrix(s, "/similarity/omega", count, N, omega, "rad/s", e) ||
+        ss_write_matrix_f32(s, "/similarity/omega", count, N, omega, "rad/s",
+                            e) ||
         ss_attach_scale(s, "/similarity/omega", 1, "/similarity/time", "time", e) ||
-        ss_write_vector(s, "/similarity/reference", N, o45, "rad/s", e) ||
+        ss_write_f32(s, "/similarity/reference", 1, (size_t[]){N}, o45,
+                     "rad/s", e) ||
         ss_attach_scale(s, "/similarity/reference", 0, "/similarity/time", "time", e) ||
         ss_write_ints(s, "/similarity/trim_settled", tsn, settled, e) ||
         ss_write_attr_double(s, "/similarity", "err_0", err0, e) ||

@@ -1,14 +1,6 @@
 #!/usr/bin/python3
-"""tests/bench_import.py - helpers of the import benchmark (tests/bench_xsens2h5.sh).
-
-  bench_import.py repeat SRC.mvnx OUT.mvnx FRAMES
-  bench_import.py repeat SRC.mvnx OUT.mvnx SIZEM
-      Write an MVNX made of SRC's real motion frames repeated (in order, the
-      whole sequence again and again) until FRAMES motion frames, or until
-      the file holds at least SIZE megabytes (10^6 bytes; "200M"): SRC's
-      header and calibration frames, then the frames with new consecutive
-      index, time and ms attributes, then SRC's closing tags.  The element
-      text of every frame is SRC's, byte for byte.
+"""tests/bench_import.py - the Python peer of xsens2h5 in the import
+benchmark (tests/bench_xsens2h5.sh).
 
   bench_import.py read SRC.mvnx OUTDIR [ELEMENT,...]
       The peer of xsens2h5 for the benchmark: a streaming reader written
@@ -23,7 +15,6 @@
 Only the standard library and numpy (Debian python3-numpy).
 """
 import os
-import re
 import sys
 
 NS = "{http://www.xsens.com/mvn/mvnx}"
@@ -41,40 +32,6 @@ ELEMENTS = {
     "jointAngleErgo": ("ergoJoints", 3), "jointAngleErgoXZY": ("ergoJoints", 3),
     "centerOfMass": ("one", 3),
 }
-
-
-def repeat(src, out, count):
-    text = open(src, "rb").read()
-    starts = [m.start() for m in re.finditer(rb'<frame [^>]*type="normal"', text)]
-    if not starts:
-        sys.exit("%s: no motion frames" % src)
-    end = text.index(b"</frames>", starts[-1])
-    # the frames' bodies (after the start tag, up to and including </frame>)
-    bodies = []
-    for i, s in enumerate(starts):
-        e = starts[i + 1] if i + 1 < len(starts) else end
-        tag_end = text.index(b">", s) + 1
-        body = text[tag_end:e]
-        bodies.append(body)
-    head = text[:starts[0]]
-    tail = text[end:]
-    target = float(count[:-1]) * 1e6 if count.endswith("M") else None
-    frames = None if target else int(count)
-    rate = float(re.search(rb'frameRate="([0-9.]+)"', text).group(1))
-    ms0 = 1542082631842
-    with open(out + ".tmp", "wb") as f:
-        f.write(head)
-        nb = len(bodies)
-        i = 0
-        while (i < frames) if frames is not None else \
-                (f.tell() + len(tail) < target):
-            t = int(i * 1000 / rate + 0.5)  # ms since the first frame
-            f.write(b'<frame time="%d" index="%d" tc="00:00:00:00" ms="%d" '
-                    b'type="normal">' % (t, i, ms0 + t))
-            f.write(bodies[i % nb])
-            i += 1
-        f.write(tail)
-    os.rename(out + ".tmp", out)
 
 
 def read(src, outdir, only=None):
@@ -124,9 +81,7 @@ def read(src, outdir, only=None):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 5 and sys.argv[1] == "repeat":
-        repeat(sys.argv[2], sys.argv[3], sys.argv[4])
-    elif len(sys.argv) == 4 and sys.argv[1] == "read":
+    if len(sys.argv) == 4 and sys.argv[1] == "read":
         read(sys.argv[2], sys.argv[3])
     elif len(sys.argv) == 5 and sys.argv[1] == "read":
         read(sys.argv[2], sys.argv[3], sys.argv[4].split(","))

@@ -2,7 +2,7 @@
 # side with a Python reader, on real frames.
 #
 # * Speed: the real MVNX samples of tests/data/mvnx/ with their motion
-#   frames repeated to >= 200 MB (tests/bench_import.py repeat), imported by
+#   frames repeated to >= 200 MB (tests/mvnx_repeat.sh), imported by
 #   xsens2h5 (end to end: parse, convert, compress, write, commit) and read
 #   by the Python standard-library streaming reader of bench_import.py
 #   (iterparse + numpy), in interleaved pairs; medians of 3 pairs and the
@@ -21,6 +21,14 @@ if ! "$PY" -c 'import numpy' 2>/dev/null; then
 else
 D=tests/data/mvnx
 make -s build/tests/test_mvnx >/dev/null 2>&1 && build/tests/test_mvnx --bench 50000 | sed 's/^mvnx bench/MVNX reader alone (lib\/mvnx.c, no HDF5)/'
+# repeat SRC OUT MB: SRC's real frames repeated until OUT holds >= MB MB
+repeat_mb() {
+    sh tests/mvnx_repeat.sh "$1" "$2" 1000 && s1=$(wc -c < "$2") &&
+    sh tests/mvnx_repeat.sh "$1" "$2" 2000 && s2=$(wc -c < "$2") &&
+    n=$(awk -v a="$s1" -v b="$s2" -v mb="$3" 'BEGIN { per = (b - a) / 1000
+        n = (mb * 1e6 - (a - 1000 * per)) / per; printf "%d", n + 1 }') &&
+    sh tests/mvnx_repeat.sh "$1" "$2" "$n"
+}
 # median of numbers on stdin
 median() { sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
 # wall seconds of the last measure
@@ -31,7 +39,7 @@ mib() { awk -v k="$1" 'BEGIN { printf "%.1f", k / 1024 }'; }
 echo "xsens2h5 against a Python stdlib streaming reader (iterparse + numpy), real frames repeated, medians of 3 interleaved pairs:"
 for src in fullbody_v3_240hz_4frames upperbody_v4_60hz; do
     big="$W/$src.big.mvnx"
-    "$PY" tests/bench_import.py repeat "$D/$src.mvnx" "$big" 200M || continue
+    repeat_mb "$D/$src.mvnx" "$big" 200 || continue
     mb=$(awk -v b="$(wc -c < "$big")" 'BEGIN { printf "%.0f", b / 1e6 }')
     nf=$(grep -c 'type="normal"' "$big")
     : > "$W/c.t"; : > "$W/c.m"; : > "$W/p.t"; : > "$W/p3.t"
@@ -60,7 +68,7 @@ done
 # memory: 2 and 60 minutes of real 60 Hz frames (every element)
 for min in 2 60; do
     big="$W/mem.mvnx"
-    "$PY" tests/bench_import.py repeat "$D/upperbody_v4_60hz.mvnx" "$big" $((min * 60 * 60)) || continue
+    sh tests/mvnx_repeat.sh "$D/upperbody_v4_60hz.mvnx" "$big" $((min * 60 * 60)) || continue
     mb=$(awk -v b="$(wc -c < "$big")" 'BEGIN { printf "%.0f", b / 1e6 }')
     rm -f "$W/mem.h5"
     if measure "$B/xsens2h5" -q "$big" "$W/mem.h5" >/dev/null; then

@@ -1122,6 +1122,132 @@ static void test_fuzz(th_state *t)
     free(buf);
 }
 
+
+/* --- number forms ------------------------------------------------------ */
+
+typedef struct forms { size_t n, bad, packed; char tok[2000][32]; } forms;
+
+/* Every jointAngle value equals strtod's double for its token, bit for
+ * bit, and when packed, the token's digits at the element's decimals. */
+static int forms_cb(void *ctx, const mvnx_header *h, const mvnx_frame *f,
+                    bf_err *e)
+{
+    forms *F = ctx;
+    const mvnx_values *v = &f->field[MVNX_JOINT_ANGLE];
+    (void)h, (void)e;
+    for (int i = 0; i < v->n; i++) {
+        size_t at = (size_t)f->index * 66 + (size_t)i;
+        if (at >= F->n)
+            continue;
+        double want = strtod(F->tok[at], NULL);
+        F->bad += memcmp(&want, &v->v[i], sizeof want) != 0;
+        if (v->packed) {
+            /* digits of the token, scaled to the element's decimals */
+            const char *q = F->tok[at];
+            int neg = *q == '-', k = -1;
+            long long m = 0;
+            q += *q == '-' || *q == '+';
+            for (; *q; q++) {
+                if (*q == '.') {
+                    k = 0;
+                    continue;
+                }
+                m = 10 * m + (*q - '0');
+                k += k >= 0;
+            }
+            for (k = k < 0 ? 0 : k; k < v->decimals; k++)
+                m *= 10;
+            F->bad += (neg ? -m : m) != v->packed[i];
+            F->packed++;
+        }
+    }
+    return 0;
+}
+
+/* Number forms of every length the readers take apart digit by digit or
+ * eight at a time: integer parts of 0 to 9 digits, 0 to 9 decimals,
+ * signs, leading zeros, "5." and ".5", exponents. */
+static void test_number_forms(th_state *t)
+{
+    char src[512], p[512];
+    size_t len;
+    char *s = slurp(th_data(src, sizeof src, V4), &len);
+    TH_CHECK(t, s != NULL);
+    if (!s)
+        return;
+    forms *F = calloc(1, sizeof *F);
+    unsigned long long x = 0x1234567ULL;
+    for (size_t i = 0; i < 20 * 66; i++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        int ni = (int)(x % 10), nf = (int)((x >> 8) % 10), form = (int)((x >> 16) % 16);
+        char *o = F->tok[i];
+        if (form == 0) {
+            snprintf(o, 32, "%.3e", (double)(x % 100000) / 7.0);
+        } else {
+            int k = 0;
+            if (form & 1)
+                o[k++] = '-';
+            else if (form == 2)
+                o[k++] = '+';
+            for (int d = 0; d < ni; d++)
+                o[k++] = (char)('0' + (x >> (20 + 3 * d)) % 10);
+            if (nf || ni == 0 || form == 4) {
+                o[k++] = '.';
+                for (int d = 0; d < nf; d++)
+                    o[k++] = (char)('0' + (x >> (30 + 3 * d)) % 10);
+            }
+            if (ni == 0 && nf == 0)
+                o[k++] = '0';
+            o[k] = '\0';
+        }
+    }
+    F->n = 20 * 66;
+    /* write the tokens into the jointAngle of motion frames 0..19 */
+    FILE *f = fopen(th_tmp(p, sizeof p, "forms.mvnx"), "wb");
+    const char *at = s;
+    for (int fr = 0; fr < 20; fr++) {
+        const char *fs = frame_at(s, fr), *ja = strstr(fs, "<jointAngle>");
+        const char *je = strstr(ja, "</jointAngle>");
+        fwrite(at, 1, (size_t)(ja - at) + strlen("<jointAngle>"), f);
+        for (int k = 0; k < 66; k++)
+            fprintf(f, k ? " %s" : "%s", F->tok[fr * 66 + k]);
+        at = je;
+    }
+    fputs(at, f);
+    fclose(f);
+    mvnx_header h;
+    bf_err e;
+    bf_err_clear(&e);
+    TH_EQ(t, mvnx_read(p, NULL, &h, forms_cb, F, &e), 0);
+    TH_EQ(t, F->bad, 0);
+    TH_CHECK(t, F->packed == 0); /* exponents in each frame: no packing */
+    mvnx_header_free(&h);
+    /* the same without exponents: every frame packs */
+    for (size_t i = 0; i < F->n; i++)
+        if (strchr(F->tok[i], 'e'))
+            snprintf(F->tok[i], 32, "%zu.25", i);
+    f = fopen(p, "wb");
+    at = s;
+    for (int fr = 0; fr < 20; fr++) {
+        const char *fs = frame_at(s, fr), *ja = strstr(fs, "<jointAngle>");
+        const char *je = strstr(ja, "</jointAngle>");
+        fwrite(at, 1, (size_t)(ja - at) + strlen("<jointAngle>"), f);
+        for (int k = 0; k < 66; k++)
+            fprintf(f, k ? " %s" : "%s", F->tok[fr * 66 + k]);
+        at = je;
+    }
+    fputs(at, f);
+    fclose(f);
+    F->bad = F->packed = 0;
+    bf_err_clear(&e);
+    TH_EQ(t, mvnx_read(p, NULL, &h, forms_cb, F, &e), 0);
+    TH_EQ(t, F->bad, 0);
+    TH_EQ(t, F->packed, 20 * 66);
+    mvnx_header_free(&h);
+    free(F);
+    free(s);
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 3 && strcmp(argv[1], "--bench") == 0)
@@ -1139,5 +1265,6 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_csv);
     TH_RUN(&t, test_writer_roundtrip);
     TH_RUN(&t, test_fuzz);
+    TH_RUN(&t, test_number_forms);
     return th_done(&t);
 }

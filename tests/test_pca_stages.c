@@ -183,14 +183,26 @@ static void test_pca_stage(th_state *t)
         TH_CHECK(t, fabs(cs) > 0.999);
         TH_NEAR(t, fd[0], 0.25, 0.01);
         TH_CHECK(t, yc[0] > 0.8);
+        /* Eq. 3 to the storage precision of the control signals (float32,
+         * schema/pca.yaml): each within 2^-24 of its value, so the
+         * reconstruction within 2^-24 sum_i |PC_ki alpha_i| (+ double
+         * rounding); a wrong PC or signal is off by far more */
+        double worst_ratio = 0;
         for (size_t k = 0; k < M; k++)
             for (size_t j = 0; j < NF; j++) {
-                double x = neu[k];
-                for (size_t i = 0; i < M; i++)
+                double x = neu[k], bound = 1e-12;
+                for (size_t i = 0; i < M; i++) {
                     x += pc[k * M + i] * ctl[i * NF + j];
+                    bound += 0x1p-24 * fabs(pc[k * M + i] * ctl[i * NF + j]);
+                }
                 rec = fmax(rec, fabs(x - ang[k * NF + j]));
+                worst_ratio = fmax(worst_ratio,
+                                   fabs(x - ang[k * NF + j]) / bound);
             }
-        TH_CHECK(t, rec < 1e-10);
+        printf("  pca stage: Eq. 3 reconstruction within %.3g rad, %.2f of "
+               "the float32 bound\n", rec, worst_ratio);
+        TH_CHECK(t, worst_ratio <= 1);
+        TH_CHECK(t, rec < 1e-6);
         TH_CHECK(t, memcmp(tp, te, NF * sizeof *tp) == 0);
     }
     free(pc), free(ctl), free(neu), free(ang), free(tp), free(te);
