@@ -163,6 +163,44 @@ t_grep "unknown element: named" 'not imported .*fingerTrackingLeft' "$T_LOG"
 h5dump -a /xsens/elements_not_imported "$Q/finger.h5" > "$Q/f" 2>&1
 t_grep "unknown element: attribute" '"fingerTrackingLeft"' "$Q/f"
 
+# --- SIGKILL during a long streaming import: the session stays as it was ---
+LONG=$T/long.mvnx
+sh tests/mvnx_repeat.sh "$V4" "$LONG" 6000
+cp "$S4" "$T/kill.h5"
+cp "$S4" "$T/kill.before"
+# the session is the old one, byte for byte, or (killed after its rename)
+# the complete new import
+old_or_new() {
+    cmp -s "$T/kill.h5" "$T/kill.before" && return 0
+    h5ls "$T/kill.h5/xsens/orientation" 2>/dev/null | grep -q '{6000/Inf, 23, 4}' &&
+        "$BF_BIN/h5check" -q "$T/kill.h5" >/dev/null 2>&1
+}
+killed=0
+for wait in 0.1 0.25 0.5 0.8; do
+    cp "$T/kill.before" "$T/kill.h5"
+    "$X" -q --force "$LONG" "$T/kill.h5" 2>/dev/null &
+    pid=$!
+    sleep $wait
+    # streaming: the transaction file exists while frames go in
+    busy=$(ls -a "$T" | grep -c '^\.kill\.h5\.[0-9a-f]*\.tmp$')
+    kill -9 $pid 2>/dev/null && killed=$((killed + busy))
+    wait $pid 2>/dev/null
+    t_true "killed import ($wait s): the old session or the complete new one" old_or_new
+done
+t_true "killed while streaming (at least once)" test "$killed" -ge 1
+t_ok "the next import completes (and removes the dead one's file)" "$X" -q --force "$LONG" "$T/kill.h5"
+t_true "no transaction file left" sh -c "! ls -a '$T' | grep -q '^\.kill\.h5\..*\.tmp\$'"
+h5ls "$T/kill.h5/xsens/orientation" > "$T/kill.ls" 2>&1
+t_grep "the long import: 6000 frames" '\{6000/Inf, 23, 4\}' "$T/kill.ls"
+# a killed import of a new session leaves no session
+"$X" -q "$LONG" "$T/newkill.h5" 2>/dev/null &
+pid=$!
+sleep 0.4
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+t_true "killed first import: no session file" test ! -e "$T/newkill.h5"
+rm -f "$LONG"
+
 # --- bad recordings: exit 65, message names the file, session untouched ----
 B=$T/bad
 mkdir -p "$B"
