@@ -121,6 +121,17 @@ static hid_t make_fapl(void)
     H5Pset_file_locking(p, 0, 1);
     /* H5Fclose fails (instead of silently deferring) if objects are open. */
     H5Pset_fclose_degree(p, H5F_CLOSE_SEMI);
+    /* A bounded metadata cache (HDF5 lets it grow to 32 MiB): a long
+     * streamed import's chunk indexes must not grow the memory used. */
+    H5AC_cache_config_t mdc;
+    mdc.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    if (H5Pget_mdc_config(p, &mdc) >= 0) {
+        mdc.set_initial_size = 1;
+        mdc.initial_size = (size_t)2 << 20;
+        mdc.max_size = (size_t)8 << 20;
+        mdc.min_size = (size_t)1 << 20;
+        H5Pset_mdc_config(p, &mdc);
+    }
     return p;
 }
 
@@ -1039,21 +1050,25 @@ static int copy_bytes(int src, int dst, off_t size)
         return 0;
 #endif
     off_t in = 0, out = 0;
+    int err = 0;
     while (in < size) {
         ssize_t k = copy_file_range(src, &in, dst, &out, (size_t)(size - in),
                                     0);
+        if (k > 0)
+            continue;
         if (k < 0 && errno == EINTR)
             continue;
-        if (k <= 0)
-            break;
+        err = k < 0 ? errno : EIO; /* 0: the file ended early */
+        break;
     }
     if (in >= size)
         return 0;
-    if (in > 0 && errno != EXDEV && errno != ENOSYS && errno != EOPNOTSUPP &&
-        errno != EINVAL)
-        return errno ? errno : EIO;
+    if (err != EXDEV && err != ENOSYS && err != EOPNOTSUPP && err != EINVAL)
+        return err;
+    /* not between these files (another filesystem, an old kernel): copy
+     * the rest through a buffer */
     char *buf = bf_malloc(1u << 20);
-    int err = 0;
+    err = 0;
     for (off_t at = in; at < size && !err;) {
         ssize_t k = pread(src, buf, 1u << 20, at);
         if (k < 0 && errno == EINTR)

@@ -17,10 +17,14 @@
 # double strtod gives for the text).  A dataset whose numbers are not all
 # plain decimals that fit (an exponent, more than 9 decimals, |value| >=
 # 2^31 / 10^decimals) is float64 instead, holding strtod's values.  Chunks
-# are compressed with HDF5's built-in shuffle + deflate filters.  Measured
-# (make bench): int32 + shuffle + deflate is 0.6 times the gzipped MVNX on
-# the real v4 sample, float64 + shuffle + deflate 1.6 times, the float64
-# scale-offset filter (6 decimals) + deflate 0.8 times.
+# are compressed with HDF5's built-in shuffle + deflate filters.  Chosen by
+# measurement on the per-frame elements of the real v4 sample (112
+# frames, 712-row chunks, HDF5's own filters), against the sample gzipped
+# (gzip -6, 249 kB): int32 + shuffle + deflate 152 kB (0.61 x), float64
+# scale-offset (6 decimals) + deflate 193 kB (0.77 x, float values but
+# each off its decimal by up to an ulp), float32 + shuffle + deflate
+# 192 kB (and not lossless above |x| = 16), float64 + shuffle + deflate
+# 411 kB (1.65 x).  make bench prints the whole session file against gzip.
 #
 # Every per-frame element the file carries is imported (xsens.md 1.5); an
 # element absent from the file is absent here.  Per-frame elements that

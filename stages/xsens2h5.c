@@ -7,27 +7,40 @@
  * RECORDING is an MVNX file (versions 3 and 4; xsens.md 1) or the
  * "Segment Orientation - Quat" sheet of the MVN spreadsheet export saved as
  * CSV (xsens.md 2.1; its frame rate must be given as xsens2h5.frame_rate).
- * The file is streamed (lib/mvnx.h); the frames are gathered in memory and
- * written at the end (about 1.9 KB per frame).  Quaternions are stored raw,
- * as in the file (sign continuity is the euler stage's business).
+ * The file is streamed (lib/mvnx.h) and so is the import: each motion
+ * frame's values go into chunked, extendible datasets (ss_stream), whose
+ * chunks worker threads compress while this thread parses, so memory stays
+ * bounded whatever the recording's length.  Every per-frame element the
+ * file carries is imported, each number exactly as printed: a packed
+ * dataset (int32 at the element's decimals, CF scale_factor) unless some
+ * value does not fit one, which makes the import start over with that
+ * dataset widened (more decimals, or float64 holding strtod's values).
+ * Quaternions are stored raw, as in the file (sign continuity is the euler
+ * stage's business).
  *
- * Writes (schema/xsens2h5.yaml):
- *   /xsens/orientation         N x S x 4  segment -> global, scalar first
- *   /xsens/position            N x S x 3  m (MVNX only: a CSV has none, so
- *                                         the dataset is absent, not NaN)
+ * Writes (schema/xsens2h5.yaml; S = 23 segments, J joints, E ergonomic
+ * joints, C foot contacts, P segment points, M markers):
+ *   /xsens/<element>           N x entities x components for each per-frame
+ *                              element present (orientation, position,
+ *                              velocity, ..., sensor_orientation,
+ *                              joint_angle, ..., center_of_mass: the names
+ *                              of mvnx_field_info), dimension scales time
+ *                              and the entity names
  *   /xsens/time                N          s, (index - index0) / frame_rate
  *   /xsens/time_ms             N          ms, the `time` attribute (MVNX)
  *   /xsens/epoch_ms            N          ms, UTC epoch `ms` (when present)
  *   /xsens/frame_index         N          int64, `index` / CSV Frame
- *   /xsens/segment_names       S          (S = 23)
+ *   /xsens/segment_names, joint_names, sensor_names, ergo_joint_names,
+ *   foot_contact_names          the header's lists
+ *   /xsens/point_names, point_position (P x 3, m), point_segment
+ *   /xsens/marker_frame, marker_text  (M: frames with a <marker>)
  *   /xsens/calibration/<type>/orientation  S x 4, /position S x 3 (m)
- *   /xsens/joint_angle         N x J x 3  deg, MVN jointAngle (when present)
- *   /xsens/joint_names         J          from <joints>
  * and attributes of /xsens: mvnx_version (a number: 3 or 4; for CSV
- * xsens2h5.csv_version), frame_rate, configuration,
- * mvn_version, mvn_build, subject_label, rec_date, comment,
- * subject_comment, source_format ("mvnx" / "csv"), n_missing_frames (with
- * allow_gaps).  The recording's originalFilename is never copied.
+ * xsens2h5.csv_version), frame_rate, index_stride, sample_rate,
+ * time_rate, configuration, mvn_version, mvn_build, subject_label,
+ * rec_date, comment, subject_comment, source_format ("mvnx" / "csv"),
+ * elements_not_imported, n_missing_frames (with allow_gaps).  The
+ * recording's originalFilename is never copied.
  *
  * On any error nothing is written: the session stays as it was.
  */

@@ -31,37 +31,43 @@ repeat_mb() {
 }
 # median of numbers on stdin
 median() { sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
-# wall seconds of the last measure
+# time CMD...: wall s, peak kB, CPU s (user + system) of the command, in
+# $W/.time (measure of bench.sh gives no CPU time)
+timed() {
+    /usr/bin/time -f "%e %M %U %S" -o "$W/.time" "$@" >"$W/.out" 2>"$W/.err"
+}
 wall() { cut -d' ' -f1 "$W/.time"; }
 peak() { cut -d' ' -f2 "$W/.time"; }
+cpu() { awk '{ printf "%.2f", $3 + $4 }' "$W/.time"; }
 mib() { awk -v k="$1" 'BEGIN { printf "%.1f", k / 1024 }'; }
 
-echo "xsens2h5 against a Python stdlib streaming reader (iterparse + numpy), real frames repeated, medians of 3 interleaved pairs:"
+echo "xsens2h5 against a Python stdlib streaming reader (iterparse + numpy), real frames repeated, medians of 3 interleaved pairs (load average $(cut -d' ' -f1 /proc/loadavg) on $(nproc) cores):"
 for src in fullbody_v3_240hz_4frames upperbody_v4_60hz; do
     big="$W/$src.big.mvnx"
     repeat_mb "$D/$src.mvnx" "$big" 200 || continue
     mb=$(awk -v b="$(wc -c < "$big")" 'BEGIN { printf "%.0f", b / 1e6 }')
     nf=$(grep -c 'type="normal"' "$big")
-    : > "$W/c.t"; : > "$W/c.m"; : > "$W/p.t"; : > "$W/p3.t"
+    for f in c.t c.m c.u p.t p.u p3.t p3.u; do : > "$W/$f"; done
     for k in 1 2 3; do
         rm -f "$W/big.h5"
-        if measure "$B/xsens2h5" -q "$big" "$W/big.h5" >/dev/null; then
-            wall >> "$W/c.t"; peak >> "$W/c.m"
+        if timed "$B/xsens2h5" -q "$big" "$W/big.h5"; then
+            wall >> "$W/c.t"; peak >> "$W/c.m"; cpu >> "$W/c.u"
         else
             echo "  xsens2h5 failed: $(tail -n 1 "$W/.err")"
         fi
         rm -rf "$W/py"
-        measure "$PY" tests/bench_import.py read "$big" "$W/py" >/dev/null && wall >> "$W/p.t"
+        timed "$PY" tests/bench_import.py read "$big" "$W/py" && { wall >> "$W/p.t"; cpu >> "$W/p.u"; }
         rm -rf "$W/py"
-        measure "$PY" tests/bench_import.py read "$big" "$W/py" orientation,position,jointAngle >/dev/null && wall >> "$W/p3.t"
+        timed "$PY" tests/bench_import.py read "$big" "$W/py" orientation,position,jointAngle && { wall >> "$W/p3.t"; cpu >> "$W/p3.u"; }
     done
     rm -rf "$W/py"
-    c=$(median < "$W/c.t"); p=$(median < "$W/p.t"); p3=$(median < "$W/p3.t")
-    awk -v n="$src" -v mb="$mb" -v nf="$nf" -v c="$c" -v p="$p" -v p3="$p3" \
-        -v m="$(median < "$W/c.m")" 'BEGIN {
+    awk -v n="$src" -v mb="$mb" -v nf="$nf" -v m="$(median < "$W/c.m")" \
+        -v c="$(median < "$W/c.t")" -v p="$(median < "$W/p.t")" -v p3="$(median < "$W/p3.t")" \
+        -v cu="$(median < "$W/c.u")" -v pu="$(median < "$W/p.u")" -v p3u="$(median < "$W/p3.u")" 'BEGIN {
         printf "  %s: %d MB, %d frames\n", n, mb, nf
-        printf "    xsens2h5 %.2f s = %.0f MB/s (peak %.1f MiB); Python, every element %.2f s: ratio %.1f; Python, orientation + position + jointAngle %.2f s: ratio %.1f\n",
-               c, mb / c, m / 1024, p, p / c, p3, p3 / c }'
+        printf "    xsens2h5          %6.2f s wall = %4.0f MB/s, %5.2f CPU s, peak %.1f MiB\n", c, mb / c, cu, m / 1024
+        printf "    Python, every element (the same work)     %6.2f s wall: ratio %.1f (CPU %.2f s: ratio %.1f)\n", p, p / c, pu, pu / cu
+        printf "    Python, orientation + position + jointAngle %6.2f s wall: ratio %.1f (CPU %.2f s: ratio %.1f)\n", p3, p3 / c, p3u, p3u / cu }'
     rm -f "$big" "$W/big.h5"
 done
 
@@ -71,7 +77,7 @@ for min in 2 60; do
     sh tests/mvnx_repeat.sh "$D/upperbody_v4_60hz.mvnx" "$big" $((min * 60 * 60)) || continue
     mb=$(awk -v b="$(wc -c < "$big")" 'BEGIN { printf "%.0f", b / 1e6 }')
     rm -f "$W/mem.h5"
-    if measure "$B/xsens2h5" -q "$big" "$W/mem.h5" >/dev/null; then
+    if timed "$B/xsens2h5" -q "$big" "$W/mem.h5"; then
         echo "xsens2h5 memory, $min-minute recording (60 Hz, $mb MB): peak RSS $(mib "$(peak)") MiB, $(wall) s"
     else
         echo "xsens2h5 memory, $min minutes: failed: $(tail -n 1 "$W/.err")"
