@@ -138,6 +138,7 @@ typedef struct rd {
     int time_packable, time_dec;
     long long time_m;
     fld_t f[MVNX_NFIELD];
+    const char *field_name[MVNX_NFIELD]; /* interned names seen */
     buf marker;
     int has_marker;
     /* motion frame sequence */
@@ -473,7 +474,7 @@ static int check_values(rd *R, int normal, long line)
     }
     for (int f = 1; f < MVNX_NFIELD; f++) {
         const fld_t *F = &R->f[f];
-        if (!F->seen)
+        if (!F->seen || F->packable) /* plain decimals are finite */
             continue;
         for (int k = 0; k < F->n; k++)
             if (!isfinite(F->v[k])) {
@@ -1238,10 +1239,15 @@ static int element_start(rd *R, int depth, const char *name)
         }
         break;
     case EL_FRAME:
-        for (int f = 0; f < MVNX_NFIELD; f++)
+        /* libxml2 interns element names: a pointer seen once is the same
+         * element again (the strcmp loop runs once per name) */
+        for (int f = 0; f < MVNX_NFIELD && field < 0; f++)
+            if (name == R->field_name[f])
+                field = f;
+        for (int f = 0; f < MVNX_NFIELD && field < 0; f++)
             if (!strcmp(name, fields[f].element)) {
                 field = f;
-                break;
+                R->field_name[f] = name;
             }
         if (field == MVNX_ORIENTATION || field == MVNX_POSITION ||
             (field >= 0 && R->normal))
