@@ -966,7 +966,7 @@ static int frame_start(rd *R)
     if (!present)
         return rd_fail(R, line, "<frame> has no type attribute");
     ok = ok && type_ok(t);
-    snprintf(R->type, sizeof R->type, "%s", ok ? t : "?");
+    snprintf(R->type, sizeof R->type, "%.31s", ok ? t : "?");
     if (!ok)
         return rd_fail(R, line, "<frame> type '%s' is not a frame type",
                        excerpt(t, x, sizeof x));
