@@ -194,9 +194,11 @@ static int probe_dataset(hid_t d, char why[400])
         hssize_t np = H5Sget_simple_extent_npoints(sp);
         mt = H5Tget_native_type(t, H5T_DIR_ASCEND);
         size_t es = mt >= 0 ? H5Tget_size(mt) : 0;
-        if (np < 0 || es == 0 || (hssize_t)es * np > HP_MAX_READ_BYTES) {
-            snprintf(why, 400, "variable-length data: %lld elements",
-                     (long long)np);
+        /* es * np compared by division: 2^62 elements overflow it */
+        if (np < 0 || es == 0 || np > HP_MAX_READ_BYTES / (hssize_t)es) {
+            snprintf(why, 400, "declared %lld elements of variable-length "
+                     "data (more than the %lld bytes a reader may take)",
+                     (long long)np, (long long)HP_MAX_READ_BYTES);
             goto done;
         }
         void *buf = bf_calloc((size_t)np ? (size_t)np : 1, es);

@@ -12,9 +12,19 @@ V=${BF_BIDS_VALIDATOR:-build/deps/bids-validator/node_modules/bids-validator/bin
 C=configs/demo
 
 # values FILE DATASET: one number per line (row-major), exact
+# (a packed recording dataset, int32 with a `decimals` attribute, as the
+# values it stands for: stored / 10^decimals, a correctly rounded division,
+# so the same double that strtod gives for the printed number)
 values() {
+    dec=$("$BF_BIN/bfq" attr "$1" "$2" decimals 2>/dev/null) || dec=
     h5dump -d "$2" -y -w 0 -m %.17g -o "$T/values.txt" "$1" >/dev/null 2>&1 &&
-        tr ', ' '\n\n' <"$T/values.txt" | grep -v '^$'
+        tr ', ' '\n\n' <"$T/values.txt" | grep -v '^$' |
+        if [ -n "$dec" ]; then
+            LC_ALL=C awk -v d="$dec" 'BEGIN { s = 1; for (i = 0; i < d; i++) s *= 10 }
+                { printf "%.17g\n", $1 / s }'
+        else
+            cat
+        fi
 }
 # names FILE DATASET: one string per line
 names() {
