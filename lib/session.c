@@ -1970,7 +1970,39 @@ int ss_read_matrix(ss_file *s, const char *dset, size_t expect_rows,
     return 0;
 }
 
-/* BF_EX_DATAERR (and *data freed) unless every value is finite. */
+/* What index `at` of dimension `dim` of dset stands for, from its
+ * dimension scale: the label ("Lumbar.phi") of a string scale, "name v"
+ * ("time 0.0417") of a numeric one; "" when it has none.  For messages
+ * only: any failure just leaves out = "". */
+static void dim_label(ss_file *s, const char *dset, unsigned dim, size_t at,
+                      char *out, size_t len)
+{
+    bf_err e2;
+    char *sc = NULL, **names = NULL;
+    double *v = NULL;
+    size_t n = 0, dd[3];
+    int rank;
+    out[0] = '\0';
+    bf_err_clear(&e2);
+    if (ss_dim_scale(s, dset, dim, &sc, &e2) || !sc)
+        goto done;
+    if (ss_read_strings(s, sc, &n, &names, &e2) == 0) {
+        if (at < n)
+            snprintf(out, len, "%s", names[at]);
+        ss_free_strings(names, n);
+    } else if (bf_err_clear(&e2), ss_read(s, sc, &rank, dd, &v, &e2) == 0 &&
+               rank == 1 && at < dd[0]) {
+        const char *base = strrchr(sc, '/');
+        snprintf(out, len, "%s %.6g", base ? base + 1 : sc, v[at]);
+    }
+done:
+    free(v);
+    free(sc);
+}
+
+/* BF_EX_DATAERR (and *data freed) unless every value is finite.  The
+ * message names the element by index and by its dimension scales'
+ * labels. */
 static int require_finite(ss_file *s, const char *dset, int rank,
                           const size_t dims[3], double **data, bf_err *e)
 {
@@ -1987,10 +2019,22 @@ static int require_finite(ss_file *s, const char *dset, int rank,
                          i % dims[1]);
             else
                 snprintf(at, sizeof at, "(%zu, %zu, %zu)", i0, i1, i2);
+            size_t idx[3] = {rank <= 1 ? i : rank == 2 ? i / dims[1] : i0,
+                             rank == 2 ? i % dims[1] : i1, i2};
+            char lab[3][80], what[260] = "";
+            for (int k = 0; k < rank && k < 3; k++) {
+                dim_label(s, dset, (unsigned)k, idx[k], lab[k],
+                          sizeof lab[k]);
+                if (lab[k][0])
+                    snprintf(what + strlen(what), sizeof what - strlen(what),
+                             "%s%s", what[0] ? ", " : " (", lab[k]);
+            }
+            if (what[0])
+                strcat(what, ")");
             bf_fail(e, BF_EX_DATAERR,
-                    "%s: %s: element %s is %g: bad input (a damaged file, "
+                    "%s: %s: element %s%s is %g: bad input (a damaged file, "
                     "or not written by the '%s' stage); run '%s' again",
-                    s->path, dset, at, (*data)[i], st, st);
+                    s->path, dset, at, what, (*data)[i], st, st);
             free(st);
             free(*data);
             *data = NULL;
