@@ -83,7 +83,9 @@ static int make_session(const char *path, enum fixture fx, size_t n, double fs)
         rc = ss_write_matrix(s, "/euler/angles", M, n, a, "rad", &e) ||
              ss_write_vector(s, "/euler/time", n, t, "s", &e) ||
              ss_write_vector(s, "/euler/yaw_rate", n, yaw, "rad/s", &e) ||
-             ss_write_strings(s, "/euler/dof_names", M, names, &e);
+             ss_write_strings(s, "/euler/dof_names", M, names, &e) ||
+             ss_attach_scale(s, "/euler/angles", 0, "/euler/dof_names", "dof", &e) ||
+             ss_attach_scale(s, "/euler/angles", 1, "/euler/time", "time", &e);
     if (!rc) {
         ss_prov p = {.program = fx == FX_NO_EULER ? "xsens2h5" : "euler",
                      .version = BF_VERSION, .config_yaml = "{}\n",
