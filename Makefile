@@ -16,7 +16,7 @@
 PREFIX  ?= /usr/local
 NPROC   := $(shell nproc 2>/dev/null || echo 2)
 CC      ?= cc
-PKGS    := hdf5 yaml-0.1 libxml-2.0 lapacke openblas libxxhash
+PKGS    := hdf5 yaml-0.1 libxml-2.0 lapacke openblas libxxhash gsl
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 # hdf5_hl (dimension scales, H5DS) is not in pkg-config hdf5's flags.
 PKG_LIBS   := -lhdf5_hl $(shell pkg-config --libs $(PKGS) 2>/dev/null)

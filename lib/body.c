@@ -203,7 +203,9 @@ int body_build(const body_subject *su, body_model *b, bf_err *e)
         return rc;
     for (int i = 0; i < 3; i++)
         if ((rc = check_range(e, "container size (m)", su->container_size[i],
-                              0, 2)))
+                              0, 2)) ||
+            (rc = check_range(e, "moment bias (N m)", su->moment_bias[i],
+                              -100, 100)))
             return rc;
     if (su->momentum != BODY_MOMENTUM_FULL &&
         su->momentum != BODY_MOMENTUM_RIGID)
@@ -285,6 +287,7 @@ int body_build(const body_subject *su, body_model *b, bf_err *e)
 
     b->C_D = su->C_D, b->C_L = su->C_L, b->C_M = su->C_M;
     b->C_roll = su->C_roll, b->C_pitch = su->C_pitch, b->C_yaw = su->C_yaw;
+    memcpy(b->moment_bias, su->moment_bias, sizeof b->moment_bias);
     b->rho = su->rho;
     b->g = su->g;
     b->momentum = su->momentum;

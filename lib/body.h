@@ -66,6 +66,9 @@ typedef struct body_subject {
     double container_pos[3]; /* centre in the thorax frame (m) */
     double belt_mass;        /* kg, at the pelvis CG */
     double C_D, C_L, C_M, C_roll, C_pitch, C_yaw; /* model.md 5 */
+    double moment_bias[3];   /* constant aerodynamic moment about the CG,
+                                B axes (N m): rig or suit asymmetry
+                                (default 0; model.md 5, issue 12) */
     double rho;              /* air density (kg/m^3) */
     double g;                /* m/s^2 */
     int momentum;            /* enum body_momentum */
@@ -79,6 +82,8 @@ typedef struct body_model {
                                        pelvis) */
     double total_mass;              /* kg, equipment included */
     double C_D, C_L, C_M, C_roll, C_pitch, C_yaw; /* model.md 5 */
+    double moment_bias[3];          /* N m, B axes, added to M_cg when the
+                                       air acts (dyn.h) */
     double rho;                     /* air density, kg/m^3 */
     double S_ref, l_ref;            /* m^2, m (damping reference): S_ref =
                                        body_exposed_area of the default box

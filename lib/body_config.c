@@ -96,7 +96,10 @@ int body_from_config(cfg_sec *root, body_model *out, bf_err *e)
         (rc = cfg_double(a, "C_yaw", d.C_yaw, 0, 10,
                          "yaw damping (about B's Y axis)", &s.C_yaw, e)) ||
         (rc = cfg_double(a, "C_roll", d.C_roll, 0, 10,
-                         "roll damping (about B's Z axis)", &s.C_roll, e)))
+                         "roll damping (about B's Z axis)", &s.C_roll, e)) ||
+        (rc = vec3(a, "moment_bias", d.moment_bias, -100, 100,
+                   "constant aerodynamic moment about the CG, B axes (N m): "
+                   "rig or suit asymmetry", s.moment_bias, e)))
         return rc;
 
     cfg_sec *air = cfg_sub(root, "air", "air density: fixed, or ISA at an "

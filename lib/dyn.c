@@ -142,6 +142,9 @@ static void aero_R(const dyn_sim *sim, const double R[9], const double v[3],
     Mo[0] -= c * b->C_pitch * w[0];
     Mo[1] -= c * b->C_yaw * w[1];
     Mo[2] -= c * b->C_roll * w[2];
+    /* constant body-frame moment: rig or suit asymmetry (body.h) */
+    for (int i = 0; i < 3; i++)
+        Mo[i] += b->moment_bias[i];
 }
 
 void dyn_aero(const dyn_sim *sim, const dyn_state *st, const body_props *bp,
@@ -226,6 +229,35 @@ void dyn_init(dyn_sim *sim, const body_model *body, dyn_pose_fn pose,
     double A = body_exposed_area(body, q0, below);
     double den = body->rho * body->C_D * A;
     sim->s.v[2] = den > 0 ? -sqrt(2 * body->total_mass * body->g / den) : 0;
+}
+
+void dyn_set_state(dyn_sim *sim, double t, const double p[3],
+                   const double v[3], const double q[4], const double w_B[3])
+{
+    dyn_state *s = &sim->s;
+    double qn[4], R[9], hb[3];
+    memcpy(qn, q, sizeof qn);
+    qt_normalize(qn);
+    s->t = t;
+    memcpy(s->p, p, sizeof s->p);
+    memcpy(s->v, v, sizeof s->v);
+    memcpy(s->q, qn, sizeof s->q);
+    sim->hold = 0;
+    sim->end_slot = -1;
+    const body_props *bp = props_at(sim, t);
+    /* model.md 4: R^T H = I w_B + h_rel (full) or I w_B (rigid) */
+    qt_mat_vec(bp->inertia, w_B, hb);
+    if (sim->momentum == BODY_MOMENTUM_FULL)
+        for (int i = 0; i < 3; i++)
+            hb[i] += bp->h_rel[i];
+    quat_R(s->q, R);
+    qt_mat_vec(R, hb, s->H);
+    sim->end_t = t;
+    sim->end_slot = -1;
+    {
+        double zx = R[2], zy = R[5];
+        sim->heading_prev = zx * zx + zy * zy > 1e-18 ? atan2(zy, zx) : 0;
+    }
 }
 
 void dyn_step(dyn_sim *sim)

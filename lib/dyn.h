@@ -108,6 +108,16 @@ typedef struct dyn_out {
 void dyn_init(dyn_sim *sim, const body_model *body, dyn_pose_fn pose,
               void *ctx, double dt);
 
+/* Put the simulation at time t in a measured state (a replay window that
+ * restarts from the recording, issue 12): CG position p and velocity v
+ * (inertial, through the air), attitude q (normalised here) and body
+ * angular velocity w_B (B axes, rad/s).  The angular momentum follows from
+ * the pose at t (model.md 4): H = R (I w_B + h_rel) under the full
+ * formulation, R I w_B under rigid, so dyn_output then gives back w_B.
+ * The heading unwrapping restarts at q's heading. */
+void dyn_set_state(dyn_sim *sim, double t, const double p[3],
+                   const double v[3], const double q[4], const double w_B[3]);
+
 /* One RK4 step of dt; renormalises q. */
 void dyn_step(dyn_sim *sim);
 

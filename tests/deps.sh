@@ -2,7 +2,7 @@
 # Install the Debian packages bodyflight needs, when missing.
 # As root: installs them with apt-get.  Otherwise: prints the exact command.
 set -eu
-PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev gnuplot-nox time"
+PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libgsl-dev gnuplot-nox time"
 missing=""
 for p in $PKGS; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
