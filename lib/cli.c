@@ -16,7 +16,8 @@
 static const char *const root_keys[] = {
     "name",     "recording", "subject",  "session",    "xsens2h5",
     "euler",    "pca",       "sim",      "similarity", "dofrank",
-    "freqresp", "track",     "synth",    "plots",      "pipeline"};
+    "freqresp", "track",     "synth",    "plots",      "pipeline",
+    "fit"};
 
 static const char *const long_opts[] = {
     "--config", "--set",  "--force",   "--print-config",

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_eigen.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_matrix.h>
@@ -235,13 +236,13 @@ size_t fit_windows(const fit_recording *rec, int rec_index, double length,
 {
     size_t added = 0, k0 = 0, i = 0;
     const double *t = rec->t;
+    double dt_mean = (t[rec->n - 1] - t[0]) / (double)(rec->n - 1);
     while (k0 < rec->n) {
-        double end = t[k0] + length - 1e-9 * length;
+        double end = t[k0] + length;
         size_t k1 = k0;
-        while (k1 + 1 < rec->n && t[k1 + 1] <= end + 1e-9)
+        while (k1 + 1 < rec->n && t[k1 + 1] <= end + 1e-6 * dt_mean)
             k1++;
-        if (t[k1] < end - 0.5 * (t[rec->n - 1] - t[0]) / (double)rec->n ||
-            k1 == k0)
+        if (t[k1] < end - 0.5 * dt_mean || k1 == k0)
             break; /* the last partial window */
         fit_window w = {rec_index, k0, k1, FIT_SPLIT_FIT};
         double ts = t[k0] - t[0];
@@ -675,6 +676,36 @@ static double svd_condition(const double *A, size_t rows, int nf,
     return mn > 0 ? mx / mn : INFINITY;
 }
 
+/* Inverse of the symmetric nf x nf matrix A by its eigen decomposition,
+ * eigenvalues floored at 1e-15 of the largest (a huge, not an infinite,
+ * variance along an undetermined direction). */
+static void sym_inverse(const double *A, int nf, double *Ai)
+{
+    gsl_matrix *M = gsl_matrix_alloc((size_t)nf, (size_t)nf);
+    gsl_matrix *V = gsl_matrix_alloc((size_t)nf, (size_t)nf);
+    gsl_vector *ev = gsl_vector_alloc((size_t)nf);
+    gsl_eigen_symmv_workspace *w = gsl_eigen_symmv_alloc((size_t)nf);
+    memcpy(M->data, A, (size_t)(nf * nf) * sizeof(double));
+    gsl_eigen_symmv(M, ev, V, w);
+    double mx = 0;
+    for (int k = 0; k < nf; k++)
+        mx = fmax(mx, gsl_vector_get(ev, (size_t)k));
+    double fl = mx > 0 ? mx * 1e-15 : 1e-300;
+    for (int a = 0; a < nf; a++)
+        for (int b = 0; b < nf; b++) {
+            double x = 0;
+            for (int k = 0; k < nf; k++)
+                x += gsl_matrix_get(V, (size_t)a, (size_t)k) *
+                     gsl_matrix_get(V, (size_t)b, (size_t)k) /
+                     fmax(gsl_vector_get(ev, (size_t)k), fl);
+            Ai[a * nf + b] = x;
+        }
+    gsl_eigen_symmv_free(w);
+    gsl_vector_free(ev);
+    gsl_matrix_free(V);
+    gsl_matrix_free(M);
+}
+
 /* (J'J)^-1 of the rows x nf matrix J via its SVD (V S^-2 V'); singular
  * values below s_max * 1e-15 are floored there, so an undetermined
  * direction gets a huge (not a zero) variance. */
@@ -712,8 +743,8 @@ void fit_opts_default(fit_opts *o, const body_model *b, double air_speed)
     for (int p = 0; p < FIT_NPARAM; p++) {
         if (p < FIT_NCOEF) {
             o->free[p] = 1;
-            o->lo[p] = o->start[p] / 20;
-            o->hi[p] = fmin(20 * o->start[p], 10);
+            o->lo[p] = 0.005;
+            o->hi[p] = 10;
         } else if (p == FIT_AIR_SPEED) {
             o->lo[p] = 0;
             o->hi[p] = 150;
@@ -821,33 +852,56 @@ static void analyse(solver *S, const double *th, fit_result *R)
                 m++;
             }
     }
-    double Ai[FIT_NPARAM * FIT_NPARAM], Bm[FIT_NPARAM * FIT_NPARAM] = {0};
-    double C[FIT_NPARAM * FIT_NPARAM] = {0};
+    double Ai[FIT_NPARAM * FIT_NPARAM], C[FIT_NPARAM * FIT_NPARAM] = {0};
+    double A[FIT_NPARAM * FIT_NPARAM] = {0};
     inverse_normal(Js, m, nf, Ai);
-    /* meat: sum over windows of g_w g_w', g_w = J_w' r_w */
-    size_t i0 = 0;
-    while (i0 < m) {
-        double g[FIT_NPARAM] = {0};
-        size_t i1 = i0;
-        while (i1 < m && row_win[i1] == row_win[i0]) {
-            for (int q = 0; q < nf; q++)
-                g[q] += Js[i1 * (size_t)nf + (size_t)q] * ro[i1];
-            i1++;
-        }
+    for (size_t i = 0; i < m; i++)
         for (int a = 0; a < nf; a++)
             for (int b = 0; b < nf; b++)
-                Bm[a * nf + b] += g[a] * g[b];
+                A[a * nf + b] += Js[i * (size_t)nf + (size_t)a] *
+                                 Js[i * (size_t)nf + (size_t)b];
+    /* delete-one-window jackknife, linearised (fit.h): the Gauss-Newton
+     * change of u without window w is d_w = (A - A_w)^-1 g_w, with
+     * A_w = J_w' J_w and g_w = J_w' r_w; cov = (G-1)/G sum (d_w - mean)
+     * (d_w - mean)' */
+    size_t G = 0, i0 = 0;
+    double *dw = bf_malloc((S->n_wl + 1) * FIT_NPARAM * sizeof *dw);
+    double dm[FIT_NPARAM] = {0};
+    while (i0 < m) {
+        double g[FIT_NPARAM] = {0}, Aw[FIT_NPARAM * FIT_NPARAM];
+        size_t i1 = i0;
+        memcpy(Aw, A, sizeof Aw);
+        while (i1 < m && row_win[i1] == row_win[i0]) {
+            const double *jr = Js + i1 * (size_t)nf;
+            for (int a = 0; a < nf; a++) {
+                g[a] += jr[a] * ro[i1];
+                for (int b = 0; b < nf; b++)
+                    Aw[a * nf + b] -= jr[a] * jr[b];
+            }
+            i1++;
+        }
+        double Awi[FIT_NPARAM * FIT_NPARAM];
+        sym_inverse(Aw, nf, Awi);
+        for (int a = 0; a < nf; a++) {
+            double x = 0;
+            for (int b = 0; b < nf; b++)
+                x += Awi[a * nf + b] * g[b];
+            dw[G * FIT_NPARAM + (size_t)a] = x;
+            dm[a] += x;
+        }
+        G++;
         i0 = i1;
     }
-    double G = (double)S->n_wl, corr = G > 1 ? G / (G - 1) : 1;
     for (int a = 0; a < nf; a++)
-        for (int b = 0; b < nf; b++) {
-            double x = 0;
-            for (int k = 0; k < nf; k++)
-                for (int l = 0; l < nf; l++)
-                    x += Ai[a * nf + k] * Bm[k * nf + l] * Ai[l * nf + b];
-            C[a * nf + b] = corr * x;
-        }
+        dm[a] /= (double)(G ? G : 1);
+    for (size_t k = 0; k < G; k++)
+        for (int a = 0; a < nf; a++)
+            for (int b = 0; b < nf; b++)
+                C[a * nf + b] += (dw[k * FIT_NPARAM + (size_t)a] - dm[a]) *
+                                 (dw[k * FIT_NPARAM + (size_t)b] - dm[b]);
+    for (int i = 0; i < nf * nf; i++)
+        C[i] *= G > 1 ? (double)(G - 1) / (double)G : 1;
+    free(dw);
     double s2 = m > (size_t)nf ? rss / (double)(m - (size_t)nf) : NAN;
     double se[FIT_NPARAM];
     for (int p = 0; p < FIT_NPARAM; p++) {

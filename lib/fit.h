@@ -238,7 +238,8 @@ typedef struct fit_opts {
 } fit_opts;
 
 /* Defaults: start from body b, the six coefficients free, bounds
- * coefficients [start / 20, min(20 start, 10)], bias +-20 N m, air speed
+ * coefficients [0.005, 10] (the subject file's range, above 0), bias
+ * +-20 N m, air speed
  * [0, 150] m/s; no prior; 50 iterations, xtol 1e-6, gtol 1e-6, ftol
  * 1e-8; fd_step 1e-4; identifiable 0.05; bias_scale 1 N m. */
 void fit_opts_default(fit_opts *o, const body_model *b, double air_speed);

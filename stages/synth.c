@@ -91,6 +91,9 @@ typedef struct synth {
     double var_amp, var_lo, var_hi, gain_spread;
     double noise_q, noise_p, noise_tau;
     double act_bw;           /* actuation bandwidth (Hz) */
+    double lag;              /* s: the flown pose lags the recorded joint
+                                angles (a model mismatch, issue 12) */
+    double air_speed;        /* m/s, the tunnel's; 0 = the trim fall rate */
     double noise_state[SK_NXSENS][6]; /* rotation vector + position noise */
     const char *label;
     /* model */
@@ -256,7 +259,16 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
     if ((rc = cfg_double_gt(s, "bandwidth", 3.0, 0, 100, "actuation bandwidth: each pattern "
                             "angle follows its command through a critically damped "
                             "second-order lag (Hz), the inner proprioception loop of Fig. 2",
-                            &sy->act_bw, e)))
+                            &sy->act_bw, e)) ||
+        (rc = cfg_double(s, "lag", 0, 0, 2, "seconds the pose the truth flies lags the "
+                         "recorded joint angles (a model mismatch the analysis does not "
+                         "know: the body's shape responds late to the measured pose); 0 = none",
+                         &sy->lag, e)) ||
+        (rc = cfg_double(s, "air_speed", 0, 0, 150, "the tunnel's air speed (m/s): "
+                         "heights are recorded relative to the ground with the air "
+                         "moving up at this speed, and the fall-rate pattern holds the "
+                         "fall rate at it; 0 = the trim fall rate of the neutral pose",
+                         &sy->air_speed, e)))
         return rc;
     index_channels(sy);
     channel *c;
@@ -480,8 +492,9 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
         return bf_fail(e, BF_EX_DATAERR,
                        "synth: the neutral pose does not settle (residual rate %.3g rad/s, "
                        "accel %.3g m/s^2): change synth.neutral", tr.residual_rate, tr.residual_accel);
-    sy->fall_ref = tr.fall_rate;
-    cli_info(st, "trimmed: fall rate %.1f m/s", tr.fall_rate);
+    sy->fall_ref = sy->air_speed > 0 ? sy->air_speed : tr.fall_rate;
+    cli_info(st, "trimmed: fall rate %.2f m/s; tunnel air speed %.2f m/s", tr.fall_rate,
+             sy->fall_ref);
 
     /* identification: 0.2 rad steps for 3 s, without variability */
     channel *c;
@@ -522,7 +535,7 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
     }
 
     /* the plan: turns until the duration is filled */
-    size_t n_plan = (size_t)(sy->duration / (sy->turn_time + sy->pause)) + 2;
+    size_t n_plan = (size_t)((sy->duration + sy->lag) / (sy->turn_time + sy->pause)) + 2;
     turn_plan *plan = bf_calloc(n_plan, sizeof *plan);
     double wsum = 0;
     for (int i = 0; i < sy->n_turning; i++)
@@ -539,12 +552,16 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
     }
 
     size_t n = (size_t)llround(sy->duration * sy->rate);
+    /* lag: frame j is written at step j + m, with the attitude and
+     * position of step j and the angles flown at step j + m */
+    size_t m_lag = (size_t)llround(sy->lag * sy->rate);
+    double (*lagbuf)[7] = bf_calloc(m_lag + 1, sizeof *lagbuf);
     double xq[4 * SK_NXSENS], xp[3 * SK_NXSENS], angles[SK_NDOF], prevq[4 * SK_NXSENS];
     double psi_done = 0; /* reference heading of the completed turns */
     double z0 = 0;
     size_t cur = 0;
     dyn_out o;
-    for (size_t k = 0; k < n && rc == 0; k++) {
+    for (size_t k = 0; k < n + m_lag && rc == 0; k++) {
         double t = (double)k * dt;
         dyn_output(&sy->sim, &o);
         /* record */
@@ -559,15 +576,22 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
             z0 = pB[2];
         pB[2] += sy->fall_ref * t - z0 + 1.5;
         synth_pose(sy, t, angles);
-        xsens_frame(sy, angles, o.q, pB, &sy->r, xq, xp);
-        for (int x = 0; x < SK_NXSENS && k > 0; x++) /* sign continuity */
-            if (xq[4 * x] * prevq[4 * x] + xq[4 * x + 1] * prevq[4 * x + 1] +
-                xq[4 * x + 2] * prevq[4 * x + 2] + xq[4 * x + 3] * prevq[4 * x + 3] < 0)
-                for (int i = 0; i < 4; i++)
-                    xq[4 * x + i] = -xq[4 * x + i];
-        memcpy(prevq, xq, sizeof xq);
-        if ((rc = mw_frame(w, (long)k, t * 1000.0, xq, xp, e)))
-            break;
+        double *slot = lagbuf[k % (m_lag + 1)];
+        memcpy(slot, o.q, 4 * sizeof *slot);
+        memcpy(slot + 4, pB, 3 * sizeof *slot);
+        if (k >= m_lag) {
+            size_t j = k - m_lag; /* the frame written now */
+            const double *old = lagbuf[j % (m_lag + 1)];
+            xsens_frame(sy, angles, old, old + 4, &sy->r, xq, xp);
+            for (int x = 0; x < SK_NXSENS && j > 0; x++) /* sign continuity */
+                if (xq[4 * x] * prevq[4 * x] + xq[4 * x + 1] * prevq[4 * x + 1] +
+                    xq[4 * x + 2] * prevq[4 * x + 2] + xq[4 * x + 3] * prevq[4 * x + 3] < 0)
+                    for (int i = 0; i < 4; i++)
+                        xq[4 * x + i] = -xq[4 * x + i];
+            memcpy(prevq, xq, sizeof xq);
+            if ((rc = mw_frame(w, (long)j, (double)j * dt * 1000.0, xq, xp, e)))
+                break;
+        }
 
         /* reference: current turn */
         while (cur + 1 < n_plan && t >= plan[cur + 1].start) {
@@ -624,9 +648,10 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
         dyn_step(&sy->sim);
         if (!isfinite(sy->sim.s.H[0]) || !isfinite(sy->sim.s.v[2]))
             rc = bf_fail(e, BF_EX_SOFTWARE, "synth: the simulation diverged at t = %.2f s", t);
-        cli_progress(st, out_path, k + 1, n);
+        cli_progress(st, out_path, k + 1, n + m_lag);
     }
     free(plan);
+    free(lagbuf);
     for (int i = 0; (c = all_channels(sy, i)) != NULL; i++)
         if (c->used)
             cli_verbose(st, "channel %d: RMS pattern angle %.3f rad", i,
@@ -664,7 +689,12 @@ int main(int argc, char **argv)
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
-    if (subj_load(&st, &sy->body) ||
+    const char *truth = NULL;
+    if (cfg_path(cli_section(&st), "subject", NULL,
+                 "subject file of the body and coefficients that fly the recording "
+                 "(the truth); absent = the session's subject", &truth, &st.err) ||
+        (truth ? subj_load_file(&st, truth, "synth.subject: ", &sy->body)
+               : subj_load(&st, &sy->body)) ||
         read_settings(&st, sy, &env) || cli_settings_done(&st) || st.done)
         goto done;
 
