@@ -198,6 +198,8 @@ typedef struct pca_job {
     double *omega;                /* n: yaw rate at the frames (rad/s),
                                      allocated by pca_simulate */
     dyn_trim_report trim;
+    const body_model *body;       /* the body flown; NULL = the options'
+                                     (a run flying other coefficients) */
 } pca_job;
 
 /* Settings shared by the simulating stages. */

@@ -29,7 +29,7 @@ static int run_job(const pca_model *md, const pca_sim_opts *o, pca_job *job,
     dyn_sim sim;
     dyn_out out;
     double dt = tr.dt_mean / (double)o->substeps;
-    dyn_init(&sim, o->body, pca_track_cb, &tr, dt);
+    dyn_init(&sim, job->body ? job->body : o->body, pca_track_cb, &tr, dt);
     memset(&job->trim, 0, sizeof job->trim);
     if (o->trim_s > 0 && (rc = dyn_trim(&sim, o->trim_s, &job->trim, e)))
         goto done;

@@ -14,9 +14,21 @@ reads:
   - /pca/pc
   - /pca/control_signals
   - /pca/time
+  - /fit/coefficients      # aero fit (issue 12)
+  - /fit/coefficient_names
   - subject file (root key `subject`; its canonical YAML is in the config hash)
 
 config:
+  aero:
+    type: auto, subject or fit
+    default: auto
+    meaning: The aerodynamic coefficients flown - subject, the subject
+      file's; fit, the calibration in /fit (stage fit); auto, fit when the
+      session has /fit, else subject.  A new /fit reruns the stage.
+  runs.<name>.aero:
+    type: auto, subject or fit
+    default: the section's aero
+    meaning: The coefficients this one flies (as aero).
   runs:
     type: map (run name -> run)
     default: {pc1: {component: 1, top: 10}}
@@ -48,6 +60,12 @@ config:
     meaning: Simulations run in parallel.
 
 attributes:
+  - name: aero
+    dtype: string
+    optional: true
+    meaning: Where the coefficients flown came from - subject or fit
+      (aero_coefficients); absent in sessions written before the setting
+      existed.
   - name: err_0
     dtype: float64
     units: rad
@@ -62,6 +80,45 @@ attributes:
     meaning: Trim time used.
 
 datasets:
+  - path: /dofrank/aero_coefficients
+    shape: [6]
+    dtype: float64
+    units: "1"
+    optional: true
+    meaning: The coefficients flown, C_D, C_L, C_M, C_pitch, C_yaw, C_roll
+      (the subject file's or /fit's, attribute aero).
+  - path: /dofrank/aero_moment_bias
+    shape: [3]
+    dtype: float64
+    units: N m
+    optional: true
+    meaning: The constant body-frame moment flown (B axes; 0 unless the
+      subject file or /fit has one).
+  - path: /dofrank/<name>/aero_coefficients
+    shape: [6]
+    dtype: float64
+    units: "1"
+    optional: true
+    meaning: The coefficients flown, C_D, C_L, C_M, C_pitch, C_yaw, C_roll
+      (the subject file's or /fit's, attribute aero).
+  - path: /dofrank/<name>/aero_moment_bias
+    shape: [3]
+    dtype: float64
+    units: N m
+    optional: true
+    meaning: The constant body-frame moment flown (B axes; 0 unless the
+      subject file or /fit has one).
+  - path: /dofrank/<name>/reference
+    shape: [N]
+    dtype: float64
+    units: rad/s
+    optional: true
+    attributes:
+      - {name: err_0, dtype: float64, units: rad, meaning: "Err_0 of this
+          reference (Eq. 7)."}
+    meaning: Written when the run flies other coefficients than the
+      section (runs.<name>.aero) - Omega_45 flown with the run's
+      coefficients, against which its Sim is computed.
   - path: /dofrank/time
     shape: [N]
     dtype: float64
@@ -104,6 +161,12 @@ groups:
   - path: /dofrank/<name>
     meaning: One run (config key runs.<name>), its J flights.
     attributes:
+      - name: aero
+        dtype: string
+        optional: true
+        meaning: Where the coefficients flown came from - subject or fit
+          (aero_coefficients); absent in sessions written before the
+          setting existed.
       - name: component
         dtype: float64
         meaning: The component flown (1-based).

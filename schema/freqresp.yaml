@@ -4,8 +4,9 @@
 # configured under freqresp.plants.<plant>.  W = grid frequencies, A =
 # amplitudes, M = margin rows (A; 1 for method multisine), G / P = gain /
 # phase crossovers (all amplitudes), S = step samples, K = multisine
-# tones.  Units are those of a pattern angle (rad) -> yaw rate (rad/s)
-# plant (tf test plants are written as such); plants with a velocity
+# tones, D = uncertainty directions, U = 2 D.  Units are those of a
+# pattern angle (rad) -> yaw rate (rad/s) plant (tf test plants are
+# written as such); plants with a velocity
 # output (fall_rate, forward_velocity, lateral_velocity,
 # horizontal_speed) write m/s where rad/s stands (response, mean_output,
 # step response and final value), hence the unit lists below.
@@ -18,9 +19,42 @@ reads:
   - /pca/pc                # skydiver plants with pc: patterns
   - /pca/neutral_pose      # ... and the session's neutral pose
   - pattern files, recorded as "file:<path> <hash>"
+  - /fit/coefficients      # aero fit (issue 12)
+  - /fit/coefficient_names
+  - /fit/covariance        # plants with uncertainty
+  - /fit/free
   - subject file (root key `subject`; its canonical YAML is in the config hash)
 
 config:
+  aero:
+    type: auto, subject or fit
+    default: auto
+    meaning: The aerodynamic coefficients flown - subject, the subject
+      file's; fit, the calibration in /fit (stage fit); auto, fit when the
+      session has /fit, else subject.  A new /fit reruns the stage.
+  plants.<plant>.aero:
+    type: auto, subject or fit
+    default: the section's aero
+    meaning: The coefficients this one flies (as aero).
+  uncertainty:
+    type: mapping
+    default: "{directions: 0, sigma: 1}"
+    meaning: Margins across the fitted coefficients' uncertainty, for
+      plants flying /fit (method sine or both).
+  uncertainty.directions:
+    type: integer [0, 10]
+    default: 0
+    meaning: Each plant is also flown along this many principal directions
+      of /fit/covariance (free coefficients and bias, the largest first),
+      at +- sigma, one amplitude (the first); 0 = none.
+  uncertainty.sigma:
+    type: number (0, 10]
+    default: 1
+    meaning: Standard deviations along each direction.
+  plants.<plant>.uncertainty:
+    type: integer [0, 10]
+    default: uncertainty.directions
+    meaning: The plant's own number of directions.
   omega:
     type: list of rad/s, or {min, max, per_decade}
     default: "{min: 0.01, max: 100, per_decade: 10}"
@@ -213,6 +247,74 @@ config:
       frequency.
 
 datasets:
+  - path: /freqresp/<plant>/aero_coefficients
+    shape: [6]
+    dtype: float64
+    units: "1"
+    optional: true
+    meaning: The coefficients flown, C_D, C_L, C_M, C_pitch, C_yaw, C_roll
+      (the subject file's or /fit's, attribute aero).
+  - path: /freqresp/<plant>/aero_moment_bias
+    shape: [3]
+    dtype: float64
+    units: N m
+    optional: true
+    meaning: The constant body-frame moment flown (B axes; 0 unless the
+      subject file or /fit has one).
+  - path: /freqresp/<plant>/uncertainty/sigma
+    shape: [D]
+    dtype: float64
+    units: mixed
+    optional: true
+    meaning: Standard deviation of u along each direction (sqrt of the covariance's eigenvalue; u = log for the coefficients, N m for the bias).
+  - path: /freqresp/<plant>/uncertainty/direction
+    shape: [D, 10]
+    dtype: float64
+    units: "1"
+    optional: true
+    meaning: Unit vector of each direction over /fit/coefficient_names (its largest entry positive).
+  - path: /freqresp/<plant>/uncertainty/step
+    shape: [U]
+    dtype: float64
+    units: "1"
+    optional: true
+    meaning: Row j flies +sigma (even j) or -sigma (odd j) along direction j / 2, in standard deviations.
+  - path: /freqresp/<plant>/uncertainty/gain_margin_db
+    shape: [U]
+    dtype: float64
+    units: dB
+    optional: true
+    meaning: Gain margin of each flight (as margins/gain_margin_db).
+  - path: /freqresp/<plant>/uncertainty/phase_margin_deg
+    shape: [U]
+    dtype: float64
+    units: deg
+    optional: true
+    meaning: Phase margin of each flight.
+  - path: /freqresp/<plant>/uncertainty/w_gain_crossover
+    shape: [U]
+    dtype: float64
+    units: rad/s
+    optional: true
+    meaning: Gain crossover of each flight.
+  - path: /freqresp/<plant>/uncertainty/w_phase_crossover
+    shape: [U]
+    dtype: float64
+    units: rad/s
+    optional: true
+    meaning: Phase crossover of each flight.
+  - path: /freqresp/<plant>/uncertainty/gain_db
+    shape: [U, W]
+    dtype: float64
+    units: dB
+    optional: true
+    meaning: Gain of each flight at the grid (first amplitude).
+  - path: /freqresp/<plant>/uncertainty/phase_deg
+    shape: [U, W]
+    dtype: float64
+    units: deg
+    optional: true
+    meaning: Unwrapped phase of each flight.
   - path: /freqresp/<plant>/omega
     shape: [W]
     dtype: float64
@@ -600,6 +702,12 @@ groups:
   - path: /freqresp/<plant>
     meaning: One plant (config key plants.<plant>).
     attributes:
+      - name: aero
+        dtype: string
+        optional: true
+        meaning: Where the coefficients flown came from - subject or fit
+          (aero_coefficients); absent in sessions written before the
+          setting existed.
       - name: plant
         dtype: string
         meaning: '"skydiver" (a pattern driving the simulator) or "tf" (a

@@ -18,9 +18,21 @@ reads:
   - /euler/time
   - /euler/yaw_rate        # runs with validate: true
   - program and pattern files, recorded as "file:<path> <hash>"
+  - /fit/coefficients      # aero fit (issue 12)
+  - /fit/coefficient_names
   - subject file (root key `subject`; its canonical YAML is in the config hash)
 
 config:
+  aero:
+    type: auto, subject or fit
+    default: auto
+    meaning: The aerodynamic coefficients flown - subject, the subject
+      file's; fit, the calibration in /fit (stage fit); auto, fit when the
+      session has /fit, else subject.  A new /fit reruns the stage.
+  runs.<run>.aero:
+    type: auto, subject or fit
+    default: the section's aero
+    meaning: The coefficients this one flies (as aero).
   runs:
     type: map (run name -> run)
     default: "{recorded: {recorded: true}}"
@@ -76,6 +88,20 @@ config:
       (animation).
 
 datasets:
+  - path: /sim/<run>/aero_coefficients
+    shape: [6]
+    dtype: float64
+    units: "1"
+    optional: true
+    meaning: The coefficients flown, C_D, C_L, C_M, C_pitch, C_yaw, C_roll
+      (the subject file's or /fit's, attribute aero).
+  - path: /sim/<run>/aero_moment_bias
+    shape: [3]
+    dtype: float64
+    units: N m
+    optional: true
+    meaning: The constant body-frame moment flown (B axes; 0 unless the
+      subject file or /fit has one).
   - path: /sim/<run>/time
     shape: [N]
     dtype: float64
@@ -218,6 +244,12 @@ groups:
   - path: /sim/<run>
     meaning: One run (config key runs.<run>).
     attributes:
+      - name: aero
+        dtype: string
+        optional: true
+        meaning: Where the coefficients flown came from - subject or fit
+          (aero_coefficients); absent in sessions written before the
+          setting existed.
       - {name: dt, dtype: float64, units: s, meaning: Integration step.}
       - {name: duration, dtype: float64, units: s, meaning: Simulated time
           after the trim.}

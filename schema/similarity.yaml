@@ -12,9 +12,17 @@ reads:
   - /pca/pc
   - /pca/control_signals
   - /pca/time
+  - /fit/coefficients      # aero fit (issue 12)
+  - /fit/coefficient_names
   - subject file (root key `subject`; its canonical YAML is in the config hash)
 
 config:
+  aero:
+    type: auto, subject or fit
+    default: auto
+    meaning: The aerodynamic coefficients flown - subject, the subject
+      file's; fit, the calibration in /fit (stage fit); auto, fit when the
+      session has /fit, else subject.  A new /fit reruns the stage.
   n:
     type: list of integers [0, 45], each once
     default: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 45]
@@ -34,6 +42,12 @@ config:
     meaning: Simulations run in parallel (each its own simulator).
 
 attributes:
+  - name: aero
+    dtype: string
+    optional: true
+    meaning: Where the coefficients flown came from - subject or fit
+      (aero_coefficients); absent in sessions written before the setting
+      existed.
   - name: err_0
     dtype: float64
     units: rad
@@ -51,6 +65,20 @@ attributes:
     meaning: Eq. 6-7 as computed, in words.
 
 datasets:
+  - path: /similarity/aero_coefficients
+    shape: [6]
+    dtype: float64
+    units: "1"
+    optional: true
+    meaning: The coefficients flown, C_D, C_L, C_M, C_pitch, C_yaw, C_roll
+      (the subject file's or /fit's, attribute aero).
+  - path: /similarity/aero_moment_bias
+    shape: [3]
+    dtype: float64
+    units: N m
+    optional: true
+    meaning: The constant body-frame moment flown (B axes; 0 unless the
+      subject file or /fit has one).
   - path: /similarity/time
     shape: [N]
     dtype: float64

@@ -21,9 +21,21 @@ reads:
   - /euler/time
   - /euler/yaw_rate        # references taken from the recording
   - pattern files, recorded as "file:<path> <hash>"
+  - /fit/coefficients      # aero fit (issue 12)
+  - /fit/coefficient_names
   - subject file (root key `subject`; its canonical YAML is in the config hash)
 
 config:
+  aero:
+    type: auto, subject or fit
+    default: auto
+    meaning: The aerodynamic coefficients flown - subject, the subject
+      file's; fit, the calibration in /fit (stage fit); auto, fit when the
+      session has /fit, else subject.  A new /fit reruns the stage.
+  cases.<case>.aero:
+    type: auto, subject or fit
+    default: the section's aero
+    meaning: The coefficients this one flies (as aero).
   cases:
     type: map (case name -> case)
     default: "{}"
@@ -146,6 +158,20 @@ config:
       < 0, alpha (positive.base - k positive.extra) otherwise.
 
 datasets:
+  - path: /track/<case>/aero_coefficients
+    shape: [6]
+    dtype: float64
+    units: "1"
+    optional: true
+    meaning: The coefficients flown, C_D, C_L, C_M, C_pitch, C_yaw, C_roll
+      (the subject file's or /fit's, attribute aero).
+  - path: /track/<case>/aero_moment_bias
+    shape: [3]
+    dtype: float64
+    units: N m
+    optional: true
+    meaning: The constant body-frame moment flown (B axes; 0 unless the
+      subject file or /fit has one).
   - path: /track/<case>/time
     shape: [N]
     dtype: float64
@@ -330,6 +356,12 @@ groups:
     meaning: One case (config key cases.<case>); the scalar metrics are
       repeated as attributes.
     attributes:
+      - name: aero
+        dtype: string
+        optional: true
+        meaning: Where the coefficients flown came from - subject or fit
+          (aero_coefficients); absent in sessions written before the
+          setting existed.
       - name: plant
         dtype: string
         meaning: '"skydiver" or "tf".'

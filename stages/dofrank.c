@@ -45,6 +45,9 @@ typedef struct run {
     unsigned char mask[M];   /* subset: DOFs engaged */
     size_t first_job, n_jobs;
     int order[M];            /* ranked: DOF indices by |PC| (filled later) */
+    cfg_sec *sec;
+    int aero_setting, aero;  /* enum subj_aero: setting, resolved */
+    size_t ref_job;          /* the reference flight with the run's aero */
 } run;
 
 /* Set hit[k] = v for DOFs matching any pattern of list key of s. */
@@ -81,7 +84,7 @@ static int valid_name(const char *s)
     return 1;
 }
 
-static int read_runs(cli_stage *st, run **out, size_t *count)
+static int read_runs(cli_stage *st, int def_aero, run **out, size_t *count)
 {
     bf_err *e = &st->err;
     cfg_sec *sec = cli_section(st);
@@ -96,6 +99,8 @@ static int read_runs(cli_stage *st, run **out, size_t *count)
         r->name = "pc1";
         r->component = 1;
         r->top = 10;
+        r->sec = sec;
+        r->aero_setting = def_aero;
         *out = r;
         *count = 1;
         return 0;
@@ -119,8 +124,10 @@ static int read_runs(cli_stage *st, run **out, size_t *count)
                            cfg_where(rs, r[i].name), cfg_name(rs), r[i].name);
         if (cfg_map_entry(rs, (size_t)i, &s, e) ||
             cfg_int(s, "component", 1, 1, M,
-                    "movement component flown (1 = PC1)", &r[i].component, e))
+                    "movement component flown (1 = PC1)", &r[i].component, e) ||
+            subj_aero_setting(s, def_aero, &r[i].aero_setting, e))
             return e->code;
+        r[i].sec = s;
         int has_top = cfg_kind(s, "top") != CFG_ABSENT;
         int has_sub = cfg_kind(s, "engage") != CFG_ABSENT ||
                       cfg_kind(s, "exclude") != CFG_ABSENT;
@@ -178,9 +185,11 @@ static void rank_dofs(const double *pc, int c, int order[M])
 }
 
 static int write_run(ss_file *s, const run *r, const pca_job *jobs,
-                     const double *o45, size_t N, double dt, double err0,
-                     bf_err *e)
+                     size_t N, double dt, const body_model *flown,
+                     int own_ref, bf_err *e)
 {
+    const double *o45 = jobs[r->ref_job].omega;
+    double err0 = pca_err(o45, NULL, N, dt); /* Eq. 7 */
     char p[512];
     size_t nj = r->n_jobs;
     double *sim = bf_malloc(nj * sizeof *sim), *err = bf_malloc(nj * sizeof *err);
@@ -213,9 +222,14 @@ static int write_run(ss_file *s, const run *r, const pca_job *jobs,
         (rc = ss_write_matrix(s, P("omega"), nj, N, omega, "rad/s", e)) ||
         (rc = ss_write_strings(s, P("dofs"), nn, names, e)))
         goto done;
+    if (own_ref && /* a reference flown with the run's own coefficients */
+        ((rc = ss_write_vector(s, P("reference"), N, o45, "rad/s", e)) ||
+         (rc = ss_write_attr_double(s, P("reference"), "err_0", err0, e))))
+        goto done;
     snprintf(p, sizeof p, "/dofrank/%s", r->name);
     if ((rc = ss_write_attr_double(s, p, "component", (double)r->component, e)) ||
-        (rc = ss_write_attr_string(s, p, "kind", r->top ? "top" : "subset", e)))
+        (rc = ss_write_attr_string(s, p, "kind", r->top ? "top" : "subset", e)) ||
+        (rc = subj_aero_record(s, p, r->aero, flown, e)))
         goto done;
 #undef P
 done:
@@ -239,20 +253,51 @@ int main(int argc, char **argv)
     if (cli_start(&st, argc, argv, &spec))
         return cli_end(&st);
     bf_err *e = &st.err;
-    if (read_runs(&st, &runs, &n_runs) ||
-        pca_sim_settings(cli_section(&st), &so, e) ||
+    int aero_set, aero;
+    cfg_sec *sec = cli_section(&st);
+    if (subj_aero_setting(sec, SUBJ_AERO_AUTO, &aero_set, e) ||
+        read_runs(&st, aero_set, &runs, &n_runs) ||
+        pca_sim_settings(sec, &so, e) ||
         subj_load(&st, &body) || cli_settings_done(&st) || st.done)
         goto done;
-    static const char *const inputs[] = {PCA_MODEL_INPUTS};
-    if (cli_open(&st, inputs, BF_LEN(inputs)) || st.up_to_date)
+    int has_fit = subj_fit_exists(st.session_path), any_fit;
+    if (subj_aero_resolve(sec, aero_set, has_fit, &aero, e))
         goto done;
+    any_fit = aero == SUBJ_AERO_FIT;
+    for (size_t i = 0; i < n_runs; i++) {
+        if (subj_aero_resolve(runs[i].sec, runs[i].aero_setting, has_fit,
+                              &runs[i].aero, e))
+            goto done;
+        any_fit |= runs[i].aero == SUBJ_AERO_FIT;
+    }
+    static const char *const inputs[] = {PCA_MODEL_INPUTS, SUBJ_FIT_INPUTS};
+    if (cli_open(&st, inputs, BF_LEN(inputs) - (any_fit ? 0 : 2)) ||
+        st.up_to_date)
+        goto done;
+    /* the two bodies: the subject file's and the calibrated one */
+    body_model bodies[3];
+    bodies[SUBJ_AERO_SUBJECT] = body;
+    bodies[SUBJ_AERO_FIT] = body;
+    if (any_fit) {
+        subj_fit fit;
+        if (subj_fit_read(st.session, &fit, e))
+            goto done;
+        subj_fit_apply(&fit, &bodies[SUBJ_AERO_FIT]);
+    }
     if (pca_model_read(st.session, &md, e))
         goto done;
     size_t N = md.n;
 
-    /* jobs: the reference (all components, all DOFs), then each run's */
+    /* jobs: the reference (all components, all DOFs) with the section's
+     * coefficients, one with the other coefficients when a run flies
+     * them, then each run's */
+    size_t other_ref = 0;
     n_jobs = 1;
+    for (size_t i = 0; i < n_runs; i++)
+        if (runs[i].aero != aero && !other_ref)
+            other_ref = n_jobs++;
     for (size_t i = 0; i < n_runs; i++) {
+        runs[i].ref_job = runs[i].aero == aero ? 0 : other_ref;
         runs[i].first_job = n_jobs;
         runs[i].n_jobs = runs[i].top ? (size_t)runs[i].top : 1;
         n_jobs += runs[i].n_jobs;
@@ -260,6 +305,14 @@ int main(int argc, char **argv)
     jobs = bf_calloc(n_jobs, sizeof *jobs);
     memset(jobs[0].use, 1, M);
     memset(jobs[0].mask, 1, M);
+    jobs[0].body = &bodies[aero];
+    if (other_ref) {
+        memset(jobs[other_ref].use, 1, M);
+        memset(jobs[other_ref].mask, 1, M);
+        jobs[other_ref].body = &bodies[aero == SUBJ_AERO_FIT
+                                           ? SUBJ_AERO_SUBJECT
+                                           : SUBJ_AERO_FIT];
+    }
     for (size_t i = 0; i < n_runs; i++) {
         run *r = &runs[i];
         int c = (int)r->component - 1;
@@ -267,6 +320,7 @@ int main(int argc, char **argv)
             rank_dofs(md.pc, c, r->order);
         for (size_t j = 0; j < r->n_jobs; j++) {
             pca_job *jb = &jobs[r->first_job + j];
+            jb->body = &bodies[r->aero];
             jb->use[c] = 1;
             if (r->top)
                 for (size_t k = 0; k <= j; k++)
@@ -276,7 +330,7 @@ int main(int argc, char **argv)
         }
     }
     pca_flights fl;
-    if (pca_fly(&st, &md, &so, &body, jobs, n_jobs, 0, "", &fl))
+    if (pca_fly(&st, &md, &so, &bodies[aero], jobs, n_jobs, 0, "", &fl))
         goto done;
     const double dt = fl.dt, err0 = fl.err0, *o45 = fl.reference;
     ss_file *s = st.session;
@@ -285,10 +339,12 @@ int main(int argc, char **argv)
         ss_attach_scale(s, "/dofrank/reference", 0, "/dofrank/time", "time", e) ||
         ss_write_attr_double(s, "/dofrank", "err_0", err0, e) ||
         ss_write_attr_double(s, "/dofrank", "dt", dt / so.substeps, e) ||
-        ss_write_attr_double(s, "/dofrank", "trim", so.trim_s, e))
+        ss_write_attr_double(s, "/dofrank", "trim", so.trim_s, e) ||
+        subj_aero_record(s, "/dofrank", aero, &bodies[aero], e))
         goto done;
     for (size_t i = 0; i < n_runs; i++)
-        if (write_run(s, &runs[i], jobs, o45, N, dt, err0, e))
+        if (write_run(s, &runs[i], jobs, N, dt, &bodies[runs[i].aero],
+                      runs[i].ref_job != 0, e))
             goto done;
     double t_written = bf_now();
     if (cli_commit(&st))
@@ -296,9 +352,11 @@ int main(int argc, char **argv)
     pca_fly_report(&st, &md, &so, n_jobs, &fl, t_written);
     for (size_t i = 0; i < n_runs; i++) {
         const run *r = &runs[i];
+        const double *ref = jobs[r->ref_job].omega;
+        double e0 = pca_err(ref, NULL, N, dt);
         for (size_t j = 0; j < r->n_jobs; j++) {
-            double sj = err0 > 0 ? 1.0 - pca_err(o45, jobs[r->first_job + j].omega,
-                                                 N, dt) / err0 : NAN;
+            double sj = e0 > 0 ? 1.0 - pca_err(ref, jobs[r->first_job + j].omega,
+                                               N, dt) / e0 : NAN;
             if (r->top)
                 cli_info(&st, "  %s: PC%ld top %zu DOFs (+%s): Sim = %6.3f",
                          r->name, r->component, j + 1,

@@ -14,6 +14,8 @@
  */
 #include <complex.h>
 #include <math.h>
+
+#include <gsl/gsl_eigen.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +25,7 @@
 #include "body.h"
 #include "cli.h"
 #include "config.h"
+#include "fit.h"
 #include "freq.h"
 #include "margin.h"
 #include "pose.h"
@@ -45,6 +48,17 @@ typedef struct plant {
     int momentum;          /* enum body_momentum; -1 = the subject's */
     double dt_max, kp, delay;
     int selected;
+    cfg_sec *sec;
+    int aero_setting, aero; /* enum subj_aero: setting, resolved */
+    long unc_dirs;         /* uncertainty directions (0 = none) */
+    body_model flown;      /* the body flown (coefficients recorded) */
+    /* margins across the fit's uncertainty (unc_dirs > 0, aero fit):
+     * 2 per direction (+sigma, -sigma) */
+    size_t n_unc;
+    double unc_sigma[FIT_NPARAM];          /* sqrt(eigenvalue) per direction */
+    double unc_dir[FIT_NPARAM * FIT_NPARAM]; /* direction i, parameter p */
+    double *unc_gm, *unc_pm, *unc_wgc, *unc_wpc; /* n_unc */
+    double *unc_gain, *unc_phase;          /* n_unc x W (first amplitude) */
     /* results */
     skp_plant *sky;
     fr_plant fr;
@@ -79,6 +93,8 @@ typedef struct settings {
     double step_A, step_T, step_dt, step_ramp, step_band;
     plant *pl;
     size_t n_pl;
+    long unc_dirs;
+    double unc_k;
 } settings;
 
 static void settings_free(settings *S)
@@ -97,6 +113,12 @@ static void settings_free(settings *S)
         free(p->ms_sine_deg);
         free(p->ms_disagree);
         free(p->step_y);
+        free(p->unc_gm);
+        free(p->unc_pm);
+        free(p->unc_wgc);
+        free(p->unc_wpc);
+        free(p->unc_gain);
+        free(p->unc_phase);
     }
     free(S->pl);
     free(S->omega);
@@ -164,8 +186,10 @@ static int valid_name(const char *s)
     return 1;
 }
 
-static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
+static int read_plant(cfg_sec *ps, const char *name, const settings *S,
+                      int def_aero, plant *p, bf_err *e)
 {
+    p->sec = ps;
     int has_tf = cfg_kind(ps, "tf") != CFG_ABSENT;
     int has_pat = cfg_kind(ps, "pattern") != CFG_ABSENT;
     p->name = name;
@@ -220,6 +244,11 @@ static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
                  "lateral_velocity (heading frame) or horizontal_speed",
                  &p->output, e) ||
         body_momentum_override(ps, &p->momentum, e) ||
+        subj_aero_setting(ps, def_aero, &p->aero_setting, e) ||
+        cfg_int(ps, "uncertainty", S->unc_dirs, 0, FIT_NPARAM,
+                "margins across the fit's uncertainty along this many "
+                "principal directions of /fit/covariance (aero fit only); "
+                "0 = none", &p->unc_dirs, e) ||
         cfg_double_gt(ps, "dt_max", 0.2, 0, 10,
                       "coarsest integration step tried (s); halving "
                       "refines it per frequency", &p->dt_max, e))
@@ -338,6 +367,18 @@ static int read_settings(cli_stage *st, settings *S)
         return bad(e, sp, "amplitude", NULL, "must be non-zero (rad)");
     if (S->step_dt > S->step_T)
         return bad(e, sp, "dt", NULL, "must not exceed duration");
+    int aero;
+    cfg_sec *un = cfg_sub(sec, "uncertainty", "margins across the fitted "
+                          "coefficients' uncertainty (plants flying /fit)");
+    if (subj_aero_setting(sec, SUBJ_AERO_AUTO, &aero, e) ||
+        cfg_int(un, "directions", 0, 0, FIT_NPARAM,
+                "principal directions of /fit/covariance each plant is "
+                "also flown along, at +- sigma (0 = none; plants.<plant>."
+                "uncertainty overrides)", &S->unc_dirs, e) ||
+        cfg_double_gt(un, "sigma", 1, 0, 10,
+                      "how many standard deviations along each direction",
+                      &S->unc_k, e))
+        return e->code;
     const char *const *sel;
     size_t n_sel;
     if (cfg_strings(sec, "select", NULL, 0,
@@ -357,7 +398,7 @@ static int read_settings(cli_stage *st, settings *S)
         cfg_sec *ps;
         names[i] = cfg_map_key(plants, (size_t)i);
         if (cfg_map_entry(plants, (size_t)i, &ps, e) ||
-            read_plant(ps, names[i], &S->pl[i], e)) {
+            read_plant(ps, names[i], S, aero, &S->pl[i], e)) {
             free(names);
             return e->code;
         }
@@ -432,7 +473,8 @@ static void on_progress(void *ctx, size_t done, size_t total)
 }
 
 static int build_plant(cli_stage *st, const settings *S, plant *p,
-                       const body_model *body, const pose_env *env)
+                       const body_model *body, const subj_fit *fit,
+                       const pose_env *env)
 {
     bf_err *e = &st->err;
     if (p->is_tf) {
@@ -449,6 +491,9 @@ static int build_plant(cli_stage *st, const settings *S, plant *p,
     body_model b = *body;
     if (p->momentum >= 0)
         b.momentum = p->momentum;
+    if (p->aero == SUBJ_AERO_FIT)
+        subj_fit_apply(fit, &b);
+    p->flown = b;
     p->sky = bf_calloc(1, sizeof *p->sky);
     if (skp_init(p->sky, &b, neutral, &pat, p->output, S->trim, S->trim_dt,
                  p->dt_max, e))
@@ -601,6 +646,166 @@ static int run_plant(cli_stage *st, const settings *S, plant *p)
                  p->step.settling_time,
                  p->step.settled ? "" : " (not settled within duration)");
     }
+    return 0;
+}
+
+/* --- margins across the fit's uncertainty ------------------------------- */
+
+/* /fit's values, free flags and covariance (of u: log for the six
+ * coefficients, N m for the bias; schema/fit.yaml), in fit_param_names'
+ * order. */
+static int read_fit_covariance(ss_file *s, double th[FIT_NPARAM],
+                               int fr[FIT_NPARAM],
+                               double cov[FIT_NPARAM * FIT_NPARAM], bf_err *e)
+{
+    size_t n = 0, r, c, nf = 0;
+    char **names = NULL;
+    double *v = NULL, *cv = NULL;
+    long long *f = NULL;
+    if (ss_read_strings(s, "/fit/coefficient_names", &n, &names, e) ||
+        ss_read_matrix(s, "/fit/coefficients", n, 1, &r, &c, &v, e) ||
+        ss_read_matrix(s, "/fit/covariance", n, n, &r, &c, &cv, e) ||
+        ss_read_ints(s, "/fit/free", &nf, &f, e))
+        goto done;
+    if (n != FIT_NPARAM || nf != n) {
+        bf_fail(e, BF_EX_DATAERR, "%s: /fit has %zu parameters, not %d; "
+                "rerun the fit stage", ss_path(s), n, FIT_NPARAM);
+        goto done;
+    }
+    for (size_t i = 0; i < n; i++)
+        if (strcmp(names[i], fit_param_names[i]) != 0) {
+            bf_fail(e, BF_EX_DATAERR, "%s: /fit/coefficient_names[%zu] is "
+                    "'%s', expected '%s'; rerun the fit stage", ss_path(s),
+                    i, names[i], fit_param_names[i]);
+            goto done;
+        }
+    for (size_t i = 0; i < n; i++) {
+        th[i] = v[i];
+        fr[i] = f[i] != 0;
+    }
+    memcpy(cov, cv, n * n * sizeof *cov);
+done:
+    ss_free_strings(names, n);
+    free(v);
+    free(cv);
+    free(f);
+    return e->code;
+}
+
+/* Fly the plant along its first p->unc_dirs principal directions of the
+ * covariance (free coefficients and bias; not the air speed) at +- k
+ * sigma, one amplitude (the first), and take the margins of each. */
+static int run_uncertainty(cli_stage *st, const settings *S, plant *p,
+                           const double th[FIT_NPARAM],
+                           const int fr[FIT_NPARAM], const double *cov)
+{
+    bf_err *e = &st->err;
+    int idx[FIT_NPARAM], m = 0;
+    for (int q = 0; q < FIT_AIR_SPEED; q++)
+        if (fr[q] && isfinite(cov[q * FIT_NPARAM + q]))
+            idx[m++] = q;
+    if (m == 0)
+        return 0;
+    gsl_matrix *A = gsl_matrix_alloc((size_t)m, (size_t)m);
+    gsl_matrix *V = gsl_matrix_alloc((size_t)m, (size_t)m);
+    gsl_vector *ev = gsl_vector_alloc((size_t)m);
+    gsl_eigen_symmv_workspace *ws = gsl_eigen_symmv_alloc((size_t)m);
+    for (int a = 0; a < m; a++)
+        for (int b = 0; b < m; b++)
+            gsl_matrix_set(A, (size_t)a, (size_t)b,
+                           cov[idx[a] * FIT_NPARAM + idx[b]]);
+    gsl_eigen_symmv(A, ev, V, ws);
+    gsl_eigen_symmv_sort(ev, V, GSL_EIGEN_SORT_VAL_DESC);
+    size_t nd = (size_t)p->unc_dirs < (size_t)m ? (size_t)p->unc_dirs
+                                                : (size_t)m;
+    p->n_unc = 2 * nd;
+    size_t nw = S->n_w;
+    p->unc_gm = bf_malloc(p->n_unc * sizeof *p->unc_gm);
+    p->unc_pm = bf_malloc(p->n_unc * sizeof *p->unc_pm);
+    p->unc_wgc = bf_malloc(p->n_unc * sizeof *p->unc_wgc);
+    p->unc_wpc = bf_malloc(p->n_unc * sizeof *p->unc_wpc);
+    p->unc_gain = bf_malloc(p->n_unc * nw * sizeof *p->unc_gain);
+    p->unc_phase = bf_malloc(p->n_unc * nw * sizeof *p->unc_phase);
+    memset(p->unc_dir, 0, sizeof p->unc_dir);
+    int rc = 0;
+    for (size_t d = 0; d < nd && !rc; d++) {
+        double lam = fmax(gsl_vector_get(ev, d), 0);
+        p->unc_sigma[d] = sqrt(lam);
+        /* sign: the largest component positive (reproducible) */
+        int big = 0;
+        for (int a = 1; a < m; a++)
+            if (fabs(gsl_matrix_get(V, (size_t)a, d)) >
+                fabs(gsl_matrix_get(V, (size_t)big, d)))
+                big = a;
+        double sg = gsl_matrix_get(V, (size_t)big, d) < 0 ? -1 : 1;
+        for (int a = 0; a < m; a++)
+            p->unc_dir[d * FIT_NPARAM + (size_t)idx[a]] =
+                sg * gsl_matrix_get(V, (size_t)a, d);
+        for (int pm = 0; pm < 2 && !rc; pm++) {
+            size_t j = 2 * d + (size_t)pm;
+            double step = (pm ? -1 : 1) * S->unc_k * p->unc_sigma[d];
+            double t2[FIT_NPARAM];
+            memcpy(t2, th, sizeof t2);
+            for (int a = 0; a < m; a++) {
+                int q = idx[a];
+                double du = step * p->unc_dir[d * FIT_NPARAM + (size_t)q];
+                t2[q] = fit_param_log(q) ? fmin(th[q] * exp(du), 10)
+                                         : th[q] + du;
+            }
+            body_model b = p->flown;
+            fit_theta_apply(t2, &b);
+            skp_plant *sp = bf_calloc(1, sizeof *sp);
+            fr_sweep sw;
+            mg_margins mg;
+            memset(&sw, 0, sizeof sw);
+            memset(&mg, 0, sizeof mg);
+            progress_ctx pc = {st, ""};
+            snprintf(pc.label, sizeof pc.label, "plant %s: uncertainty %zu/%zu",
+                     p->name, j + 1, p->n_unc);
+            double *g = bf_malloc(nw * sizeof *g);
+            if (!skp_init(sp, &b, p->sky->neutral, &p->sky->pattern,
+                          p->output, S->trim, S->trim_dt, p->dt_max, e) &&
+                !fr_sweep_run(&sp->fr, S->omega, nw, S->amps, 1, &S->o,
+                              (int)S->threads, on_progress, &pc, &sw, e)) {
+                for (size_t i = 0; i < nw; i++) {
+                    g[i] = sw.f[i].pt[0].gain_db;
+                    p->unc_gain[j * nw + i] = g[i];
+                    p->unc_phase[j * nw + i] = sw.phase_unwrapped[i] / BF_DEG;
+                }
+                if (!mg_margins_compute(sw.omega, g, sw.phase_unwrapped, nw,
+                                        p->kp, p->delay, &mg, e)) {
+                    p->unc_gm[j] = mg.gain_margin_db;
+                    p->unc_pm[j] = mg.phase_margin / BF_DEG;
+                    p->unc_wgc[j] = mg.w_gain_crossover;
+                    p->unc_wpc[j] = mg.w_phase_crossover;
+                }
+            }
+            rc = e->code;
+            free(g);
+            mg_free(&mg);
+            fr_sweep_free(&sw);
+            free(sp);
+        }
+    }
+    gsl_eigen_symmv_free(ws);
+    gsl_vector_free(ev);
+    gsl_matrix_free(V);
+    gsl_matrix_free(A);
+    if (rc)
+        return bf_context(e, "plant %s: uncertainty: ", p->name);
+    double glo = INFINITY, ghi = -INFINITY, plo = INFINITY, phi = -INFINITY;
+    for (size_t j = 0; j < p->n_unc; j++) {
+        glo = fmin(glo, p->unc_gm[j]);
+        ghi = fmax(ghi, p->unc_gm[j]);
+        plo = fmin(plo, p->unc_pm[j]);
+        phi = fmax(phi, p->unc_pm[j]);
+    }
+    const mg_margins *m0 = p->n_mg ? &p->mg[0] : NULL;
+    cli_info(st, "plant %s: across the fit's uncertainty (+-%g sigma along "
+             "%zu principal directions, amplitude %g): GM %.2f dB in "
+             "[%.2f, %.2f], PM %.1f deg in [%.1f, %.1f]", p->name, S->unc_k,
+             nd, S->amps[0], m0 ? m0->gain_margin_db : NAN, glo, ghi,
+             m0 ? m0->phase_margin / BF_DEG : NAN, plo, phi);
     return 0;
 }
 
@@ -872,6 +1077,23 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
             scale(&w, "pattern_negative", 0, "dof_names", "dof");
         }
     }
+    if (p->n_unc) {
+        size_t nd = p->n_unc / 2;
+        double *sg = bf_malloc(p->n_unc * sizeof *sg);
+        for (size_t j = 0; j < p->n_unc; j++)
+            sg[j] = (j % 2 ? -1 : 1) * S->unc_k;
+        wv(&w, "uncertainty/sigma", nd, p->unc_sigma, "mixed");
+        wm(&w, "uncertainty/direction", nd, FIT_NPARAM, p->unc_dir, "1");
+        wv(&w, "uncertainty/step", p->n_unc, sg, "1");
+        wv(&w, "uncertainty/gain_margin_db", p->n_unc, p->unc_gm, "dB");
+        wv(&w, "uncertainty/phase_margin_deg", p->n_unc, p->unc_pm, "deg");
+        wv(&w, "uncertainty/w_gain_crossover", p->n_unc, p->unc_wgc, "rad/s");
+        wv(&w, "uncertainty/w_phase_crossover", p->n_unc, p->unc_wpc,
+           "rad/s");
+        wm(&w, "uncertainty/gain_db", p->n_unc, nw, p->unc_gain, "dB");
+        wm(&w, "uncertainty/phase_deg", p->n_unc, nw, p->unc_phase, "deg");
+        free(sg);
+    }
     if (p->step_y) {
         double *t = bf_malloc(p->step_n * sizeof *t);
         for (size_t k = 0; k < p->step_n; k++)
@@ -905,6 +1127,8 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
         if (!w.rc && p->sky)
             w.rc = ss_write_attr_double(w.s, w.base, "trim_settled",
                                         p->sky->trim.settled, w.e);
+        if (!w.rc && p->sky)
+            w.rc = subj_aero_record(w.s, w.base, p->aero, &p->flown, w.e);
     }
     return w.rc;
 }
@@ -943,7 +1167,31 @@ int main(int argc, char **argv)
     if (n_sky && subj_load(&st, &body)) /* tf plants need no subject */
         goto done;
     size_t n_in = collect_inputs(&S, st.session_path, &inputs);
+    int has_fit = subj_fit_exists(st.session_path), any_fit = 0, any_unc = 0;
+    for (size_t i = 0; i < S.n_pl; i++) {
+        plant *p = &S.pl[i];
+        if (!p->selected || p->is_tf)
+            continue;
+        if (subj_aero_resolve(p->sec, p->aero_setting, has_fit, &p->aero,
+                              &st.err))
+            goto done;
+        any_fit |= p->aero == SUBJ_AERO_FIT;
+        any_unc |= p->aero == SUBJ_AERO_FIT && p->unc_dirs > 0;
+    }
+    static const char *const fit_in[] = {SUBJ_FIT_INPUTS, "/fit/covariance",
+                                         "/fit/free"};
+    for (size_t i = 0; any_fit && i < BF_LEN(fit_in) - (any_unc ? 0 : 2);
+         i++)
+        cli_add_input(&inputs, &n_in, fit_in[i]);
     if (cli_open(&st, inputs, n_in) || st.up_to_date)
+        goto done;
+    subj_fit fit;
+    double th[FIT_NPARAM] = {0}, cov[FIT_NPARAM * FIT_NPARAM] = {0};
+    int fr[FIT_NPARAM] = {0};
+    memset(&fit, 0, sizeof fit);
+    if (any_fit && subj_fit_read(st.session, &fit, &st.err))
+        goto done;
+    if (any_unc && read_fit_covariance(st.session, th, fr, cov, &st.err))
         goto done;
     if (n_sky && pose_env_load(st.session, &env, &st.err))
         goto done;
@@ -951,8 +1199,12 @@ int main(int argc, char **argv)
         plant *p = &S.pl[i];
         if (!p->selected)
             continue;
-        if (build_plant(&st, &S, p, &body, &env) ||
-            run_plant(&st, &S, p) || write_plant(&st, &S, p))
+        if (build_plant(&st, &S, p, &body, &fit, &env) ||
+            run_plant(&st, &S, p) ||
+            (p->sky && p->aero == SUBJ_AERO_FIT && p->unc_dirs > 0 &&
+             S.method != M_MULTISINE &&
+             run_uncertainty(&st, &S, p, th, fr, cov)) ||
+            write_plant(&st, &S, p))
             goto done;
     }
     cli_commit(&st);

@@ -46,6 +46,9 @@ typedef struct run {
     double duration, dt, trim, rho;
     int momentum;        /* enum body_momentum; -1 = the subject's */
     int momentum_used;   /* the formulation flown */
+    int aero_setting;    /* enum subj_aero: the run's `aero` */
+    int aero;            /* resolved: SUBJ_AERO_SUBJECT or SUBJ_AERO_FIT */
+    body_model flown;    /* the body flown (coefficients recorded) */
     /* results */
     size_t n;                       /* samples (steps + 1) */
     double *time, *pos, *vel, *quat, *w_body, *yaw, *heading, *fall;
@@ -63,6 +66,7 @@ typedef struct sim_job {
     run *runs;
     size_t n_runs;
     const sig_curve *yaw_curve;     /* measured yaw rate, or NULL */
+    const subj_fit *fit;            /* /fit, when a run flies it */
     pthread_mutex_t lock;
     size_t next;                    /* next run to take */
     size_t steps_done, steps_total;
@@ -81,9 +85,12 @@ static void run_free(run *r)
 
 /* Settings of one run; def_recorded is the default of its `recorded`
  * flag (1 only for the implicit run). */
-static int read_run(cfg_sec *rs, int def_recorded, run *r, bf_err *e)
+static int read_run(cfg_sec *rs, int def_recorded, int def_aero, run *r,
+                    bf_err *e)
 {
     r->sec = rs;
+    if (subj_aero_setting(rs, def_aero, &r->aero_setting, e))
+        return e->code;
     if (cfg_bool(rs, "recorded", def_recorded,
                  "replay the session's own joint angles (/euler/angles) "
                  "and compare the yaw rate with /euler/yaw_rate", &r->recorded,
@@ -126,6 +133,9 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out)
 {
     bf_err *e = &st->err;
     cfg_sec *s = cli_section(st);
+    int aero;
+    if (subj_aero_setting(s, SUBJ_AERO_AUTO, &aero, e))
+        return e->code;
     cfg_sec *runs = cfg_sub(s, "runs",
                             "simulations to fly, by name (written under "
                             "/sim/<name>)");
@@ -138,7 +148,7 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out)
         r->name = "recorded";
         *out = r;
         *n_out = 1;
-        return read_run(cfg_sub(runs, "recorded", NULL), 1, r, e);
+        return read_run(cfg_sub(runs, "recorded", NULL), 1, aero, r, e);
     }
     r = bf_calloc((size_t)n, sizeof *r);
     *out = r;
@@ -152,7 +162,7 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out)
                            "start with '.'", cfg_where(runs, r[i].name),
                            cfg_name(runs), r[i].name);
         if (cfg_map_entry(runs, (size_t)i, &rs, e) ||
-            read_run(rs, 0, &r[i], e))
+            read_run(rs, 0, aero, &r[i], e))
             return e->code;
     }
     return 0;
@@ -279,7 +289,10 @@ static int fly(sim_job *job, run *r)
         body.rho = r->rho;
     if (r->momentum >= 0)
         body.momentum = r->momentum;
+    if (r->aero == SUBJ_AERO_FIT)
+        subj_fit_apply(job->fit, &body);
     r->momentum_used = body.momentum;
+    r->flown = body;
     size_t steps = (size_t)llround(r->duration / r->dt);
     r->n = steps + 1;
     r->time = bf_malloc(r->n * sizeof *r->time);
@@ -451,6 +464,7 @@ static int write_run(ss_file *s, const run *r, bf_err *e)
                              e) ||
         ss_write_attr_string(s, g, "momentum",
                              body_momentum_names[r->momentum_used], e) ||
+        subj_aero_record(s, g, r->aero, &r->flown, e) ||
         (desc && ss_write_attr_string(s, g, "description", desc, e)))
         return e->code;
     double t0, span;
@@ -540,6 +554,8 @@ int main(int argc, char **argv)
     const char **inputs = NULL;
     sig_curve *yaw = NULL;
     probe pr;
+    subj_fit fit;
+    memset(&fit, 0, sizeof fit);
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
@@ -550,12 +566,26 @@ int main(int argc, char **argv)
         goto done;
     probe_session(st.session_path, &pr);
     size_t n_in = collect_inputs(runs, n_runs, &pr, &inputs);
+    int has_fit = subj_fit_exists(st.session_path), any_fit = 0;
+    for (size_t i = 0; i < n_runs; i++) {
+        if (subj_aero_resolve(runs[i].sec, runs[i].aero_setting, has_fit,
+                              &runs[i].aero, &st.err))
+            goto done;
+        any_fit |= runs[i].aero == SUBJ_AERO_FIT;
+    }
+    if (any_fit) {
+        static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
+        for (size_t i = 0; i < BF_LEN(fit_in); i++)
+            cli_add_input(&inputs, &n_in, fit_in[i]);
+    }
     if (cli_open(&st, inputs, n_in) || st.up_to_date)
+        goto done;
+    if (any_fit && subj_fit_read(st.session, &fit, &st.err))
         goto done;
     if (prepare(&st, runs, n_runs, &yaw))
         goto done;
-    sim_job job = {&st, &body, runs, n_runs, yaw, PTHREAD_MUTEX_INITIALIZER,
-                   0, 0, 0};
+    sim_job job = {&st, &body, runs, n_runs, yaw, &fit,
+                   PTHREAD_MUTEX_INITIALIZER, 0, 0, 0};
     for (size_t i = 0; i < n_runs; i++)
         job.steps_total += (size_t)llround(runs[i].duration / runs[i].dt) + 1;
     if (fly_all(&job))

@@ -88,12 +88,25 @@ int main(int argc, char **argv)
         return cli_end(&st);
     bf_err *e = &st.err;
     cfg_sec *sec = cli_section(&st);
+    int aero_set, aero;
+    subj_fit fit;
     if (read_counts(sec, &ns, &count, e) || pca_sim_settings(sec, &so, e) ||
+        subj_aero_setting(sec, SUBJ_AERO_AUTO, &aero_set, e) ||
         subj_load(&st, &body) || cli_settings_done(&st) || st.done)
         goto done;
-    static const char *const inputs[] = {PCA_MODEL_INPUTS};
-    if (cli_open(&st, inputs, BF_LEN(inputs)) || st.up_to_date)
+    if (subj_aero_resolve(sec, aero_set, subj_fit_exists(st.session_path),
+                          &aero, e))
         goto done;
+    static const char *const inputs[] = {PCA_MODEL_INPUTS, SUBJ_FIT_INPUTS};
+    if (cli_open(&st, inputs,
+                 BF_LEN(inputs) - (aero == SUBJ_AERO_FIT ? 0 : 2)) ||
+        st.up_to_date)
+        goto done;
+    if (aero == SUBJ_AERO_FIT) {
+        if (subj_fit_read(st.session, &fit, e))
+            goto done;
+        subj_fit_apply(&fit, &body);
+    }
     if (pca_model_read(st.session, &md, e))
         goto done;
     size_t N = md.n;
@@ -151,6 +164,7 @@ int main(int argc, char **argv)
         ss_write_attr_double(s, "/similarity/sim", "sim_neutral_simulated", sim_neutral, e) ||
         ss_write_attr_double(s, "/similarity", "dt", dt / so.substeps, e) ||
         ss_write_attr_double(s, "/similarity", "trim", so.trim_s, e) ||
+        subj_aero_record(s, "/similarity", aero, &body, e) ||
         ss_write_attr_string(s, "/similarity", "definition",
             "Eq. 6-7: err_n = sum |reference - omega_n| dt, sim_n = 1 - "
             "err_n / err_0, err_0 = sum |reference| dt; reference = flight "

@@ -59,6 +59,8 @@ typedef struct tcase {
     double trim, rho;
     int momentum;        /* enum body_momentum; -1 = the subject's */
     int momentum_used;   /* the formulation flown */
+    int aero_setting, aero; /* enum subj_aero: setting, resolved */
+    body_model flown;    /* the body flown (coefficients recorded) */
     size_t n_ch;
     channel *ch;
     trk_result res;
@@ -177,9 +179,10 @@ static int read_channel(cfg_sec *s, channel *ch, int is_tf, bf_err *e)
     return 0;
 }
 
-static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
+static int read_case(cfg_sec *cs, int def_aero, tcase *c, bf_err *e)
 {
     c->sec = cs;
+    c->aero_setting = SUBJ_AERO_SUBJECT;
     if (cfg_string(cs, "description", NULL, "what the case shows",
                    &c->description, e) ||
         read_plant(cs, c, e))
@@ -219,7 +222,8 @@ static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
          cfg_double(cs, "rho", 0, 0, 10,
                     "air density override (kg/m^3); 0 = the subject's",
                     &c->rho, e) ||
-         body_momentum_override(cs, &c->momentum, e)))
+         body_momentum_override(cs, &c->momentum, e) ||
+         subj_aero_setting(cs, def_aero, &c->aero_setting, e)))
         return e->code;
     cfg_sec *chs = cfg_sub(cs, "channels",
                            "controller channels by name, in order");
@@ -246,6 +250,9 @@ static int read_case(cfg_sec *cs, tcase *c, bf_err *e)
 static int read_settings(cli_stage *st, tcase **out, size_t *n_out)
 {
     bf_err *e = &st->err;
+    int aero;
+    if (subj_aero_setting(cli_section(st), SUBJ_AERO_AUTO, &aero, e))
+        return e->code;
     cfg_sec *cases = cfg_sub(cli_section(st), "cases",
                              "tracking cases by name (written under "
                              "/track/<name>)");
@@ -272,7 +279,7 @@ static int read_settings(cli_stage *st, tcase **out, size_t *n_out)
                            "'/' or start with '.'",
                            cfg_where(cases, c[i].name), c[i].name);
         if (cfg_map_entry(cases, (size_t)i, &cs, e) ||
-            read_case(cs, &c[i], e))
+            read_case(cs, aero, &c[i], e))
             return e->code;
     }
     return 0;
@@ -423,7 +430,8 @@ done:
     return e->code;
 }
 
-static int fly(cli_stage *st, const body_model *body0, tcase *c)
+static int fly(cli_stage *st, const body_model *body0, const subj_fit *fit,
+               tcase *c)
 {
     bf_err *e = &st->err;
     trk_law *laws = bf_calloc(c->n_ch, sizeof *laws);
@@ -443,7 +451,10 @@ static int fly(cli_stage *st, const body_model *body0, tcase *c)
             body.rho = c->rho;
         if (c->momentum >= 0)
             body.momentum = c->momentum;
+        if (c->aero == SUBJ_AERO_FIT)
+            subj_fit_apply(fit, &body);
         c->momentum_used = body.momentum;
+        c->flown = body;
         sd = bf_calloc(1, sizeof *sd);
         sd->body = &body;
         memcpy(sd->neutral, c->neutral_q, sizeof sd->neutral);
@@ -584,7 +595,8 @@ static int write_case(ss_file *s, const tcase *c, bf_err *e)
           ss_write_attr_double(s, g, "trim_residual_rate", c->trim_rate,
                                e) ||
           ss_write_attr_string(s, g, "momentum",
-                               body_momentum_names[c->momentum_used], e))))
+                               body_momentum_names[c->momentum_used], e) ||
+          subj_aero_record(s, g, c->aero, &c->flown, e))))
         goto done;
 done:
     free(names);
@@ -606,6 +618,8 @@ int main(int argc, char **argv)
     size_t nc = 0;
     const char **inputs = NULL;
     int has_pca = 0;
+    subj_fit fit;
+    memset(&fit, 0, sizeof fit);
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
@@ -615,12 +629,28 @@ int main(int argc, char **argv)
         goto done;
     size_t n_in = collect_inputs(st.session_path, cases, nc, &has_pca,
                                  &inputs);
+    int has_fit = subj_fit_exists(st.session_path), any_fit = 0;
+    for (size_t i = 0; i < nc; i++) {
+        if (cases[i].is_tf)
+            continue;
+        if (subj_aero_resolve(cases[i].sec, cases[i].aero_setting, has_fit,
+                              &cases[i].aero, &st.err))
+            goto done;
+        any_fit |= cases[i].aero == SUBJ_AERO_FIT;
+    }
+    if (any_fit) {
+        static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
+        for (size_t i = 0; i < BF_LEN(fit_in); i++)
+            cli_add_input(&inputs, &n_in, fit_in[i]);
+    }
     if (cli_open(&st, inputs, n_in) || st.up_to_date)
+        goto done;
+    if (any_fit && subj_fit_read(st.session, &fit, &st.err))
         goto done;
     if (prepare(&st, cases, nc))
         goto done;
     for (size_t i = 0; i < nc; i++) {
-        if (fly(&st, &body, &cases[i]))
+        if (fly(&st, &body, &fit, &cases[i]))
             goto done;
         cli_progress(&st, "cases", i + 1, nc);
     }
