@@ -25,7 +25,7 @@ else BIN=$(dirname "$(command -v euler 2>/dev/null || echo ./euler)"); fi
 OUT=out
 JOBS=$(nproc 2>/dev/null || echo 2)
 FORCE=
-ALL_STAGES="xsens2h5 euler pca sim similarity dofrank freqresp track"
+ALL_STAGES="xsens2h5 euler fit pca sim similarity dofrank freqresp track"
 
 die() { echo "pipeline: $*" >&2; exit 1; }
 while [ $# -gt 0 ]; do

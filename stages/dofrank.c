@@ -75,7 +75,9 @@ static int apply_globs(cfg_sec *s, const char *key, const char *doc,
 static int valid_name(const char *s)
 {
     if (!*s || strcmp(s, ".") == 0 || strcmp(s, "..") == 0 ||
-        strcmp(s, "reference") == 0 || strcmp(s, "time") == 0)
+        strcmp(s, "reference") == 0 || strcmp(s, "time") == 0 ||
+        strcmp(s, "aero_coefficients") == 0 ||
+        strcmp(s, "aero_moment_bias") == 0)
         return 0;
     for (; *s; s++)
         if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||

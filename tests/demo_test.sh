@@ -77,7 +77,7 @@ sha > "$T/sha1"
 t_ok "the pipeline reruns" $PIPE
 cp "$T_LOG" "$T/second.log"
 t_true "a rerun does no stage work" sh -c "! cat $OUT/*/log/*.log | grep -E ': wrote '"
-for s in synth xsens2h5 euler pca sim similarity dofrank freqresp track; do
+for s in synth xsens2h5 euler fit pca sim similarity dofrank freqresp track; do
     t_true "a rerun: $s up to date in every session" \
         sh -c "[ \$(grep -l 'up to date' $OUT/*/log/$s.log | wc -l) = 3 ]"
 done

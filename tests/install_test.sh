@@ -8,7 +8,7 @@ BF_TESTS=${BF_TESTS:-build/tests}
 R=$(cd "$T" && pwd)/root
 P=$R/usr
 t_ok "make install (DESTDIR, PREFIX=/usr)" make -s install DESTDIR="$R" PREFIX=/usr
-for b in xsens2h5 euler pca sim similarity dofrank freqresp track synth bfq h5check stickfig; do
+for b in xsens2h5 euler fit pca sim similarity dofrank freqresp track synth bfq h5check stickfig; do
     t_true "bin/$b installed, executable" [ -x "$P/bin/$b" ]
 done
 t_true "plot scripts installed" [ -x "$P/share/bodyflight/plots/draw.sh" -a -f "$P/share/bodyflight/plots/bode.gp" -a -f "$P/share/bodyflight/plots/neutral.gp" ]

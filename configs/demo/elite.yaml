@@ -6,6 +6,9 @@ name: elite
 subject: ../subjects/default.yaml
 
 synth:
+  subject: ../subjects/elite_truth.yaml        # the truth: full formulation, less damping
+  lag: 0.08          # the flown pose lags the recorded joint angles (s)
+  air_speed: 60      # the tunnel's air speed (m/s), a known setting
   seed: 33
   label: synthetic elite skydiver
   duration: 120
@@ -46,9 +49,13 @@ synth:
 
 # --- the analysis (every stage's section; --print-config shows all keys) ---
 pipeline:
-  stages: [xsens2h5, euler, pca, sim, similarity, dofrank, freqresp, track]
+  stages: [xsens2h5, euler, fit, pca, sim, similarity, dofrank, freqresp, track]
 xsens2h5: {}
 euler: {}
+fit:                # calibrate the model (issue 12) across a model mismatch
+  air_speed: 60
+  momentum: rigid    # the paper's formulation, no lag: not the truth's
+  truth: ../subjects/elite_truth.yaml        # replayed for comparison only
 pca: {}
 similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)
 sim:

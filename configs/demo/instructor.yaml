@@ -5,6 +5,8 @@ name: instructor
 subject: ../subjects/default.yaml
 
 synth:
+  subject: ../subjects/instructor_truth.yaml   # the truth that flies (issue 12)
+  air_speed: 48      # the tunnel's air speed (m/s), a known setting
   seed: 11
   label: synthetic instructor
   duration: 120
@@ -39,9 +41,12 @@ synth:
 
 # --- the analysis (every stage's section; --print-config shows all keys) ---
 pipeline:
-  stages: [xsens2h5, euler, pca, sim, similarity, dofrank, freqresp, track]
+  stages: [xsens2h5, euler, fit, pca, sim, similarity, dofrank, freqresp, track]
 xsens2h5: {}
 euler: {}
+fit:                # calibrate the model (issue 12); the analysis does not know the truth
+  air_speed: 48      # the tunnel's, known (m/s)
+  truth: ../subjects/instructor_truth.yaml   # replayed for comparison only
 pca: {}
 similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)
 sim:
@@ -69,7 +74,7 @@ dofrank:
 freqresp:
   plants:                               # Fig. 6, in both formulations of the angular momentum
     pc1: {pattern: {pc: 1}}                                   # the subject's (full): the pelvis counter-rotates
-    pc1_rigid: {pattern: {pc: 1}, momentum: rigid}            # the paper's: flat, then about -20 dB/decade
+    pc1_rigid: {pattern: {pc: 1}, momentum: rigid, uncertainty: 2}   # the paper's: flat, then about -20 dB/decade; margins across the fit's uncertainty
 track:
   cases:
     pc1_sine:                           # Eq. 13-14 on the instructor's PC1

@@ -6,6 +6,8 @@ name: student
 subject: ../subjects/student.yaml
 
 synth:
+  subject: ../subjects/student_truth.yaml      # the truth: a baggier suit, more damping
+  air_speed: 50      # the tunnel's air speed (m/s), unknown to the analysis
   seed: 22
   label: synthetic student
   duration: 120
@@ -53,9 +55,13 @@ synth:
 
 # --- the analysis (every stage's section; --print-config shows all keys) ---
 pipeline:
-  stages: [xsens2h5, euler, pca, sim, similarity, dofrank, freqresp, track]
+  stages: [xsens2h5, euler, fit, pca, sim, similarity, dofrank, freqresp, track]
 xsens2h5: {}
 euler: {}
+fit:                # calibrate the model (issue 12): the air speed is fitted too
+  air_speed: auto
+  free: [C_D, C_L, C_M, C_pitch, C_yaw, C_roll, air_speed]
+  truth: ../subjects/student_truth.yaml      # replayed for comparison only
 pca: {}
 similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)
 sim:

@@ -41,6 +41,9 @@ aero:                # the six tuned coefficients (model.md 5), each 0 .. 10
                      # M_damp = -q S_ref l_ref (l_ref / 2V) diag(C_pitch,
                      # C_yaw, C_roll) w_B, S_ref = box-pose area from below,
                      # l_ref = stature
+  moment_bias: [0, 0, 0]   # N m, -100 .. 100 each: a constant aerodynamic
+                     # moment about the CG in B axes (X, Y, Z), rig or suit
+                     # asymmetry; the fit stage can estimate it
 
 air:
   density: 1.2       # kg/m^3, 0 .. 2 (wind tunnel).  Or, instead of it,
