@@ -161,9 +161,7 @@ int fit_recording_init(fit_recording *r, const char *source,
     r->state_smoothing = smooth;
     double dt_mean = (t[n - 1] - t[0]) / (double)(n - 1);
     size_t m = (size_t)llround(0.5 * smooth / dt_mean);
-    if (m < 1)
-        m = 1;
-    /* rates averaged over +-m frames */
+    /* rates averaged over +-m frames (m = 0: as measured) */
     r->w0 = bf_malloc(3 * n * sizeof *r->w0);
     for (size_t k = 0; k < n; k++) {
         size_t a = k > m ? k - m : 0, z = k + m < n ? k + m : n - 1;
@@ -192,6 +190,8 @@ int fit_recording_init(fit_recording *r, const char *source,
     free(bp);
     r->v = bf_malloc(3 * n * sizeof *r->v);
     double sz = 0;
+    if (m < 1)
+        m = 1; /* a slope needs the two neighbours */
     for (size_t k = 0; k < n; k++) {
         size_t a = k > m ? k - m : 0, z = k + m < n ? k + m : n - 1;
         double tm = 0;

@@ -133,7 +133,8 @@ typedef struct fit_recording {
  * velocity is the derivative of the CG position p_pelvis + R(q) cg_B(pose)
  * (model.md 3; body b gives the mass properties), each derivative the
  * local least-squares slope over +-smooth/2 s (at least the two
- * neighbours); w0 are the rates averaged over the same span.  Checks:
+ * neighbours); w0 are the rates averaged over the same span (smooth = 0:
+ * w0 = w).  Checks:
  * n >= 3, times strictly increasing, every value finite (BF_EX_DATAERR
  * naming `names[i]`: the dataset behind each array, in argument order
  * t, q, w, yaw, pelvis, and the frame). */
