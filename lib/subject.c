@@ -78,10 +78,12 @@ int subj_aero_resolve(cfg_sec *s, int setting, int has_fit, int *out,
 {
     if (setting == SUBJ_AERO_FIT && !has_fit)
         return bf_fail(e, BF_EX_NOINPUT,
-                       "%s: %s.aero: fit asks for the calibrated "
+                       "%s: %s.aero: fit%s asks for the calibrated "
                        "coefficients, but the session has no /fit; run the "
                        "fit stage first (or set aero: subject)",
-                       cfg_where(s, "aero"), cfg_name(s));
+                       cfg_where(s, "aero"), cfg_name(s),
+                       cfg_kind(s, "aero") == CFG_ABSENT
+                           ? " (the section's aero)" : "");
     *out = setting == SUBJ_AERO_AUTO
                ? (has_fit ? SUBJ_AERO_FIT : SUBJ_AERO_SUBJECT)
                : setting;

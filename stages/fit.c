@@ -413,6 +413,14 @@ static int load_session(ss_file *s, cfg_sec *sec, const settings *S,
     }
     if (pose_env_load_angles(s, &L->env, e))
         goto done;
+    for (size_t k = 0; k < SK_NDOF * L->env.n_angle_frames; k++)
+        if (!isfinite(L->env.angles[k])) {
+            bf_fail(e, BF_EX_DATAERR, "%s: /euler/angles: %s at frame "
+                    "%zu is not finite; the fit needs a clean recording",
+                    path, sk_dof_name((int)(k / L->env.n_angle_frames)),
+                    k % L->env.n_angle_frames);
+            goto done;
+        }
     L->prog = pose_program_replay(sec, "lowpass", S->lowpass, 2, 0);
     if (pose_program_bind(L->prog, &L->env, e))
         goto done;
@@ -420,14 +428,6 @@ static int load_session(ss_file *s, cfg_sec *sec, const settings *S,
         static const char *const names[5] = {
             "/euler/time", "/euler/attitude", "/euler/angular_velocity",
             "/euler/yaw_rate", "/xsens/position (Pelvis)"};
-        for (size_t k = 0; k < SK_NDOF * L->env.n_angle_frames; k++)
-            if (!isfinite(L->env.angles[k])) {
-                bf_fail(e, BF_EX_DATAERR, "%s: /euler/angles: %s at frame "
-                        "%zu is not finite; the fit needs a clean recording",
-                        path, sk_dof_name((int)(k / L->env.n_angle_frames)),
-                        k % L->env.n_angle_frames);
-                goto done;
-            }
         fit_recording_init(&L->rec, path, body, t, n, q, w, yaw, pelvis,
                            L->prog, S->smoothing, names, e);
     }

@@ -4,6 +4,8 @@
  * recovered from a noise-free recording flown in-process by the truth,
  * a parameter the recording cannot determine is reported as not
  * identifiable, the window split, and bad input. */
+#include <hdf5.h>
+
 #include "harness.h"
 #include "bf.h"
 #include "body.h"
@@ -407,8 +409,38 @@ static void test_names(th_state *t)
     TH_NEAR(t, fit_channel_paper_rms(FIT_VERTICAL), 1.5, 0);
 }
 
-int main(void)
+/* Fixture for fit_test.sh: set element `index` (row-major) of a float64
+ * dataset of an HDF5 file to NaN, in place (a corrupt session the stages
+ * never write themselves).  Returns 0 on success. */
+static int poison(const char *path, const char *dset, long index)
 {
+    int rc = 1;
+    hid_t f = H5Fopen(path, H5F_ACC_RDWR, H5P_DEFAULT);
+    hid_t d = f < 0 ? -1 : H5Dopen2(f, dset, H5P_DEFAULT);
+    hid_t sp = d < 0 ? -1 : H5Dget_space(d);
+    if (sp >= 0) {
+        hssize_t n = H5Sget_simple_extent_npoints(sp);
+        double *x = malloc((size_t)n * sizeof *x);
+        if (x && index < n &&
+            H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x) >= 0) {
+            x[index] = NAN;
+            rc = H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                          x) < 0;
+        }
+        free(x);
+        H5Sclose(sp);
+    }
+    if (d >= 0)
+        H5Dclose(d);
+    if (f >= 0)
+        H5Fclose(f);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 5 && strcmp(argv[1], "--poison") == 0)
+        return poison(argv[2], argv[3], atol(argv[4]));
     th_state t = TH_INIT("test_fit");
     TH_RUN(&t, test_names);
     TH_RUN(&t, test_windows);
