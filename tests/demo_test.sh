@@ -23,11 +23,67 @@ for n in instructor student elite; do
     done
     t_true "$n: a tracking figure" ls "$d"/track_*.png
     t_true "$n: an animated stick figure" ls "$d"/stickfig_pc1.gif
-    # the model replays the recording: simulated vs measured yaw rate
+    t_true "$n: fit figure (PNG and PDF)" [ -s "$d/fit.png" -a -s "$d/fit.pdf" ]
+    # the model replays the recording from the trim (the paper's validation
+    # measure): with /fit's coefficients (aero: auto) against the subject
+    # file's, which did not fly the recording (each session has its truth)
     rms=$($Q dump "$d/session.h5" /sim/recorded/yaw_rate_rms)
-    t_true "$n: simulated vs measured yaw rate RMS $rms < 0.05 rad/s" \
-        awk -v x="$rms" 'BEGIN { exit !(x < 0.05) }'
+    rms0=$($Q dump "$d/session.h5" /sim/recorded_subject/yaw_rate_rms)
+    t_true "$n: sim flew /fit's coefficients" [ "$($Q attr "$d/session.h5" /sim/recorded aero)" = fit ]
+    t_true "$n: replayed yaw rate RMS $rms0 -> $rms rad/s (subject file's -> fitted): at least 2x less, below 0.1" \
+        awk -v a="$rms" -v b="$rms0" 'BEGIN { exit !(2 * a <= b && a < 0.1) }'
+    # the fit cuts the held-out error at least 2x (weighted, over the
+    # objective's channels; rows fit, held_out, validation; columns
+    # before, after, truth)
+    w=$($Q dump "$d/session.h5" /fit/rms/weighted | sed -n 2p)
+    t_true "$n: held-out weighted RMS before, after, truth: $w; after <= before / 2" \
+        awk -v w="$w" 'BEGIN { split(w, x, " "); exit !(2 * x[2] <= x[1]) }'
 done
+
+# --- the fit (issue 12) ---------------------------------------------------
+col() { $Q dump "$1" "$2" | awk -v r="$3" -v c="$4" 'NR == r { print $c }'; }   # FILE DSET ROW COL
+# planted recovery (instructor: C_D, C_L, C_yaw, C_roll 29-40 % away, noise
+# on): every parameter reported identifiable within 10 % and 2 standard
+# errors of the truth, the planted four among them; held-out RMS per
+# channel within 1.2 x that of the truth's coefficients
+K=$OUT/instructor/session.h5
+$Q strings "$K" /fit/coefficient_names > "$T/names"
+for row in 1 2 3 4 5 6; do
+    nm=$(sed -n "${row}p" "$T/names")
+    est=$(col "$K" /fit/coefficients $row 1); tru=$(col "$K" /fit/truth_coefficients $row 1)
+    se=$(col "$K" /fit/std_error $row 1); id=$(col "$K" /fit/identifiable $row 1)
+    t_true "instructor: $nm = $est (truth $tru, s.e. $se, identifiable $id): within 10 % and 2 s.e. if identifiable" \
+        awk -v e="$est" -v t="$tru" -v s="$se" -v id="$id" \
+        'BEGIN { r = log(e / t); exit !(id == 0 || (r < log(1.1) && r > log(0.9) && r < 2 * s && r > -2 * s)) }'
+    case $nm in C_D|C_L|C_yaw|C_roll)
+        t_true "instructor: the planted $nm is reported identifiable" [ "$id" = 1 ] ;;
+    esac
+done
+for c in roll_rate pitch_rate yaw_rate roll pitch horizontal_velocity vertical_velocity; do
+    a=$(col "$K" /fit/rms/$c 2 2); tr=$(col "$K" /fit/rms/$c 2 3)
+    t_true "instructor: held-out $c RMS $a after the fit, $tr with the truth's: within 1.2x" \
+        awk -v a="$a" -v t="$tr" 'BEGIN { exit !(a <= 1.2 * t) }'
+done
+cy=$(col "$K" /fit/condition_number_channel 3 1); ca=$(col "$K" /fit/condition_number 1 1)
+t_true "instructor: the yaw rate alone ($cy) is worse conditioned than all channels ($ca)" \
+    awk -v y="$cy" -v a="$ca" 'BEGIN { exit !(y > a) }'
+t_grep "instructor: the log prints the table beside the paper's" "yaw_rate \(rad/s\) .*\| +0\.15$" "$OUT/instructor/log/fit.log"
+# model mismatch (elite: the truth flies full with a 0.08 s lag, the fit
+# rigid without): the held-out yaw rate error still cut 2x, the residual
+# reported
+E=$OUT/elite/session.h5
+yb=$(col "$E" /fit/rms/yaw_rate 2 1); ya=$(col "$E" /fit/rms/yaw_rate 2 2)
+t_true "elite (mismatch): held-out yaw rate RMS $yb -> $ya rad/s, at least 2x less" \
+    awk -v a="$ya" -v b="$yb" 'BEGIN { exit !(2 * a <= b) }'
+t_true "elite: the fit flew the rigid formulation" [ "$($Q attr "$E" /fit momentum)" = rigid ]
+t_grep "elite: the residual is reported" "weighted RMS .*held-out [0-9.]+ -> [0-9.]+" "$OUT/elite/log/fit.log"
+# margins across the fit's uncertainty (instructor pc1_rigid)
+gm=$(col "$K" /freqresp/pc1_rigid/margins/gain_margin_db 1 1)
+$Q dump "$K" /freqresp/pc1_rigid/uncertainty/gain_margin_db > "$T/unc_gm"
+t_true "instructor: pc1_rigid flown along 2 directions at +-1 sigma" [ "$(wc -l < "$T/unc_gm")" = 4 ]
+t_true "instructor: GM $gm dB within the uncertainty's range (+-0.5 dB): $(tr '\n' ' ' < "$T/unc_gm")" \
+    awk -v g="$gm" '{ if ($1 < lo || NR == 1) lo = $1; if ($1 > hi || NR == 1) hi = $1 }
+        END { exit !(g >= lo - 0.5 && g <= hi + 0.5 && hi - lo < 2) }' "$T/unc_gm"
 
 # Fig. 8: the student's PC6c flies a modified neutral pose (shoulders'
 # internal rotation -35 deg), the instructor's plants the recorded one
@@ -95,7 +151,7 @@ L=$OUT/instructor/log
 for s in pca sim similarity dofrank freqresp track; do
     t_grep "changed pca window: $s reran" "^$s: wrote /$s" "$L/$s.log"
 done
-for s in xsens2h5 euler; do
+for s in xsens2h5 euler fit; do
     t_grep "changed pca window: $s is up to date" "^$s: .*up to date" "$L/$s.log"
 done
 t_done

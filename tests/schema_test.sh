@@ -60,6 +60,10 @@ conforms "gapped import (n_missing_frames)" "$T/gaps.h5"
 
 # --- 4. a synthetic full-body recording through every stage -------------
 cat > "$T/config.yaml" <<YAML
+fit:
+  window: 2
+  free: [C_yaw, C_roll]
+  max_iterations: 3
 similarity:
   n: [0, 1, 45]
   trim: 1
@@ -77,6 +81,7 @@ sim:
       trim: 1
       record_segments: true
 freqresp:
+  aero: subject       # the recording spins: its fit is no model to sweep
   omega: [1, 3]
   amplitudes: [0.05]
   periods: 3
@@ -112,13 +117,15 @@ cp "$G" "$T/gen_rec.h5"
 t_ok "euler, time = recorded" "$BF_BIN/euler" -q --set euler.time=recorded "$T/gen_rec.h5"
 conforms "euler time = recorded (reads /xsens/time_ms)" "$T/gen_rec.h5"
 t_ok "pca synthetic" "$BF_BIN/pca" -q "$G"
+t_ok "fit synthetic" "$BF_BIN/fit" -q --config "$T/config.yaml" "$G"
 t_ok "similarity synthetic" "$BF_BIN/similarity" -q --config "$T/config.yaml" "$G"
 t_ok "dofrank synthetic" "$BF_BIN/dofrank" -q --config "$T/config.yaml" "$G"
 t_ok "sim synthetic" "$BF_BIN/sim" -q --config "$T/config.yaml" "$G"
 t_ok "freqresp synthetic (tf and skydiver fall-rate plants)" "$BF_BIN/freqresp" -q --config "$T/config.yaml" "$G"
 t_ok "track synthetic (tf and skydiver cases)" "$BF_BIN/track" -q --config "$T/config.yaml" "$G"
 conforms "synthetic recording, all stages" "$G"
-t_grep "all eight groups checked" "\(8 groups, [0-9]+ datasets\)" "$T_LOG"
+t_grep "all nine groups checked" "\(9 groups, [0-9]+ datasets\)" "$T_LOG"
+t_true "the stages after fit flew /fit (aero: auto)" [ "$("$Q" attr "$G" /sim/turn aero)" = fit ]
 t_true "a velocity plant writes m/s (schema's unit list)" [ "$("$Q" attr "$G" /freqresp/fall/step/response units)" = m/s ]
 
 # --- 5. the synthetic turning session of test_pca_stages ----------------

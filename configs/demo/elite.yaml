@@ -61,6 +61,7 @@ similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)
 sim:
   runs:
     recorded: {recorded: true}
+    recorded_subject: {recorded: true, aero: subject}   # the same with the subject file's coefficients (before the fit)
     pc1_animation:
       program: ../programs/eq04_animation.yaml
       duration: 3

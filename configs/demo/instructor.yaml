@@ -52,6 +52,7 @@ similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)
 sim:
   runs:
     recorded: {recorded: true}          # model validation: replay, compare yaw rate
+    recorded_subject: {recorded: true, aero: subject}   # the same with the subject file's coefficients (before the fit)
     pc1_sine:                           # PC1 alone, 1.2 sin(2 pi 0.2 t): orbits (Fig. 5)
       program:
         neutral: pca
