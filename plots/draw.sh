@@ -16,6 +16,7 @@
 #   step                /freqresp    Figs 11, 12 step responses
 #   neutral_<plant>     /freqresp    Fig. 8   a plant's modified neutral pose
 #   track_<case>        /track       Figs 13, 14 tracking
+#   fit                 /fit         the calibration: measured vs replayed
 #   stickfig_pc<i>.gif  /pca         animated stick figure of PC1..3 (Eq. 4)
 # A figure whose data are absent is skipped with one line on stderr.
 # Needs gnuplot (gnuplot-nox: pngcairo, pdfcairo, gif) and bfq, stickfig
@@ -449,8 +450,44 @@ draw_track() {
     done
 }
 
+# --- /fit: measured vs replayed, before and after the calibration ---------
+draw_fit() {
+    local k m cols=() miss= c n b a pp
+    for k in yaw_rate roll_rate pitch_rate horizontal_velocity_x horizontal_velocity_y vertical_velocity; do
+        for m in measured before after; do
+            # a channel the recording lacks: a NaN column (kept in place)
+            if has "/fit/series/${k}_$m"; then cols+=("/fit/series/${k}_$m"); miss="${miss}0"
+            else cols+=(/fit/series/time); miss="${miss}1"; fi
+        done
+    done
+    { header time held_out yaw_meas yaw_before yaw_after roll_meas roll_before roll_after \
+          pitch_meas pitch_before pitch_after vx_meas vx_before vx_after vy_meas vy_before vy_after \
+          vz_meas vz_before vz_after
+      q dump "$S" /fit/series/time /fit/series/held_out /fit/series/window "${cols[@]}" |
+          awk -v miss="$miss" '{ if (NR > 1 && $3 != w) print ""; w = $3
+                                 s = $1 " " $2
+                                 for (i = 1; i <= length(miss); i++) s = s " " (substr(miss, i, 1) == "1" ? "NaN" : $(i + 3))
+                                 print s }'
+    } >"$D/fit.dat" || return 1
+    { ps dat data/fit.dat; pa NOTE 5
+      if has /fit/series/vertical_velocity_measured; then pn velocities 1; else pn velocities 0; fi
+      n=1
+      for c in yaw_rate roll_rate pitch_rate horizontal_velocity vertical_velocity; do
+          if has "/fit/rms/$c"; then
+              # held-out row (2): before, after; the paper's figure
+              b=$(q dump "$S" "/fit/rms/$c" | awk 'NR == 2 { print $1 }')
+              a=$(q dump "$S" "/fit/rms/$c" | awk 'NR == 2 { print $2 }')
+              pp=$(q attr "$S" "/fit/rms/$c" paper 2>/dev/null || echo nan)
+              ps "NOTE[$n]" "$(awk -v b="$b" -v a="$a" -v p="$pp" -v u="$(q attr "$S" "/fit/rms/$c" units)" \
+                  'BEGIN { printf "held-out %.3f → %.3f %s (paper %s)", b, a, u, (p == p + 0 ? sprintf("%.2f", p) : "-") }')"
+          else ps "NOTE[$n]" "not in this recording"; fi
+          n=$((n + 1))
+      done
+    } | plot fit.gp fit
+}
+
 groups=" $(q ls "$S" / | tr '\n' ' ') "
-for g in pca similarity dofrank sim freqresp track; do
+for g in pca similarity dofrank sim freqresp track fit; do
     case $groups in
         *" $g "*) "draw_$g" || { echo "draw: the $g figures failed (data export)" >&2; fail=1; } ;;
         *) skip "the /$g figures" "the session has no /$g group" ;;

@@ -196,6 +196,17 @@ awk 'BEGIN { for (k = 0; k <= 200; k++) { t = k * 0.05; print cos(t), sin(t) } }
 tail -n 1 "$D/xy.dat" >"$D/xy_end.dat"
 t_true "trajectory.png" gp "out='xy'; session='t'; n = 1; array FILES[1]; array ENDS[1]; array TITLES[1]; FILES[1] = 'xy.dat'; ENDS[1] = 'xy_end.dat'; TITLES[1] = 'circle'" trajectory.gp
 t_true "trajectory.png is valid" is_fmt "$D/xy.png" png
+# fit.gp: three windows, the middle one held out, a recording without
+# positions (the velocity columns NaN)
+awk 'BEGIN { print "\"time\" \"held_out\""
+             for (w = 0; w < 3; w++) { for (k = 1; k <= 40; k++) { t = w * 2 + k * 0.05; m = sin(t)
+                 printf "%g %d", t, w == 1
+                 for (c = 0; c < 3; c++) printf " %g %g %g", m, m + 0.3 * k / 40, m + 0.01
+                 for (c = 0; c < 3; c++) printf " NaN NaN NaN"
+                 printf "\n" }
+               print "" } }' >"$D/f.dat"
+t_true "fit.png" gp "out='f'; session='t'; dat='f.dat'; velocities = 0; array NOTE[5]; NOTE[1] = 'held-out 0.5 → 0.04 rad/s'; NOTE[2] = 'b'; NOTE[3] = 'c'; NOTE[4] = 'not in this recording'; NOTE[5] = 'not in this recording'" fit.gp
+t_true "fit.png is valid" is_fmt "$D/f.png" png
 
 # 6. errors
 t_code 1 "a missing session fails" "$P/draw.sh" "$T/none.h5" "$T/out3"
