@@ -108,14 +108,15 @@ config:
     units: m/s
     meaning: Vertical CG velocity.
   air_speed:
-    type: number [0, 200] or auto
-    default: 0
+    type: number [0, 200] or auto; required
+    default: null (required)
     units: m/s
     meaning: Upward speed of the tunnel air, when the recording's vertical
       positions are relative to the ground; 0 = relative to the air (free
       fall).  auto = the mean measured vertical velocity plus the terminal
       speed of the mean pose, a start value only (air_speed must then be
-      free).
+      free).  Required when the config has a fit section; without one the
+      stage has nothing to do and leaves the session alone.
   free:
     type: list of parameter names
     default: "[C_D, C_L, C_M, C_pitch, C_yaw, C_roll]"

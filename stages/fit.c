@@ -35,6 +35,7 @@
 #include "subject.h"
 
 typedef struct settings {
+    int configured;           /* the config has a fit section */
     double window;
     long every;
     double range[2];
@@ -86,6 +87,7 @@ static int read_settings(cli_stage *st, const body_model *body, settings *S)
     size_t n;
     memset(S, 0, sizeof *S);
     S->momentum = -1;
+    S->configured = cfg_kind(cfg_root(st->config), "fit") != CFG_ABSENT;
     if (cfg_double_gt(s, "window", 3, 0, 600,
                       "length of a replay window (s); each restarts from the "
                       "measured state", &S->window, e))
@@ -164,12 +166,23 @@ static int read_settings(cli_stage *st, const body_model *body, settings *S)
         "speed of the mean pose (a start value: air_speed must then be in "
         "free)";
     const char *air;
-    if (cfg_string(s, "air_speed", "0", air_doc, &air, e))
+    if (cfg_string(s, "air_speed", NULL, air_doc, &air, e))
         return e->code;
-    S->air_auto = strcmp(air, "auto") == 0;
-    if (!S->air_auto &&
-        cfg_double(s, "air_speed", 0, 0, 200, air_doc, &S->air_speed, e))
-        return e->code;
+    if (!air) {
+        /* no default: a tunnel's air speed and free fall (0) differ by
+         * the whole terminal speed; a wrong guess ruins C_D */
+        if (!st->print_config && S->configured)
+            return bf_fail(e, BF_EX_USAGE, "%s: fit.air_speed is required: "
+                           "the tunnel's air speed in m/s, 0 when the "
+                           "recording's vertical positions are relative to "
+                           "the air (free fall), or auto with air_speed in "
+                           "fit.free", cfg_where(s, NULL));
+    } else {
+        S->air_auto = strcmp(air, "auto") == 0;
+        if (!S->air_auto && cfg_double(s, "air_speed", 0, 0, 200, air_doc,
+                                       &S->air_speed, e))
+            return e->code;
+    }
 
     /* parameters */
     fit_opts_default(&S->o, body, 0);
@@ -808,6 +821,13 @@ int main(int argc, char **argv)
         goto done;
     if (cli_settings_done(&st) || st.done)
         goto done;
+    if (!S.configured) { /* a stage with nothing to do leaves the session
+                            alone */
+        cli_info(&st, "no fit configured (the config has no fit section): "
+                 "nothing to do, the session is left as it was; give at "
+                 "least fit.air_speed (the tunnel's, m/s; 0 in free fall)");
+        goto done;
+    }
     size_t n_in = collect_inputs(st.session_path, &S, &inputs);
     char vfile[1100];
     if (S.validation) {

@@ -123,6 +123,12 @@ va=$("$Q" dump "$S" /fit/rms/yaw_rate | sed -n 3p | awk '{ print $2 }')
 t_awk "validation yaw rate RMS $vb -> $va rad/s" 'a < b / 2' a="$va" b="$vb"
 t_awk "7 validation windows of 2 s in 16 s (the last one partial)" 'n == 7' n="$(val "$S" /fit/rms/windows 3)"
 
+# --- a config without a fit section: nothing to do ------------------------
+cp "$T/euler_only.h5" "$T/untouched.h5"
+t_ok "fit without a fit section" "$F" "$T/untouched.h5"
+t_grep "... says it has nothing to do" "no fit configured .*nothing to do" "$T_LOG"
+t_true "... and leaves the session alone" cmp -s "$T/untouched.h5" "$T/euler_only.h5"
+
 # --- bad input: a clear error, nothing written --------------------------------
 B=$T/bad.h5
 bad() { # CODE WHAT PATTERN ARGS...: fit fails with CODE, says PATTERN, leaves B as it was
@@ -135,6 +141,8 @@ bad() { # CODE WHAT PATTERN ARGS...: fit fails with CODE, says PATTERN, leaves B
 cp "$T/euler_only.h5" "$B"
 bad 65 "a recording shorter than one window" "16 s long, shorter than one window \(fit.window = 30 s\)" \
     --config "$T/s.yaml" --set fit.window=30
+printf 'fit: {window: 2}\n' > "$T/noair.yaml"
+bad 64 "no air speed" "fit.air_speed is required: the tunnel's air speed in m/s, 0 when" --config "$T/noair.yaml"
 bad 64 "every parameter fixed" "fit.free: every parameter is fixed" --config "$T/s.yaml" --set 'fit.free=[]'
 bad 64 "bounds excluding the start" "bounds of C_yaw \[0.6, 1\] exclude its starting value 0.5" \
     --config "$T/s.yaml" --set 'fit.bounds.C_yaw=[0.6, 1]'
