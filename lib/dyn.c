@@ -243,7 +243,6 @@ void dyn_set_state(dyn_sim *sim, double t, const double p[3],
     memcpy(s->v, v, sizeof s->v);
     memcpy(s->q, qn, sizeof s->q);
     sim->hold = 0;
-    sim->end_slot = -1;
     const body_props *bp = props_at(sim, t);
     /* model.md 4: R^T H = I w_B + h_rel (full) or I w_B (rigid) */
     qt_mat_vec(bp->inertia, w_B, hb);

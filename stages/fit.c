@@ -843,6 +843,18 @@ int main(int argc, char **argv)
         goto done;
     have_L[0] = 1;
     if (S.validation) {
+        char *a = realpath(S.validation, NULL), *b = realpath(st.session_path,
+                                                              NULL);
+        int same = a && b && strcmp(a, b) == 0;
+        free(a);
+        free(b);
+        if (same) {
+            bf_fail(e, BF_EX_USAGE, "%s: fit.validation: %s is the session "
+                    "itself; name another session, or hold windows out with "
+                    "fit.holdout", cfg_where(cli_section(&st), "validation"),
+                    S.validation);
+            goto done;
+        }
         if (ss_open_read(S.validation, &vs, e) ||
             load_session(vs, sec, &S, &body, &L[1], e)) {
             bf_context(e, "fit.validation: ");

@@ -153,6 +153,8 @@ t_ok "xsens2h5 upper-body sample" "$BF_BIN/xsens2h5" -q "$D/upperbody_v4_60hz.mv
 t_ok "euler (allow_partial)" "$BF_BIN/euler" -q --set euler.allow_partial=true "$T/upper.h5"
 bad 65 "a validation session with other DOFs" "fit.validation: .*upper.h5: /euler/dof_valid: the recording lacks 18 of the 45 DOFs" \
     --config "$T/s.yaml" --set "fit.validation=$T/upper.h5"
+bad 64 "the session as its own validation" "fit.validation: .* is the session itself" \
+    --config "$T/s.yaml" --set "fit.validation=$B"
 cp "$T/upper.h5" "$B"
 bad 65 "an upper-body recording" "lacks 18 of the 45 DOFs \(RightHip.phi" --config "$T/s.yaml"
 

@@ -61,6 +61,7 @@ conforms "gapped import (n_missing_frames)" "$T/gaps.h5"
 # --- 4. a synthetic full-body recording through every stage -------------
 cat > "$T/config.yaml" <<YAML
 fit:
+  air_speed: 0
   window: 2
   free: [C_yaw, C_roll]
   max_iterations: 3
