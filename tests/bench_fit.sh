@@ -5,6 +5,7 @@
 C=configs/demo/instructor.yaml
 if "$B/synth" -q --config "$C" "$W/fit.mvnx" && "$B/xsens2h5" -q "$W/fit.mvnx" "$W/fit.h5" &&
    "$B/euler" -q "$W/fit.h5"; then
+    echo "fit: load average before: $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null) ($(nproc) cores)"
     r2=$(measure "$B/fit" --force --config "$C" --set fit.threads=2 "$W/fit.h5")
     it=$(sed -n 's/.*\(converged\|stopped\) after \([0-9]*\) iterations (\([0-9]*\) flights.*/\2 iterations, \3 flights of the fit windows/p' "$W/.err")
     echo "fit, 2 min at 240 Hz, 6 free coefficients, 2 threads: $r2 (wall s, peak kB; target < 60 s); $it"

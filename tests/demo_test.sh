@@ -77,10 +77,10 @@ t_true "elite (mismatch): held-out yaw rate RMS $yb -> $ya rad/s, at least 2x le
     awk -v a="$ya" -v b="$yb" 'BEGIN { exit !(2 * a <= b) }'
 t_true "elite: the fit flew the rigid formulation" [ "$($Q attr "$E" /fit momentum)" = rigid ]
 t_grep "elite: the residual is reported" "weighted RMS .*held-out [0-9.]+ -> [0-9.]+" "$OUT/elite/log/fit.log"
-# margins across the fit's uncertainty (instructor pc1_rigid)
-gm=$(col "$K" /freqresp/pc1_rigid/margins/gain_margin_db 1 1)
-$Q dump "$K" /freqresp/pc1_rigid/uncertainty/gain_margin_db > "$T/unc_gm"
-t_true "instructor: pc1_rigid flown along 2 directions at +-1 sigma" [ "$(wc -l < "$T/unc_gm")" = 4 ]
+# margins across the fit's uncertainty (instructor pc1, the paper's formulation)
+gm=$(col "$K" /freqresp/pc1/margins/gain_margin_db 1 1)
+$Q dump "$K" /freqresp/pc1/uncertainty/gain_margin_db > "$T/unc_gm"
+t_true "instructor: pc1 flown along 2 directions at +-1 sigma" [ "$(wc -l < "$T/unc_gm")" = 4 ]
 t_true "instructor: GM $gm dB within the uncertainty's range (+-0.5 dB): $(tr '\n' ' ' < "$T/unc_gm")" \
     awk -v g="$gm" '{ if ($1 < lo || NR == 1) lo = $1; if ($1 > hi || NR == 1) hi = $1 }
         END { exit !(g >= lo - 0.5 && g <= hi + 0.5 && hi - lo < 2) }' "$T/unc_gm"
@@ -117,8 +117,8 @@ t_true "the student needs more components ($ns) than the instructor ($ni)" [ "${
 # Fig. 6 on the instructor's own PC1, in the paper's (rigid) formulation:
 # flat, then rolling off by about -20 dB/decade from 1 rad/s
 K=$OUT/instructor/session.h5
-$Q dump "$K" /freqresp/pc1_rigid/omega /freqresp/pc1_rigid/gain_db:row0 \
-    /freqresp/pc1_rigid/linearity/gain_spread_db > "$T/fig6.txt"
+$Q dump "$K" /freqresp/pc1/omega /freqresp/pc1/gain_db:row0 \
+    /freqresp/pc1/linearity/gain_spread_db > "$T/fig6.txt"
 gw() { awk -v w="$1" '$1 > w * 0.999 && $1 < w * 1.001 { print $2 }' "$T/fig6.txt"; }
 t_true "instructor: rigid PC1 flat to 0.1 rad/s ($(gw 0.01) vs $(gw 0.1) dB)" \
     awk -v a="$(gw 0.01)" -v b="$(gw 0.1)" 'BEGIN { d = a - b; exit !(d < 1 && d > -1) }'

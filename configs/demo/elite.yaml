@@ -54,7 +54,7 @@ xsens2h5: {}
 euler: {}
 fit:                # calibrate the model (issue 12) across a model mismatch
   air_speed: 60
-  momentum: rigid    # the paper's formulation, no lag: not the truth's
+  momentum: rigid    # the paper's formulation (the default), no lag: not the truth's
   truth: ../subjects/elite_truth.yaml        # replayed for comparison only
 pca: {}
 similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)

@@ -2,9 +2,10 @@
 # fly configs/demo/elite.yaml's recording (synth.subject, with synth.lag:
 # the flown pose lags the recorded one by 0.08 s).  The default subject
 # with less drag and damping (C_D 0.85 -> 0.7, C_L 1.0 -> 1.25, C_yaw 0.5
-# -> 0.35, C_roll 0.3 -> 0.22) and the full formulation, while the
-# analysis fits the paper's rigid one (fit.momentum: rigid) without the
-# lag: a model mismatch the fit cannot remove, only reduce.
+# -> 0.35, C_roll 0.3 -> 0.22) and the full formulation (the limbs' own
+# momentum), while the analysis flies the paper's rigid one (the default)
+# without the lag: a model mismatch the fit cannot remove, only reduce.
+
 
 
 stature: 1.80        # m, 1.0 .. 2.5; every length scales by stature / 1.80
@@ -53,10 +54,12 @@ air:
 gravity: 9.81        # m/s^2
 
 momentum: full       # how limb motion enters the angular momentum balance
-                     # (model.md 4).  full: a limb sweeping relative to the
-                     # pelvis carries momentum of its own, so the pelvis
-                     # counter-rotates (H = I w + h_rel; conserves the
-                     # segments' momentum, model.md 7).  rigid: the paper's
-                     # simulator (its Sec. 2.1, Newton-Euler on one body of
-                     # changing inertia, H = I w): no counter-rotation.  A
-                     # freqresp plant can override it (configs/README.md).
+                     # (model.md 4).  rigid: the paper's simulator (its
+                     # Sec. 2.1, Newton-Euler on one body of changing
+                     # inertia, H = I w): the formulation of the paper's
+                     # plants, margins and step responses.  full: a limb
+                     # sweeping relative to the pelvis carries momentum of
+                     # its own, so the pelvis counter-rotates (H = I w +
+                     # h_rel; conserves the segments' momentum, model.md 7);
+                     # a freqresp plant, sim run or track case can fly it
+                     # with `momentum: full` (configs/README.md).

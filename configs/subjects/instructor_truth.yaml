@@ -4,7 +4,9 @@
 # four of the six coefficients planted 20-40 % away from its values:
 # C_D 0.85 -> 1.1 (+29 %), C_L 1.0 -> 0.7 (-30 %), C_yaw 0.5 -> 0.7 (+40 %),
 # C_roll 0.3 -> 0.4 (+33 %); C_M and C_pitch as the default.  Same
-# formulation (full): the fit stage must recover them (tests/demo_test.sh).
+# formulation as the analysis (rigid): the fit stage must recover them
+# (tests/demo_test.sh).
+
 
 
 stature: 1.80        # m, 1.0 .. 2.5; every length scales by stature / 1.80
@@ -52,11 +54,13 @@ air:
 
 gravity: 9.81        # m/s^2
 
-momentum: full       # how limb motion enters the angular momentum balance
-                     # (model.md 4).  full: a limb sweeping relative to the
-                     # pelvis carries momentum of its own, so the pelvis
-                     # counter-rotates (H = I w + h_rel; conserves the
-                     # segments' momentum, model.md 7).  rigid: the paper's
-                     # simulator (its Sec. 2.1, Newton-Euler on one body of
-                     # changing inertia, H = I w): no counter-rotation.  A
-                     # freqresp plant can override it (configs/README.md).
+momentum: rigid      # how limb motion enters the angular momentum balance
+                     # (model.md 4).  rigid: the paper's simulator (its
+                     # Sec. 2.1, Newton-Euler on one body of changing
+                     # inertia, H = I w): the formulation of the paper's
+                     # plants, margins and step responses.  full: a limb
+                     # sweeping relative to the pelvis carries momentum of
+                     # its own, so the pelvis counter-rotates (H = I w +
+                     # h_rel; conserves the segments' momentum, model.md 7);
+                     # a freqresp plant, sim run or track case can fly it
+                     # with `momentum: full` (configs/README.md).

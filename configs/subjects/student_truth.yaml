@@ -6,6 +6,7 @@
 # The fit can only absorb the suit into the coefficients.
 
 
+
 stature: 1.75        # m, 1.0 .. 2.5; every length scales by stature / 1.80
 mass: 75             # kg, 20 .. 250: the body alone, without equipment
 jumpsuit: 1.3        # width factor of the trunk, arm and leg solids (not
@@ -51,11 +52,13 @@ air:
 
 gravity: 9.81        # m/s^2
 
-momentum: full       # how limb motion enters the angular momentum balance
-                     # (model.md 4).  full: a limb sweeping relative to the
-                     # pelvis carries momentum of its own, so the pelvis
-                     # counter-rotates (H = I w + h_rel; conserves the
-                     # segments' momentum, model.md 7).  rigid: the paper's
-                     # simulator (its Sec. 2.1, Newton-Euler on one body of
-                     # changing inertia, H = I w): no counter-rotation.  A
-                     # freqresp plant can override it (configs/README.md).
+momentum: rigid      # how limb motion enters the angular momentum balance
+                     # (model.md 4).  rigid: the paper's simulator (its
+                     # Sec. 2.1, Newton-Euler on one body of changing
+                     # inertia, H = I w): the formulation of the paper's
+                     # plants, margins and step responses.  full: a limb
+                     # sweeping relative to the pelvis carries momentum of
+                     # its own, so the pelvis counter-rotates (H = I w +
+                     # h_rel; conserves the segments' momentum, model.md 7);
+                     # a freqresp plant, sim run or track case can fly it
+                     # with `momentum: full` (configs/README.md).
