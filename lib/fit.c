@@ -52,8 +52,6 @@ const char *fit_channel_units(int c)
 
 int fit_channel_width(int c) { return c == FIT_HORIZONTAL ? 2 : 1; }
 
-int fit_channel_first(int c) { return c <= FIT_HORIZONTAL ? c : c + 1; }
-
 int fit_component_channel(int k)
 {
     return k <= FIT_HORIZONTAL ? k : k - 1;
@@ -260,7 +258,8 @@ size_t fit_windows(const fit_recording *rec, int rec_index, double length,
     return added;
 }
 
-size_t fit_window_samples(const fit_problem *P, const fit_window *w)
+/* Samples of a window: frames k0 + decimate, k0 + 2 decimate, ... <= k1. */
+static size_t window_samples(const fit_problem *P, const fit_window *w)
 {
     return (w->k1 - w->k0) / (size_t)P->decimate;
 }
@@ -278,7 +277,7 @@ static void measured(const fit_recording *R, size_t k, double m[FIT_NCOMP])
         m[5 + i] = R->v ? R->v[3 * k + i] : NAN;
 }
 
-/* Fly window w with theta; sim receives fit_window_samples x FIT_NCOMP
+/* Fly window w with theta; sim receives window_samples x FIT_NCOMP
  * values (NaN after a divergence).  Returns 1 if it diverged. */
 static int fly_window(const fit_problem *P, const double *theta,
                       const fit_window *w, double *sim)
@@ -288,7 +287,7 @@ static int fly_window(const fit_problem *P, const double *theta,
     dyn_sim *sm = bf_malloc(sizeof *sm);
     *b = P->body;
     fit_theta_apply(theta, b);
-    size_t ns = fit_window_samples(P, w), k0 = w->k0;
+    size_t ns = window_samples(P, w), k0 = w->k0;
     double W = theta[FIT_AIR_SPEED], v[3] = {0, 0, 0}, p[3] = {0, 0, 0};
     double tau0 = R->t[k0] - R->t[0];
     dyn_init(sm, b, pose_eval_cb, (void *)R->pose, P->dt);
@@ -423,7 +422,7 @@ static size_t list_windows(const fit_problem *P, unsigned split_mask,
         if (split_mask & (1u << P->win[i].split)) {
             (*wl)[n] = i;
             (*off)[n] = s;
-            s += fit_window_samples(P, &P->win[i]);
+            s += window_samples(P, &P->win[i]);
             n++;
         }
     *n_samples = s;
@@ -444,7 +443,7 @@ int fit_fly(const fit_problem *P, const double theta[FIT_NPARAM],
     for (size_t i = 0; i < nw; i++) {
         const fit_window *w = &P->win[wl[i]];
         const fit_recording *R = P->rec[w->rec];
-        size_t m = fit_window_samples(P, w);
+        size_t m = window_samples(P, w);
         for (size_t j = 0; j < m; j++) {
             size_t k = w->k0 + (j + 1) * (size_t)P->decimate;
             measured(R, k, out->meas + (off[i] + j) * FIT_NCOMP);
@@ -1000,7 +999,7 @@ int fit_solve(const fit_problem *P, const fit_opts *o, fit_result *R,
     S.meas = bf_malloc((S.ns + 1) * FIT_NCOMP * sizeof *S.meas);
     for (size_t i = 0; i < S.n_wl; i++) {
         const fit_window *wn = &P->win[S.wl[i]];
-        size_t m = fit_window_samples(P, wn);
+        size_t m = window_samples(P, wn);
         for (size_t j = 0; j < m; j++)
             measured(P->rec[wn->rec], wn->k0 + (j + 1) * (size_t)P->decimate,
                      S.meas + (S.off[i] + j) * FIT_NCOMP);

@@ -98,7 +98,6 @@ extern const char *const fit_channel_names[];
 extern const char *const fit_component_names[];
 const char *fit_channel_units(int c);   /* rad/s, rad or m/s */
 int fit_channel_width(int c);           /* 2 for horizontal, else 1 */
-int fit_channel_first(int c);           /* its first component */
 int fit_component_channel(int k);       /* the channel of component k */
 /* The paper's validation errors (Sec. 2.1): 0.15 rad/s for the rates,
  * 0.45 m/s horizontal, 1.5 m/s vertical; NaN for the attitudes. */
@@ -190,9 +189,6 @@ typedef struct fit_problem {
                      size_t total);
     void *progress_ctx;
 } fit_problem;
-
-/* Samples of a window: frames k0 + decimate, k0 + 2 decimate, ... <= k1. */
-size_t fit_window_samples(const fit_problem *P, const fit_window *w);
 
 /* --- flights ------------------------------------------------------------------ */
 

@@ -10,7 +10,7 @@
 #include "config.h"
 
 const char *const subj_aero_names[] = {"auto", "subject", "fit", NULL};
-const char *const subj_coef_names[] = {"C_D",   "C_L",   "C_M",
+static const char *const subj_coef_names[] = {"C_D",   "C_L",   "C_M",
                                        "C_pitch", "C_yaw", "C_roll", NULL};
 
 int subj_load_file(cli_stage *st, const char *path, const char *what,

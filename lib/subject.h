@@ -44,10 +44,9 @@ enum subj_aero { SUBJ_AERO_AUTO, SUBJ_AERO_SUBJECT, SUBJ_AERO_FIT };
 /* Config names in enum order, NULL-terminated: "auto", "subject", "fit". */
 extern const char *const subj_aero_names[];
 
-/* The six coefficients in /fit's order (model.md 5). */
+/* The six coefficients, in /fit's order (model.md 5): C_D, C_L, C_M,
+ * C_pitch, C_yaw, C_roll. */
 enum { SUBJ_N_COEF = 6 };
-extern const char *const subj_coef_names[]; /* C_D, C_L, C_M, C_pitch,
-                                                C_yaw, C_roll */
 
 /* The datasets a run flying /fit reads (for cli_open's input list). */
 #define SUBJ_FIT_INPUTS "/fit/coefficients", "/fit/coefficient_names"
@@ -85,7 +84,7 @@ void subj_fit_apply(const subj_fit *f, body_model *b);
 
 /* Record on the group `group` (written by the caller's transaction) what
  * a run flew: attribute `aero` (source: "subject" or "fit") and datasets
- * GROUP/aero_coefficients (the six, order of subj_coef_names, units 1)
+ * GROUP/aero_coefficients (the six, in /fit's order, units 1)
  * and GROUP/aero_moment_bias (3, N m).  Returns 0 or the write error. */
 int subj_aero_record(ss_file *s, const char *group, int source,
                      const body_model *b, bf_err *e);

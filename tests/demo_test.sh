@@ -30,8 +30,8 @@ for n in instructor student elite; do
     rms=$($Q dump "$d/session.h5" /sim/recorded/yaw_rate_rms)
     rms0=$($Q dump "$d/session.h5" /sim/recorded_subject/yaw_rate_rms)
     t_true "$n: sim flew /fit's coefficients" [ "$($Q attr "$d/session.h5" /sim/recorded aero)" = fit ]
-    t_true "$n: replayed yaw rate RMS $rms0 -> $rms rad/s (subject file's -> fitted): at least 2x less, below 0.1" \
-        awk -v a="$rms" -v b="$rms0" 'BEGIN { exit !(2 * a <= b && a < 0.1) }'
+    t_true "$n: replayed yaw rate RMS $rms0 -> $rms rad/s (subject file's -> fitted): at least 2x less, below the paper's 0.15" \
+        awk -v a="$rms" -v b="$rms0" 'BEGIN { exit !(2 * a <= b && a < 0.15) }'
     # the fit cuts the held-out error at least 2x (weighted, over the
     # objective's channels; rows fit, held_out, validation; columns
     # before, after, truth)

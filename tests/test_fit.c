@@ -399,10 +399,8 @@ static void test_names(th_state *t)
     TH_CHECK(t, fit_component_names[FIT_NCOMP] == NULL);
     int k = 0;
     for (int c = 0; c < FIT_NCHAN; c++)
-        for (int j = 0; j < fit_channel_width(c); j++, k++) {
+        for (int j = 0; j < fit_channel_width(c); j++, k++)
             TH_EQ(t, fit_component_channel(k), c);
-            TH_EQ(t, fit_channel_first(c) + j, k);
-        }
     TH_EQ(t, k, FIT_NCOMP);
     TH_NEAR(t, fit_channel_paper_rms(FIT_YAW_RATE), 0.15, 0);
     TH_NEAR(t, fit_channel_paper_rms(FIT_HORIZONTAL), 0.45, 0);
