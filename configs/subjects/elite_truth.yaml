@@ -1,8 +1,8 @@
 # The demo elite skydiver's truth (issue 12): the body and coefficients that
 # fly configs/demo/elite.yaml's recording (synth.subject, with synth.lag:
 # the flown pose lags the recorded one by 0.08 s).  The default subject
-# with less drag and damping (C_D 0.85 -> 0.7, C_L 1.0 -> 1.25, C_yaw 0.5
-# -> 0.35, C_roll 0.3 -> 0.22) and the full formulation (the limbs' own
+# with less drag and damping (C_D 0.85 -> 0.7, C_yaw 0.5 -> 0.35, C_roll
+# 0.3 -> 0.22) and the full formulation (the limbs' own
 # momentum), while the analysis flies the paper's rigid one (the default)
 # without the lag: a model mismatch the fit cannot remove, only reduce.
 
@@ -34,7 +34,7 @@ container:           # parachute container: a uniform rigid box fixed to
 
 aero:                # the six tuned coefficients (model.md 5), each 0 .. 10
   C_D: 0.7           # drag: F = -q (C_D D e + C_L (n - D e)), n = S e, D = e.n
-  C_L: 1.25          # lift (the part of the flat-plate normal force across e)
+  C_L: 1.0           # lift (the part of the flat-plate normal force across e)
   C_M: 0.05          # segment moment q C_M L (n x e): turns it broadside
   C_pitch: 0.3       # damping about B's X axis (lateral)
   C_yaw: 0.35        # damping about B's Y axis (ventral: yaw when belly-to-earth)
