@@ -1,6 +1,7 @@
 /* cli.c - what every stage executable shares (see cli.h). */
 #include "cli.h"
 
+#include <signal.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -170,6 +171,9 @@ int cli_start_ext(cli_stage *st, int argc, char **argv, const cli_spec *spec,
     st->spec = spec;
     st->ext = ext;
     bf_err_clear(&st->err);
+    /* Past the file size limit (ulimit -f) a write fails with EFBIG, which
+     * the stage reports like a full disk, instead of SIGXFSZ killing it. */
+    signal(SIGXFSZ, SIG_IGN);
     st->stderr_tty = isatty(STDERR_FILENO);
     st->command_line = join_command_line(argc, argv);
     sets = bf_calloc((size_t)argc + 1, sizeof *sets);
@@ -477,6 +481,13 @@ int cli_commit(cli_stage *st)
     cli_info(st, "wrote /%s to %s",
              st->spec->group ? st->spec->group : st->spec->stage,
              st->session_path);
+    /* damaged groups left out: said even with -q (data was dropped) */
+    for (const char *n = ss_notes(st->session); *n;) {
+        size_t k = strcspn(n, "\n");
+        fprintf(stderr, "%s: %s: %.*s\n", st->spec->stage, st->session_path,
+                (int)k, n);
+        n += k + (n[k] == '\n');
+    }
     return 0;
 }
 

@@ -8,8 +8,9 @@ D=${BF_TESTDATA:-tests/data}/mvnx
 V4=$D/upperbody_v4_60hz.mvnx
 V3=$D/fullbody_v3_240hz_4frames.mvnx
 
-# h5dump of one dataset or attribute, values only
-dset() { h5dump -d "$2" -O /dev/null "$1" 2>/dev/null; }
+# h5dump of one dataset's values (no attributes: scale references name
+# addresses that differ between files)
+dset() { h5dump -A 0 -d "$2" "$1" 2>/dev/null | sed 1d; }
 attr() { h5dump -a "$2" "$1" 2>/dev/null; }
 
 # --- v4 --------------------------------------------------------------------
@@ -17,24 +18,27 @@ S4=$T/v4.h5
 t_ok "import v4" "$X" "$V4" "$S4"
 t_grep "summary names the frames" "112 frames at 60 Hz" "$T_LOG"
 h5ls -r "$S4" > "$T/v4.ls" 2>&1
-t_grep "orientation 112 x 23 x 4" '^/xsens/orientation +Dataset \{112, 23, 4\}' "$T/v4.ls"
-t_grep "position 112 x 23 x 3" '^/xsens/position +Dataset \{112, 23, 3\}' "$T/v4.ls"
-t_grep "joint_angle 112 x 22 x 3" '^/xsens/joint_angle +Dataset \{112, 22, 3\}' "$T/v4.ls"
-t_grep "time" '^/xsens/time +Dataset \{112\}' "$T/v4.ls"
-t_grep "time_ms" '^/xsens/time_ms +Dataset \{112\}' "$T/v4.ls"
-t_grep "epoch_ms" '^/xsens/epoch_ms +Dataset \{112\}' "$T/v4.ls"
-t_grep "frame_index" '^/xsens/frame_index +Dataset \{112\}' "$T/v4.ls"
+t_grep "orientation 112 x 23 x 4" '^/xsens/orientation +Dataset \{112/Inf, 23, 4\}' "$T/v4.ls"
+t_grep "position 112 x 23 x 3" '^/xsens/position +Dataset \{112/Inf, 23, 3\}' "$T/v4.ls"
+t_grep "joint_angle 112 x 22 x 3" '^/xsens/joint_angle +Dataset \{112/Inf, 22, 3\}' "$T/v4.ls"
+t_grep "time" '^/xsens/time +Dataset \{112/Inf\}' "$T/v4.ls"
+t_grep "time_ms" '^/xsens/time_ms +Dataset \{112/Inf\}' "$T/v4.ls"
+t_grep "epoch_ms" '^/xsens/epoch_ms +Dataset \{112/Inf\}' "$T/v4.ls"
+t_grep "frame_index" '^/xsens/frame_index +Dataset \{112/Inf\}' "$T/v4.ls"
 t_grep "segment_names" '^/xsens/segment_names +Dataset \{23\}' "$T/v4.ls"
 t_grep "joint_names" '^/xsens/joint_names +Dataset \{22\}' "$T/v4.ls"
 for c in identity tpose tpose-isb; do
     t_grep "calibration $c" "^/xsens/calibration/$c/orientation +Dataset \\{23, 4\\}" "$T/v4.ls"
     t_grep "calibration $c position" "^/xsens/calibration/$c/position +Dataset \\{23, 3\\}" "$T/v4.ls"
 done
-h5dump -m %.9g -w 0 -d /xsens/orientation -s 0,0,0 -c 1,1,4 "$S4" > "$T/q0" 2>&1
-t_grep "frame 0 Pelvis quaternion" '0\.988107, 0\.008481, -0\.146731, -0\.045195' "$T/q0"
+# the recording is stored as the printed numbers: integers at 6 decimals
+h5dump -w 0 -d /xsens/orientation -s 0,0,0 -c 1,1,4 "$S4" > "$T/q0" 2>&1
+t_grep "frame 0 Pelvis quaternion, as printed" '988107, 8481, -146731, -45195' "$T/q0"
+t_grep "orientation: 6 decimals" 'ATTRIBUTE "decimals".*\(0\): 6' "$(tr -d '\n' < "$T/q0" > "$T/q0.1"; echo "$T/q0.1")"
+t_grep "orientation: CF scale_factor 1e-06" 'ATTRIBUTE "scale_factor".*\(0\): 1e-06' "$T/q0.1"
 h5dump -m %.9g -w 0 -d /xsens/calibration/tpose-isb/orientation -s 8,0 -c 1,4 "$S4" > "$T/isb" 2>&1
 t_grep "tpose-isb RightUpperArm" '0\.707107, -0\.707107, 0, 0' "$T/isb"
-h5dump -m %.15g -w 0 -d /xsens/epoch_ms -s 0 -c 1 "$S4" > "$T/ms" 2>&1
+h5dump -w 0 -d /xsens/epoch_ms -s 0 -c 1 "$S4" > "$T/ms" 2>&1
 t_grep "epoch ms" '1542082631842' "$T/ms"
 h5dump -m %.9g -w 0 -d /xsens/time -s 111 -c 1 "$S4" > "$T/t" 2>&1
 t_grep "time = (index - index0) / rate" '1\.85' "$T/t"
@@ -54,16 +58,49 @@ t_ok "rerun" "$X" "$V4" "$S4"
 t_grep "rerun says up to date" "up to date" "$T_LOG"
 t_ok "rerun leaves the file as it was" cmp "$S4" "$T/v4.bak"
 
+# --- every optional element of the v4 sample: units, labels, scales --------
+for du in velocity:m/s acceleration:m/s^2 angular_velocity:rad/s \
+          angular_acceleration:rad/s^2 foot_contacts:1 \
+          sensor_free_acceleration:m/s^2 sensor_magnetic_field:a.u. \
+          sensor_orientation:1 joint_angle_xzy:deg joint_angle_ergo:deg \
+          center_of_mass:m; do
+    d=${du%%:*} u=${du#*:}
+    t_grep "v4 $d imported" "^/xsens/$d +Dataset \\{112/Inf" "$T/v4.ls"
+    h5dump -A -d "/xsens/$d" "$S4" 2>/dev/null | tr -d '\n' > "$T/a.$d"
+    t_grep "v4 $d: units $u" "\"units\".*\\(0\\): \"$(printf '%s' "$u" | sed 's/\^/\\^/')\"" "$T/a.$d"
+    t_grep "v4 $d: description" '"description"' "$T/a.$d"
+done
+t_grep "v4 sensors: 11 x 3" '^/xsens/sensor_free_acceleration +Dataset \{112/Inf, 11, 3\}' "$T/v4.ls"
+t_grep "v4 foot contacts: 4" '^/xsens/foot_contacts +Dataset \{112/Inf, 4\}' "$T/v4.ls"
+t_grep "v4 ergonomic joints: 4 x 3" '^/xsens/joint_angle_ergo +Dataset \{112/Inf, 4, 3\}' "$T/v4.ls"
+h5dump -d /xsens/sensor_names -d /xsens/ergo_joint_names -d /xsens/foot_contact_names -d /xsens/point_names "$S4" > "$T/names" 2>&1
+t_grep "sensor labels" '"RightHand"' "$T/names"
+t_grep "ergonomic joint labels" '"T8_Head"' "$T/names"
+t_grep "foot contact labels" '"LeftFoot_Heel"' "$T/names"
+t_grep "segment points" '"Pelvis/jL5S1"' "$T/names"
+t_grep "sensor scale attached" 'DATASET [0-9]+ "/xsens/sensor_names"' "$T/a.sensor_orientation"
+t_grep "foot contact scale attached" 'DATASET [0-9]+ "/xsens/foot_contact_names"' "$T/a.foot_contacts"
+h5dump -w 0 -d /xsens/center_of_mass -s 0,0 -c 1,3 "$S4" > "$T/com" 2>&1
+t_grep "centre of mass, frame 0" '31696, -8734, 51804' "$T/com"
+h5dump -w 0 -d /xsens/foot_contacts -s 0,0 -c 1,4 "$S4" > "$T/fc" 2>&1
+t_grep "foot contacts, frame 0" '1, 1, 1, 1' "$T/fc"
+h5dump -w 0 -d /xsens/sensor_free_acceleration -s 0,0,0 -c 1,1,3 "$S4" > "$T/sfa" 2>&1
+t_grep "sensor free acceleration, frame 0" '-27436, 163358, -87386' "$T/sfa"
+h5dump -m %.9g -w 0 -d /xsens/point_position -s 1,0 -c 1,3 "$S4" > "$T/pt" 2>&1
+t_grep "point Pelvis/jL5S1 in the segment frame" '-0\.00022, 0, 0\.11496' "$T/pt"
+t_grep "sample_rate 60" '"sample_rate"' "$T/attrs"
+t_grep "index_stride 1" '"index_stride"' "$T/attrs"
+
 # --- v3 --------------------------------------------------------------------
 S3=$T/v3.h5
 t_ok "import v3" "$X" "$V3" "$S3"
-h5dump -m %.9g -w 0 -d /xsens/joint_angle -s 2,15,0 -c 1,1,3 "$S3" > "$T/knee" 2>&1
-t_grep "v3 jRightKnee at frame 2" '2\.528243, -10\.207265, 3\.179121' "$T/knee"
+h5dump -w 0 -d /xsens/joint_angle -s 2,15,0 -c 1,1,3 "$S3" > "$T/knee" 2>&1
+t_grep "v3 jRightKnee at frame 2" '2528243, -10207265, 3179121' "$T/knee"
 h5dump -d /xsens/joint_names "$S3" > "$T/jn" 2>&1
 t_grep "v3 joints named j*C7Shoulder" 'jRightC7Shoulder' "$T/jn"
 h5ls -r "$S3" > "$T/v3.ls" 2>&1
 t_grep "v3 npose" '^/xsens/calibration/npose/orientation' "$T/v3.ls"
-t_grep "v3 4 frames" '^/xsens/orientation +Dataset \{4, 23, 4\}' "$T/v3.ls"
+t_grep "v3 4 frames" '^/xsens/orientation +Dataset \{4/Inf, 23, 4\}' "$T/v3.ls"
 
 # --- CSV made from the v4 file ---------------------------------------------
 CSV=$T/quat.csv
@@ -93,6 +130,81 @@ t_true "CSV: no /xsens/position" sh -c "! grep -q '^/xsens/position' '$T/csv.ls'
 h5dump -A -g /xsens "$SC" > "$T/csv.attrs" 2>&1
 t_grep "CSV source_format" '"csv"' "$T/csv.attrs"
 t_code 64 "MVNX with a contradicting frame_rate" "$X" --set xsens2h5.frame_rate=100 "$V4" "$T/fr.h5"
+
+# --- export quirks -----------------------------------------------------------
+Q=$T/quirks
+mkdir -p "$Q"
+# markers in frames 10 and 40 (text with an escaped ampersand)
+awk '{ print } /<frame .*index="(10|40)" /{ print "<marker>take off &amp; turn</marker>" }' "$V4" > "$Q/marker.mvnx"
+t_ok "markers imported" "$X" "$Q/marker.mvnx" "$Q/marker.h5"
+h5dump -d /xsens/marker_frame -d /xsens/marker_text "$Q/marker.h5" > "$Q/m" 2>&1
+t_grep "marker frames 10 and 40" '\(0\): 10, 40' "$Q/m"
+t_grep "marker text unescaped" '"take off & turn"' "$Q/m"
+# an export keeping every 4th frame: not gaps; the rate of what is stored
+awk '/<frame / { skip = 0 } /<frame .*type="normal"/ { match($0, /index="[0-9]+"/); i = substr($0, RSTART + 7, RLENGTH - 8) + 0; skip = i % 4 != 0 }
+     !skip { print } /<\/frame>/ { skip = 0 }' "$V4" > "$Q/stride.mvnx"
+t_ok "every 4th frame: accepted" "$X" "$Q/stride.mvnx" "$Q/stride.h5"
+t_grep "stride named" 'every 4-th frame was exported: 15 Hz of the 60 Hz' "$T_LOG"
+h5dump -a /xsens/index_stride -a /xsens/sample_rate "$Q/stride.h5" > "$Q/s" 2>&1
+t_grep "index_stride 4" '\(0\): 4$' "$Q/s"
+t_grep "sample_rate 15" '\(0\): 15$' "$Q/s"
+h5dump -m %.9g -w 0 -d /xsens/time -s 1 -c 1 "$Q/stride.h5" > "$Q/t" 2>&1
+t_grep "time of the 2nd stored frame = 4/60 s" '0\.0666666' "$Q/t"
+# frameRate that contradicts the time attribute: warned, both kept
+sed 's/frameRate="60"/frameRate="120"/' "$V4" > "$Q/rate.mvnx"
+t_ok "frameRate against time: imported" "$X" "$Q/rate.mvnx" "$Q/rate.h5"
+t_grep "frameRate against time: warned" 'time attribute advances 60.* not the frameRate 120' "$T_LOG"
+h5dump -a /xsens/time_rate "$Q/rate.h5" > "$Q/r" 2>&1
+t_grep "time_rate stored" '\(0\): 6[01]' "$Q/r"
+# an element xsens2h5 does not know: named, not silently dropped
+awk '{ print } /<frame .*type="normal"/ { print "<fingerTrackingLeft>1 2 3</fingerTrackingLeft>" }' "$V4" > "$Q/finger.mvnx"
+t_ok "unknown element: imported" "$X" "$Q/finger.mvnx" "$Q/finger.h5"
+t_grep "unknown element: named" 'not imported .*fingerTrackingLeft' "$T_LOG"
+h5dump -a /xsens/elements_not_imported "$Q/finger.h5" > "$Q/f" 2>&1
+t_grep "unknown element: attribute" '"fingerTrackingLeft"' "$Q/f"
+
+# --- SIGKILL during a long streaming import: the session stays as it was ---
+LONG=$T/long.mvnx
+sh tests/mvnx_repeat.sh "$V4" "$LONG" 6000
+cp "$S4" "$T/kill.h5"
+cp "$S4" "$T/kill.before"
+# the session is the old one, byte for byte, or (killed after its rename)
+# the complete new import
+old_or_new() {
+    cmp -s "$T/kill.h5" "$T/kill.before" && return 0
+    h5ls "$T/kill.h5/xsens/orientation" 2>/dev/null | grep -q '{6000/Inf, 23, 4}' &&
+        "$BF_BIN/h5check" -q "$T/kill.h5" >/dev/null 2>&1
+}
+killed=0
+for wait in 0.1 0.25 0.5 0.8; do
+    cp "$T/kill.before" "$T/kill.h5"
+    "$X" -q --force "$LONG" "$T/kill.h5" 2>/dev/null &
+    pid=$!
+    sleep $wait
+    # streaming: the transaction file exists while frames go in
+    busy=$(ls -a "$T" | grep -c '^\.kill\.h5\.[0-9a-f]*\.tmp$')
+    kill -9 $pid 2>/dev/null && killed=$((killed + busy))
+    wait $pid 2>/dev/null
+    t_true "killed import ($wait s): the old session or the complete new one" old_or_new
+done
+t_true "killed while streaming (at least once)" test "$killed" -ge 1
+t_ok "the next import completes (and removes the dead one's file)" "$X" -q --force "$LONG" "$T/kill.h5"
+t_true "no transaction file left" sh -c "! ls -a '$T' | grep -q '^\.kill\.h5\..*\.tmp\$'"
+h5ls "$T/kill.h5/xsens/orientation" > "$T/kill.ls" 2>&1
+t_grep "the long import: 6000 frames" '\{6000/Inf, 23, 4\}' "$T/kill.ls"
+# a killed import of a new session leaves no session
+# (killed as soon as its transaction file exists: the import takes a
+# fraction of a second on an idle machine, a fixed delay may miss it)
+"$X" -q "$LONG" "$T/newkill.h5" 2>/dev/null &
+pid=$!
+for i in $(seq 1 500); do
+    ls -a "$T" | grep -q '^\.newkill\.h5\..*\.tmp$' && break
+    sleep 0.01
+done
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+t_true "killed first import: no session file" test ! -e "$T/newkill.h5"
+rm -f "$LONG"
 
 # --- bad recordings: exit 65, message names the file, session untouched ----
 B=$T/bad
