@@ -426,14 +426,7 @@ static int load_session(ss_file *s, cfg_sec *sec, const settings *S,
     }
     if (pose_env_load_angles(s, &L->env, e))
         goto done;
-    for (size_t k = 0; k < SK_NDOF * L->env.n_angle_frames; k++)
-        if (!isfinite(L->env.angles[k])) {
-            bf_fail(e, BF_EX_DATAERR, "%s: /euler/angles: %s at frame "
-                    "%zu is not finite; the fit needs a clean recording",
-                    path, sk_dof_name((int)(k / L->env.n_angle_frames)),
-                    k % L->env.n_angle_frames);
-            goto done;
-        }
+    /* (pose_env_load_angles refuses non-finite angles, naming them) */
     L->prog = pose_program_replay(sec, "lowpass", S->lowpass, 2, 0);
     if (pose_program_bind(L->prog, &L->env, e))
         goto done;

@@ -187,5 +187,5 @@ t_ok "corrupt /euler/angular_velocity" "$BF_TESTS/test_fit" --poison "$B" /euler
 bad 65 "NaN in the body rates" "/euler/angular_velocity: value 2 of frame 500 is not finite" --config "$T/s.yaml"
 cp "$T/euler_only.h5" "$B"
 t_ok "corrupt /euler/angles" "$BF_TESTS/test_fit" --poison "$B" /euler/angles 10
-bad 65 "NaN in the joint angles" "/euler/angles: Lumbar.phi at frame 10 is not finite" --config "$T/s.yaml"
+bad 65 "NaN in the joint angles" "/euler/angles: element \(0, 10\) \(Lumbar.phi, time [0-9.e-]*\) is nan" --config "$T/s.yaml"
 t_done
