@@ -33,7 +33,7 @@ else BIN=$(dirname "$(command -v euler 2>/dev/null || echo ./euler)"); fi
 OUT=out
 JOBS=$(nproc 2>/dev/null || echo 2)
 FORCE=
-ALL_STAGES="xsens2h5 euler pca sim similarity dofrank freqresp track"
+ALL_STAGES="xsens2h5 euler fit pca sim similarity dofrank freqresp track"
 
 die() { local code=$1; shift; printf 'pipeline: %s\n' "$*" >&2; exit "$code"; }
 while [ $# -gt 0 ]; do

@@ -18,7 +18,7 @@ static const char *const root_keys[] = {
     "name",     "recording", "subject",  "session",    "xsens2h5",
     "euler",    "pca",       "sim",      "similarity", "dofrank",
     "freqresp", "track",     "synth",    "plots",      "pipeline",
-    "export"};
+    "export",   "fit"};
 
 static const char *const long_opts[] = {
     "--config", "--set",  "--force",   "--print-config",

@@ -6,7 +6,7 @@
 #   export tests: into build/deps/bids-validator (no root needed).
 set -eu
 cd "$(dirname "$0")/.."
-PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libjansson-dev libdeflate-dev gnuplot-nox time locales"
+PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libjansson-dev libdeflate-dev libgsl-dev gnuplot-nox time locales"
 # make bench also runs a Python peer of the importer (tests/bench_import.py)
 [ "${1:-}" = --bench ] && PKGS="$PKGS python3-numpy"
 missing=""
