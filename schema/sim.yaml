@@ -192,6 +192,21 @@ datasets:
     meaning: >
       validate: /euler/yaw_rate at recording time recording_start + time
       (cubic Hermite); NaN beyond the end of the recording.
+  - path: /sim/<run>/horizontal_drift
+    shape: [1]
+    dtype: float64
+    units: m
+    meaning: >
+      Largest horizontal distance of the CG from its position at t = 0
+      (orbiting, Fig. 5; its cancellation by a synergy, Eq. 10; includes
+      the trimmed pose's own glide).
+  - path: /sim/<run>/final_yaw_rate
+    shape: [1]
+    dtype: float64
+    units: rad/s
+    meaning: >
+      Mean yaw rate over the last 2 s of the run (the whole run when
+      shorter): the sustained turn rate of a held pose.
   - path: /sim/<run>/yaw_rate_rms
     shape: [1]
     dtype: float64

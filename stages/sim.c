@@ -56,6 +56,7 @@ typedef struct run {
     double *seg_pos, *seg_quat, *angles; /* record_segments */
     double *yaw_meas;               /* validate */
     double rms, rms_meas, rec_t0;
+    double drift, final_yaw;        /* summary(): horizontal_drift, final_yaw_rate */
     dyn_trim_report trim_rep;
     bf_err err;
 } run;
@@ -384,6 +385,32 @@ static void validate(run *r, const sig_curve *yc)
     r->rms_meas = m ? sqrt(sm / (double)m) : NAN;
 }
 
+/* Seconds at the end of a run over which final_yaw_rate is averaged. */
+#define SIM_FINAL_SPAN 2.0
+
+/* The run's summary: the largest horizontal distance of the CG from its
+ * position at t = 0 (m; orbiting, Fig. 5 and Eq. 10) and the mean yaw rate
+ * over the last SIM_FINAL_SPAN seconds (rad/s; the sustained turn rate of
+ * a held pose, or the whole run when it is shorter). */
+static void summary(run *r)
+{
+    double dmax = 0, sum = 0;
+    size_t m = 0;
+    const double t_end = r->time[r->n - 1];
+    for (size_t k = 0; k < r->n; k++) {
+        double d = hypot(r->horiz[2 * k] - r->horiz[0],
+                         r->horiz[2 * k + 1] - r->horiz[1]);
+        if (d > dmax)
+            dmax = d;
+        if (r->time[k] >= t_end - SIM_FINAL_SPAN - 1e-9) {
+            sum += r->yaw[k];
+            m++;
+        }
+    }
+    r->drift = dmax;
+    r->final_yaw = sum / (double)m; /* m >= 1: the last sample counts */
+}
+
 static void *worker(void *arg)
 {
     sim_job *job = arg;
@@ -394,7 +421,10 @@ static void *worker(void *arg)
         if (i >= job->n_runs)
             return NULL;
         run *r = &job->runs[i];
-        if (fly(job, r) == 0 && r->validate)
+        if (fly(job, r) != 0)
+            continue;
+        summary(r);
+        if (r->validate)
             validate(r, job->yaw_curve);
     }
 }
@@ -448,6 +478,12 @@ static int write_run(ss_file *s, const run *r, bf_err *e)
     snprintf(d, sizeof d, "%s/time", g);
     if (ss_write_vector(s, d, n, r->time, "s", e) ||
         ss_write_series(s, g, n, ts, BF_LEN(ts), e))
+        return e->code;
+    snprintf(d, sizeof d, "%s/horizontal_drift", g);
+    if (ss_write_vector(s, d, 1, &r->drift, "m", e))
+        return e->code;
+    snprintf(d, sizeof d, "%s/final_yaw_rate", g);
+    if (ss_write_vector(s, d, 1, &r->final_yaw, "rad/s", e))
         return e->code;
     if (r->record_segments) {
         const char *seg[SK_NSEG];

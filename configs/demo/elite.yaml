@@ -66,37 +66,70 @@ sim:
       program: ../programs/eq04_animation.yaml
       duration: 3
       record_segments: true
+    # turning authority (issue 13): the elite's published patterns held at
+    # Eq. 15's angle limit (1.5 rad) around his own neutral pose;
+    # final_yaw_rate is the sustained turn rate
+    authority_pc1:
+      program:
+        neutral: pca
+        terms:
+          - pattern: {file: ../patterns/published.yaml, name: elite.PC1}
+            signal: {step: {amplitude: 1.5, rise: 0.5}}
+      duration: 20
+    authority_pc2:
+      program:
+        neutral: pca
+        terms:
+          - pattern: {file: ../patterns/published.yaml, name: elite.PC2}
+            signal: {step: {amplitude: 1.5, rise: 0.5}}
+      duration: 20
+    authority_pc3:
+      program:
+        neutral: pca
+        terms:
+          - pattern: {file: ../patterns/published.yaml, name: elite.PC3}
+            signal: {step: {amplitude: 1.5, rise: 0.5}}
+      duration: 20
 dofrank:
   runs:
     pc1: {component: 1, top: 12}
 freqresp:
   plants:                               # Fig. 10, 15 (published Table 2 patterns)
     pc1: {pattern: {file: ../patterns/published.yaml, name: elite.PC1}}
+    pc2: {pattern: {file: ../patterns/published.yaml, name: elite.PC2}}   # Fig. 11: one direction each,
+    pc3: {pattern: {file: ../patterns/published.yaml, name: elite.PC3}}   # non-minimum phase in the paper
     pc2_pc3:                            # Eq. 11
       pattern:
         switch:
           negative: {file: ../patterns/published.yaml, name: elite.PC2}
           positive: {file: ../patterns/published.yaml, name: elite.PC3}
-track:                                  # Fig. 13, 14 (configs/track/README.md: gains for our model)
+track:                                  # Fig. 13, 14 around the elite's own (trimmed) neutral pose
+  # The paper's gains (Eq. 13, 16: kp 2.5, kf 0.15, kd 0.16 for a 3.5 rad/s
+  # reference) in their proportions, scaled for our plant: our elite PC1
+  # turns about 10 times less per rad than the paper's feed-forward 0.15
+  # implies (-3.4 dB = 0.67 rad/s per rad at 0.1 rad/s; 1 / (0.15 x 0.67)
+  # = 10), so the reference is 3.5 / 10 rad/s, which keeps the paper's
+  # feed-forward angles (0.53 rad on PC1, 0.70 rad on PC2/PC3), and the
+  # gains are 4 x the paper's: the largest of 2, 4, 6, 8 x with which
+  # neither case saturates Eq. 15's limits more than 20 % of the time
+  # (6 x: the Superposition 99.9 %; measured on this demo, issue 13).
   cases:
     eq14_pc1_only:
-      neutral: box
-      reference: {sine: {amplitude: 0.41, frequency: 0.2}}
+      reference: {sine: {amplitude: 0.35, frequency: 0.2}}
       duration: 20
       metrics_start: 5
       channels:
-        pc1: {pattern: {file: ../patterns/published.yaml, name: elite.PC1}, kp: 5, kf: 1.28, limit: {angle: 1.5, rate: 3.5}}
+        pc1: {pattern: {file: ../patterns/published.yaml, name: elite.PC1}, kp: 10, kf: 0.6, limit: {angle: 1.5, rate: 3.5}}
     eq17_superposition:
-      neutral: box
-      reference: {sine: {amplitude: 0.41, frequency: 0.2}}
+      reference: {sine: {amplitude: 0.35, frequency: 0.2}}
       duration: 20
       metrics_start: 5
       channels:
-        pc1: {pattern: {file: ../patterns/published.yaml, name: elite.PC1}, kp: 5, kf: 1.28, limit: {angle: 1.5, rate: 3.5}}
+        pc1: {pattern: {file: ../patterns/published.yaml, name: elite.PC1}, kp: 10, kf: 0.6, limit: {angle: 1.5, rate: 3.5}}
         pc23:
           pattern:
             switch:
               negative: {file: ../patterns/published.yaml, name: elite.PC2}
               positive: {file: ../patterns/published.yaml, name: elite.PC3}
-          kd: 1.37
+          kd: 0.64
           limit: {angle: 1.5, rate: 3.5}

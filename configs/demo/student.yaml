@@ -81,25 +81,46 @@ dofrank:
     pc1: {component: 1, top: 12}
 freqresp:
   plants:                               # Fig. 6, 7, 9: the student's plants and the Sec. 4.3 edits
-    pc1: {pattern: {pc: 1}}
-    pc6: {pattern: {pc: 6}}
-    pc6a:
+    pc1: {pattern: {pc: 1}}             # the session's own PC1
+    # Sec. 4.3 works on the paper's own PC6 (Table 1, published.yaml, used
+    # as published: its norm is 0.76, the edits' "normalised" makes the
+    # edited ones unit vectors), which the demo student turns with
+    # (synth.turning); the session's PCA does not return it as a component
+    pc6: {pattern: {file: ../patterns/published.yaml, name: student.PC6}}
+    pc6a:                               # modified torso: tilt instead of axial rotation
       pattern:
-        pc: 6
+        file: ../patterns/published.yaml
+        name: student.PC6
         edits:
           - {dof: Lumbar.theta, set: 2.5}
           - {dof: Lumbar.psi, set: 0}
           - {dof: Thorax.theta, set: 0.5}
           - {dof: Thorax.psi, set: 0}
         normalize: true
-    pc6c:
+    pc6b:                               # ergonomic torso (1.5 / 2 deg) and neutral pose (shoulders -35 deg)
       neutral:
         from: pca
         edits:
           - {dof: RightShoulder.psi, add: -35}
           - {dof: LeftShoulder.psi, add: 35}
       pattern:
-        pc: 6
+        file: ../patterns/published.yaml
+        name: student.PC6
+        edits:
+          - {dof: Lumbar.theta, set: 1.5}
+          - {dof: Lumbar.psi, set: 0}
+          - {dof: Thorax.theta, set: 2}
+          - {dof: Thorax.psi, set: 0}
+        normalize: true
+    pc6c:                               # pc6b and both elbows' flexion x 1.7
+      neutral:
+        from: pca
+        edits:
+          - {dof: RightShoulder.psi, add: -35}
+          - {dof: LeftShoulder.psi, add: 35}
+      pattern:
+        file: ../patterns/published.yaml
+        name: student.PC6
         edits:
           - {dof: Lumbar.theta, set: 1.5}
           - {dof: Lumbar.psi, set: 0}
