@@ -4,6 +4,7 @@
 #   make test       install missing Debian packages (as root), build with
 #                   -Werror and again with ASan+UBSan, run every test
 #   make demo       the embedded demo: three sessions, all stages, figures
+#   make paper-table  rewrite the README's paper-vs-bodyflight table from the demo
 #   make bench      benchmarks (speed and memory figures, printed)
 #   make install    copy stages, plots and pipeline.sh under $(PREFIX)
 #
@@ -55,7 +56,7 @@ SAN_BIN  := $(addprefix build/san/bin/,$(STAGES))
 SAN_TEST := $(patsubst tests/%.c,build/san/tests/%,$(TEST_SRC))
 OPT_TEST := $(patsubst tests/%.c,build/tests/%,$(TEST_SRC))
 
-.PHONY: all deps test test-fast demo bench install clean
+.PHONY: all deps test test-fast demo bench install clean paper-table
 .SECONDARY:
 
 all: $(BIN)
@@ -77,6 +78,11 @@ test-fast: all $(OPT_TEST)
 demo: deps
 	$(MAKE) -j$(NPROC) all
 	./pipeline.sh
+
+# The README's paper-vs-bodyflight table, regenerated from the demo
+# sessions (tests/paper_test.sh; runs the demo when it has not run).
+paper-table: all
+	@sh tests/paper_test.sh --update
 
 bench:
 	@./tests/deps.sh --bench
