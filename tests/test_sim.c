@@ -287,6 +287,33 @@ static void test_runs(th_state *t)
         TH_CHECK(t, during > 0.05);
         TH_CHECK(t, end < 0.1 * fabs(yt[r1 - 1]));
     }
+    /* the run's summary: final_yaw_rate is the mean of the last 2 s (the
+     * whole 2 s run here), horizontal_drift the largest distance from the
+     * start; the still pose neither turns nor drifts sideways */
+    double *tt = read_ds(s, "/sim/turn/time", &r2, &c2);
+    double *hz = read_ds(s, "/sim/turn/horizontal_position", &r3, &c3);
+    double *fy = read_ds(s, "/sim/turn/final_yaw_rate", &r1, &c1);
+    double *dr = read_ds(s, "/sim/turn/horizontal_drift", &r1, &c1);
+    double *fys = read_ds(s, "/sim/still/final_yaw_rate", &r1, &c1);
+    TH_CHECK(t, yt && tt && hz && fy && dr && fys);
+    if (yt && tt && hz && fy && dr && fys) {
+        double sum = 0, dmax = 0;
+        size_t m = 0;
+        for (size_t j = 0; j < r3; j++) {
+            dmax = fmax(dmax, hypot(hz[2 * j] - hz[0], hz[2 * j + 1] - hz[1]));
+            if (tt[j] >= tt[r3 - 1] - 2.0 - 1e-9)
+                sum += yt[j], m++;
+        }
+        printf("  turn: final_yaw_rate %.4f rad/s, horizontal_drift %.3f m\n",
+               fy[0], dr[0]);
+        TH_EQ(t, m, r3);
+        TH_CHECK(t, fabs(fy[0] - sum / (double)m) < 1e-12 * fmax(1, fabs(fy[0])));
+        TH_CHECK(t, fabs(fy[0]) > 1e-2);
+        TH_CHECK(t, fabs(dr[0] - dmax) < 1e-12 * fmax(1, dmax));
+        TH_CHECK(t, dr[0] > 0);
+        TH_CHECK(t, fabs(fys[0]) < 1e-9);
+    }
+    free(tt), free(hz), free(fy), free(dr), free(fys);
     char *mo = NULL;
     TH_EQ(t, ss_read_attr_string(s, "/sim/turn_rigid", "momentum", &mo, &e), 0);
     TH_CHECK(t, mo && strcmp(mo, "rigid") == 0);
