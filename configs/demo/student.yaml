@@ -80,6 +80,11 @@ dofrank:
   runs:
     pc1: {component: 1, top: 12}
 freqresp:
+  # the published PC6 is weak around the student's mean pose (which turns
+  # at 0.23 rad/s): its edits trim only with offsets up to 0.5 rad, within
+  # Eq. 15's angle limit; PC6 itself does not trim within it (the legend
+  # says "trim not settled")
+  trim_offset_max: 1.5
   plants:                               # Fig. 6, 7, 9: the student's plants and the Sec. 4.3 edits
     pc1: {pattern: {pc: 1}}             # the session's own PC1
     # Sec. 4.3 works on the paper's own PC6 (Table 1, published.yaml, used
