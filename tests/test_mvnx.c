@@ -940,6 +940,114 @@ static void test_csv(th_state *t)
     mvnx_header_free(&h0);
 }
 
+/* --- one value too many, in every multi-value element ------------------ */
+
+/* An element of the bad-input corpus: element `elem` of motion frame
+ * `index` (>= 0), or of the calibration frame of type `calib`. */
+typedef struct extra_site {
+    const char *elem;      /* "orientation", "position", "jointAngle" */
+    int index;             /* motion frame index, or -1: calibration */
+    const char *calib;     /* calibration frame type when index < 0 */
+    int values;            /* values the element must hold */
+} extra_site;
+
+/* Every multi-value element the reader reads: in a motion frame, and
+ * (orientation, position) in a calibration frame.  Motion frames in the
+ * middle of the recording (a frame turned into something else by a fuzz
+ * mutation then leaves a gap, which is refused too). */
+static const extra_site V3_SITES[] = {
+    {"orientation", 1, NULL, 92}, {"position", 2, NULL, 69},
+    {"jointAngle", 1, NULL, 66},  {"orientation", -1, "tpose", 92},
+    {"position", -1, "npose", 69}};
+static const extra_site V4_SITES[] = {
+    {"orientation", 40, NULL, 92}, {"position", 41, NULL, 69},
+    {"jointAngle", 42, NULL, 66},  {"orientation", -1, "identity", 92},
+    {"position", -1, "tpose", 69}};
+#define N_SITES(a) (sizeof(a) / sizeof(a)[0])
+
+/* s with " 0.25" added at the end of the element of x: a malloc'd copy of
+ * length *n; [*lo, *hi) are the element's bytes (tags included) in it.
+ * NULL when s has no such element. */
+static char *with_extra(const char *s, const extra_site *x, size_t *n,
+                        size_t *lo, size_t *hi)
+{
+    static const char add[] = " 0.25";
+    char pat[48];
+    const char *f;
+    if (x->index >= 0) {
+        f = frame_at(s, x->index);
+    } else {
+        snprintf(pat, sizeof pat, "type=\"%s\"", x->calib);
+        f = strstr(s, pat);
+    }
+    snprintf(pat, sizeof pat, "<%s>", x->elem);
+    const char *op = f ? strstr(f, pat) : NULL;
+    snprintf(pat, sizeof pat, "</%s>", x->elem);
+    const char *cl = op ? strstr(op, pat) : NULL;
+    if (!cl)
+        return NULL;
+    size_t len = strlen(s), cut = (size_t)(cl - s), k = sizeof add - 1;
+    char *r = bf_malloc(len + k + 1);
+    memcpy(r, s, cut);
+    memcpy(r + cut, add, k);
+    memcpy(r + cut + k, cl, len - cut + 1);
+    *n = len + k;
+    *lo = (size_t)(op - s);
+    *hi = cut + k + strlen(pat);
+    return r;
+}
+
+/* One value too many is refused, never truncated: the message names the
+ * file, the frame, the element and both counts. */
+static void test_extra_values(th_state *t)
+{
+    const char *files[2] = {V3, V4};
+    const extra_site *sites[2] = {V3_SITES, V4_SITES};
+    size_t n_sites[2] = {N_SITES(V3_SITES), N_SITES(V4_SITES)};
+    char src[512], p[512];
+    for (int fi = 0; fi < 2; fi++) {
+        size_t len;
+        char *s = slurp(th_data(src, sizeof src, files[fi]), &len);
+        TH_CHECK(t, s != NULL);
+        for (size_t k = 0; s && k < n_sites[fi]; k++) {
+            const extra_site *x = &sites[fi][k];
+            size_t n, lo, hi;
+            char *m = with_extra(s, x, &n, &lo, &hi);
+            if (!TH_CHECK(t, m != NULL))
+                continue;
+            spit(th_tmp(p, sizeof p, "extra.mvnx"), m, n);
+            char where[64], what[96];
+            if (x->index >= 0)
+                snprintf(where, sizeof where, "motion frame index %d: ",
+                         x->index);
+            else
+                snprintf(where, sizeof where, "calibration frame '%s': ",
+                         x->calib);
+            snprintf(what, sizeof what, "<%s> has %d values, expected %d",
+                     x->elem, x->values + 1, x->values);
+            expect_fail(t, p, NULL, BF_EX_DATAERR, where, what);
+            free(m);
+        }
+        free(s);
+    }
+    /* the CSV sheet: a row with one column too many */
+    coll c0;
+    mvnx_header h0;
+    bf_err e;
+    TH_EQ(t, read_mvnx(th_data(src, sizeof src, V4), NULL, &h0, &c0, &e), 0);
+    write_csv(th_tmp(p, sizeof p, "extra0.csv"), &c0, ',', 0, 0, 0, 0, -1);
+    coll_free(&c0);
+    mvnx_header_free(&h0);
+    size_t n;
+    char *s = slurp(p, &n);
+    char *l3 = strchr(strchr(s, '\n') + 1, '\n') + 1; /* line 3 */
+    char *l3_end = strchr(l3, '\n');
+    spit_splice(th_tmp(p, sizeof p, "extra.csv"), s, (size_t)(l3_end - s),
+                ",0.25", l3_end);
+    expect_csv_fail(t, p, 60, BF_EX_DATAERR, ":3: 94 columns", "expected 93");
+    free(s);
+}
+
 /* --- round trip through the project's MVNX writer ---------------------- */
 
 static double urand(unsigned long long *x)
@@ -1017,8 +1125,11 @@ static void test_writer_roundtrip(th_state *t)
 
 /* --- mutation fuzzing (deterministic): never a crash, always 0 or 65 ---- */
 
-static void mutate(char *dst, size_t *n, const char *src, size_t len,
-                   unsigned long long *seed, size_t cap)
+/* Apply 1-4 random edits of src into dst.  keep (NULL: none) is a byte
+ * range [keep[0], keep[1]) of src that no edit touches; it is moved along
+ * as edits before it shift the text. */
+static void mutate_keep(char *dst, size_t *n, const char *src, size_t len,
+                        unsigned long long *seed, size_t cap, size_t *keep)
 {
     static const char alpha[] = "<>/\"= .-+0123456789eEnaNI&;#x!?[]\n\t";
     memcpy(dst, src, len);
@@ -1030,6 +1141,15 @@ static void mutate(char *dst, size_t *n, const char *src, size_t len,
         int op = (int)((urand(seed) + 1) * 2.5);
         if (at + span > *n)
             span = *n - at;
+        if (keep) {
+            size_t end = op == 3 ? *n : at + span; /* truncate: to the end */
+            if (at < keep[1] && end > keep[0])
+                continue;                          /* would touch it */
+            if (at < keep[0] && op == 1)
+                keep[0] -= span, keep[1] -= span;
+            else if (at < keep[0] && op == 2 && *n + span < cap)
+                keep[0] += span, keep[1] += span;
+        }
         if (op == 0) { /* overwrite bytes */
             for (size_t k = 0; k < span && k < 4; k++)
                 dst[at + k] = alpha[(size_t)((urand(seed) + 1) / 2 *
@@ -1046,6 +1166,70 @@ static void mutate(char *dst, size_t *n, const char *src, size_t len,
             dst[at] = (char)(urand(seed) * 128);
         }
     }
+}
+
+static void mutate(char *dst, size_t *n, const char *src, size_t len,
+                   unsigned long long *seed, size_t cap)
+{
+    mutate_keep(dst, n, src, len, seed, cap, NULL);
+}
+
+/* Fuzz seeds with one value too many in one element each (V3_SITES):
+ * every mutant that leaves that element intact must still be refused (it
+ * holds 93, 70 or 67 values, which no segment or joint count makes
+ * right); none may be read by dropping the extra value. */
+static void test_fuzz_extra_seeds(th_state *t)
+{
+    char src[512], p[512];
+    size_t len;
+    char *s = slurp(th_data(src, sizeof src, V3), &len);
+    TH_CHECK(t, s != NULL);
+    if (!s)
+        return;
+    const char *env = getenv("MVNX_FUZZ");
+    const int N = env && atoi(env) > 0 ? atoi(env) / 3 + 1 : 100;
+    unsigned long long seed = 0xBADC0DE;
+    int total_read = 0;
+    th_tmp(p, sizeof p, "fuzzx.mvnx");
+    for (size_t k = 0; k < N_SITES(V3_SITES); k++) {
+        size_t n0, lo, hi, n;
+        char *m = with_extra(s, &V3_SITES[k], &n0, &lo, &hi);
+        if (!TH_CHECK(t, m != NULL))
+            continue;
+        size_t cap = 2 * n0 + 4096;
+        char *buf = bf_malloc(cap);
+        int read_ok = 0, bad_code = 0, no_msg = 0;
+        for (int i = 0; i < N; i++) {
+            size_t keep[2] = {lo, hi};
+            /* mutant 0 is the seed itself */
+            if (i == 0)
+                memcpy(buf, m, n0), n = n0;
+            else
+                mutate_keep(buf, &n, m, n0, &seed, cap, keep);
+            spit(p, buf, n);
+            mvnx_header h;
+            coll c;
+            bf_err e;
+            int rc = read_mvnx(p, NULL, &h, &c, &e);
+            read_ok += rc == 0;
+            bad_code += rc != 0 && rc != BF_EX_DATAERR;
+            no_msg += rc && !strstr(e.msg, p);
+            coll_free(&c);
+            mvnx_header_free(&h);
+        }
+        total_read += read_ok;
+        TH_EQ(t, read_ok, 0);
+        if (read_ok || bad_code || no_msg)
+            fprintf(stderr, "  seed with an extra value in <%s>: %d of %d "
+                    "mutants read\n", V3_SITES[k].elem, read_ok, N);
+        TH_EQ(t, bad_code, 0);
+        TH_EQ(t, no_msg, 0);
+        free(buf);
+        free(m);
+    }
+    printf("  fuzz MVNX, seeds with an extra value: %zu seeds x %d mutants, "
+           "%d read\n", N_SITES(V3_SITES), N, total_read);
+    free(s);
 }
 
 static void test_fuzz(th_state *t)
@@ -1132,6 +1316,7 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_v4_real);
     TH_RUN(&t, test_v3_real);
     TH_RUN(&t, test_damaged);
+    TH_RUN(&t, test_extra_values);
     TH_RUN(&t, test_not_mvnx);
     TH_RUN(&t, test_hostile);
     TH_RUN(&t, test_locale);
@@ -1139,5 +1324,6 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_csv);
     TH_RUN(&t, test_writer_roundtrip);
     TH_RUN(&t, test_fuzz);
+    TH_RUN(&t, test_fuzz_extra_seeds);
     return th_done(&t);
 }
