@@ -464,6 +464,151 @@ static void test_margins_analytic(th_state *t)
     TH_EQ(t, mg_margins_compute(w, g, ph, 0, 1.0, 0.0, &m, &e), BF_EX_USAGE);
 }
 
+/* Slow poles: a lightly damped pair -s +- j w at the drive frequency w
+ * leaves a transient at w itself, decaying as e^(-s t) (from rest it
+ * starts as large as the steady response).  Eq. 9 over a window that
+ * starts before it has died is biased by what is left of it, so periodic
+ * steady state must be declared when e^(-s t) has fallen to steady_tol:
+ * at t = ln(1/tol) / s, with the estimate then within tol of G(jw).  The
+ * slower the pole, the closer the per-half-window decay r is to 1 and the
+ * more of the remaining transient lies in the geometric tail D2 / (1 - r)
+ * of window_steady's estimate (r = 0.98 for s = 0.005: 50 x D2). */
+static void test_slow_poles(th_state *t)
+{
+    const double w = 10, sig[] = {0.005, 0.01, 0.02, 0.05};
+    const double tols[] = {1e-4, 1e-5};
+    double worst_err = 0, worst_t = 0;
+    for (int i = 0; i < 4; i++)
+        for (int k = 0; k < 2; k++) {
+            double s = sig[i], wn2 = s * s + w * w;
+            double num[] = { wn2 }, den[] = { 1, 2 * s, wn2 };
+            tf_model m;
+            fr_plant p;
+            fr_opts o;
+            fr_point a;
+            bf_err e;
+            bf_err_clear(&e);
+            TH_EQ(t, tf_init(&m, num, 1, den, 3, "slow pair", &e), 0);
+            fr_plant_tf(&p, &m);
+            fr_opts_default(&o);
+            o.steady_tol = tols[k];
+            o.transient_max_s = 5000; /* room for the slowest pole */
+            TH_EQ(t, fr_sine(&p, w, 1.0, 256, &o, &a, &e), 0);
+            TH_CHECK(t, a.steady == 1);
+            double complex G = tf_eval(&m, I * w);
+            double err = cabs(a.H - G) / cabs(G) / tols[k];
+            double t_det = (double)a.transient_periods * 2 * BF_PI / w;
+            double t_exp = log(1 / tols[k]) / s;
+            /* within the stated tolerance (achieved: 0.84-1.15 tol) */
+            TH_CHECK(t, err < 1.5);
+            /* declared when the transient has decayed to tol (achieved:
+             * within 0.3 %); one period of slack */
+            TH_NEAR(t, t_det, t_exp, 0.01 * t_exp + 2 * BF_PI / w);
+            worst_err = fmax(worst_err, err);
+            worst_t = fmax(worst_t, fabs(t_det / t_exp - 1));
+        }
+    printf("  slow pole pairs (s = 0.005..0.05 at w = 10): error up to %.2f "
+           "x steady_tol, detected within %.2f %% of ln(1/tol)/s\n",
+           worst_err, 100 * worst_t);
+}
+
+/* Margins of loops known in closed form, sampled exactly on coarse grids
+ * (5 and 10 points per decade, shifted by 16ths of a step so that the
+ * crossings fall everywhere between grid points): the cubic through four
+ * points in log w leaves errors of order h^4, so halving the step divides
+ * the worst error by about 16 (a three-point interpolant: 8). */
+typedef struct mg_case {
+    const char *name;
+    double num[2], den[4];
+    size_t nn, nd;
+    double kp;
+} mg_case;
+
+/* Exact crossover of |kp L| = 1 (phase = 0) or arg L = -180 deg (phase =
+ * 1) in [lo, hi], by bisection on the analytic response. */
+static double exact_crossing(const tf_model *m, double kp, int phase,
+                             double lo, double hi)
+{
+    for (int it = 0; it < 200; it++) {
+        double mid = sqrt(lo * hi);
+        double complex L = kp * tf_eval(m, I * mid);
+        int before = phase ? carg(L) > -BF_PI && carg(L) < 0 : cabs(L) > 1;
+        if (before)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return sqrt(lo * hi);
+}
+
+/* Worst errors over 16 grid shifts at ppd points per decade. */
+static void coarse_margins(th_state *t, const mg_case *c, const tf_model *m,
+                           int ppd, double wgc, double pm, double wpc,
+                           double gm, double err[4])
+{
+    memset(err, 0, 4 * sizeof *err);
+    for (int sh = 0; sh < 16; sh++) {
+        double w[128], g[128], ph[128];
+        size_t n = 0;
+        for (int i = 0; n < 128; i++) {
+            double x = -2 + (i + sh / 16.0) / ppd;
+            if (x > 2)
+                break;
+            w[n] = pow(10, x);
+            double complex G = tf_eval(m, I * w[n]);
+            g[n] = 20 * log10(cabs(G));
+            ph[n] = carg(G);
+            n++;
+        }
+        fr_unwrap(ph, n, 1);
+        mg_margins r;
+        bf_err e;
+        bf_err_clear(&e);
+        TH_EQ(t, mg_margins_compute(w, g, ph, n, c->kp, 0.0, &r, &e), 0);
+        TH_EQ(t, r.n_gain, 1);
+        TH_EQ(t, r.n_phase, 1);
+        err[0] = fmax(err[0], fabs(r.w_gain_crossover / wgc - 1));
+        err[1] = fmax(err[1], fabs(r.phase_margin / BF_DEG - pm));
+        err[2] = fmax(err[2], fabs(r.w_phase_crossover / wpc - 1));
+        err[3] = fmax(err[3], fabs(r.gain_margin_db - gm));
+        mg_free(&r);
+    }
+}
+
+static void test_margins_coarse_grid(th_state *t)
+{
+    /* bounds at 5 points per decade: 1.5 x the worst error achieved */
+    static const mg_case cases[2] = {
+        {"24/((s+1)(s+2)(s+3))", {24}, {1, 6, 11, 6}, 1, 4, 1.0},
+        {"1.2 (1-s)/(s+1)^2", {-1, 1}, {1, 2, 1}, 2, 3, 1.2}};
+    static const double bound5[2][4] = {{1.3e-3, 0.11, 1.5e-3, 0.04},
+                                        {2.6e-3, 0.07, 2.4e-3, 0.02}};
+    for (int k = 0; k < 2; k++) {
+        const mg_case *c = &cases[k];
+        tf_model m;
+        bf_err e;
+        bf_err_clear(&e);
+        TH_EQ(t, tf_init(&m, c->num, c->nn, c->den, c->nd, c->name, &e), 0);
+        double wgc = exact_crossing(&m, c->kp, 0, 0.1, 10);
+        double wpc = exact_crossing(&m, c->kp, 1, 0.1, 10);
+        double pm = 180 + carg(c->kp * tf_eval(&m, I * wgc)) / BF_DEG;
+        double gm = -20 * log10(c->kp * cabs(tf_eval(&m, I * wpc)));
+        double e5[4], e10[4];
+        coarse_margins(t, c, &m, 5, wgc, pm, wpc, gm, e5);
+        coarse_margins(t, c, &m, 10, wgc, pm, wpc, gm, e10);
+        printf("  %s (w_gc %.4f, PM %.3f deg, w_pc %.4f, GM %.3f dB), worst "
+               "errors at 5 / 10 points per decade: w_gc %.1e / %.1e, PM "
+               "%.1e / %.1e deg, w_pc %.1e / %.1e, GM %.1e / %.1e dB\n",
+               c->name, wgc, pm, wpc, gm, e5[0], e10[0], e5[1], e10[1],
+               e5[2], e10[2], e5[3], e10[3]);
+        for (int q = 0; q < 4; q++) {
+            if (bound5[k][q] > 0)
+                TH_CHECK(t, e5[q] < bound5[k][q]);
+            TH_CHECK(t, e5[q] / e10[q] > 12); /* fourth order */
+        }
+    }
+}
+
 static void step_of(th_state *t, const double *num, size_t nn,
                     const double *den, size_t nd, mg_step_info *si)
 {
@@ -582,6 +727,8 @@ int main(void)
     TH_RUN(&t, test_step_metrics);
     TH_RUN(&t, test_linearity_figures);
     TH_RUN(&t, test_steady_state_detection);
+    TH_RUN(&t, test_slow_poles);
+    TH_RUN(&t, test_margins_coarse_grid);
     TH_RUN(&t, test_step_halving);
     TH_RUN(&t, test_first_order);
     TH_RUN(&t, test_second_order);
