@@ -746,6 +746,17 @@ static void test_pc1_turn(th_state *t)
            "-0.3 rad: %.3f rad/s, %.2f s\n", wp, tp, wn, tn);
     TH_CHECK(t, fabs(wp) > 0.2);
     TH_CHECK(t, wp * wn < 0);                      /* the other way */
+    /* The turn pinned in direction and size: +0.3 rad of the published
+     * PC1 turns clockwise seen from above (negative yaw rate, z up) at
+     * 0.517 rad/s with a 1.90 s time constant, -0.3 rad the other way at
+     * 0.507 rad/s, 1.84 s (measured on this model; the README quotes
+     * them).  The tolerances (3 % and 0.1 s) are far inside what a wrong
+     * force or moment gives: lift reversed turns the other way, doubled
+     * rotary damping roughly halves the rate. */
+    TH_NEAR(t, wp, -0.517, 0.015);
+    TH_NEAR(t, wn, 0.507, 0.015);
+    TH_NEAR(t, tp, 1.90, 0.1);
+    TH_NEAR(t, tn, 1.84, 0.1);
     TH_NEAR(t, fabs(wn), fabs(wp), 0.3 * fabs(wp)); /* about as fast */
     TH_CHECK(t, tp >= 0.5 && tp <= 2.0);
     TH_CHECK(t, tn >= 0.5 && tn <= 2.0);

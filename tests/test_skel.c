@@ -121,6 +121,73 @@ static void test_unwrap(th_state *t)
     TH_NEAR(t, x[399], 0.05 * 399, 1e-12);
 }
 
+/* Stature scaling (sk_forward's scale = stature / 1.80 m): in the zero
+ * pose the joint centres are model.md 3's table times the scale; in any
+ * pose every joint centre scales with it and no frame changes; the
+ * distance between a segment's two joints (its length: upper arm 0.291,
+ * forearm 0.278, thigh 0.437, shank 0.449, abdomen 0.223, thorax 0.250 m
+ * at 1.80 m) is the same in every pose. */
+static void test_stature_scaling(th_state *t)
+{
+    /* model.md 3, "Zero-pose joint centres in B", at 1.80 m */
+    static const double table[SK_NSEG][3] = {
+        {0, 0, 0},          {0, 0, 0.151},      {0, 0, 0.374},
+        {0, 0, 0.624},      {0.18, 0, 0.594},   {0.471, 0, 0.594},
+        {0.749, 0, 0.594},  {-0.18, 0, 0.594},  {-0.471, 0, 0.594},
+        {-0.749, 0, 0.594}, {0.09, 0, 0},       {0.09, 0, -0.437},
+        {0.09, 0, -0.886},  {-0.09, 0, 0},      {-0.09, 0, -0.437},
+        {-0.09, 0, -0.886}};
+    /* segment (whose proximal joint is the first) -> its distal joint */
+    static const int len_pair[][2] = {
+        {SK_R_UPPERARM, SK_R_FOREARM}, {SK_R_FOREARM, SK_R_HAND},
+        {SK_L_UPPERARM, SK_L_FOREARM}, {SK_L_FOREARM, SK_L_HAND},
+        {SK_R_THIGH, SK_R_SHANK},      {SK_R_SHANK, SK_R_FOOT},
+        {SK_L_THIGH, SK_L_SHANK},      {SK_L_SHANK, SK_L_FOOT},
+        {SK_ABDOMEN, SK_THORAX},       {SK_THORAX, SK_HEAD}};
+    static const double len[] = {0.291, 0.278, 0.291, 0.278, 0.437,
+                                 0.449, 0.437, 0.449, 0.223, 0.250};
+    const double scales[] = {1.62 / 1.80, 1.0, 2.05 / 1.80};
+    double zero[SK_NDOF] = {0}, worst_table = 0, worst_lin = 0,
+           worst_len = 0, worst_R = 0;
+    unsigned long long seed = 99;
+    for (int si = 0; si < 3; si++) {
+        double k = scales[si];
+        sk_pose p;
+        sk_forward(zero, k, &p);
+        for (int s = 0; s < SK_NSEG; s++)
+            for (int i = 0; i < 3; i++)
+                worst_table = fmax(worst_table,
+                                   fabs(p.joint[s][i] - k * table[s][i]));
+        for (int trial = 0; trial < 50; trial++) {
+            double a[SK_NDOF];
+            sk_pose one, sc;
+            for (int d = 0; d < SK_NDOF; d++)
+                a[d] = 2 * urand(&seed);
+            sk_forward(a, 1.0, &one);
+            sk_forward(a, k, &sc);
+            for (int s = 0; s < SK_NSEG; s++) {
+                for (int i = 0; i < 3; i++)
+                    worst_lin = fmax(worst_lin, fabs(sc.joint[s][i] -
+                                                     k * one.joint[s][i]));
+                for (int i = 0; i < 9; i++)
+                    worst_R = fmax(worst_R, fabs(sc.R[s][i] - one.R[s][i]));
+            }
+            for (size_t j = 0; j < sizeof len / sizeof len[0]; j++) {
+                const double *x = sc.joint[len_pair[j][0]],
+                             *y = sc.joint[len_pair[j][1]];
+                double d = sqrt((x[0] - y[0]) * (x[0] - y[0]) +
+                                (x[1] - y[1]) * (x[1] - y[1]) +
+                                (x[2] - y[2]) * (x[2] - y[2]));
+                worst_len = fmax(worst_len, fabs(d - k * len[j]));
+            }
+        }
+    }
+    TH_CHECK(t, worst_table < 1e-15);
+    TH_CHECK(t, worst_lin < 1e-14);
+    TH_NEAR(t, worst_R, 0, 0);
+    TH_CHECK(t, worst_len < 1e-14);
+}
+
 int main(void)
 {
     th_state t = TH_INIT("test_skel");
@@ -131,5 +198,6 @@ int main(void)
     TH_RUN(&t, test_names);
     TH_RUN(&t, test_box_symmetric);
     TH_RUN(&t, test_unwrap);
+    TH_RUN(&t, test_stature_scaling);
     return th_done(&t);
 }
