@@ -7,6 +7,7 @@
 #   tests/mutate.sh --check    only check that every mutant still applies
 #                              (its original text occurs exactly once)
 #   tests/mutate.sh --list     list the mutants
+#   tests/mutate.sh --show ID.. the source diff of these mutants (all: no ID)
 #
 # Each mutant is a small source edit (a sign flip, swapped arguments, an
 # off-by-one, a dropped factor, < for <=, a skipped term) given as file +
@@ -39,6 +40,7 @@ mode=run
 case "${1:-}" in
     --check) mode=check; shift ;;
     --list) mode=list; shift ;;
+    --show) mode=show; shift ;;
     -h|--help) sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "mutate.sh: unknown option '$1' (see --help)" >&2; exit 64 ;;
 esac
@@ -71,6 +73,8 @@ awk -v out="$tmp/m" '
     function put(name, text) { printf "%s", text > (dir "/" name); close(dir "/" name) }
     /^[ \t]*(#|$)/ { next }
     /^mutant[ \t]/ {
+        if (k > 0 && !haveto) fail("edit " k " of the mutant above has no + line")
+        last = ""; haveto = 0
         n++; k = 0; dir = sprintf("%s/%03d", out, n)
         system("mkdir -p \"" dir "\"")
         if (NF < 4) { fail("mutant needs: mutant ID FILE TEST..."); next }
@@ -82,16 +86,24 @@ awk -v out="$tmp/m" '
         next
     }
     n == 0 { fail("text before the first mutant line"); next }
-    /^- / { k++; put("from." k, substr($0, 3)); haveto = 0; next }
+    # "| TEXT" continues the - or + text above it on a new line
+    /^\|( |$)/ {
+        if (last == "") { fail("a | line must follow a - or + line"); next }
+        text[last] = text[last] "\n" (length($0) > 1 ? substr($0, 3) : "")
+        put(last, text[last]); next
+    }
+    { last = "" }
+    /^- / { if (k > 0 && !haveto) fail("edit " k " has no + line"); k++; last = "from." k; text[last] = substr($0, 3); put(last, text[last]); haveto = 0; next }
     /^-$/ { fail("empty original text"); next }
     /^\+( |$)/ {
         if (k == 0 || haveto) { fail("a + line must follow a - line"); next }
-        put("to." k, length($0) > 1 ? substr($0, 3) : ""); haveto = 1; next
+        last = "to." k; text[last] = length($0) > 1 ? substr($0, 3) : ""
+        put(last, text[last]); haveto = 1; next
     }
     /^why: / { put("why", substr($0, 6)); next }
     /^equivalent: / { put("equiv", substr($0, 13)); next }
     { fail("cannot read this line") }
-    END { exit bad }
+    END { if (k > 0 && !haveto) fail("the last edit has no + line"); exit bad }
 ' "$list" || { echo "mutate.sh: $list is malformed" >&2; exit 2; }
 
 mutants=$(ls "$tmp/m")
@@ -184,6 +196,18 @@ for c in "$root"/lib/*.c; do
     grep -q "^mutant[ 	][^ 	]*[ 	]$c[ 	]" "$list" || uncovered="$uncovered $c"
 done
 [ -n "$uncovered" ] && echo "mutate.sh: lib modules without mutants:$uncovered" >&2
+if [ "$mode" = show ]; then
+    for m in $mutants; do
+        f=$(cat "$tmp/m/$m/file")
+        mkdir -p "$tmp/show/a/$(dirname "$f")" "$tmp/show/b/$(dirname "$f")"
+        cp "$root/$f" "$tmp/show/a/$f"
+        cp "$root/$f" "$tmp/show/b/$f"
+        apply_mutant "$m" "$tmp/show/b"
+        echo "# $(cat "$tmp/m/$m/id"): $(cat "$tmp/m/$m/why" 2>/dev/null)"
+        (cd "$tmp/show" && diff -u "a/$f" "b/$f")
+    done
+    exit 0
+fi
 if [ "$mode" = check ]; then
     echo "mutate.sh: all $(echo $mutants | wc -w) mutants apply"
     [ -z "$uncovered" ]
@@ -234,6 +258,7 @@ all_unit_bins=$(for u in $unit_tests; do printf 'build/tests/%s ' "$u"; done)
 # Run test $2 (test_x or x_test.sh) in tree $1 with timeout $3 s;
 # passes (0) when it exits 0 and reports no failure, as tests/run.sh.
 run_test() {
+    mkdir -p "$1/build/tmp/mutate"
     case $2 in
         *.sh) rt_cmd="sh tests/$2" ;;
         *) rt_cmd="build/tests/$2" ;;
