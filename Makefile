@@ -5,6 +5,8 @@
 #                   -Werror and again with ASan+UBSan, run every test
 #   make demo       the embedded demo: three sessions, all stages, figures
 #   make bench      benchmarks (speed and memory figures, printed)
+#   make mutate     the mutation check (tests/mutate.sh): do the tests catch
+#                   small bugs in lib/? (slow; not part of make test)
 #   make install    copy stages, plots and pipeline.sh under $(PREFIX)
 #
 # Sources are found by convention, so adding a module needs no edit here:
@@ -55,7 +57,7 @@ SAN_BIN  := $(addprefix build/san/bin/,$(STAGES))
 SAN_TEST := $(patsubst tests/%.c,build/san/tests/%,$(TEST_SRC))
 OPT_TEST := $(patsubst tests/%.c,build/tests/%,$(TEST_SRC))
 
-.PHONY: all deps test test-fast demo bench install clean
+.PHONY: all deps test test-fast demo bench mutate install clean
 .SECONDARY:
 
 all: $(BIN)
@@ -81,6 +83,11 @@ demo: deps
 bench: deps
 	$(MAKE) -j$(NPROC) all
 	@./tests/bench.sh
+
+# Apply each mutant of tests/mutants.txt to a copy of the tree, rebuild,
+# run its tests; prints the kill rate and the survivors.
+mutate: deps
+	@./tests/mutate.sh
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/bodyflight/plots

@@ -10,6 +10,14 @@
 
 #include <complex.h>
 
+/* Accuracy of a default sweep against the analytic response.  The step
+ * halving criterion (0.05 dB, 0.5 deg) bounds the change from halving the
+ * step; RK4 errors fall 16-fold per halving, so what the estimator
+ * achieves is far better: up to 6.1e-4 dB and 4.2e-3 deg on these plants
+ * (7.3e-3 deg for the multisine).  The bounds keep a margin of about 4. */
+#define SWEEP_DB 2e-3
+#define SWEEP_DEG 0.02
+
 static double *grid(size_t *n)
 {
     double *w;
@@ -82,14 +90,21 @@ static void test_first_order(th_state *t)
 {
     double num[] = { 1 }, den[] = { 1, 1 }, db, deg;
     sweep_vs_analytic(t, "1/(s+1)", num, 1, den, 2, 1.0, &db, &deg, NULL);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     /* a lag with a gain and a fast pole: 5/(0.1 s + 1) */
     double num2[] = { 5 }, den2[] = { 0.1, 1 };
     sweep_vs_analytic(t, "5/(0.1s+1)", num2, 1, den2, 2, 0.3, &db, &deg,
                       NULL);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
+    /* biproper (a direct feed-through): a lag from +6 dB to 0 dB,
+     * (s + 2) / (s + 1) */
+    double num3[] = { 1, 2 }, den3[] = { 1, 1 };
+    sweep_vs_analytic(t, "(s+2)/(s+1)", num3, 2, den3, 2, 0.3, &db, &deg,
+                      NULL);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
 }
 
 static void test_second_order(th_state *t)
@@ -99,8 +114,8 @@ static void test_second_order(th_state *t)
     fr_sweep s;
     sweep_vs_analytic(t, "4/(s^2+0.8s+4)", num, 1, den, 3, 0.5, &db, &deg,
                       &s);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     /* phase goes from 0 to -180 deg: unwrapped, no jump */
     TH_NEAR(t, s.phase_unwrapped[0] / BF_DEG, 0, 0.5);
     TH_NEAR(t, s.phase_unwrapped[s.n_w - 1] / BF_DEG, -179.5, 0.5);
@@ -113,8 +128,8 @@ static void test_third_order_and_margins(th_state *t)
     fr_sweep s;
     sweep_vs_analytic(t, "24/(s^3+6s^2+11s+6)", num, 1, den, 4, 0.1, &db,
                       &deg, &s);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     double *g = bf_malloc(s.n_w * sizeof *g);
     for (size_t i = 0; i < s.n_w; i++)
         g[i] = s.f[i].pt[0].gain_db;
@@ -163,24 +178,24 @@ static void test_integrator_and_nmp(th_state *t)
     double num[] = { 1 }, den[] = { 1, 0 }, db, deg;
     fr_sweep s;
     sweep_vs_analytic(t, "1/s", num, 1, den, 2, 0.3, &db, &deg, &s);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     double wd = 0;
     for (size_t i = 0; i < s.n_w; i++)
         wd = fmax(wd, fabs(s.phase_unwrapped[i] / BF_DEG + 90));
-    TH_CHECK(t, wd < 0.5);
+    TH_CHECK(t, wd < SWEEP_DEG);
     fr_sweep_free(&s);
     /* (1 - s)/(s + 1)^2: phase -3 atan(w), down to -267 deg at 100 rad/s */
     double num2[] = { -1, 1 }, den2[] = { 1, 2, 1 };
     sweep_vs_analytic(t, "(1-s)/(s+1)^2", num2, 2, den2, 3, 0.3, &db, &deg,
                       &s);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     wd = 0;
     for (size_t i = 0; i < s.n_w; i++)
         wd = fmax(wd, fabs(s.phase_unwrapped[i] + 3 * atan(s.omega[i])) /
                           BF_DEG);
-    TH_CHECK(t, wd < 0.5);
+    TH_CHECK(t, wd < SWEEP_DEG);
     TH_NEAR(t, s.phase_unwrapped[s.n_w - 1] / BF_DEG, -268.28, 0.5);
     fr_sweep_free(&s);
 }
@@ -340,6 +355,32 @@ static void test_step_halving(th_state *t)
            "(%ld steps/period), change %.4f dB %.4f deg\n", f.dt,
            f.steps_per_period, f.halving_db, f.halving_deg);
     fr_freq_free(&f);
+    /* The rule itself, with the gain criterion binding (1e-3 dB; phase
+     * criterion out of the way): the reported change is the one measured
+     * when halving the chosen step, it is below the criterion, and
+     * halving the step before it was not. */
+    {
+        fr_opts ob = o;
+        ob.halving_db = 1e-3;
+        ob.halving_deg = 180;
+        p.dt_max = 0.8;
+        TH_CHECK(t, fr_frequency(&p, 0.5, &A, 1, &ob, &f, &e) == 0);
+        long N = f.steps_per_period;
+        fr_point a, b, c;
+        TH_CHECK(t, fr_sine(&p, 0.5, 1.0, N / 2, &ob, &a, &e) == 0);
+        TH_CHECK(t, fr_sine(&p, 0.5, 1.0, N, &ob, &b, &e) == 0);
+        TH_CHECK(t, fr_sine(&p, 0.5, 1.0, 2 * N, &ob, &c, &e) == 0);
+        TH_CHECK(t, f.dt_ok);
+        TH_NEAR(t, f.halving_db, fabs(c.gain_db - b.gain_db), 1e-12);
+        TH_NEAR(t, f.halving_deg, fabs(c.phase - b.phase) / BF_DEG, 1e-9);
+        TH_NEAR(t, f.pt[0].gain_db, b.gain_db, 0);
+        TH_CHECK(t, f.halving_db < 1e-3);
+        TH_CHECK(t, fabs(b.gain_db - a.gain_db) >= 1e-3);
+        printf("  halving, gain criterion 1e-3 dB at 0.5 rad/s: %ld steps "
+               "per period (change %.1e dB; %.1e dB at half of them)\n", N,
+               f.halving_db, fabs(b.gain_db - a.gain_db));
+        fr_freq_free(&f);
+    }
     /* dt = 5 s: RK4 is unstable for the pole at -3 (|lambda dt| = 15):
      * the diverging run is retried with halved steps */
     p.dt_max = 5;
@@ -395,8 +436,8 @@ static void test_multisine(th_state *t)
     printf("  multisine (%zu tones, crest %.2f): worst %.2e dB, %.2e deg, "
            "frequency shift %.1f %%\n", ms.n, ms.crest, wdb, wdeg,
            100 * wfreq);
-    TH_CHECK(t, wdb < 0.05);
-    TH_CHECK(t, wdeg < 0.5);
+    TH_CHECK(t, wdb < SWEEP_DB);
+    TH_CHECK(t, wdeg < 2 * SWEEP_DEG);
     TH_CHECK(t, wfreq < 0.1);
     free(ph);
     free(w);
@@ -653,6 +694,26 @@ static void test_step_metrics(th_state *t)
     printf("  step of (1-s)/(s+1)^2: undershoot %.4f (exact %.4f), rise "
            "%.3f s, settling %.3f s\n", si.undershoot, 2 * exp(-0.5) - 1,
            si.rise_time, si.settling_time);
+    /* on a coarse record the metrics are exact to the sample: y = 1 -
+     * e^-t every 0.1 s leaves the 2 % band for good between t = 3.9 and
+     * 4.0 (ln 50 = 3.912): settled at the first sample inside, 4.0 s; the
+     * 10 % and 90 % crossings are interpolated between samples */
+    {
+        enum { NS = 301 };
+        double tt[NS], yy[NS];
+        for (int k = 0; k < NS; k++)
+            tt[k] = 0.1 * k, yy[k] = 1 - exp(-tt[k]);
+        mg_step_metrics(tt, yy, NS, 0.02, 0.25, &si);
+        TH_CHECK(t, si.settled);
+        TH_NEAR(t, si.settling_time, 4.0, 1e-9);
+        double t10 = 0.1 + (0.1 - yy[1]) / (yy[2] - yy[1]) * 0.1;
+        double t90 = 2.3 + (0.9 - yy[23]) / (yy[24] - yy[23]) * 0.1;
+        TH_NEAR(t, si.rise_time, t90 - t10, 1e-9);
+        double fin = 0; /* the mean of the last quarter: samples 225..300 */
+        for (int k = 225; k < NS; k++)
+            fin += yy[k] / 76;
+        TH_NEAR(t, si.final, fin, 1e-15);
+    }
     /* an integrator never settles: no final value to settle to */
     double n4[] = { 1 }, d4[] = { 1, 0 };
     step_of(t, n4, 1, d4, 2, &si);
