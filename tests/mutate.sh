@@ -4,6 +4,8 @@
 #
 #   tests/mutate.sh            run every mutant of tests/mutants.txt
 #   tests/mutate.sh ID...      run only these mutants
+#   tests/mutate.sh --quick [ID...]  module tests only (a quick look
+#                              while writing tests: no full suite)
 #   tests/mutate.sh --check    only check that every mutant still applies
 #                              (its original text occurs exactly once)
 #   tests/mutate.sh --list     list the mutants
@@ -37,10 +39,12 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 list=$root/tests/mutants.txt
 jobs=${MUTATE_JOBS:-$(nproc 2>/dev/null || echo 2)}
 mode=run
+quick=0
 case "${1:-}" in
     --check) mode=check; shift ;;
     --list) mode=list; shift ;;
     --show) mode=show; shift ;;
+    --quick) quick=1; shift ;;
     -h|--help) sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "mutate.sh: unknown option '$1' (see --help)" >&2; exit 64 ;;
 esac
@@ -328,7 +332,9 @@ for m in $mutants; do
         done
     fi
     # tier 2: the rest of the fast suite
-    if [ -z "$verdict" ]; then
+    if [ -z "$verdict" ] && [ "$quick" = 1 ]; then
+        verdict=SURVIVED
+    elif [ -z "$verdict" ]; then
         if ! build "$mutated" all $all_unit_bins; then
             verdict=BUILD
         else
@@ -384,4 +390,5 @@ if [ -n "$broken_base" ]; then
     echo "tests failing on the unmodified tree (not used):$(echo "$broken_base" | tr ' ' '\n' | sort -u | tr '\n' ' ')"
 fi
 [ -n "$uncovered" ] && echo "lib modules without mutants (add some to $list):$uncovered"
-[ -z "$survivors" ] && [ "$invalid" = 0 ] && [ -z "$equiv_killed" ] && [ -z "$uncovered" ]
+[ "$quick" = 1 ] && echo "(--quick: a survivor survived its module tests only; the rest of the suite was not run)"
+[ -z "$survivors" ] && [ "$invalid" = 0 ] && [ -z "$equiv_killed" ] && [ -z "$uncovered" ] && [ -z "$broken_base" ]

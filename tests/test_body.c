@@ -251,6 +251,87 @@ static void test_jumpsuit(th_state *t)
     TH_NEAR(t, a.seg[SK_HEAD].area[1], BF_PI * 0.098 * 0.135, 1e-15);
 }
 
+/* Projected areas of every solid at 1.80 m, from model.md 3 "Segment
+ * geometry" (area[i] = the solid seen along segment axis i): elliptic
+ * trunk cylinders 2 b L (X), 2 a L (Y), pi a b (Z); limb cylinders 2 r L,
+ * 2 r L, pi r^2; boxes (hand, foot) the products of their extents; the
+ * head ellipsoid pi b c, pi a c, pi a b with the helmet's 0.02 m pad. */
+static void test_solid_areas(th_state *t)
+{
+    body_model b;
+    body_default(&b);
+    static const struct { int seg; double a, bb, L; } trunk[] = {
+        {SK_PELVIS, 0.17, 0.11, 0.151}, {SK_ABDOMEN, 0.15, 0.11, 0.223},
+        {SK_THORAX, 0.16, 0.11, 0.250}};
+    for (int i = 0; i < 3; i++) {
+        const double *A = b.seg[trunk[i].seg].area;
+        TH_NEAR(t, A[0], 2 * trunk[i].bb * trunk[i].L, 1e-15);
+        TH_NEAR(t, A[1], 2 * trunk[i].a * trunk[i].L, 1e-15);
+        TH_NEAR(t, A[2], BF_PI * trunk[i].a * trunk[i].bb, 1e-15);
+    }
+    static const struct { int seg; double r, L; } limb[] = {
+        {SK_R_UPPERARM, 0.045, 0.291}, {SK_L_FOREARM, 0.0375, 0.278},
+        {SK_L_THIGH, 0.0775, 0.437},   {SK_R_SHANK, 0.045, 0.449}};
+    for (int i = 0; i < 4; i++) {
+        const double *A = b.seg[limb[i].seg].area;
+        TH_NEAR(t, A[0], 2 * limb[i].r * limb[i].L, 1e-15);
+        TH_NEAR(t, A[1], 2 * limb[i].r * limb[i].L, 1e-15);
+        TH_NEAR(t, A[2], BF_PI * limb[i].r * limb[i].r, 1e-15);
+    }
+    static const struct { int seg; double x, y, z; } box[] = {
+        {SK_R_HAND, 0.03, 0.085, 0.19}, {SK_L_FOOT, 0.09, 0.26, 0.07}};
+    for (int i = 0; i < 2; i++) {
+        const double *A = b.seg[box[i].seg].area;
+        TH_NEAR(t, A[0], box[i].y * box[i].z, 1e-15);
+        TH_NEAR(t, A[1], box[i].x * box[i].z, 1e-15);
+        TH_NEAR(t, A[2], box[i].x * box[i].y, 1e-15);
+    }
+    const double *H = b.seg[SK_HEAD].area, ha = 0.098, hb = 0.12, hc = 0.135;
+    TH_NEAR(t, H[0], BF_PI * hb * hc, 1e-15);
+    TH_NEAR(t, H[1], BF_PI * ha * hc, 1e-15);
+    TH_NEAR(t, H[2], BF_PI * ha * hb, 1e-15);
+}
+
+/* The container is a solid box (model.md 3): its own inertia about an
+ * axis depends on the two extents across that axis only, I_XX = m (y^2 +
+ * z^2) / 12 and so on.  Widening it changes I_YY and I_ZZ of the thorax
+ * by exactly m (x'^2 - x^2) / 12 and leaves I_XX alone. */
+static void test_container_inertia(th_state *t)
+{
+    body_subject s;
+    body_model a, c;
+    bf_err e;
+    bf_err_clear(&e);
+    body_subject_default(&s);
+    TH_EQ(t, body_build(&s, &a, &e), 0);
+    double x0 = s.container_size[0], x1 = 0.6, m = s.container_mass;
+    s.container_size[0] = x1;
+    TH_EQ(t, body_build(&s, &c, &e), 0);
+    const double *Ia = a.seg[SK_THORAX].inertia, *Ic = c.seg[SK_THORAX].inertia;
+    double d = m * (x1 * x1 - x0 * x0) / 12;
+    TH_NEAR(t, Ic[0], Ia[0], 1e-14);
+    TH_NEAR(t, Ic[4] - Ia[4], d, 1e-14);
+    TH_NEAR(t, Ic[8] - Ia[8], d, 1e-14);
+    for (int i = 0; i < 9; i++)
+        if (i % 4)
+            TH_NEAR(t, Ic[i], Ia[i], 1e-14);
+    /* the same for the depth (Y) and the length (Z) */
+    body_subject_default(&s);
+    s.container_size[1] = 0.25;
+    TH_EQ(t, body_build(&s, &c, &e), 0);
+    d = m * (0.25 * 0.25 - 0.15 * 0.15) / 12;
+    TH_NEAR(t, c.seg[SK_THORAX].inertia[4], Ia[4], 1e-14);
+    TH_NEAR(t, c.seg[SK_THORAX].inertia[0] - Ia[0], d, 1e-14);
+    TH_NEAR(t, c.seg[SK_THORAX].inertia[8] - Ia[8], d, 1e-14);
+    body_subject_default(&s);
+    s.container_size[2] = 0.7;
+    TH_EQ(t, body_build(&s, &c, &e), 0);
+    d = m * (0.7 * 0.7 - 0.5 * 0.5) / 12;
+    TH_NEAR(t, c.seg[SK_THORAX].inertia[8], Ia[8], 1e-14);
+    TH_NEAR(t, c.seg[SK_THORAX].inertia[0] - Ia[0], d, 1e-14);
+    TH_NEAR(t, c.seg[SK_THORAX].inertia[4] - Ia[4], d, 1e-14);
+}
+
 static void test_bad_subject(th_state *t)
 {
     body_subject s;
@@ -288,6 +369,8 @@ int main(void)
     TH_RUN(&t, test_mirror);
     TH_RUN(&t, test_scaling);
     TH_RUN(&t, test_jumpsuit);
+    TH_RUN(&t, test_solid_areas);
+    TH_RUN(&t, test_container_inertia);
     TH_RUN(&t, test_bad_subject);
     TH_RUN(&t, test_isa);
     return th_done(&t);

@@ -63,6 +63,9 @@ static void test_edits(th_state *t)
     bf_err_clear(&e);
     TH_EQ(t, load_text("stature: 1.62\n", &b, &e), 0);
     TH_NEAR(t, b.subject.container_pos[1], -(0.11 * 0.9 + 0.075), 1e-15);
+    /* the helmet's default position scales with stature too */
+    TH_NEAR(t, b.subject.helmet_pos[2], 0.13 * 0.9, 1e-15);
+    TH_NEAR(t, b.subject.helmet_pos[0], 0, 0);
     TH_NEAR(t, b.l_ref, 1.62, 0);
     /* the momentum formulation (model.md 4): full unless asked */
     TH_EQ(t, b.momentum, BODY_MOMENTUM_FULL);

@@ -206,6 +206,14 @@ static void test_signals(th_state *t)
     TH_NEAR(t, sig_eval(s, 5), sin(th5), 1e-12);
     double th12 = 2 * BF_PI * (0.1 * 10 + 2.0 * 100 / 20) + 2 * BF_PI * 2.1 * 2;
     TH_NEAR(t, sig_eval(s, 12), sin(th12), 1e-9);
+    /* and between the whole and half cycles: t = 3 s (1.2 cycles), 7.3 s,
+     * and 11.7 s (after T) */
+    for (int i = 0; i < 3; i++) {
+        double tt = (double[3]){3, 7.3, 11.7}[i], tc = tt < 10 ? tt : 10;
+        double th = 2 * BF_PI * (0.1 * tc + 2.0 * tc * tc / 20) +
+                    2 * BF_PI * 2.1 * (tt - tc);
+        TH_NEAR(t, sig_eval(s, tt), sin(th), 1e-9);
+    }
     sig_free(s);
     s = sig_chirp(1, 0.1, 10, 10, 0.3, 1);
     /* log chirp: theta = 2 pi f0 T (k^(t/T) - 1) / ln k, k = f1/f0, whose
