@@ -21,6 +21,43 @@ static void test_limits(th_state *t)
     ctl_limit_init(&l, 1.5, 3.5);
     TH_NEAR(t, ctl_limit_apply(&l, 0.2, 0.21, dt), 0.21, 0);
     TH_NEAR(t, ctl_limit_saturation(&l), 0.0, 0);
+    /* the same downwards: ramps at -3.5 rad/s, stops at -1.5 rad */
+    ctl_limit_init(&l, 1.5, 3.5);
+    a = 0;
+    for (int k = 0; k < 240; k++) {
+        double next = ctl_limit_apply(&l, a, -10.0, dt);
+        TH_NEAR(t, next, fmax(-1.5, -3.5 * dt * (k + 1)), 1e-12);
+        a = next;
+    }
+    /* Eq. 15 as a formula: clamp the request to +-angle, then to
+     * prev +- rate dt; odd in (prev, want); the counters count each kind
+     * of saturation */
+    unsigned long long x = 0x5DEECE66DULL;
+    int n_a = 0, n_r = 0, n_any = 0;
+    ctl_limit_init(&l, 0.8, 2.0);
+    ctl_limit m;
+    ctl_limit_init(&m, 0.8, 2.0);
+    double worst = 0;
+    for (int k = 0; k < 1000; k++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        double prev = (double)(x % 1601) / 1000 - 0.8;
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        double want = (double)(x % 4001) / 1000 - 2.0, step = 2.0 * 0.05;
+        double c = fmin(0.8, fmax(-0.8, want));
+        int sa = c != want;
+        double r = fmin(prev + step, fmax(prev - step, c));
+        int sr = r != c;
+        n_a += sa, n_r += sr, n_any += sa || sr;
+        worst = fmax(worst, fabs(ctl_limit_apply(&l, prev, want, 0.05) - r));
+        worst = fmax(worst, fabs(ctl_limit_apply(&m, -prev, -want, 0.05) + r));
+    }
+    TH_NEAR(t, worst, 0, 1e-15);
+    TH_EQ(t, l.n_updates, 1000);
+    TH_EQ(t, l.n_angle_sat, n_a);
+    TH_EQ(t, l.n_rate_sat, n_r);
+    TH_EQ(t, l.n_any_sat, n_any);
+    TH_NEAR(t, ctl_limit_saturation(&l), n_any / 1000.0, 1e-15);
+    TH_CHECK(t, n_a > 100 && n_r > 100 && n_any < n_a + n_r); /* all kinds */
     /* disabled limits */
     ctl_limit_init(&l, INFINITY, INFINITY);
     TH_NEAR(t, ctl_limit_apply(&l, 0, -100, dt), -100, 0);
