@@ -414,6 +414,17 @@ static void test_damaged(th_state *t)
         TH_EQ(t, c.n, 112);
         coll_free(&c);
         mvnx_header_free(&h);
+        /* the limit is |norm - 1| itself: this quaternion (frame 9's
+         * pelvis, as edited) passes just above it and fails just below */
+        double dev = 1 - sqrt(0.978107 * 0.978107 + 0.016055 * 0.016055 +
+                              0.140698 * 0.140698 + 0.046201 * 0.046201);
+        o.max_norm_error = dev * 1.001;
+        TH_EQ(t, read_mvnx(p, &o, &h, &c, &e), 0);
+        coll_free(&c);
+        mvnx_header_free(&h);
+        o.max_norm_error = dev * 0.999;
+        expect_fail(t, p, &o, BF_EX_DATAERR, "motion frame index 9",
+                    "Pelvis) is not a unit quaternion");
     }
 
     /* a bad number token */
