@@ -737,34 +737,41 @@ static void test_pc1_turn(th_state *t)
     bf_err_clear(&e);
     if (load_pc1(t, pc))
         return;
-    body_default(&b);
-    prog_box(&p);
-    dyn_init(&trim, &b, prog_cb, &p, 1.0 / 240);
-    TH_EQ(t, dyn_trim(&trim, 20.0, &r, &e), 0);
-    double wp, tp, lp, hp, wn, tn, ln, hn;
-    turn_response(&b, &trim, pc, 0.3, &wp, &tp, &lp, &hp);
-    turn_response(&b, &trim, pc, -0.3, &wn, &tn, &ln, &hn);
-    printf("  PC1 step +0.3 rad: yaw rate %.3f rad/s, time constant %.2f s; "
-           "-0.3 rad: %.3f rad/s, %.2f s\n", wp, tp, wn, tn);
-    TH_CHECK(t, fabs(wp) > 0.2);
-    TH_CHECK(t, wp * wn < 0);                      /* the other way */
-    /* The turn pinned in direction and size: +0.3 rad of the published
-     * PC1 turns clockwise seen from above (negative yaw rate, z up) at
-     * 0.517 rad/s with a 1.90 s time constant, -0.3 rad the other way at
-     * 0.507 rad/s, 1.84 s (measured on this model; the README quotes
-     * them).  The tolerances (3 % and 0.1 s) are far inside what a wrong
-     * force or moment gives: lift reversed turns the other way, doubled
-     * rotary damping roughly halves the rate. */
-    TH_NEAR(t, wp, -0.517, 0.015);
-    TH_NEAR(t, wn, 0.507, 0.015);
-    TH_NEAR(t, tp, 1.90, 0.1);
-    TH_NEAR(t, tn, 1.84, 0.1);
-    TH_NEAR(t, fabs(wn), fabs(wp), 0.3 * fabs(wp)); /* about as fast */
-    TH_CHECK(t, tp >= 0.5 && tp <= 2.0);
-    TH_CHECK(t, tn >= 0.5 && tn <= 2.0);
-    /* sustained: from 6 s on the rate stays within 25 % of its final value */
-    TH_CHECK(t, lp > wp - 0.25 * fabs(wp) && hp < wp + 0.25 * fabs(wp));
-    TH_CHECK(t, ln > wn - 0.25 * fabs(wn) && hn < wn + 0.25 * fabs(wn));
+    /* both formulations of model.md 4 (rigid: the default) */
+    for (int f = 0; f < 2; f++) {
+        int mom = f ? BODY_MOMENTUM_FULL : BODY_MOMENTUM_RIGID;
+        body_default(&b);
+        b.momentum = mom;
+        prog_box(&p);
+        dyn_init(&trim, &b, prog_cb, &p, 1.0 / 240);
+        TH_EQ(t, dyn_trim(&trim, 20.0, &r, &e), 0);
+        double wp, tp, lp, hp, wn, tn, ln, hn;
+        turn_response(&b, &trim, pc, 0.3, &wp, &tp, &lp, &hp);
+        turn_response(&b, &trim, pc, -0.3, &wn, &tn, &ln, &hn);
+        printf("  PC1 step +0.3 rad (%s): yaw rate %.3f rad/s, time constant "
+               "%.2f s; -0.3 rad: %.3f rad/s, %.2f s\n",
+               body_momentum_names[mom], wp, tp, wn, tn);
+        TH_CHECK(t, fabs(wp) > 0.2);
+        TH_CHECK(t, wp * wn < 0);                      /* the other way */
+        /* The turn pinned in direction and size: +0.3 rad of the published
+         * PC1 turns clockwise seen from above (negative yaw rate, z up) at
+         * 0.517 rad/s, -0.3 rad the other way at 0.507 rad/s, in either
+         * formulation (a steady turn has no limb motion); time constants
+         * 1.76 and 1.69 s (rigid), 1.90 and 1.84 s (full).  Measured on this
+         * model; the tolerances (3 % and 0.1 s) are far inside what a wrong
+         * force or moment gives: lift reversed turns the other way, doubled
+         * rotary damping roughly halves the rate. */
+        TH_NEAR(t, wp, -0.517, 0.015);
+        TH_NEAR(t, wn, 0.507, 0.015);
+        TH_NEAR(t, tp, f ? 1.90 : 1.76, 0.1);
+        TH_NEAR(t, tn, f ? 1.84 : 1.69, 0.1);
+        TH_NEAR(t, fabs(wn), fabs(wp), 0.3 * fabs(wp)); /* about as fast */
+        TH_CHECK(t, tp >= 0.5 && tp <= 2.0);
+        TH_CHECK(t, tn >= 0.5 && tn <= 2.0);
+        /* sustained: from 6 s on, within 25 % of the final rate */
+        TH_CHECK(t, lp > wp - 0.25 * fabs(wp) && hp < wp + 0.25 * fabs(wp));
+        TH_CHECK(t, ln > wn - 0.25 * fabs(wn) && hn < wn + 0.25 * fabs(wn));
+    }
 }
 
 /* A pose that keeps turning is reported as not settled, with its rate. */

@@ -18,13 +18,13 @@ typedef struct replay {
     const skp_plant *p;
 } replay;
 
-/* pose = neutral + u(t) pattern (skyplant.h, Eq. 4) */
+/* pose = pose_0 + u(t) pattern (skyplant.h, Eq. 4) */
 static void replay_pose(void *ctx, double t, double q[SK_NDOF])
 {
     const replay *r = ctx;
     double a = step_u(NULL, t);
     for (int k = 0; k < SK_NDOF; k++)
-        q[k] = r->p->neutral[k] + a * r->p->pattern.v[k];
+        q[k] = r->p->pose0[k] + a * r->p->pattern.v[k];
 }
 
 /* What skyplant.h promises for output `out` of simulator outputs o. */
@@ -60,7 +60,7 @@ static void test_outputs(th_state *t)
     pat.v[3 * SK_R_SHOULDER + 2] = 0.6;
     pat.v[3 * SK_L_HIP + 1] = 0.8;
     TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_YAW_RATE, 5.0, 1.0 / 240,
-                      0.05, &e), 0);
+                      0, 0.05, &e), 0);
     enum { N = 2400 }; /* 10 s at 1/240 */
     static double y[SKP_N_OUTPUTS][N];
     double y0[SKP_N_OUTPUTS];
@@ -128,10 +128,10 @@ static void test_names_units(th_state *t)
     memset(&pat, 0, sizeof pat);
     body_default(&b);
     bf_err_clear(&e);
-    TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_N_OUTPUTS, 1, 0.01, 0.1, &e),
+    TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_N_OUTPUTS, 1, 0.01, 0, 0.1, &e),
           BF_EX_SOFTWARE);
     bf_err_clear(&e);
-    TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_YAW_RATE, 1, 0, 0.1, &e),
+    TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_YAW_RATE, 1, 0, 0, 0.1, &e),
           BF_EX_USAGE);
     TH_CHECK(t, strstr(e.msg, "trim step") != NULL);
 }
