@@ -1042,12 +1042,52 @@ static void test_files_and_paths(th_state *t)
     HAS_ERR(t, &e, BF_EX_USAGE, want);
 }
 
+/* Bounds are inclusive, as the messages say ("an integer in [1, 45]", "a
+ * number in [0, 9]"), and exclusive only for cfg_double_gt ("> 0"): each
+ * bound itself is accepted, the next value beyond it refused. */
+static void test_bounds(th_state *t)
+{
+    cfg_doc *d = load(t, "i0: 1\ni1: 45\ni2: 0\ni3: 46\n"
+                         "d0: 0\nd1: 9\nd2: -1e-9\nd3: 9.000001\n"
+                         "g0: 0\ng1: 1e-300\n");
+    if (!d)
+        return;
+    cfg_sec *r = cfg_root(d);
+    bf_err e;
+    long l;
+    double x;
+    static const struct { const char *key; int ok; } ints[] = {
+        {"i0", 1}, {"i1", 1}, {"i2", 0}, {"i3", 0}};
+    for (int i = 0; i < 4; i++) {
+        bf_err_clear(&e);
+        int rc = cfg_int(r, ints[i].key, 3, 1, 45, NULL, &l, &e);
+        TH_EQ(t, rc, ints[i].ok ? 0 : BF_EX_USAGE);
+        if (!ints[i].ok)
+            TH_CHECK(t, strstr(e.msg, "an integer in [1, 45]") != NULL);
+    }
+    static const struct { const char *key; int ok; } dbl[] = {
+        {"d0", 1}, {"d1", 1}, {"d2", 0}, {"d3", 0}};
+    for (int i = 0; i < 4; i++) {
+        bf_err_clear(&e);
+        int rc = cfg_double(r, dbl[i].key, 1, 0, 9, NULL, &x, &e);
+        TH_EQ(t, rc, dbl[i].ok ? 0 : BF_EX_USAGE);
+    }
+    bf_err_clear(&e);
+    TH_EQ(t, cfg_double_gt(r, "g0", 1, 0, 9, NULL, &x, &e), BF_EX_USAGE);
+    TH_CHECK(t, strstr(e.msg, "a number in (0, 9]") != NULL);
+    bf_err_clear(&e);
+    TH_EQ(t, cfg_double_gt(r, "g1", 1, 0, 9, NULL, &x, &e), 0);
+    TH_NEAR(t, x, 1e-300, 0);
+    cfg_free(d);
+}
+
 int main(void)
 {
     th_state t = TH_INIT("test_config");
     TH_RUN(&t, test_doubles);
     TH_RUN(&t, test_bad_values);
     TH_RUN(&t, test_int_bool_string);
+    TH_RUN(&t, test_bounds);
     TH_RUN(&t, test_unknown_keys);
     TH_RUN(&t, test_closest);
     TH_RUN(&t, test_sequences);
