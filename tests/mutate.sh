@@ -184,6 +184,12 @@ for m in $mutants; do
     if [ ! -f "$root/$f" ]; then
         echo "$(cat "$d/id"): no file $f" >&2; stale=$((stale + 1)); continue
     fi
+    for t in $(cat "$d/tests"); do
+        case $t in
+            *.sh) [ -f "$root/tests/$t" ] ;;
+            *) [ -f "$root/tests/$t.c" ] ;;
+        esac || { echo "$(cat "$d/id"): no test $t in tests/" >&2; stale=$((stale + 1)); }
+    done
     mkdir -p "$tmp/check/$(dirname "$f")"
     cp "$root/$f" "$tmp/check/$f"
     apply_mutant "$m" "$tmp/check" || stale=$((stale + 1))
