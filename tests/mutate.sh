@@ -28,12 +28,17 @@
 #
 # Environment: MUTATE_JOBS (parallel build jobs, default: cores),
 # MUTATE_KEEP=1 (keep the temporary directory), MUTATE_VERBOSE=1 (show
-# the output of every failing test).
+# the first failures of each killing test), MUTATE_EQUIVALENT_FULL=1 (run
+# the whole suite on mutants documented as equivalent too; by default they
+# run their module tests only).
 #
 # Exit status: 0 when every mutant applied and built, and every survivor
 # is documented as equivalent; 1 otherwise; 2 when the list does not match
 # the code (fix tests/mutants.txt: the code it targets moved).
 set -u
+# The whole script is one function, read in full before it runs: editing
+# this file (or pulling) while a check runs cannot change what it does.
+main() {
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 list=$root/tests/mutants.txt
@@ -59,14 +64,17 @@ cleanup() {
         wait "$child" 2>/dev/null
     fi
     if [ "${MUTATE_KEEP:-0}" = 1 ]; then
-        echo "mutate.sh: kept $tmp" >&2
+        echo "mutate.sh: kept $tmp" >&3
     else
         rm -rf "$tmp"
     fi
 }
+# fd 3: the terminal's stderr, also while a wait has stderr redirected
+exec 3>&2
 trap cleanup EXIT
-trap 'echo "mutate.sh: interrupted" >&2; exit 130' INT
-trap 'echo "mutate.sh: terminated" >&2; exit 143' TERM HUP
+trap 'echo "mutate.sh: interrupted" >&3; exit 130' INT
+trap 'echo "mutate.sh: terminated" >&3; exit 143' TERM HUP
+trap 'exit 141' PIPE
 
 # ---- the list ----------------------------------------------------------------
 # Parsed into $tmp/m/NNN/: id, file, tests, why, equiv, and edit pairs
@@ -128,7 +136,8 @@ fi
 if [ "$mode" = list ]; then
     for m in $mutants; do
         printf '%-28s %-18s %s\n' "$(cat "$tmp/m/$m/id")" \
-            "$(cat "$tmp/m/$m/file")" "$(cat "$tmp/m/$m/why" 2>/dev/null)"
+            "$(cat "$tmp/m/$m/file")" "$(cat "$tmp/m/$m/why" 2>/dev/null)" \
+            2>/dev/null || exit 0
     done
     exit 0
 fi
@@ -243,9 +252,9 @@ copy_tree "$pristine" && copy_tree "$mutated" || { echo "mutate.sh: cannot copy 
 out=$tmp/out.txt
 run_bg() {
     rb_limit=$1; shift
-    timeout -k 10 "$rb_limit" "$@" >"$out" 2>&1 </dev/null &
+    timeout -k 10 "$rb_limit" "$@" >"$out" 2>&1 </dev/null 3>&- &
     child=$!
-    wait "$child"
+    { wait "$child"; } 2>/dev/null  # (no "Segmentation fault" notes)
     rb_rc=$?
     child=""
     return $rb_rc
@@ -338,7 +347,10 @@ for m in $mutants; do
         done
     fi
     # tier 2: the rest of the fast suite
-    if [ -z "$verdict" ] && [ "$quick" = 1 ]; then
+    # (skipped in --quick mode, and for a mutant documented as equivalent
+    # unless MUTATE_EQUIVALENT_FULL=1: it changes nothing observable)
+    if [ -z "$verdict" ] && { [ "$quick" = 1 ] ||
+        { [ -e "$d/equiv" ] && [ "${MUTATE_EQUIVALENT_FULL:-0}" != 1 ]; }; }; then
         verdict=SURVIVED
     elif [ -z "$verdict" ]; then
         if ! build "$mutated" all $all_unit_bins; then
@@ -398,3 +410,7 @@ fi
 [ -n "$uncovered" ] && echo "lib modules without mutants (add some to $list):$uncovered"
 [ "$quick" = 1 ] && echo "(--quick: a survivor survived its module tests only; the rest of the suite was not run)"
 [ -z "$survivors" ] && [ "$invalid" = 0 ] && [ -z "$equiv_killed" ] && [ -z "$uncovered" ] && [ -z "$broken_base" ]
+}
+
+main "$@"
+exit $?
