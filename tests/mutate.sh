@@ -241,6 +241,10 @@ copy_tree() {
         case $(basename "$x") in build|bin|out|.git) continue ;; esac
         cp -R "$x" "$1/" || return 1
     done
+    # test dependencies tests/deps.sh installed under build/ (read only)
+    if [ -d "$root/build/deps" ]; then
+        mkdir -p "$1/build" && ln -s "$root/build/deps" "$1/build/deps"
+    fi
 }
 pristine=$tmp/pristine
 mutated=$tmp/mutated
