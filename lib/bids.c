@@ -1100,6 +1100,14 @@ int bids_read_motion(const char *path, const mvnx_opts *opts, mvnx_header *h,
                          .orientation = q,
                          .position = has_pos ? p : NULL,
                          .line = lno};
+        /* the elements as the importer stores them: doubles (packed NULL:
+         * a BIDS file's numbers are not MVN's fixed 6 decimals) */
+        fr.field[MVNX_ORIENTATION].n = SK_NXSENS * 4;
+        fr.field[MVNX_ORIENTATION].v = q;
+        if (has_pos) {
+            fr.field[MVNX_POSITION].n = SK_NXSENS * 3;
+            fr.field[MVNX_POSITION].v = p;
+        }
         h->n_frames++;
         if ((rc = cb(ctx, h, &fr, e)) != 0)
             goto done;

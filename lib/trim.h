@@ -24,6 +24,10 @@
  * (rad/s): half the trim's rate tolerance (dyn.h). */
 #define TRIM_YAW_TOL (0.5 * DYN_TRIM_RATE_TOL)
 
+/* Trims the search of trim_operating_point flies at most (after the
+ * first, of the neutral): for the work limits of the stages (bf.h). */
+#define TRIM_MAX_TRIMS 12
+
 /* How the operating point was found. */
 typedef struct trim_point {
     double offset;           /* alpha_0 (rad); 0 = the neutral as it is */

@@ -14,15 +14,19 @@
  */
 #include <complex.h>
 #include <math.h>
+
+#include <gsl/gsl_eigen.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "bf.h"
 #include "body.h"
 #include "cli.h"
 #include "config.h"
+#include "fit.h"
 #include "freq.h"
 #include "margin.h"
 #include "pose.h"
@@ -31,6 +35,7 @@
 #include "skyplant.h"
 #include "subject.h"
 #include "tf.h"
+#include "trim.h"
 
 enum { M_SINE, M_MULTISINE, M_BOTH };
 static const char *const methods[] = {"sine", "multisine", "both", NULL};
@@ -45,6 +50,17 @@ typedef struct plant {
     int momentum;          /* enum body_momentum; -1 = the subject's */
     double dt_max, kp, delay;
     int selected;
+    cfg_sec *sec;
+    int aero_setting, aero; /* enum subj_aero: setting, resolved */
+    long unc_dirs;         /* uncertainty directions (0 = none) */
+    body_model flown;      /* the body flown (coefficients recorded) */
+    /* margins across the fit's uncertainty (unc_dirs > 0, aero fit):
+     * 2 per direction (+sigma, -sigma) */
+    size_t n_unc;
+    double unc_sigma[FIT_NPARAM];          /* sqrt(eigenvalue) per direction */
+    double unc_dir[FIT_NPARAM * FIT_NPARAM]; /* direction i, parameter p */
+    double *unc_gm, *unc_pm, *unc_wgc, *unc_wpc; /* n_unc */
+    double *unc_gain, *unc_phase;          /* n_unc x W (first amplitude) */
     /* results */
     skp_plant *sky;
     fr_plant fr;
@@ -79,6 +95,8 @@ typedef struct settings {
     double step_A, step_T, step_dt, step_ramp, step_band;
     plant *pl;
     size_t n_pl;
+    long unc_dirs;
+    double unc_k;
 } settings;
 
 static void settings_free(settings *S)
@@ -97,6 +115,12 @@ static void settings_free(settings *S)
         free(p->ms_sine_deg);
         free(p->ms_disagree);
         free(p->step_y);
+        free(p->unc_gm);
+        free(p->unc_pm);
+        free(p->unc_wgc);
+        free(p->unc_wpc);
+        free(p->unc_gain);
+        free(p->unc_phase);
     }
     free(S->pl);
     free(S->omega);
@@ -111,6 +135,12 @@ static int bad(bf_err *e, cfg_sec *s, const char *key, const char *fmt,
                    cfg_name(s), key ? "." : "", key ? key : "",
                    fmt ? fmt : what);
 }
+
+/* Frequencies a skydiver plant is measured at (rad/s): from a 100-minute
+ * period (far below any manoeuvre) to 1.6 kHz (far above the body's
+ * dynamics). */
+#define FR_OMEGA_MIN 1e-3
+#define FR_OMEGA_MAX 1e4
 
 static int read_grid(cfg_sec *sec, settings *S, bf_err *e)
 {
@@ -127,6 +157,14 @@ static int read_grid(cfg_sec *sec, settings *S, bf_err *e)
             return e->code;
         if (fr_check_grid(w, n, what, e))
             return e->code;
+        for (size_t i = 0; i < n; i++)
+            if (w[i] < FR_OMEGA_MIN || w[i] > FR_OMEGA_MAX) {
+                char msg[200];
+                snprintf(msg, sizeof msg, "frequency %zu is %g rad/s; "
+                         "frequencies must lie in [%g, %g] rad/s", i + 1,
+                         w[i], FR_OMEGA_MIN, FR_OMEGA_MAX);
+                return bad(e, sec, "omega", msg, NULL);
+            }
         S->omega = bf_malloc(n * sizeof *w);
         memcpy(S->omega, w, n * sizeof *w);
         S->n_w = n;
@@ -138,10 +176,10 @@ static int read_grid(cfg_sec *sec, settings *S, bf_err *e)
     cfg_sec *g = cfg_sub(sec, "omega", "frequency grid (rad/s): a list, or "
                          "a logarithmic grid");
     double lo, hi, pd;
-    if (cfg_double_gt(g, "min", 0.01, 0, INFINITY, "lowest frequency (rad/s)",
-                      &lo, e) ||
-        cfg_double_gt(g, "max", 100, 0, INFINITY, "highest frequency (rad/s)",
-                      &hi, e) ||
+    if (cfg_double(g, "min", 0.01, FR_OMEGA_MIN, FR_OMEGA_MAX,
+                   "lowest frequency (rad/s)", &lo, e) ||
+        cfg_double(g, "max", 100, FR_OMEGA_MIN, FR_OMEGA_MAX,
+                   "highest frequency (rad/s)", &hi, e) ||
         cfg_double_gt(g, "per_decade", 10, 0, 1000, "points per decade",
                       &pd, e))
         return e->code;
@@ -164,8 +202,10 @@ static int valid_name(const char *s)
     return 1;
 }
 
-static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
+static int read_plant(cfg_sec *ps, const char *name, const settings *S,
+                      int def_aero, plant *p, bf_err *e)
 {
+    p->sec = ps;
     int has_tf = cfg_kind(ps, "tf") != CFG_ABSENT;
     int has_pat = cfg_kind(ps, "pattern") != CFG_ABSENT;
     p->name = name;
@@ -179,10 +219,10 @@ static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
     if (!has_tf && !has_pat)
         return bad(e, ps, NULL, NULL, "a plant needs 'pattern' (e.g. "
                    "{pc: 1}) or 'tf' (e.g. {num: [1], den: [1, 1]})");
-    if (cfg_double(ps, "kp", 1.0, -INFINITY, INFINITY,
+    if (cfg_double(ps, "kp", 1.0, -1e6, 1e6,
                    "proportional gain of the open loop kp x G (negative "
                    "feedback)", &p->kp, e) ||
-        cfg_double(ps, "delay", 0.0, 0, INFINITY,
+        cfg_double(ps, "delay", 0.0, 0, 100,
                    "pure delay in the open loop (s)", &p->delay, e))
         return e->code;
     if (!(p->kp != 0))
@@ -206,7 +246,7 @@ static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
                  cfg_name(t));
         if (tf_init(&p->tf, num, nn, den, nd, what, e))
             return e->code;
-        if (cfg_double(ps, "dt_max", 0.0, 0, INFINITY,
+        if (cfg_double(ps, "dt_max", 0.0, 0, 10,
                        "coarsest integration step (s); 0 = from the poles",
                        &p->dt_max, e))
             return e->code;
@@ -220,9 +260,116 @@ static int read_plant(cfg_sec *ps, const char *name, plant *p, bf_err *e)
                  "lateral_velocity (heading frame) or horizontal_speed",
                  &p->output, e) ||
         body_momentum_override(ps, &p->momentum, e) ||
+        subj_aero_setting(ps, def_aero, &p->aero_setting, e) ||
+        cfg_int(ps, "uncertainty", S->unc_dirs, 0, FIT_NPARAM,
+                "margins across the fit's uncertainty along this many "
+                "principal directions of /fit/covariance (aero fit only); "
+                "0 = none", &p->unc_dirs, e) ||
         cfg_double_gt(ps, "dt_max", 0.2, 0, 10,
                       "coarsest integration step tried (s); halving "
                       "refines it per frequency", &p->dt_max, e))
+        return e->code;
+    return 0;
+}
+
+/* Work a plant's measurement takes, against the limits of bf.h, from the
+ * settings alone (in double: a 1e-12 rad/s grid cannot wrap): the sine
+ * sweep at its first step (max(steps_min, T / dt_max) per period; the
+ * halving only refines it up to steps_max), the multisine run, the step
+ * response and the trim. */
+static int check_work(cfg_sec *sec, const settings *S, const plant *p,
+                      bf_err *e)
+{
+    double dt_max = p->dt_max;
+    if (p->is_tf && !(dt_max > 0)) {
+        fr_plant fp; /* the step the tf plant's poles need */
+        fr_plant_tf(&fp, &p->tf);
+        dt_max = fp.dt_max;
+    }
+    const char *w = cfg_where(sec, NULL), *nm = cfg_name(sec);
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    double threads = S->threads > 0 ? (double)S->threads
+                                    : (double)(ncpu > 0 ? ncpu : 1);
+    if (threads > (double)S->n_w)
+        threads = (double)S->n_w;
+    if (S->method != M_MULTISINE) {
+        double steps = 0, per_max = 0;
+        for (size_t i = 0; i < S->n_w; i++) {
+            double T = 2 * BF_PI / S->omega[i];
+            double N = fmax((double)S->o.steps_min, ceil(T / dt_max));
+            if (N > (double)S->o.steps_max)
+                return bf_fail(e, BF_EX_USAGE,
+                               "%s: %s: plant %s: at %g rad/s one period "
+                               "(%g s) at dt_max %g s needs %.3g steps, more "
+                               "than steps_max = %ld; raise omega's lowest "
+                               "frequency, dt_max or steps_max", w, nm,
+                               p->name, S->omega[i], T, dt_max, N,
+                               S->o.steps_max);
+            double lim = fmax((double)S->o.transient_max_periods,
+                              ceil(S->o.transient_max_s / T));
+            double periods = lim + S->o.periods;
+            per_max = fmax(per_max, periods);
+            /* the chosen step at every amplitude, and the halving check */
+            steps += ((double)S->n_amp + 2) * periods * N;
+        }
+        /* per worker: output, cos and sin tables of a period (at most
+         * steps_max), and one record per period */
+        double bytes = threads * (24.0 * (double)S->o.steps_max +
+                                  160.0 * per_max);
+        if (bf_work_limit(e, BF_EX_USAGE, steps, BF_WORK_MAX_STEPS,
+                          "integration steps", "fewer frequencies or "
+                          "amplitudes, fewer periods, a lower transient_max, "
+                          "or a higher lowest frequency",
+                          "%s: %s: plant %s: the sine sweep (%zu frequencies "
+                          "from %g rad/s, %zu amplitudes)", w, nm, p->name,
+                          S->n_w, S->omega[0], S->n_amp) ||
+            bf_work_limit(e, BF_EX_USAGE, bytes, BF_WORK_MAX_BYTES,
+                          "bytes", "lower steps_max, transient_max or "
+                          "threads", "%s: %s: plant %s: %g sine workers", w,
+                          nm, p->name, threads))
+            return e->code;
+    }
+    if (S->method != M_SINE) {
+        /* fr_multisine_run: tones k w0, w0 = omega_min / resolution */
+        double w0 = S->omega[0] / S->ms.resolution, T0 = 2 * BF_PI / w0;
+        double kmax = round(S->omega[S->n_w - 1] / w0);
+        double M = fmax((double)S->ms.steps_min * kmax, ceil(T0 / dt_max));
+        double periods = (double)S->ms.transient_max_periods +
+                         S->ms.periods;
+        double tones = (double)S->n_w;
+        if (bf_work_limit(e, BF_EX_USAGE, periods * M, BF_WORK_MAX_STEPS,
+                          "integration steps", "a narrower grid, or a lower "
+                          "resolution or steps_min", "%s: %s.multisine: "
+                          "plant %s: %g steps per base period", w, nm,
+                          p->name, M) ||
+            bf_work_limit(e, BF_EX_USAGE, 80 * M, BF_WORK_MAX_BYTES, "bytes",
+                          "a narrower grid, or a lower resolution or "
+                          "steps_min", "%s: %s.multisine: plant %s: %g steps "
+                          "per base period", w, nm, p->name, M) ||
+            bf_work_limit(e, BF_EX_USAGE, tones * (periods + 24) * M,
+                          BF_WORK_MAX_OPS, "multiply-adds", "fewer "
+                          "frequencies, or a narrower grid", "%s: %s."
+                          "multisine: plant %s: %g tones over %g steps", w,
+                          nm, p->name, tones, M))
+            return e->code;
+    }
+    if (S->step_on &&
+        (bf_work_limit(e, BF_EX_USAGE, S->step_T / S->step_dt,
+                       BF_WORK_MAX_STEPS, "integration steps", NULL,
+                       "%s: %s.step: duration %g s / dt %g s", w, nm,
+                       S->step_T, S->step_dt) ||
+         bf_work_limit(e, BF_EX_USAGE, 8 * (S->step_T / S->step_dt + 1),
+                       BF_WORK_MAX_BYTES, "bytes", NULL,
+                       "%s: %s.step: duration %g s / dt %g s", w, nm,
+                       S->step_T, S->step_dt)))
+        return e->code;
+    if (!p->is_tf &&
+        bf_work_limit(e, BF_EX_USAGE, S->trim / S->trim_dt *
+                          (S->trim_offset_max > 0 ? 1 + TRIM_MAX_TRIMS : 1),
+                      BF_WORK_MAX_STEPS, "integration steps", NULL,
+                      "%s: %s: trim %g s / trim_dt %g s (x %d trims when "
+                      "trim_offset_max > 0)", w, nm, S->trim, S->trim_dt,
+                      1 + TRIM_MAX_TRIMS))
         return e->code;
     return 0;
 }
@@ -243,10 +390,11 @@ static int read_settings(cli_stage *st, settings *S)
         return bad(e, sec, "amplitudes", NULL, "give at least one amplitude "
                    "(rad)");
     for (size_t i = 0; i < S->n_amp; i++)
-        if (!isfinite(S->amps[i]) || S->amps[i] == 0) {
+        if (!isfinite(S->amps[i]) || S->amps[i] == 0 ||
+            fabs(S->amps[i]) > 10) {
             char msg[200];
             snprintf(msg, sizeof msg, "amplitude %zu is %g; amplitudes must "
-                     "be non-zero (rad)", i + 1, S->amps[i]);
+                     "be non-zero, within +-10 rad", i + 1, S->amps[i]);
             return bad(e, sec, "amplitudes", msg, NULL);
         }
     fr_opts_default(&S->o);
@@ -264,7 +412,7 @@ static int read_settings(cli_stage *st, settings *S)
         cfg_double_gt(sec, "steady_tol", 1e-4, 0, 0.1,
                       "periodic steady state: transient left in the window, "
                       "relative to the response", &S->o.steady_tol, e) ||
-        cfg_double(sec, "transient_max", 300, 0, INFINITY,
+        cfg_double(sec, "transient_max", 300, 0, 36000,
                    "give up waiting for steady state after this many "
                    "seconds (and transient_max_periods periods)",
                    &S->o.transient_max_s, e))
@@ -275,7 +423,7 @@ static int read_settings(cli_stage *st, settings *S)
     S->o.transient_max_periods = (int)v;
     if (cfg_int(sec, "steps_min", 64, 8, 1L << 20,
                 "fewest integration steps per period", &S->o.steps_min, e) ||
-        cfg_int(sec, "steps_max", 1L << 20, 16, 1L << 26,
+        cfg_int(sec, "steps_max", 1L << 20, 16, 1L << 22,
                 "most steps per period the halving may reach",
                 &S->o.steps_max, e) ||
         cfg_double_gt(sec, "halving_db", 0.05, 0, 10,
@@ -287,8 +435,8 @@ static int read_settings(cli_stage *st, settings *S)
         cfg_double(sec, "trim", 60, 0, 3600,
                    "seconds the neutral pose is held to settle (model.md "
                    "4)", &S->trim, e) ||
-        cfg_double_gt(sec, "trim_dt", 1.0 / 240, 0, 1,
-                      "integration step of the trim (s)", &S->trim_dt, e) ||
+        cfg_double(sec, "trim_dt", 1.0 / 240, 1e-5, 0.1,
+                   "integration step of the trim (s)", &S->trim_dt, e) ||
         cfg_double(sec, "trim_offset_max", 0.3, 0, 1.5,
                    "largest angle (rad) of a plant's own pattern added to "
                    "the neutral pose to trim a slow turn to zero yaw rate "
@@ -301,7 +449,7 @@ static int read_settings(cli_stage *st, settings *S)
                    "steps_min");
     cfg_sec *ms = cfg_sub(sec, "multisine", "multisine quick look");
     fr_ms_opts_default(&S->ms);
-    if (cfg_double(ms, "amplitude", 0.3, -INFINITY, INFINITY,
+    if (cfg_double(ms, "amplitude", 0.3, -10, 10,
                    "peak of the multisine input (rad)", &S->ms.amplitude,
                    e))
         return e->code;
@@ -318,21 +466,21 @@ static int read_settings(cli_stage *st, settings *S)
     if (cfg_int(ms, "steps_min", 16, 4, 4096,
                 "steps per period of the highest tone", &S->ms.steps_min,
                 e) ||
-        cfg_double_gt(ms, "tol_db", 1.0, 0, INFINITY,
+        cfg_double_gt(ms, "tol_db", 1.0, 0, 100,
                       "report tones where it differs from the sine method "
                       "by more (dB) ...", &S->ms_tol_db, e) ||
-        cfg_double_gt(ms, "tol_deg", 10, 0, INFINITY,
+        cfg_double_gt(ms, "tol_deg", 10, 0, 360,
                       "... or by more (deg)", &S->ms_tol_deg, e))
         return e->code;
     cfg_sec *sp = cfg_sub(sec, "step", "step response (Figs. 11, 12)");
     if (cfg_bool(sp, "enabled", 1, "compute the step response", &S->step_on,
                  e) ||
-        cfg_double(sp, "amplitude", 0.1, -INFINITY, INFINITY,
+        cfg_double(sp, "amplitude", 0.1, -10, 10,
                    "step of the pattern angle (rad)", &S->step_A, e) ||
-        cfg_double_gt(sp, "duration", 20, 0, 1e5, "seconds simulated",
+        cfg_double_gt(sp, "duration", 20, 0, 7200, "seconds simulated",
                       &S->step_T, e) ||
-        cfg_double_gt(sp, "dt", 0.01, 0, 1, "integration step (s)",
-                      &S->step_dt, e) ||
+        cfg_double(sp, "dt", 0.01, 1e-5, 0.1, "integration step (s)",
+                   &S->step_dt, e) ||
         cfg_double(sp, "ramp", 0.1, 0, 100,
                    "the step rises with a cosine over this many seconds (a "
                    "pose cannot jump); 0 = ideal step", &S->step_ramp, e) ||
@@ -344,6 +492,18 @@ static int read_settings(cli_stage *st, settings *S)
         return bad(e, sp, "amplitude", NULL, "must be non-zero (rad)");
     if (S->step_dt > S->step_T)
         return bad(e, sp, "dt", NULL, "must not exceed duration");
+    int aero;
+    cfg_sec *un = cfg_sub(sec, "uncertainty", "margins across the fitted "
+                          "coefficients' uncertainty (plants flying /fit)");
+    if (subj_aero_setting(sec, SUBJ_AERO_AUTO, &aero, e) ||
+        cfg_int(un, "directions", 0, 0, FIT_NPARAM,
+                "principal directions of /fit/covariance each plant is "
+                "also flown along, at +- sigma (0 = none; plants.<plant>."
+                "uncertainty overrides)", &S->unc_dirs, e) ||
+        cfg_double_gt(un, "sigma", 1, 0, 10,
+                      "how many standard deviations along each direction",
+                      &S->unc_k, e))
+        return e->code;
     const char *const *sel;
     size_t n_sel;
     if (cfg_strings(sec, "select", NULL, 0,
@@ -363,7 +523,7 @@ static int read_settings(cli_stage *st, settings *S)
         cfg_sec *ps;
         if (cfg_map_name(plants, (size_t)i, "plant", NULL, &names[i], e) ||
             cfg_map_entry(plants, (size_t)i, &ps, e) ||
-            read_plant(ps, names[i], &S->pl[i], e)) {
+            read_plant(ps, names[i], S, aero, &S->pl[i], e)) {
             free(names);
             return e->code;
         }
@@ -385,6 +545,9 @@ static int read_settings(cli_stage *st, settings *S)
         }
     }
     free(names);
+    for (size_t i = 0; i < S->n_pl; i++)
+        if (S->pl[i].selected && check_work(sec, S, &S->pl[i], e))
+            return e->code;
     return 0;
 }
 
@@ -438,7 +601,8 @@ static void on_progress(void *ctx, size_t done, size_t total)
 }
 
 static int build_plant(cli_stage *st, const settings *S, plant *p,
-                       const body_model *body, const pose_env *env)
+                       const body_model *body, const subj_fit *fit,
+                       const pose_env *env)
 {
     bf_err *e = &st->err;
     if (p->is_tf) {
@@ -455,6 +619,9 @@ static int build_plant(cli_stage *st, const settings *S, plant *p,
     body_model b = *body;
     if (p->momentum >= 0)
         b.momentum = p->momentum;
+    if (p->aero == SUBJ_AERO_FIT)
+        subj_fit_apply(fit, &b);
+    p->flown = b;
     p->sky = bf_calloc(1, sizeof *p->sky);
     if (skp_init(p->sky, &b, neutral, &pat, p->output, S->trim, S->trim_dt,
                  S->trim_offset_max, p->dt_max, e))
@@ -618,6 +785,167 @@ static int run_plant(cli_stage *st, const settings *S, plant *p)
                  p->step.settling_time,
                  p->step.settled ? "" : " (not settled within duration)");
     }
+    return 0;
+}
+
+/* --- margins across the fit's uncertainty ------------------------------- */
+
+/* /fit's values, free flags and covariance (of u: log for the six
+ * coefficients, N m for the bias; schema/fit.yaml), in fit_param_names'
+ * order. */
+static int read_fit_covariance(ss_file *s, double th[FIT_NPARAM],
+                               int fr[FIT_NPARAM],
+                               double cov[FIT_NPARAM * FIT_NPARAM], bf_err *e)
+{
+    size_t n = 0, r, c, nf = 0;
+    char **names = NULL;
+    double *v = NULL, *cv = NULL;
+    long long *f = NULL;
+    if (ss_read_strings(s, "/fit/coefficient_names", &n, &names, e) ||
+        ss_read_matrix(s, "/fit/coefficients", n, 1, &r, &c, &v, e) ||
+        ss_read_matrix(s, "/fit/covariance", n, n, &r, &c, &cv, e) ||
+        ss_read_ints(s, "/fit/free", &nf, &f, e))
+        goto done;
+    if (n != FIT_NPARAM || nf != n) {
+        bf_fail(e, BF_EX_DATAERR, "%s: /fit has %zu parameters, not %d; "
+                "rerun the fit stage", ss_path(s), n, FIT_NPARAM);
+        goto done;
+    }
+    for (size_t i = 0; i < n; i++)
+        if (strcmp(names[i], fit_param_names[i]) != 0) {
+            bf_fail(e, BF_EX_DATAERR, "%s: /fit/coefficient_names[%zu] is "
+                    "'%s', expected '%s'; rerun the fit stage", ss_path(s),
+                    i, names[i], fit_param_names[i]);
+            goto done;
+        }
+    for (size_t i = 0; i < n; i++) {
+        th[i] = v[i];
+        fr[i] = f[i] != 0;
+    }
+    memcpy(cov, cv, n * n * sizeof *cov);
+done:
+    ss_free_strings(names, n);
+    free(v);
+    free(cv);
+    free(f);
+    return e->code;
+}
+
+/* Fly the plant along its first p->unc_dirs principal directions of the
+ * covariance (free coefficients and bias; not the air speed) at +- k
+ * sigma, one amplitude (the first), and take the margins of each. */
+static int run_uncertainty(cli_stage *st, const settings *S, plant *p,
+                           const double th[FIT_NPARAM],
+                           const int fr[FIT_NPARAM], const double *cov)
+{
+    bf_err *e = &st->err;
+    int idx[FIT_NPARAM], m = 0;
+    for (int q = 0; q < FIT_AIR_SPEED; q++)
+        if (fr[q] && isfinite(cov[q * FIT_NPARAM + q]))
+            idx[m++] = q;
+    if (m == 0)
+        return 0;
+    gsl_matrix *A = gsl_matrix_alloc((size_t)m, (size_t)m);
+    gsl_matrix *V = gsl_matrix_alloc((size_t)m, (size_t)m);
+    gsl_vector *ev = gsl_vector_alloc((size_t)m);
+    gsl_eigen_symmv_workspace *ws = gsl_eigen_symmv_alloc((size_t)m);
+    for (int a = 0; a < m; a++)
+        for (int b = 0; b < m; b++)
+            gsl_matrix_set(A, (size_t)a, (size_t)b,
+                           cov[idx[a] * FIT_NPARAM + idx[b]]);
+    gsl_eigen_symmv(A, ev, V, ws);
+    gsl_eigen_symmv_sort(ev, V, GSL_EIGEN_SORT_VAL_DESC);
+    size_t nd = (size_t)p->unc_dirs < (size_t)m ? (size_t)p->unc_dirs
+                                                : (size_t)m;
+    p->n_unc = 2 * nd;
+    size_t nw = S->n_w;
+    p->unc_gm = bf_malloc(p->n_unc * sizeof *p->unc_gm);
+    p->unc_pm = bf_malloc(p->n_unc * sizeof *p->unc_pm);
+    p->unc_wgc = bf_malloc(p->n_unc * sizeof *p->unc_wgc);
+    p->unc_wpc = bf_malloc(p->n_unc * sizeof *p->unc_wpc);
+    p->unc_gain = bf_malloc(p->n_unc * nw * sizeof *p->unc_gain);
+    p->unc_phase = bf_malloc(p->n_unc * nw * sizeof *p->unc_phase);
+    memset(p->unc_dir, 0, sizeof p->unc_dir);
+    int rc = 0;
+    for (size_t d = 0; d < nd && !rc; d++) {
+        double lam = fmax(gsl_vector_get(ev, d), 0);
+        p->unc_sigma[d] = sqrt(lam);
+        /* sign: the largest component positive (reproducible) */
+        int big = 0;
+        for (int a = 1; a < m; a++)
+            if (fabs(gsl_matrix_get(V, (size_t)a, d)) >
+                fabs(gsl_matrix_get(V, (size_t)big, d)))
+                big = a;
+        double sg = gsl_matrix_get(V, (size_t)big, d) < 0 ? -1 : 1;
+        for (int a = 0; a < m; a++)
+            p->unc_dir[d * FIT_NPARAM + (size_t)idx[a]] =
+                sg * gsl_matrix_get(V, (size_t)a, d);
+        for (int pm = 0; pm < 2 && !rc; pm++) {
+            size_t j = 2 * d + (size_t)pm;
+            double step = (pm ? -1 : 1) * S->unc_k * p->unc_sigma[d];
+            double t2[FIT_NPARAM];
+            memcpy(t2, th, sizeof t2);
+            for (int a = 0; a < m; a++) {
+                int q = idx[a];
+                double du = step * p->unc_dir[d * FIT_NPARAM + (size_t)q];
+                t2[q] = fit_param_log(q) ? fmin(th[q] * exp(du), 10)
+                                         : th[q] + du;
+            }
+            body_model b = p->flown;
+            fit_theta_apply(t2, &b);
+            skp_plant *sp = bf_calloc(1, sizeof *sp);
+            fr_sweep sw;
+            mg_margins mg;
+            memset(&sw, 0, sizeof sw);
+            memset(&mg, 0, sizeof mg);
+            progress_ctx pc = {st, ""};
+            snprintf(pc.label, sizeof pc.label, "plant %s: uncertainty %zu/%zu",
+                     p->name, j + 1, p->n_unc);
+            double *g = bf_malloc(nw * sizeof *g);
+            if (!skp_init(sp, &b, p->sky->neutral, &p->sky->pattern,
+                          p->output, S->trim, S->trim_dt, S->trim_offset_max,
+                          p->dt_max, e) &&
+                !fr_sweep_run(&sp->fr, S->omega, nw, S->amps, 1, &S->o,
+                              (int)S->threads, on_progress, &pc, &sw, e)) {
+                for (size_t i = 0; i < nw; i++) {
+                    g[i] = sw.f[i].pt[0].gain_db;
+                    p->unc_gain[j * nw + i] = g[i];
+                    p->unc_phase[j * nw + i] = sw.phase_unwrapped[i] / BF_DEG;
+                }
+                if (!mg_margins_compute(sw.omega, g, sw.phase_unwrapped, nw,
+                                        p->kp, p->delay, &mg, e)) {
+                    p->unc_gm[j] = mg.gain_margin_db;
+                    p->unc_pm[j] = mg.phase_margin / BF_DEG;
+                    p->unc_wgc[j] = mg.w_gain_crossover;
+                    p->unc_wpc[j] = mg.w_phase_crossover;
+                }
+            }
+            rc = e->code;
+            free(g);
+            mg_free(&mg);
+            fr_sweep_free(&sw);
+            free(sp);
+        }
+    }
+    gsl_eigen_symmv_free(ws);
+    gsl_vector_free(ev);
+    gsl_matrix_free(V);
+    gsl_matrix_free(A);
+    if (rc)
+        return bf_context(e, "plant %s: uncertainty: ", p->name);
+    double glo = INFINITY, ghi = -INFINITY, plo = INFINITY, phi = -INFINITY;
+    for (size_t j = 0; j < p->n_unc; j++) {
+        glo = fmin(glo, p->unc_gm[j]);
+        ghi = fmax(ghi, p->unc_gm[j]);
+        plo = fmin(plo, p->unc_pm[j]);
+        phi = fmax(phi, p->unc_pm[j]);
+    }
+    const mg_margins *m0 = p->n_mg ? &p->mg[0] : NULL;
+    cli_info(st, "plant %s: across the fit's uncertainty (+-%g sigma along "
+             "%zu principal directions, amplitude %g): GM %.2f dB in "
+             "[%.2f, %.2f], PM %.1f deg in [%.1f, %.1f]", p->name, S->unc_k,
+             nd, S->amps[0], m0 ? m0->gain_margin_db : NAN, glo, ghi,
+             m0 ? m0->phase_margin / BF_DEG : NAN, plo, phi);
     return 0;
 }
 
@@ -891,6 +1219,23 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
             scale(&w, "pattern_negative", 0, "dof_names", "dof");
         }
     }
+    if (p->n_unc) {
+        size_t nd = p->n_unc / 2;
+        double *sg = bf_malloc(p->n_unc * sizeof *sg);
+        for (size_t j = 0; j < p->n_unc; j++)
+            sg[j] = (j % 2 ? -1 : 1) * S->unc_k;
+        wv(&w, "uncertainty/sigma", nd, p->unc_sigma, "mixed");
+        wm(&w, "uncertainty/direction", nd, FIT_NPARAM, p->unc_dir, "1");
+        wv(&w, "uncertainty/step", p->n_unc, sg, "1");
+        wv(&w, "uncertainty/gain_margin_db", p->n_unc, p->unc_gm, "dB");
+        wv(&w, "uncertainty/phase_margin_deg", p->n_unc, p->unc_pm, "deg");
+        wv(&w, "uncertainty/w_gain_crossover", p->n_unc, p->unc_wgc, "rad/s");
+        wv(&w, "uncertainty/w_phase_crossover", p->n_unc, p->unc_wpc,
+           "rad/s");
+        wm(&w, "uncertainty/gain_db", p->n_unc, nw, p->unc_gain, "dB");
+        wm(&w, "uncertainty/phase_deg", p->n_unc, nw, p->unc_phase, "deg");
+        free(sg);
+    }
     if (p->step_y) {
         double *t = bf_malloc(p->step_n * sizeof *t);
         for (size_t k = 0; k < p->step_n; k++)
@@ -924,6 +1269,8 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
         if (!w.rc && p->sky)
             w.rc = ss_write_attr_double(w.s, w.base, "trim_settled",
                                         p->sky->trim.settled, w.e);
+        if (!w.rc && p->sky)
+            w.rc = subj_aero_record(w.s, w.base, p->aero, &p->flown, w.e);
         const trim_point *op = p->sky ? &p->sky->op : NULL;
         if (!w.rc && op)
             w.rc = ss_write_attr_double(w.s, w.base, "trim_offset",
@@ -972,7 +1319,31 @@ int main(int argc, char **argv)
     if (n_sky && subj_load(&st, &body)) /* tf plants need no subject */
         goto done;
     size_t n_in = collect_inputs(&S, st.session_path, &inputs);
+    int has_fit = subj_fit_exists(st.session_path), any_fit = 0, any_unc = 0;
+    for (size_t i = 0; i < S.n_pl; i++) {
+        plant *p = &S.pl[i];
+        if (!p->selected || p->is_tf)
+            continue;
+        if (subj_aero_resolve(p->sec, p->aero_setting, has_fit, &p->aero,
+                              &st.err))
+            goto done;
+        any_fit |= p->aero == SUBJ_AERO_FIT;
+        any_unc |= p->aero == SUBJ_AERO_FIT && p->unc_dirs > 0;
+    }
+    static const char *const fit_in[] = {SUBJ_FIT_INPUTS, "/fit/covariance",
+                                         "/fit/free"};
+    for (size_t i = 0; any_fit && i < BF_LEN(fit_in) - (any_unc ? 0 : 2);
+         i++)
+        cli_add_input(&inputs, &n_in, fit_in[i]);
     if (cli_open(&st, inputs, n_in) || st.up_to_date)
+        goto done;
+    subj_fit fit;
+    double th[FIT_NPARAM] = {0}, cov[FIT_NPARAM * FIT_NPARAM] = {0};
+    int fr[FIT_NPARAM] = {0};
+    memset(&fit, 0, sizeof fit);
+    if (any_fit && subj_fit_read(st.session, &fit, &st.err))
+        goto done;
+    if (any_unc && read_fit_covariance(st.session, th, fr, cov, &st.err))
         goto done;
     if (n_sky && pose_env_load(st.session, &env, &st.err))
         goto done;
@@ -980,8 +1351,12 @@ int main(int argc, char **argv)
         plant *p = &S.pl[i];
         if (!p->selected)
             continue;
-        if (build_plant(&st, &S, p, &body, &env) ||
-            run_plant(&st, &S, p) || write_plant(&st, &S, p))
+        if (build_plant(&st, &S, p, &body, &fit, &env) ||
+            run_plant(&st, &S, p) ||
+            (p->sky && p->aero == SUBJ_AERO_FIT && p->unc_dirs > 0 &&
+             S.method != M_MULTISINE &&
+             run_uncertainty(&st, &S, p, th, fr, cov)) ||
+            write_plant(&st, &S, p))
             goto done;
     }
     cli_commit(&st);

@@ -12,6 +12,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <limits.h>
+#include <math.h>
 #include <regex.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -234,8 +235,12 @@ static int ymeaning(hc_yaml *y, yaml_node_t *map)
     return 0;
 }
 
+/* "packed" (datasets only): fixed-point numbers, int32 with attributes
+ * decimals (int32) and scale_factor (float64 = 10^-decimals), value =
+ * stored / 10^decimals; or float64 when the source had numbers that are
+ * not such decimals (see ss_stream_begin). */
 static const char *const DTYPES[] = {"float64", "float32", "int64", "int32",
-                                     "string", NULL};
+                                     "string", "packed", NULL};
 
 static int check_dtype(hc_yaml *y, yaml_node_t *n, const char *dt)
 {
@@ -243,7 +248,7 @@ static int check_dtype(hc_yaml *y, yaml_node_t *n, const char *dt)
         if (dt && !strcmp(dt, DTYPES[i]))
             return 0;
     return yfail(y, n, "dtype '%s' is not one of float64 float32 int64 "
-                 "int32 string", dt ? dt : "?");
+                 "int32 string packed", dt ? dt : "?");
 }
 
 /* Attributes h5check itself accounts for on datasets: `units` (checked
@@ -251,6 +256,10 @@ static int check_dtype(hc_yaml *y, yaml_node_t *n, const char *dt)
 static const char *const DS_IMPLICIT[] = {"units", "CLASS", "NAME",
                                           "REFERENCE_LIST", "DIMENSION_LIST",
                                           NULL};
+/* The same for a packed dataset (its decimals and scale_factor). */
+static const char *const DS_IMPLICIT_PACKED[] = {
+    "units", "CLASS", "NAME", "REFERENCE_LIST", "DIMENSION_LIST", "decimals",
+    "scale_factor", NULL};
 
 /* A list of attribute declarations.  on_dataset: names of DS_IMPLICIT are
  * refused (they are not declared by hand). */
@@ -821,10 +830,16 @@ static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
     if (H5Oget_info2(obj, &info, H5O_INFO_NUM_ATTRS) < 0)
         return;
     for (hsize_t i = 0; i < info.num_attrs; i++) {
-        char name[256];
-        if (H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, name,
-                               sizeof name, H5P_DEFAULT) < 0)
+        ssize_t nl = H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC,
+                                        i, NULL, 0, H5P_DEFAULT);
+        if (nl < 0)
             continue;
+        char *name = bf_malloc((size_t)nl + 1); /* any length */
+        if (H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, name,
+                               (size_t)nl + 1, H5P_DEFAULT) < 0) {
+            free(name);
+            continue;
+        }
         int known = 0;
         for (size_t j = 0; j < n && !known; j++)
             known = !strcmp(decl[j].name, name);
@@ -835,6 +850,7 @@ static void check_attrs(hc_ctx *c, hid_t obj, const char *where,
         if (!known)
             problem(c, where, "attribute '%s' is not in the schema (%s)",
                     name, file);
+        free(name);
     }
 }
 
@@ -957,6 +973,51 @@ static void check_scales(hc_ctx *c, hid_t ds, const char *path,
                 dim, want);
 }
 
+/* A packed dataset: int32 with decimals 0..22 and scale_factor =
+ * 10^-decimals, or float64 without them. */
+static void check_packed(hc_ctx *c, hid_t ds, const char *path,
+                         const char *dt)
+{
+    int has_d = H5Aexists(ds, "decimals") > 0;
+    int has_s = H5Aexists(ds, "scale_factor") > 0;
+    if (!strcmp(dt, "float64")) {
+        if (has_d || has_s)
+            problem(c, path, "float64 (packed: the unpacked form) with a "
+                    "decimals or scale_factor attribute");
+        return;
+    }
+    if (strcmp(dt, "int32")) {
+        problem(c, path, "dtype is %s, schema says packed (int32 with "
+                "decimals, or float64)", dt);
+        return;
+    }
+    long long k = -1;
+    double sf = 0;
+    hid_t a = has_d ? H5Aopen(ds, "decimals", H5P_DEFAULT) : H5I_INVALID_HID;
+    hid_t t = a >= 0 ? H5Aget_type(a) : H5I_INVALID_HID;
+    if (a < 0 || H5Tget_class(t) != H5T_INTEGER ||
+        H5Aread(a, H5T_NATIVE_LLONG, &k) < 0 || k < 0 || k > 22)
+        problem(c, path, "packed int32 without an integer attribute "
+                "decimals (0..22)");
+    if (t >= 0)
+        H5Tclose(t);
+    if (a >= 0)
+        H5Aclose(a);
+    a = has_s ? H5Aopen(ds, "scale_factor", H5P_DEFAULT) : H5I_INVALID_HID;
+    t = a >= 0 ? H5Aget_type(a) : H5I_INVALID_HID;
+    if (a < 0 || H5Tget_class(t) != H5T_FLOAT ||
+        H5Aread(a, H5T_NATIVE_DOUBLE, &sf) < 0)
+        problem(c, path, "packed int32 without a float attribute "
+                "scale_factor");
+    else if (k >= 0 && fabs(sf * pow(10, (double)k) - 1) > 1e-12)
+        problem(c, path, "scale_factor %g is not 10^-%lld (decimals)", sf, k);
+    if (t >= 0)
+        H5Tclose(t);
+    if (a >= 0)
+        H5Aclose(a);
+    H5Eclear2(H5E_DEFAULT);
+}
+
 static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
                           const hc_stage *st, hc_dset *d, const char *scope)
 {
@@ -967,7 +1028,10 @@ static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
     const char *dt = dtype_name(t);
     d->matches++;
     c->ndatasets++;
-    if (strcmp(dt, d->dtype))
+    int packed = !strcmp(d->dtype, "packed");
+    if (packed)
+        check_packed(c, ds, path, dt);
+    else if (strcmp(dt, d->dtype))
         problem(c, path, "dtype is %s, schema says %s", dt, d->dtype);
     if (rank != d->rank) {
         char shape[256];
@@ -1014,7 +1078,8 @@ static void check_dataset(hc_ctx *c, hid_t fid, const char *path,
         free(units);
     }
     check_attrs(c, ds, path, st->file, d->attrs, d->nattrs, NULL, 0,
-                d->nunits ? DS_IMPLICIT : DS_IMPLICIT + 1);
+                packed ? DS_IMPLICIT_PACKED
+                : d->nunits ? DS_IMPLICIT : DS_IMPLICIT + 1);
     H5Eclear2(H5E_DEFAULT);
     H5Sclose(sp);
     H5Tclose(t);
@@ -1103,8 +1168,10 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
     c->nbinds = 0;
     H5Ovisit2(g, H5_INDEX_NAME, H5_ITER_INC, collect, &objs, H5O_INFO_BASIC);
     for (size_t i = 0; i < objs.n; i++) {
-        char path[1024], scope[512];
-        snprintf(path, sizeof path, "%s/%s", st->group, objs.name[i]);
+        char scope[512];
+        size_t np = strlen(st->group) + strlen(objs.name[i]) + 2;
+        char *path = bf_malloc(np); /* any length */
+        snprintf(path, np, "%s/%s", st->group, objs.name[i]);
         int found = 0;
         if (objs.type[i] == H5O_TYPE_DATASET) {
             hc_dset *d = NULL; /* the most specific entry matching */
@@ -1145,6 +1212,7 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
                     : objs.type[i] == H5O_TYPE_DATASET ? "dataset"
                                                         : "object",
                     st->file);
+        free(path);
     }
     objs_free(&objs);
     for (size_t j = 0; j < st->ndsets; j++)
@@ -1158,14 +1226,14 @@ static void check_group(hc_ctx *c, hid_t fid, const hc_schema *s,
     H5Gclose(g);
 }
 
+/* Top-level names only: their objects are looked at once known intact
+ * (ss_damage). */
 static herr_t collect_link(hid_t g, const char *name, const H5L_info_t *li,
                            void *data)
 {
-    H5O_info_t info;
+    (void)g;
     (void)li;
-    int type = H5Oget_info_by_name2(g, name, &info, H5O_INFO_BASIC,
-                                    H5P_DEFAULT) >= 0 ? (int)info.type : -1;
-    objs_add(data, name, type);
+    objs_add(data, name, -1);
     return 0;
 }
 /* ---- --template: a small conforming session made from the schema ----- */
@@ -1245,10 +1313,16 @@ static int template_group(const char *out, const hc_stage *st, bf_err *e)
         } else if (!strcmp(d->dtype, "int64") && d->rank == 1) {
             long long *v = bf_calloc(total ? total : 1, sizeof *v);
             rc = ss_write_ints(f, path, total, v, e);
+            if (!rc && d->nunits && strcmp(d->units[0], "1"))
+                rc = ss_write_attr_string(f, path, "units", d->units[0], e);
             free(v);
-        } else if (!strcmp(d->dtype, "float64") && d->rank <= 3) {
+        } else if ((!strcmp(d->dtype, "float64") ||
+                    !strcmp(d->dtype, "float32") ||
+                    !strcmp(d->dtype, "packed")) && d->rank <= 3) {
             double *v = bf_calloc(total ? total : 1, sizeof *v);
-            rc = ss_write(f, path, d->rank, dims, v, d->units[0], e);
+            rc = !strcmp(d->dtype, "float32")
+                     ? ss_write_f32(f, path, d->rank, dims, v, d->units[0], e)
+                     : ss_write(f, path, d->rank, dims, v, d->units[0], e);
             free(v);
         } else {
             rc = bf_fail(e, BF_EX_SOFTWARE, "%s: %s: --template cannot write "
@@ -1414,6 +1488,13 @@ int main(int argc, char **argv)
     hid_t root = H5Gopen2(fid, "/", H5P_DEFAULT);
     check_attrs(&c, root, "/", s.file, s.root, s.nroot, NULL, 0, NULL);
     H5Literate(root, H5_INDEX_NAME, H5_ITER_INC, NULL, collect_link, &top);
+    for (size_t i = 0; i < top.n; i++) {
+        H5O_info_t info;
+        if (!ss_damage(sf, top.name[i]) &&
+            H5Oget_info_by_name2(root, top.name[i], &info, H5O_INFO_BASIC,
+                                 H5P_DEFAULT) >= 0)
+            top.type[i] = (int)info.type;
+    }
     H5Gclose(root);
     for (size_t i = 0; i < top.n; i++) {
         char g[1024];
@@ -1428,7 +1509,10 @@ int main(int argc, char **argv)
         for (size_t j = 0; j < s.nstages && !st; j++)
             if (!strcmp(s.stages[j].group, g))
                 st = &s.stages[j];
-        if (top.type[i] != H5O_TYPE_GROUP)
+        const char *why = ss_damage(sf, top.name[i]);
+        if (why)
+            problem(&c, g, "damaged, not checked (%s)", why);
+        else if (top.type[i] != H5O_TYPE_GROUP)
             problem(&c, g, "top-level object is not a stage group");
         else if (!st)
             problem(&c, g, "no schema describes this group (looked in %s)",

@@ -46,6 +46,9 @@ typedef struct run {
     double duration, dt, trim, rho;
     int momentum;        /* enum body_momentum; -1 = the subject's */
     int momentum_used;   /* the formulation flown */
+    int aero_setting;    /* enum subj_aero: the run's `aero` */
+    int aero;            /* resolved: SUBJ_AERO_SUBJECT or SUBJ_AERO_FIT */
+    body_model flown;    /* the body flown (coefficients recorded) */
     /* results */
     size_t n;                       /* samples (steps + 1) */
     double *time, *pos, *vel, *quat, *w_body, *yaw, *heading, *fall;
@@ -63,6 +66,7 @@ typedef struct sim_job {
     run *runs;
     size_t n_runs;
     const sig_curve *yaw_curve;     /* measured yaw rate, or NULL */
+    const subj_fit *fit;            /* /fit, when a run flies it */
     pthread_mutex_t lock;
     size_t next;                    /* next run to take */
     size_t steps_done, steps_total;
@@ -79,11 +83,43 @@ static void run_free(run *r)
 
 /* --- settings --------------------------------------------------------- */
 
+/* Doubles stored per sample of a run (the series of write_run). */
+static double run_doubles_per_sample(const run *r)
+{
+    return 22.0 + (r->validate ? 1 : 0) +
+           (r->record_segments ? SK_NSEG * 7.0 + SK_NDOF : 0);
+}
+
+/* The run's steps (trim and flight) and memory, against the work limits
+ * of bf.h (computed in double: 1e-300 s steps cannot wrap). */
+static int check_work(const run *r, bf_err *e)
+{
+    double steps = (r->trim + r->duration) / r->dt;
+    double bytes = (r->duration / r->dt + 1) * 8 * run_doubles_per_sample(r);
+    if (bf_work_limit(e, BF_EX_USAGE, steps, BF_WORK_MAX_STEPS,
+                      "integration steps", "use a larger dt or a shorter "
+                      "duration or trim", "%s: %s: (trim %g s + duration %g "
+                      "s) / dt %g s", cfg_where(r->sec, NULL),
+                      cfg_name(r->sec), r->trim, r->duration, r->dt) ||
+        bf_work_limit(e, BF_EX_USAGE, bytes, BF_WORK_MAX_BYTES,
+                      "bytes of results", r->record_segments
+                          ? "use a larger dt, a shorter duration, or no "
+                            "record_segments"
+                          : "use a larger dt or a shorter duration",
+                      "%s: %s: duration %g s / dt %g s", cfg_where(r->sec,
+                      NULL), cfg_name(r->sec), r->duration, r->dt))
+        return e->code;
+    return 0;
+}
+
 /* Settings of one run; def_recorded is the default of its `recorded`
  * flag (1 only for the implicit run). */
-static int read_run(cfg_sec *rs, int def_recorded, run *r, bf_err *e)
+static int read_run(cfg_sec *rs, int def_recorded, int def_aero, run *r,
+                    bf_err *e)
 {
     r->sec = rs;
+    if (subj_aero_setting(rs, def_aero, &r->aero_setting, e))
+        return e->code;
     if (cfg_bool(rs, "recorded", def_recorded,
                  "replay the session's own joint angles (/euler/angles) "
                  "and compare the yaw rate with /euler/yaw_rate", &r->recorded,
@@ -91,23 +127,25 @@ static int read_run(cfg_sec *rs, int def_recorded, run *r, bf_err *e)
         cfg_bool(rs, "validate", r->recorded,
                  "report the RMS difference of simulated and measured yaw "
                  "rate (/euler/yaw_rate)", &r->validate, e) ||
-        cfg_double(rs, "duration", 0, 0, 86400,
+        cfg_double(rs, "duration", 0, 0, 7200,
                    "simulated time after the trim (s); 0 = to the end of the "
                    "recording for programs replaying recorded data, else 30",
                    &r->duration, e) ||
-        cfg_double_gt(rs, "dt", 1.0 / 240, 0, 1,
-                      "integration step (s), the Xsens rate by default",
-                      &r->dt, e) ||
+        cfg_double(rs, "dt", 1.0 / 240, 1e-5, 0.1,
+                   "integration step (s), the Xsens rate by default",
+                   &r->dt, e) ||
         cfg_double(rs, "trim", 20, 0, 3600,
                    "seconds the t = 0 pose is held to settle before the run",
                    &r->trim, e) ||
-        cfg_double(rs, "rho", 0, 0, 10,
+        cfg_double(rs, "rho", 0, 0, 2,
                    "air density override (kg/m^3); 0 = the subject file's",
                    &r->rho, e) ||
         body_momentum_override(rs, &r->momentum, e) ||
         cfg_bool(rs, "record_segments", 0,
                  "also write segment positions, orientations and joint "
                  "angles (animation)", &r->record_segments, e))
+        return e->code;
+    if (r->duration > 0 && check_work(r, e)) /* else after binding */
         return e->code;
     if (r->recorded) {
         if (cfg_kind(rs, "program") != CFG_ABSENT)
@@ -126,6 +164,9 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out)
 {
     bf_err *e = &st->err;
     cfg_sec *s = cli_section(st);
+    int aero;
+    if (subj_aero_setting(s, SUBJ_AERO_AUTO, &aero, e))
+        return e->code;
     cfg_sec *runs = cfg_sub(s, "runs",
                             "simulations to fly, by name (written under "
                             "/sim/<name>)");
@@ -138,7 +179,7 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out)
         r->name = "recorded";
         *out = r;
         *n_out = 1;
-        return read_run(cfg_sub(runs, "recorded", NULL), 1, r, e);
+        return read_run(cfg_sub(runs, "recorded", NULL), 1, aero, r, e);
     }
     r = bf_calloc((size_t)n, sizeof *r);
     *out = r;
@@ -147,7 +188,7 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out)
         cfg_sec *rs;
         if (cfg_map_name(runs, (size_t)i, "run", NULL, &r[i].name, e) ||
             cfg_map_entry(runs, (size_t)i, &rs, e) ||
-            read_run(rs, 0, &r[i], e))
+            read_run(rs, 0, aero, &r[i], e))
             return e->code;
     }
     return 0;
@@ -274,7 +315,10 @@ static int fly(sim_job *job, run *r)
         body.rho = r->rho;
     if (r->momentum >= 0)
         body.momentum = r->momentum;
+    if (r->aero == SUBJ_AERO_FIT)
+        subj_fit_apply(job->fit, &body);
     r->momentum_used = body.momentum;
+    r->flown = body;
     size_t steps = (size_t)llround(r->duration / r->dt);
     r->n = steps + 1;
     r->time = bf_malloc(r->n * sizeof *r->time);
@@ -446,6 +490,7 @@ static int write_run(ss_file *s, const run *r, bf_err *e)
                              e) ||
         ss_write_attr_string(s, g, "momentum",
                              body_momentum_names[r->momentum_used], e) ||
+        subj_aero_record(s, g, r->aero, &r->flown, e) ||
         (desc && ss_write_attr_string(s, g, "description", desc, e)))
         return e->code;
     double t0, span;
@@ -505,10 +550,10 @@ static int prepare(cli_stage *st, run *r, size_t n_runs, sig_curve **yaw)
                     goto done;
                 }
         }
-        if (ss_read_matrix(st->session, "/euler/yaw_rate", 0, 1, &rows,
-                           &cols, &yr, e) ||
-            ss_read_matrix(st->session, "/euler/time", rows, 1, &tr, &tc,
-                           &yt, e) ||
+        if (ss_read_matrix_finite(st->session, "/euler/yaw_rate", 0, 1,
+                                  &rows, &cols, &yr, e) ||
+            ss_read_matrix_finite(st->session, "/euler/time", rows, 1, &tr,
+                                  &tc, &yt, e) ||
             sig_curve_new(yt, rows, yr, 1, yaw, e))
             goto done;
     }
@@ -535,6 +580,8 @@ int main(int argc, char **argv)
     const char **inputs = NULL;
     sig_curve *yaw = NULL;
     probe pr;
+    subj_fit fit;
+    memset(&fit, 0, sizeof fit);
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
@@ -545,12 +592,45 @@ int main(int argc, char **argv)
         goto done;
     probe_session(st.session_path, &pr);
     size_t n_in = collect_inputs(runs, n_runs, &pr, &inputs);
+    int has_fit = subj_fit_exists(st.session_path), any_fit = 0;
+    for (size_t i = 0; i < n_runs; i++) {
+        if (subj_aero_resolve(runs[i].sec, runs[i].aero_setting, has_fit,
+                              &runs[i].aero, &st.err))
+            goto done;
+        any_fit |= runs[i].aero == SUBJ_AERO_FIT;
+    }
+    if (any_fit) {
+        static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
+        for (size_t i = 0; i < BF_LEN(fit_in); i++)
+            cli_add_input(&inputs, &n_in, fit_in[i]);
+    }
     if (cli_open(&st, inputs, n_in) || st.up_to_date)
+        goto done;
+    if (any_fit && subj_fit_read(st.session, &fit, &st.err))
         goto done;
     if (prepare(&st, runs, n_runs, &yaw))
         goto done;
-    sim_job job = {&st, &body, runs, n_runs, yaw, PTHREAD_MUTEX_INITIALIZER,
-                   0, 0, 0};
+    /* every run's work, now that recorded spans are known; all runs are
+     * held in memory together */
+    double steps = 0, bytes = 0;
+    for (size_t i = 0; i < n_runs; i++) {
+        if (check_work(&runs[i], &st.err))
+            goto done;
+        steps += (runs[i].trim + runs[i].duration) / runs[i].dt;
+        bytes += (runs[i].duration / runs[i].dt + 1) * 8 *
+                 run_doubles_per_sample(&runs[i]);
+    }
+    if (bf_work_limit(&st.err, BF_EX_USAGE, steps, BF_WORK_MAX_STEPS,
+                      "integration steps", "fly fewer or shorter runs",
+                      "%s: sim.runs: %zu runs together",
+                      cfg_where(cli_section(&st), "runs"), n_runs) ||
+        bf_work_limit(&st.err, BF_EX_USAGE, bytes, BF_WORK_MAX_BYTES,
+                      "bytes of results", "fly fewer or shorter runs",
+                      "%s: sim.runs: %zu runs together",
+                      cfg_where(cli_section(&st), "runs"), n_runs))
+        goto done;
+    sim_job job = {&st, &body, runs, n_runs, yaw, &fit,
+                   PTHREAD_MUTEX_INITIALIZER, 0, 0, 0};
     for (size_t i = 0; i < n_runs; i++)
         job.steps_total += (size_t)llround(runs[i].duration / runs[i].dt) + 1;
     if (fly_all(&job))

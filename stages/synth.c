@@ -91,6 +91,9 @@ typedef struct synth {
     double var_amp, var_lo, var_hi, gain_spread;
     double noise_q, noise_p, noise_tau;
     double act_bw;           /* actuation bandwidth (Hz) */
+    double lag;              /* s: the flown pose lags the recorded joint
+                                angles (a model mismatch, issue 12) */
+    double air_speed;        /* m/s, the tunnel's; 0 = the trim fall rate */
     double noise_state[SK_NXSENS][6]; /* rotation vector + position noise */
     const char *label;
     /* model */
@@ -170,7 +173,6 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
     cfg_sec *s = cli_section(st);
     long rate;
     int rc = 0;
-    const double inf = INFINITY;
     const char *const dir_default[] = {"left", "right"};
     const char *const *dirs;
     size_t n_dirs;
@@ -178,7 +180,7 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
 
     if ((rc = cfg_int(s, "seed", 1, 0, 2147483647L, "random seed (same seed, same file)", &sy->seed, e)) ||
         (rc = cfg_double_gt(s, "duration", 120, 0, 7200, "recorded motion (s)", &sy->duration, e)) ||
-        (rc = cfg_int(s, "rate", 240, 1, 2000, "frame rate (Hz)", &rate, e)) ||
+        (rc = cfg_int(s, "rate", 240, 10, 1000, "frame rate (Hz)", &rate, e)) ||
         (rc = cfg_double(s, "trim", 20, 0, 600, "settling time before recording (s)", &sy->trim_s, e)) ||
         (rc = cfg_string(s, "label", "synthetic skydiver", "subject label in the file", &sy->label, e)))
         return rc;
@@ -204,8 +206,8 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
     sy->n_dirs = (int)n_dirs;
 
     cfg_sec *lim = cfg_sub(s, "limits", "actuation limits of every pattern (Eq. 15)");
-    if ((rc = cfg_double_gt(lim, "angle", 1.5, 0, inf, "max |pattern angle| (rad)", &lim_angle, e)) ||
-        (rc = cfg_double_gt(lim, "rate", 3.5, 0, inf, "max |pattern angle rate| (rad/s)", &lim_rate, e)))
+    if ((rc = cfg_double_gt(lim, "angle", 1.5, 0, 10, "max |pattern angle| (rad)", &lim_angle, e)) ||
+        (rc = cfg_double_gt(lim, "rate", 3.5, 0, 100, "max |pattern angle rate| (rad/s)", &lim_rate, e)))
         return rc;
 
     int n = cfg_seq_size(s, "turning", e);
@@ -219,7 +221,7 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
         turning *tu = &sy->turn[i];
         if ((rc = cfg_seq_entry(s, "turning", (size_t)i, &ts, e)) ||
             (rc = pose_parse_pattern(ts, "pattern", env, &tu->ch.pat, e)) ||
-            (rc = cfg_double_gt(ts, "weight", 1, 0, inf, "share of the turns flown with this pattern", &tu->weight, e)) ||
+            (rc = cfg_double_gt(ts, "weight", 1, 0, 1e6, "share of the turns flown with this pattern", &tu->weight, e)) ||
             (rc = cfg_double(ts, "kp", 1.0, 0, 100, "proportional gain on the yaw-rate error (per identified plant gain)", &tu->kp, e)) ||
             (rc = cfg_double(ts, "kff", 1.0, 0, 100, "feedforward of the yaw-rate reference (per identified plant gain)", &tu->kff, e)))
             return rc;
@@ -256,8 +258,40 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
     if ((rc = cfg_double_gt(s, "bandwidth", 3.0, 0, 100, "actuation bandwidth: each pattern "
                             "angle follows its command through a critically damped "
                             "second-order lag (Hz), the inner proprioception loop of Fig. 2",
-                            &sy->act_bw, e)))
+                            &sy->act_bw, e)) ||
+        (rc = cfg_double(s, "lag", 0, 0, 2, "seconds the pose the truth flies lags the "
+                         "recorded joint angles (a model mismatch the analysis does not "
+                         "know: the body's shape responds late to the measured pose); 0 = none",
+                         &sy->lag, e)) ||
+        (rc = cfg_double(s, "air_speed", 0, 0, 150, "the tunnel's air speed (m/s): "
+                         "heights are recorded relative to the ground with the air "
+                         "moving up at this speed, and the fall-rate pattern holds the "
+                         "fall rate at it; 0 = the trim fall rate of the neutral pose",
+                         &sy->air_speed, e)))
         return rc;
+    /* trim, identification (3 s per channel) and the recording at the
+     * frame rate; about 2.6 KB of MVNX a frame */
+    double frames = sy->duration * sy->rate;
+    if (bf_work_limit(e, BF_EX_USAGE,
+                      (sy->trim_s + sy->duration + 3.0 * (n + 5)) * sy->rate,
+                      BF_WORK_MAX_STEPS, "integration steps", "a shorter "
+                      "duration or trim, or a lower rate", "%s: synth: "
+                      "(trim %g s + duration %g s) x rate %g Hz",
+                      cfg_where(s, NULL), sy->trim_s, sy->duration,
+                      sy->rate) ||
+        bf_work_limit(e, BF_EX_USAGE, 2600 * frames, BF_WORK_MAX_BYTES,
+                      "bytes of MVNX", "a shorter duration or a lower rate",
+                      "%s: synth: duration %g s x rate %g Hz",
+                      cfg_where(s, NULL), sy->duration, sy->rate))
+        return e->code;
+    /* channel_command's semi-implicit Euler (8 substeps per frame) is
+     * stable for 2 pi bandwidth dt / 8 < 1 */
+    if (2 * BF_PI * sy->act_bw / (8 * sy->rate) >= 1)
+        return bf_fail(e, BF_EX_USAGE, "%s: synth.bandwidth: %g Hz is too "
+                       "high for the frame rate %g Hz (the actuation lag "
+                       "needs bandwidth < %.3g Hz = 8 rate / 2 pi)",
+                       cfg_where(s, "bandwidth"), sy->act_bw, sy->rate,
+                       8 * sy->rate / (2 * BF_PI));
     index_channels(sy);
     channel *c;
     for (int i = 0; (c = all_channels(sy, i)) != NULL; i++)
@@ -480,8 +514,9 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
         return bf_fail(e, BF_EX_DATAERR,
                        "synth: the neutral pose does not settle (residual rate %.3g rad/s, "
                        "accel %.3g m/s^2): change synth.neutral", tr.residual_rate, tr.residual_accel);
-    sy->fall_ref = tr.fall_rate;
-    cli_info(st, "trimmed: fall rate %.1f m/s", tr.fall_rate);
+    sy->fall_ref = sy->air_speed > 0 ? sy->air_speed : tr.fall_rate;
+    cli_info(st, "trimmed: fall rate %.2f m/s; tunnel air speed %.2f m/s", tr.fall_rate,
+             sy->fall_ref);
 
     /* identification: 0.2 rad steps for 3 s, without variability */
     channel *c;
@@ -522,7 +557,7 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
     }
 
     /* the plan: turns until the duration is filled */
-    size_t n_plan = (size_t)(sy->duration / (sy->turn_time + sy->pause)) + 2;
+    size_t n_plan = (size_t)((sy->duration + sy->lag) / (sy->turn_time + sy->pause)) + 2;
     turn_plan *plan = bf_calloc(n_plan, sizeof *plan);
     double wsum = 0;
     for (int i = 0; i < sy->n_turning; i++)
@@ -539,12 +574,16 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
     }
 
     size_t n = (size_t)llround(sy->duration * sy->rate);
+    /* lag: frame j is written at step j + m, with the attitude and
+     * position of step j and the angles flown at step j + m */
+    size_t m_lag = (size_t)llround(sy->lag * sy->rate);
+    double (*lagbuf)[7] = bf_calloc(m_lag + 1, sizeof *lagbuf);
     double xq[4 * SK_NXSENS], xp[3 * SK_NXSENS], angles[SK_NDOF], prevq[4 * SK_NXSENS];
     double psi_done = 0; /* reference heading of the completed turns */
     double z0 = 0;
     size_t cur = 0;
     dyn_out o;
-    for (size_t k = 0; k < n && rc == 0; k++) {
+    for (size_t k = 0; k < n + m_lag && rc == 0; k++) {
         double t = (double)k * dt;
         dyn_output(&sy->sim, &o);
         /* record */
@@ -559,15 +598,22 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
             z0 = pB[2];
         pB[2] += sy->fall_ref * t - z0 + 1.5;
         synth_pose(sy, t, angles);
-        xsens_frame(sy, angles, o.q, pB, &sy->r, xq, xp);
-        for (int x = 0; x < SK_NXSENS && k > 0; x++) /* sign continuity */
-            if (xq[4 * x] * prevq[4 * x] + xq[4 * x + 1] * prevq[4 * x + 1] +
-                xq[4 * x + 2] * prevq[4 * x + 2] + xq[4 * x + 3] * prevq[4 * x + 3] < 0)
-                for (int i = 0; i < 4; i++)
-                    xq[4 * x + i] = -xq[4 * x + i];
-        memcpy(prevq, xq, sizeof xq);
-        if ((rc = mw_frame(w, (long)k, t * 1000.0, xq, xp, e)))
-            break;
+        double *slot = lagbuf[k % (m_lag + 1)];
+        memcpy(slot, o.q, 4 * sizeof *slot);
+        memcpy(slot + 4, pB, 3 * sizeof *slot);
+        if (k >= m_lag) {
+            size_t j = k - m_lag; /* the frame written now */
+            const double *old = lagbuf[j % (m_lag + 1)];
+            xsens_frame(sy, angles, old, old + 4, &sy->r, xq, xp);
+            for (int x = 0; x < SK_NXSENS && j > 0; x++) /* sign continuity */
+                if (xq[4 * x] * prevq[4 * x] + xq[4 * x + 1] * prevq[4 * x + 1] +
+                    xq[4 * x + 2] * prevq[4 * x + 2] + xq[4 * x + 3] * prevq[4 * x + 3] < 0)
+                    for (int i = 0; i < 4; i++)
+                        xq[4 * x + i] = -xq[4 * x + i];
+            memcpy(prevq, xq, sizeof xq);
+            if ((rc = mw_frame(w, (long)j, (double)j * dt * 1000.0, xq, xp, e)))
+                break;
+        }
 
         /* reference: current turn */
         while (cur + 1 < n_plan && t >= plan[cur + 1].start) {
@@ -624,9 +670,10 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
         dyn_step(&sy->sim);
         if (!isfinite(sy->sim.s.H[0]) || !isfinite(sy->sim.s.v[2]))
             rc = bf_fail(e, BF_EX_SOFTWARE, "synth: the simulation diverged at t = %.2f s", t);
-        cli_progress(st, out_path, k + 1, n);
+        cli_progress(st, out_path, k + 1, n + m_lag);
     }
     free(plan);
+    free(lagbuf);
     for (int i = 0; (c = all_channels(sy, i)) != NULL; i++)
         if (c->used)
             cli_verbose(st, "channel %d: RMS pattern angle %.3f rad", i,
@@ -664,7 +711,12 @@ int main(int argc, char **argv)
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
         goto done;
-    if (subj_load(&st, &sy->body) ||
+    const char *truth = NULL;
+    if (cfg_path(cli_section(&st), "subject", NULL,
+                 "subject file of the body and coefficients that fly the recording "
+                 "(the truth); absent = the session's subject", &truth, &st.err) ||
+        (truth ? subj_load_file(&st, truth, "synth.subject: ", &sy->body)
+               : subj_load(&st, &sy->body)) ||
         read_settings(&st, sy, &env) || cli_settings_done(&st) || st.done)
         goto done;
 

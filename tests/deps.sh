@@ -1,12 +1,14 @@
 #!/bin/sh
 # Install what bodyflight needs, when missing.
 #   Debian packages: as root installs them with apt-get; otherwise prints
-#   the exact command.
+#   the exact command.  --bench: also those of `make bench`.
 #   The BIDS validator (npm package bids-validator, pinned below) for the
 #   export tests: into build/deps/bids-validator (no root needed).
 set -eu
 cd "$(dirname "$0")/.."
-PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libjansson-dev gnuplot-nox time locales"
+PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libjansson-dev libdeflate-dev libgsl-dev gnuplot-nox time locales"
+# make bench also runs a Python peer of the importer (tests/bench_import.py)
+[ "${1:-}" = --bench ] && PKGS="$PKGS python3-numpy"
 missing=""
 for p in $PKGS; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
