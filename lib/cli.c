@@ -59,6 +59,8 @@ static char *join_command_line(int argc, char **argv)
 
 static const char *positional_names(const cli_spec *spec)
 {
+    if (spec->n_positional == CLI_MANY_SESSIONS)
+        return "SESSION.h5... -o DIR";
     return spec->n_positional >= 2 ? "RECORDING SESSION.h5" : "SESSION.h5";
 }
 
@@ -92,6 +94,9 @@ static void print_help(const cli_spec *spec)
     printf("  --print-config    print the fully defaulted '%s' section with "
            "comments\n                    (paste it into a session config) "
            "and exit\n", s);
+    if (spec->n_positional == CLI_MANY_SESSIONS)
+        printf("  -o, --output DIR  the folder to write into (created if "
+               "missing)\n");
     printf("  -q, --quiet       print errors only\n");
     printf("  -v, --verbose     print more detail\n");
     printf("  -h, --help        print this help and exit\n");
@@ -135,10 +140,20 @@ int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec)
     st->stderr_tty = isatty(STDERR_FILENO);
     st->command_line = join_command_line(argc, argv);
     sets = bf_calloc((size_t)argc + 1, sizeof *sets);
+    if (spec->n_positional == CLI_MANY_SESSIONS)
+        st->sessions = bf_calloc((size_t)argc + 1, sizeof *st->sessions);
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v;
         int missing = 0;
-        if (opts_done || a[0] != '-' || !a[1]) {
+        if ((spec->n_positional == CLI_MANY_SESSIONS) && (opts_done || a[0] != '-' || !a[1])) {
+            st->sessions[st->n_sessions++] = a;
+        } else if ((spec->n_positional == CLI_MANY_SESSIONS) &&
+                   ((v = opt_value(a, "--output", argc, argv, &i, &missing)) ||
+                    (v = opt_value(a, "-o", argc, argv, &i, &missing)))) {
+            if (missing || !*v)
+                usage_error(st, "option -o needs a DIR");
+            st->output_dir = v;
+        } else if (opts_done || a[0] != '-' || !a[1]) {
             if (npos >= spec->n_positional) {
                 usage_error(st, "unexpected argument '%s' (expected %s)", a,
                             positional_names(spec));
@@ -204,12 +219,19 @@ int cli_start(cli_stage *st, int argc, char **argv, const cli_spec *spec)
     }
     if (st->err.code)
         goto done;
-    if (npos < spec->n_positional && !st->print_config) {
+    if ((spec->n_positional == CLI_MANY_SESSIONS) && !st->print_config &&
+        (st->n_sessions == 0 || !st->output_dir)) {
         usage_error(st, "missing argument: expected %s",
                     positional_names(spec));
         goto done;
     }
-    if (npos == spec->n_positional)
+    if (!(spec->n_positional == CLI_MANY_SESSIONS) && npos < spec->n_positional &&
+        !st->print_config) {
+        usage_error(st, "missing argument: expected %s",
+                    positional_names(spec));
+        goto done;
+    }
+    if (!(spec->n_positional == CLI_MANY_SESSIONS) && npos == spec->n_positional)
         st->session_path = st->positional[npos - 1];
     if (st->config_path) {
         if (cfg_load(st->config_path, &st->config, &st->err))
@@ -377,20 +399,58 @@ void cli_add_input(const char ***names, size_t *n, const char *name)
     (*names)[(*n)++] = name;
 }
 
-int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs)
+/* Begin the transaction (cli_open's first half). */
+static int open_transaction(cli_stage *st)
 {
-    if (st->err.code || st->done)
-        return st->err.code ? st->err.code : 1;
     if (!st->session_path)
         return bf_fail(&st->err, BF_EX_SOFTWARE,
                        "cli_open without a session argument");
     if (!st->config_yaml)
         return bf_fail(&st->err, BF_EX_SOFTWARE,
                        "cli_open before cli_settings_done");
-    if (ss_begin(st->session_path,
-                 st->spec->group ? st->spec->group : st->spec->stage,
-                 st->spec->creates_session ? SS_CREATE_YES : SS_CREATE_NO,
-                 LOCK_WAIT_S, &st->session, &st->err))
+    return ss_begin(st->session_path,
+                    st->spec->group ? st->spec->group : st->spec->stage,
+                    st->spec->creates_session ? SS_CREATE_YES : SS_CREATE_NO,
+                    LOCK_WAIT_S, &st->session, &st->err);
+}
+
+/* The up-to-date check (cli_open's second half). */
+static int check_up_to_date(cli_stage *st)
+{
+    ss_prov p = make_prov(st);
+    if (!st->force && ss_up_to_date(st->session, &p)) {
+        st->up_to_date = 1;
+        st->done = 1;
+        cli_info(st, "%s: up to date", st->session_path);
+        return 1;
+    }
+    return 0;
+}
+
+int cli_open_hashed(cli_stage *st, const char *const *names,
+                    const uint64_t *hashes, size_t n_inputs)
+{
+    if (st->err.code || st->done)
+        return st->err.code ? st->err.code : 1;
+    if (open_transaction(st))
+        return st->err.code;
+    st->input_names = bf_calloc(n_inputs ? n_inputs : 1,
+                                sizeof *st->input_names);
+    st->input_hashes = bf_calloc(n_inputs ? n_inputs : 1,
+                                 sizeof *st->input_hashes);
+    for (size_t i = 0; i < n_inputs; i++) {
+        st->input_names[i] = bf_strdup(names[i]);
+        st->input_hashes[i] = hashes[i];
+        st->n_inputs = i + 1;
+    }
+    return check_up_to_date(st);
+}
+
+int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs)
+{
+    if (st->err.code || st->done)
+        return st->err.code ? st->err.code : 1;
+    if (open_transaction(st))
         return st->err.code;
     st->input_names = bf_calloc(n_inputs, sizeof *st->input_names);
     st->input_hashes = bf_calloc(n_inputs, sizeof *st->input_hashes);
@@ -407,14 +467,7 @@ int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs)
         cli_verbose(st, "input %s: %016llx", in,
                     (unsigned long long)st->input_hashes[i]);
     }
-    ss_prov p = make_prov(st);
-    if (!st->force && ss_up_to_date(st->session, &p)) {
-        st->up_to_date = 1;
-        st->done = 1;
-        cli_info(st, "%s: up to date", st->session_path);
-        return 1;
-    }
-    return 0;
+    return check_up_to_date(st);
 }
 
 int cli_commit(cli_stage *st)
@@ -449,6 +502,9 @@ int cli_end(cli_stage *st)
         free(st->input_names[i]);
     free(st->input_names);
     free(st->input_hashes);
+    free(st->sessions);
+    st->sessions = NULL;
+    st->n_sessions = 0;
     st->session = NULL;
     st->config = NULL;
     st->command_line = st->config_yaml = st->extra_hash_text = NULL;

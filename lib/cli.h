@@ -54,6 +54,12 @@ typedef struct cli_spec {
                               ("xsens" for xsens2h5); NULL = stage */
 } cli_spec;
 
+/* n_positional = CLI_MANY_SESSIONS: "STAGE [options] SESSION.h5... -o DIR",
+ * one or more sessions to read (st->sessions) and -o DIR / --output DIR
+ * (st->output_dir); the stage sets st->session_path, the file it writes,
+ * before cli_open or cli_open_hashed. */
+#define CLI_MANY_SESSIONS (-1)
+
 typedef struct cli_stage {
     const cli_spec *spec;
     bf_err err;
@@ -65,6 +71,9 @@ typedef struct cli_stage {
     const char *config_path;        /* --config, or NULL */
     const char *positional[2];      /* RECORDING and/or SESSION */
     const char *session_path;       /* last positional */
+    const char **sessions;          /* CLI_MANY_SESSIONS: SESSION.h5 */
+    size_t n_sessions;              /*   arguments, in order */
+    const char *output_dir;         /*   and -o DIR */
     char *command_line;             /* for the history attribute */
     cfg_doc *config;                /* the loaded config (or empty) */
     ss_file *session;               /* open transaction after cli_open */
@@ -116,6 +125,12 @@ void cli_add_input(const char ***names, size_t *n, const char *name);
  * as "/euler/angles", or "file:PATH" for files outside the session); sets
  * st->up_to_date and done (never with --force) and says "up to date". */
 int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs);
+
+/* cli_open for inputs outside the transaction's file whose hashes the
+ * stage computed itself (the sessions a cohort summary read: name
+ * "file:PATH", hash of everything read from it).  names are copied. */
+int cli_open_hashed(cli_stage *st, const char *const *names,
+                    const uint64_t *hashes, size_t n_inputs);
 
 /* Write provenance and commit atomically; says what was written. */
 int cli_commit(cli_stage *st);
