@@ -244,9 +244,9 @@ first() { local v; v=$(q dump "$S" "$1" 2>/dev/null | head -n 1) && [ -n "$v" ] 
 # Output name and unit of a plant (schema/freqresp.yaml: tf plants and
 # angular outputs are rad/s, velocity outputs m/s).
 plant_output() {
-    local o u
-    o=$(q attr "$S" "/freqresp/$1" output 2>/dev/null | tr -c '[:alnum:]_\n' '_') || o=
-    u=$(q attr "$S" "/freqresp/$1/step/response" units 2>/dev/null | tr -c '[:alnum:]/^_\n' '_') ||
+    local o u g=${2:-/freqresp}
+    o=$(q attr "$S" "$g/$1" output 2>/dev/null | tr -c '[:alnum:]_\n' '_') || o=
+    u=$(q attr "$S" "$g/$1/step/response" units 2>/dev/null | tr -c '[:alnum:]/^_\n' '_') ||
         case $o in fall_rate|*velocity|horizontal_speed) u=m/s ;; *) u=rad/s ;; esac
     printf '%s %s\n' "${o:-y}" "${u:-rad/s}"
 }
@@ -296,22 +296,27 @@ bode_crossovers() {
              print $2, $3, v }' "$1" -
 }
 draw_freqresp() {
-    local plants p list=() steps=() np=0 ns=0 na a om gd ph cols hdr tau kp note o u amps=() outs=() units=() alist=()
-    plants=$(q ls "$S" /freqresp) || return 1
-    local P=$D/bode.lines SP=$D/step.lines
+    # FR: the group of plants (/freqresp, or /cohort/overlay of a cohort
+    # file); BODE: the figure's name; a plant's legend name is its `label`
+    # attribute when it has one (the cohort's "session plant")
+    local FR=${1:-/freqresp} BODE=${2:-bode}
+    local plants p list=() steps=() np=0 ns=0 na a om gd ph cols hdr tau kp note o u lab amps=() outs=() units=() alist=()
+    plants=$(q ls "$S" "$FR") || return 1
+    local P=$D/$BODE.lines SP=$D/step.lines
     : >"$P"; : >"$SP"
     for p in $plants; do
-        read -r o u <<<"$(plant_output "$p")"
+        read -r o u <<<"$(plant_output "$p" "$FR")"
+        lab=$(q attr "$S" "$FR/$p" label 2>/dev/null) || lab=$p
         # the sine sweep (A x W), else the multisine tones (one curve)
-        if has "/freqresp/$p/omega" && has "/freqresp/$p/gain_db" && has "/freqresp/$p/phase_deg"; then
-            om=/freqresp/$p/omega gd=/freqresp/$p/gain_db ph=/freqresp/$p/phase_deg
-            na=$(q dump "$S" "/freqresp/$p/amplitude" | wc -l) || return 1
-        elif has "/freqresp/$p/multisine/omega" && has "/freqresp/$p/multisine/gain_db"; then
-            om=/freqresp/$p/multisine/omega gd=/freqresp/$p/multisine/gain_db ph=/freqresp/$p/multisine/phase_deg na=0
+        if has "$FR/$p/omega" && has "$FR/$p/gain_db" && has "$FR/$p/phase_deg"; then
+            om=$FR/$p/omega gd=$FR/$p/gain_db ph=$FR/$p/phase_deg
+            na=$(q dump "$S" "$FR/$p/amplitude" | wc -l) || return 1
+        elif has "$FR/$p/multisine/omega" && has "$FR/$p/multisine/gain_db"; then
+            om=$FR/$p/multisine/omega gd=$FR/$p/multisine/gain_db ph=$FR/$p/multisine/phase_deg na=0
         else continue; fi
-        tau=$(first "/freqresp/$p/margins/delay"); kp=$(first "/freqresp/$p/margins/kp")
-        note=; [ "$(q attr "$S" "/freqresp/$p" momentum 2>/dev/null)" = rigid ] && note="; rigid (paper)"
-        [ "$(q attr "$S" "/freqresp/$p" trim_settled 2>/dev/null)" = 0 ] && note="$note; trim not settled"
+        tau=$(first "$FR/$p/margins/delay"); kp=$(first "$FR/$p/margins/kp")
+        note=; [ "$(q attr "$S" "$FR/$p" momentum 2>/dev/null)" = rigid ] && note="; rigid (paper)"
+        [ "$(q attr "$S" "$FR/$p" trim_settled 2>/dev/null)" = 0 ] && note="$note; trim not settled"
         case $tau in NaN|nan|-nan) tau=0 ;; esac
         case $kp in NaN|nan|-nan|0) kp=1 ;; esac
         # columns: omega, then per amplitude gain (dB), phase of G (deg),
@@ -320,7 +325,7 @@ draw_freqresp() {
         if [ "$na" = 0 ]; then
             cols=("$gd" "$ph"); hdr+=("multisine tones" phase loop_phase); amps=("tones")
         else
-            mapfile -t amps < <(q dump "$S" "/freqresp/$p/amplitude")
+            mapfile -t amps < <(q dump "$S" "$FR/$p/amplitude")
             for ((a = 0; a < na; a++)); do
                 cols+=("$gd:row$a" "$ph:row$a"); hdr+=("A = ${amps[a]} rad" phase loop_phase)
             done
@@ -328,19 +333,19 @@ draw_freqresp() {
         { header "${hdr[@]}"
           q dump "$S" "$om" "${cols[@]}" |
               awk -v tau="$tau" '{ printf "%s", $1; for (c = 2; c < NF; c += 2) printf " %s %s %.9g", $c, $(c+1), $(c+1) - $1 * tau * 45 / atan2(1, 1); print "" }'
-        } >"$D/bode_$p.dat" || return 1
-        q dump "$S" "/freqresp/$p/margins/gain_crossovers" 2>/dev/null | bode_crossovers "$D/bode_$p.dat" >"$D/bode_${p}_gc.dat"
+        } >"$D/${BODE}_$p.dat" || return 1
+        q dump "$S" "$FR/$p/margins/gain_crossovers" 2>/dev/null | bode_crossovers "$D/${BODE}_$p.dat" >"$D/${BODE}_${p}_gc.dat"
         np=$((np + 1)); list+=("$p"); outs+=("$o"); units+=("$u"); alist+=("${amps[*]}")
-        printf '%s %s %s %s %s %s %s\n' "$(first "/freqresp/$p/margins/w_gain_crossover")" "$(first "/freqresp/$p/margins/phase_margin_deg")" \
-               "$(first "/freqresp/$p/margins/w_phase_crossover")" "$(first "/freqresp/$p/margins/gain_margin_db")" "$kp" "$tau" \
+        printf '%s %s %s %s %s %s %s\n' "$(first "$FR/$p/margins/w_gain_crossover")" "$(first "$FR/$p/margins/phase_margin_deg")" \
+               "$(first "$FR/$p/margins/w_phase_crossover")" "$(first "$FR/$p/margins/gain_margin_db")" "$kp" "$tau" \
                "$([ "$na" = 0 ] && echo tones || echo "${amps[0]}")" |
-            bode_params "$(esc "$p")" "$note" "${amps[*]}" "$np" "$na" "$D/bode_$p.dat" >>"$P" || return 1
-        ps "FILES[$np]" "data/bode_$p.dat" >>"$P"; ps "GCF[$np]" "data/bode_${p}_gc.dat" >>"$P"
-        if has "/freqresp/$p/step/time" && has "/freqresp/$p/step/response"; then
-            { header time response; q dump "$S" "/freqresp/$p/step/time" "/freqresp/$p/step/response"; } >"$D/step_$p.dat" || return 1
+            bode_params "$(esc "$lab")" "$note" "${amps[*]}" "$np" "$na" "$D/${BODE}_$p.dat" >>"$P" || return 1
+        ps "FILES[$np]" "data/${BODE}_$p.dat" >>"$P"; ps "GCF[$np]" "data/${BODE}_${p}_gc.dat" >>"$P"
+        if has "$FR/$p/step/time" && has "$FR/$p/step/response"; then
+            { header time response; q dump "$S" "$FR/$p/step/time" "$FR/$p/step/response"; } >"$D/step_$p.dat" || return 1
             ns=$((ns + 1)); steps+=("$p")
-            printf '%s %s %s %s %s %s %s\n' "$(first "/freqresp/$p/step/amplitude")" "$(first "/freqresp/$p/step/rise_time")" "$(first "/freqresp/$p/step/settling_time")" \
-                 "$(first "/freqresp/$p/step/overshoot")" "$(first "/freqresp/$p/step/undershoot")" "$(first "/freqresp/$p/step/final_value")" "$(first "/freqresp/$p/step/ramp")" |
+            printf '%s %s %s %s %s %s %s\n' "$(first "$FR/$p/step/amplitude")" "$(first "$FR/$p/step/rise_time")" "$(first "$FR/$p/step/settling_time")" \
+                 "$(first "$FR/$p/step/overshoot")" "$(first "$FR/$p/step/undershoot")" "$(first "$FR/$p/step/final_value")" "$(first "$FR/$p/step/ramp")" |
             NAME=$(esc "$p") NOTE=$note UNIT=$u awk -v i=$ns '
                 function isnum(x) { return x ~ /^[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?$/ }
                 { s = sprintf("%s (step %.3g rad", ENVIRON["NAME"], $1) ($7 > 0 ? sprintf(", %.2g s ramp", $7) : "") ENVIRON["NOTE"] "): "
@@ -363,12 +368,14 @@ draw_freqresp() {
               if (n > 1) { s = s "; dashed: A = " v[2]; for (k = 3; k <= n; k++) s = s ", " v[k]; s = s " rad" }; print s }')
     else alab='solid: the first amplitude (margins); dashed: the other amplitudes'; fi
     if [ $np -gt 0 ]; then
-        { pn n "$np"; ps unit "$ulab"; ps output "$olab"; ps ALAB "$alab"; cat -- "$P"; } | plot bode.gp bode
-    else skip bode "no /freqresp plant has omega, gain_db and phase_deg (or multisine tones)"; fi
+        { pn n "$np"; ps unit "$ulab"; ps output "$olab"; ps ALAB "$alab"; cat -- "$P"; } | plot bode.gp "$BODE"
+    else skip "$BODE" "no $FR plant has omega, gain_db and phase_deg (or multisine tones)"; fi
+    rm -f -- "$P"
+    [ "$FR" = /freqresp ] || { rm -f -- "$SP"; return 0; }
     if [ $ns -gt 0 ]; then
         { pn n "$ns"; ps unit "$ulab"; ps output "$olab"; cat -- "$SP"; } | plot step.gp step
     else skip step "no /freqresp plant has a step response (step/time, step/response)"; fi
-    rm -f -- "$P" "$SP"
+    rm -f -- "$SP"
     draw_neutral $plants
 }
 
@@ -449,7 +456,60 @@ draw_track() {
     done
 }
 
+# --- a cohort file (cohort.h5 of the cohort stage) -------------------------
+# bode_overlay: the Fig. 6 overlay of plants of several sessions; reference:
+# the |cosine| of each session's PCs with the reference's best match;
+# progress: key numbers against session date, one line per skydiver with
+# two or more dated sessions.
+draw_cohort() {
+    local names=() sky=() k i n c ncomp ref
+    draw_freqresp /cohort/overlay bode_overlay || return 1
+    mapfile -t names < <(q strings "$S" /cohort/sessions) || return 1
+    mapfile -t sky < <(q strings "$S" /cohort/skydiver) || return 1
+    n=${#names[@]}
+    ncomp=$(num /cohort components 0)
+    ref=$(q attr "$S" /cohort reference 2>/dev/null) || ref=?
+    if [ "$n" -gt 0 ] && [ "${ncomp%.*}" -gt 0 ]; then
+        { header session $(seq -f 'PC%g' 1 "${ncomp%.*}"); q dump "$S" /cohort/pc_cosine | awk '{print NR, $0}'; } >"$D/reference.dat" || return 1
+        { pn n "$n"; pn ncomp "${ncomp%.*}"; ps dat data/reference.dat; ps ref "$(esc "$ref")"; pa NAMES "$n"
+          for ((k = 0; k < n; k++)); do ps "NAMES[$((k + 1))]" "$(esc "${names[k]}")"; done
+        } | plot reference.gp reference
+    else skip reference "no sessions with components"; fi
+    # key numbers by date: columns of /cohort/key_numbers by name
+    local cols=() kn
+    mapfile -t kn < <(q strings "$S" /cohort/key_names) || return 1
+    for c in sim_1 gain_margin phase_margin track_rms_error validation_rms; do
+        for ((k = 0; k < ${#kn[@]}; k++)); do [ "${kn[k]}" = "$c" ] && cols+=("/cohort/key_numbers:col$k"); done
+    done
+    [ ${#cols[@]} = 5 ] || { skip progress "/cohort/key_names lacks a key number"; return 0; }
+    q dump "$S" /cohort/date_days "${cols[@]}" >"$D/progress_all.dat" || return 1
+    # skydivers (by first appearance) with at least two dated sessions
+    local ns=0 u seen=() lines
+    : >"$D/progress.lines"
+    for ((i = 0; i < n; i++)); do
+        u=${sky[i]}
+        for k in "${seen[@]}"; do [ "$k" = "$u" ] && continue 2; done
+        seen+=("$u")
+        lines=$(for ((k = 0; k < n; k++)); do [ "${sky[k]}" = "$u" ] && echo $((k + 1)); done)
+        { header date sim_1 gain_margin phase_margin track_rms_error validation_rms
+          awk 'NR == FNR { want[$1] = 1; next } (FNR in want) && $1 == $1 + 0 { print }' - "$D/progress_all.dat" <<<"$lines" | sort -g
+        } >"$D/progress_$((ns + 1)).dat"
+        [ "$(wc -l <"$D/progress_$((ns + 1)).dat")" -ge 3 ] || continue
+        ns=$((ns + 1)); printf 's\tFILES[%d]\tdata/progress_%d.dat\ns\tTITLES[%d]\t%s\n' $ns $ns $ns "$(esc "$u")" >>"$D/progress.lines"
+    done
+    if [ $ns -gt 0 ]; then
+        { pn n "$ns"; cat -- "$D/progress.lines"; } | plot progress.gp progress
+    else skip progress "no skydiver has two sessions with a date (cohort.sessions.<name>.date, or a recording with a UTC start)"; fi
+    rm -f -- "$D/progress.lines"
+}
+
 groups=" $(q ls "$S" / | tr '\n' ' ') "
+case $groups in
+    *" cohort "*)
+        draw_cohort || { echo "draw: the cohort figures failed (data export)" >&2; fail=1; }
+        echo "draw: $drawn figures in $OUT/"
+        [ $fail = 0 ]; exit ;;
+esac
 for g in pca similarity dofrank sim freqresp track; do
     case $groups in
         *" $g "*) "draw_$g" || { echo "draw: the $g figures failed (data export)" >&2; fail=1; } ;;
