@@ -2,7 +2,8 @@
 # pipeline.sh - run the bodyflight analysis for one or more sessions and
 # draw their figures.
 #
-#   ./pipeline.sh [-j N] [-o OUTDIR] [--force] [CONFIG...]
+#   ./pipeline.sh [-j N] [-o OUTDIR] [--force] [--cohort FILE] [--list FILE] [CONFIG...]
+#   ./pipeline.sh --slurm [SBATCH-OPTION...] [--] [--per-task K] CONFIG...
 #
 # Each CONFIG is a session config (YAML; see configs/README.md).  For each,
 # in order: generate the recording if the config has a `synth` section,
@@ -19,6 +20,26 @@
 # the stage and its log.  SIGTERM / SIGINT stop every running stage (the
 # session files stay as they were before that stage) and exit 143 / 130.
 #
+# After the sessions, the cohort: `cohort` compares every session file
+# (config --cohort FILE, a `cohort:` section; the demo's is
+# configs/demo/cohort.yaml) into OUTDIR/_cohort/ (cohort.h5, CSV,
+# figures), and `report` writes the HTML pages OUTDIR/<name>/index.html
+# and OUTDIR/index.html; both skip themselves when up to date.
+# --no-cohort leaves the cohort out, --cohort-only does only the cohort
+# (the sessions as they are).  --list FILE reads configs from FILE, one
+# path a line (relative to FILE's folder; blank lines and # comments
+# skipped).
+#
+# --slurm submits the sessions as a Slurm job array instead of running
+# them: K sessions per task (--per-task K, default 8), each task runs
+# `pipeline.sh -j $SLURM_CPUS_PER_TASK --no-cohort` on its K, and a job
+# depending on the array (afterany) builds the cohort.  SBATCH-OPTIONs
+# (up to `--`, or the arguments starting with '-': write `--opt=value`)
+# go to both sbatch calls.  Scripts and logs in OUTDIR/slurm/.
+# Resubmitting the same command resumes: every stage skips itself when up
+# to date.  OUTDIR and the configs must be on a filesystem the nodes share,
+# at the same path, and this script installed at the same path on them.
+#
 # Names and paths from configs and sessions reach programs only as
 # arguments, never as shell, sed, awk or gnuplot code (session names obey
 # the rule of lib/bf.h, checked by `bfq name`).
@@ -33,6 +54,8 @@ else BIN=$(dirname "$(command -v euler 2>/dev/null || echo ./euler)"); fi
 OUT=out
 JOBS=$(nproc 2>/dev/null || echo 2)
 FORCE=
+COHORT=yes COHORT_CFG= SLURM= PER_TASK=8
+LISTS=() SBATCH=()
 ALL_STAGES="xsens2h5 euler pca sim similarity dofrank freqresp track"
 
 die() { local code=$1; shift; printf 'pipeline: %s\n' "$*" >&2; exit "$code"; }
@@ -42,7 +65,20 @@ while [ $# -gt 0 ]; do
         -j*) JOBS=${1#-j}; shift ;;
         -o) [ $# -ge 2 ] || die 64 "-o needs a folder"; OUT=$2; shift 2 ;;
         --force) FORCE=--force; shift ;;
-        -h|--help) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --cohort) [ $# -ge 2 ] || die 64 "--cohort needs a config file"; COHORT_CFG=$2; shift 2 ;;
+        --no-cohort) COHORT=no; shift ;;
+        --cohort-only) COHORT=only; shift ;;
+        --list) [ $# -ge 2 ] || die 64 "--list needs a file"; LISTS+=("$2"); shift 2 ;;
+        --per-task) [ $# -ge 2 ] || die 64 "--per-task needs a number"; PER_TASK=$2; shift 2 ;;
+        --slurm) SLURM=yes; shift
+            # sbatch options: up to `--`, else the arguments starting with '-'
+            if printf '%s\n' "$@" | grep -qx -- '--'; then
+                while [ $# -gt 0 ] && [ "$1" != -- ]; do SBATCH+=("$1"); shift; done
+                shift
+            else
+                while [ $# -gt 0 ] && [ "${1#-}" != "$1" ] && [ "$1" != --per-task ]; do SBATCH+=("$1"); shift; done
+            fi ;;
+        -h|--help) sed -n '2,45p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         --) shift; break ;;
         -*) die 64 "unknown option '$1' (see --help)" ;;
         *) break ;;
@@ -54,8 +90,25 @@ esac
 [ "${#JOBS}" -le 3 ] && [ "$JOBS" -ge 1 ] && [ "$JOBS" -le 256 ] ||
     die 64 "-j: expected a whole number of parallel sessions 1..256, got '$JOBS'"
 [ -n "$OUT" ] || die 64 "-o: the output folder is empty"
-[ $# -gt 0 ] || set -- "$here"/configs/demo/instructor.yaml "$here"/configs/demo/student.yaml "$here"/configs/demo/elite.yaml
-for s in $ALL_STAGES synth bfq; do
+case $PER_TASK in
+    ''|*[!0-9]*) die 64 "--per-task: expected a whole number of sessions per task 1..10000, got '$PER_TASK'" ;;
+esac
+[ "${#PER_TASK}" -le 5 ] && [ "$PER_TASK" -ge 1 ] && [ "$PER_TASK" -le 10000 ] ||
+    die 64 "--per-task: expected a whole number of sessions per task 1..10000, got '$PER_TASK'"
+# configs from list files: one path a line, relative to the list's folder
+for l in ${LISTS[@]+"${LISTS[@]}"}; do
+    [ -f "$l" ] && [ -r "$l" ] || die 64 "$l: cannot read the list of configs (--list)"
+    ldir=$(cd -- "$(dirname -- "$l")" && pwd)
+    while IFS= read -r c || [ -n "$c" ]; do
+        case $c in ''|'#'*) continue ;; /*) ;; *) c=$ldir/$c ;; esac
+        set -- "$@" "$c"
+    done <"$l"
+done
+if [ $# = 0 ]; then
+    set -- "$here"/configs/demo/instructor.yaml "$here"/configs/demo/student.yaml "$here"/configs/demo/elite.yaml
+    [ -n "$COHORT_CFG" ] || COHORT_CFG=$here/configs/demo/cohort.yaml
+fi
+for s in $ALL_STAGES synth bfq cohort report; do
     [ -x "$BIN/$s" ] || die 1 "$BIN/$s is missing: run 'make' first"
 done
 bfq() { "$BIN/bfq" "$@"; }
@@ -93,6 +146,13 @@ for c in "$@"; do
         fi
     done
 done
+
+if [ -n "$COHORT_CFG" ]; then
+    [ -f "$COHORT_CFG" ] && [ -r "$COHORT_CFG" ] || die 64 "$COHORT_CFG: cannot read the cohort config (--cohort)"
+    if ! err=$("$BIN/cohort" --config "$COHORT_CFG" --print-config 2>&1 >/dev/null); then
+        printf '%s\n' "$err" >&2; die 64 "$COHORT_CFG: the 'cohort' section is invalid; nothing was run"
+    fi
+fi
 
 # the output folder, checked before anything is written into it
 mkdir -p -- "$OUT" 2>/dev/null && [ -d "$OUT" ] && [ -w "$OUT" ] ||
@@ -153,10 +213,116 @@ run_session() {
         fi
         last_lines "$dir/log/$s.log" "$n"
     done
-    # the figures of what the session holds, also after a failed stage
+    # the figures of what the session holds, also after a failed stage,
+    # then its page
     draw "$n" "$dir" "$ses" || failed=${failed:-plots}
+    [ -f "$ses" ] && { page session "$n" "$dir" "$ses" || failed=${failed:-report}; }
     [ -z "$failed" ]
 }
+
+# page KIND NAME DIR FILE: the HTML page DIR/index.html of a session
+# (KIND session) or of the cohort (cohort: DIR = OUT, FILE = cohort.h5);
+# rewritten only when the file, the figures, the logs or report changed.
+page() {
+    local kind=$1 n=$2 dir=$3 f=$4 stamp sf log
+    if [ "$kind" = session ]; then sf=$dir/.page log=$dir/log/report.log
+    else sf=$OUT/_cohort/.page log=$OUT/_cohort/log/report.log; fi
+    stamp=$( { cat -- "$f" "$BIN/report"; cat -- "$(dirname -- "$f")/.figures" 2>/dev/null
+               ls -- "$dir/log" 2>/dev/null
+               [ "$kind" = cohort ] && for c in "$dir"/*/index.html; do printf '%s\n' "$c"; done
+             } | sha256sum | cut -c1-64)
+    if [ -z "$FORCE" ] && [ -f "$sf" ] && [ -f "$dir/index.html" ] && [ "$(cat -- "$sf")" = "$stamp" ]; then
+        printf 'pipeline: %s: page %s/index.html is up to date\n' "$n" "$dir"
+        return 0
+    fi
+    rm -f -- "$sf"
+    if [ "$kind" = session ]; then "$BIN/report" session "$f" "$dir" "$n"
+    else "$BIN/report" cohort "$f" "$dir"; fi >"$log" 2>&1 || {
+        printf 'pipeline: %s: the HTML page failed; see %s\n' "$n" "$log" >&2; tail -n 5 -- "$log" >&2; return 1; }
+    printf '%s\n' "$stamp" >"$sf"
+    printf 'pipeline: %s: page %s/index.html\n' "$n" "$dir"
+}
+
+# The cohort of every session file in OUT: OUT/_cohort/ (cohort.h5, CSV,
+# figures) and OUT/index.html.  A session without a file yet is left out.
+cohort_step() {
+    local cdir=$OUT/_cohort ses=() n args=()
+    for n in "${names[@]}"; do [ -f "$OUT/$n/session.h5" ] && ses+=("$OUT/$n/session.h5"); done
+    [ ${#ses[@]} -gt 0 ] || { printf 'pipeline: cohort: no session file yet\n' >&2; return 1; }
+    [ ${#ses[@]} = ${#names[@]} ] || printf 'pipeline: cohort: %d of %d sessions have a file\n' ${#ses[@]} ${#names[@]} >&2
+    mkdir -p -- "$cdir/log" || { printf 'pipeline: cannot create %s\n' "$cdir/log" >&2; return 1; }
+    [ -n "$COHORT_CFG" ] && args=(--config "$COHORT_CFG")
+    if ! "$BIN/cohort" ${args[@]+"${args[@]}"} $FORCE "${ses[@]}" -o "$cdir" >"$cdir/log/cohort.log" 2>&1; then
+        printf 'pipeline: cohort failed; see %s\n' "$cdir/log/cohort.log" >&2
+        tail -n 5 -- "$cdir/log/cohort.log" >&2; return 1
+    fi
+    last_lines "$cdir/log/cohort.log" cohort
+    draw cohort "$cdir" "$cdir/cohort.h5" || return 1
+    page cohort cohort "$OUT" "$cdir/cohort.h5"
+}
+
+# --slurm: write the job scripts into OUT/slurm and submit the array and
+# the summary job.  The scripts are fixed text: paths reach them only as
+# arguments.
+submit_slurm() {
+    local sdir=$OUT/slurm n=$# tasks aid sid c abs out_abs
+    command -v sbatch >/dev/null || die 1 "--slurm: sbatch not found (install Slurm's client commands, or run without --slurm)"
+    mkdir -p -- "$sdir" || die 73 "$sdir: cannot create the Slurm folder"
+    out_abs=$(cd -- "$OUT" && pwd) || die 73 "$OUT: cannot enter the output folder"
+    : >"$sdir/configs.list.tmp" || die 73 "$sdir: cannot write"
+    for c in "$@"; do
+        case $c in *"$nl"*) die 64 "$c: a config path with a line break cannot go into a job list" ;; esac
+        abs=$(cd -- "$(dirname -- "$c")" && pwd)/$(basename -- "$c")
+        printf '%s\n' "$abs" >>"$sdir/configs.list.tmp"
+    done
+    mv -- "$sdir/configs.list.tmp" "$sdir/configs.list"
+    cat >"$sdir/task.sh" <<'TASK'
+#!/usr/bin/env bash
+# bodyflight array task (written by pipeline.sh --slurm): the sessions
+# K*i .. K*i+K-1 of configs.list (i = SLURM_ARRAY_TASK_ID), K at a time
+# up to SLURM_CPUS_PER_TASK in parallel.  Arguments: PIPELINE K OUTDIR.
+set -u
+pipeline=$1 k=$2 out=$3
+id=${SLURM_ARRAY_TASK_ID:?this script runs as a task of a Slurm job array}
+mapfile -t all <configs.list
+chunk=("${all[@]:id*k:k}")
+[ ${#chunk[@]} -gt 0 ] || { echo "task $id: no sessions"; exit 0; }
+echo "task $id on $(hostname): ${#chunk[@]} sessions from line $((id * k + 1)) of configs.list"
+exec "$pipeline" -j "${SLURM_CPUS_PER_TASK:-1}" -o "$out" --no-cohort -- "${chunk[@]}"
+TASK
+    cat >"$sdir/summary.sh" <<'SUMMARY'
+#!/usr/bin/env bash
+# bodyflight summary job (written by pipeline.sh --slurm), after the array:
+# the cohort of every session that has a file.  Arguments: PIPELINE OUTDIR
+# [--cohort FILE].
+set -u
+pipeline=$1 out=$2; shift 2
+mapfile -t all <configs.list
+exec "$pipeline" -o "$out" --cohort-only "$@" -- "${all[@]}"
+SUMMARY
+    tasks=$(( (n + PER_TASK - 1) / PER_TASK ))
+    aid=$(sbatch --parsable --job-name=bodyflight --array=0-$((tasks - 1)) --chdir="$sdir" \
+              --output=task_%A_%a.log ${SBATCH[@]+"${SBATCH[@]}"} "$sdir/task.sh" "$here/pipeline.sh" "$PER_TASK" "$out_abs") ||
+        die 1 "--slurm: sbatch refused the job array (see above)"
+    aid=${aid%%;*}
+    local cargs=()
+    [ -n "$COHORT_CFG" ] && cargs=(--cohort "$(cd -- "$(dirname -- "$COHORT_CFG")" && pwd)/$(basename -- "$COHORT_CFG")")
+    sid=$(sbatch --parsable --job-name=bodyflight-cohort --dependency=afterany:"$aid" --chdir="$sdir" \
+              --output=summary_%j.log ${SBATCH[@]+"${SBATCH[@]}"} "$sdir/summary.sh" "$here/pipeline.sh" "$out_abs" ${cargs[@]+"${cargs[@]}"}) ||
+        die 1 "--slurm: sbatch refused the summary job (the array $aid is submitted: scancel $aid, or submit again)"
+    sid=${sid%%;*}
+    printf 'pipeline: submitted job array %s: %d sessions in %d tasks of up to %d\n' "$aid" "$n" "$tasks" "$PER_TASK"
+    printf 'pipeline: submitted summary job %s (cohort and %s/index.html), after the whole array\n' "$sid" "$out_abs"
+    printf 'pipeline: follow:  squeue -j %s,%s    logs: %s/task_%s_<i>.log, %s/summary_%s.log, %s/<name>/log/\n' \
+        "$aid" "$sid" "$sdir" "$aid" "$sdir" "$sid" "$out_abs"
+    printf 'pipeline: resume:  the same command again (finished stages skip themselves)\n'
+}
+nl='
+'
+
+
+if [ -n "$SLURM" ]; then rm -rf -- "$status"; submit_slurm "$@"; exit 0; fi
+if [ "$COHORT" = only ]; then rm -rf -- "$status"; cohort_step || die 1 "the cohort failed"; exit 0; fi
 
 # 3. Sessions in parallel, at most JOBS at a time, each in its own process
 #    group (set -m) so that a signal stops it with all its stages.
@@ -188,4 +354,5 @@ for ((k = 1; k <= i; k++)); do
     [ "$(cat -- "$status/$k" 2>/dev/null)" = 0 ] || fail=1
 done
 rm -rf -- "$status"
-[ $fail = 0 ] || die 1 "at least one session failed (see above)"
+if [ "$COHORT" = yes ]; then cohort_step || fail=1; fi
+[ $fail = 0 ] || die 1 "at least one session or the cohort failed (see above)"
