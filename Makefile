@@ -3,7 +3,8 @@
 #   make            build every stage into bin/ (optimised)
 #   make test       install missing Debian packages (as root), build with
 #                   -Werror and again with ASan+UBSan, run every test
-#   make demo       the embedded demo: three sessions, all stages, figures
+#   make demo       the embedded demo: three sessions, all stages, figures,
+#                   the cohort and the HTML pages (out/index.html)
 #   make bench      benchmarks (speed and memory figures, printed)
 #   make install    copy stages, plots and pipeline.sh under $(PREFIX)
 #
@@ -66,7 +67,8 @@ deps:
 
 # Full suite: optimised build (what users run) and the sanitizer build;
 # unit and stage tests run under ASan+UBSan.
-test: deps
+test:
+	@./tests/deps.sh --test
 	$(MAKE) -j$(NPROC) all $(SAN_BIN) $(SAN_TEST)
 	@BF_BIN=build/san/bin BF_TESTS=build/san/tests ./tests/run.sh
 
@@ -77,6 +79,8 @@ test-fast: all $(OPT_TEST)
 demo: deps
 	$(MAKE) -j$(NPROC) all
 	./pipeline.sh
+	@if command -v chromium >/dev/null; then sh tests/browser.sh out out; \
+	else echo "demo: no chromium: no screenshots of the pages (tests/deps.sh --test)"; fi
 
 bench: deps
 	$(MAKE) -j$(NPROC) all

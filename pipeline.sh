@@ -135,6 +135,10 @@ for c in "$@"; do
     [ -f "$c" ] && [ -r "$c" ] || die 64 "$c: cannot read the config (not a readable regular file)"
     st=$(stages_of "$c") || exit 64
     n=$(bfq name "$c") || exit 64
+    case $(bfq get "$c" plots.figures true 2>&1) in
+        true|false) ;;
+        *) die 64 "$c: plots.figures: expected true or false" ;;
+    esac
     [ -z "${seen[$n]:-}" ] ||
         die 64 "$c: session name '$n' is also the name of ${seen[$n]}; each session needs its own (it names OUT/<name>)"
     seen[$n]=$c
@@ -213,9 +217,11 @@ run_session() {
         fi
         last_lines "$dir/log/$s.log" "$n"
     done
-    # the figures of what the session holds, also after a failed stage,
-    # then its page
-    draw "$n" "$dir" "$ses" || failed=${failed:-plots}
+    # the figures of what the session holds, also after a failed stage
+    # (unless the config says plots: {figures: false}), then its page
+    if [ "$(bfq get "$c" plots.figures true)" = true ]; then
+        draw "$n" "$dir" "$ses" || failed=${failed:-plots}
+    fi
     [ -f "$ses" ] && { page session "$n" "$dir" "$ses" || failed=${failed:-report}; }
     [ -z "$failed" ]
 }

@@ -492,13 +492,19 @@ draw_cohort() {
         seen+=("$u")
         lines=$(for ((k = 0; k < n; k++)); do [ "${sky[k]}" = "$u" ] && echo $((k + 1)); done)
         { header date sim_1 gain_margin phase_margin track_rms_error validation_rms
-          awk 'NR == FNR { want[$1] = 1; next } (FNR in want) && $1 == $1 + 0 { print }' - "$D/progress_all.dat" <<<"$lines" | sort -g
+          awk 'NR == FNR { want[$1] = 1; next } (FNR in want) && $1 ~ /^[-+]?[0-9]/ { print }' - "$D/progress_all.dat" <<<"$lines" | sort -g
         } >"$D/progress_$((ns + 1)).dat"
         [ "$(wc -l <"$D/progress_$((ns + 1)).dat")" -ge 3 ] || continue
         ns=$((ns + 1)); printf 's\tFILES[%d]\tdata/progress_%d.dat\ns\tTITLES[%d]\t%s\n' $ns $ns $ns "$(esc "$u")" >>"$D/progress.lines"
     done
     if [ $ns -gt 0 ]; then
-        { pn n "$ns"; cat -- "$D/progress.lines"; } | plot progress.gp progress
+        # OK[k]: column k has a value in some file (a panel without any
+        # says so instead of failing)
+        { pn n "$ns"; cat -- "$D/progress.lines"; pa OK 6
+          for k in 2 3 4 5; do
+              awk -v k=$k 'FNR > 1 && $k ~ /^[-+]?[0-9]/ { f = 1 } END { printf "n\tOK[%d]\t%d\n", k, f ? 1 : 0 }' "$D"/progress_[0-9]*.dat
+          done
+        } | plot progress.gp progress
     else skip progress "no skydiver has two sessions with a date (cohort.sessions.<name>.date, or a recording with a UTC start)"; fi
     rm -f -- "$D/progress.lines"
 }

@@ -435,9 +435,11 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
     page_head(f, name);
     fputs("<h1>Session ", f);
     esc(f, name);
-    fputs("</h1>\n<p>", f);
+    fputs("</h1>\n", f);
     char *rel = relative_to(dir, spath);
-    fputs("Session file: <a href=\"", f);
+    fputs("<main data-h5=\"", f);
+    href(f, rel ? rel : "session.h5");
+    fputs("\"><p>Session file: <a href=\"", f);
     href(f, rel ? rel : "session.h5");
     fputs("\">", f);
     esc(f, rel ? rel : spath);
@@ -650,6 +652,7 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
         fputs("<li>none</li>\n", f);
     fputs("</ul>\n", f);
     free_list(logs, nl);
+    fputs("</main>\n", f);
     page_end(f, m->n_plants > 0);
     return 0;
 }
