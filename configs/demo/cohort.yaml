@@ -7,7 +7,7 @@ cohort:
   reference: instructor
   components: 6
   overlay:
-    - {session: instructor, pc: 1, momentum: full}
+    - {session: instructor, pc: 1}
     - {session: student, plant: pc1}
     - {session: student, plant: pc6}
   sessions:
