@@ -127,28 +127,63 @@ stages_of() {
     echo $list
 }
 
-# 1. Validate every config, its session name and every stage section
-#    before running anything.
-declare -A seen=()
-names=()
-for c in "$@"; do
-    [ -f "$c" ] && [ -r "$c" ] || die 64 "$c: cannot read the config (not a readable regular file)"
-    st=$(stages_of "$c") || exit 64
-    n=$(bfq name "$c") || exit 64
+# check_config C DIR: validate one config (readable, its stages, its
+# session name, plots.figures, every stage section it uses); writes DIR/name
+# as soon as the name is known and, when everything is valid, DIR/facts
+# (name, stages, synth yes/no, figures true/false, a line each); messages
+# go to stderr.  With --cohort-only only the name is needed.
+check_config() {
+    local c=$1 d=$2 st n fig sy=no s err
+    [ -f "$c" ] && [ -r "$c" ] ||
+        { printf 'pipeline: %s: cannot read the config (not a readable regular file)\n' "$c" >&2; return 64; }
+    if [ "$COHORT" = only ]; then
+        n=$(bfq name "$c") || return 64
+        printf '%s\n' "$n" >"$d/name"; printf '%s\n\n%s\n%s\n' "$n" no false >"$d/facts"; return 0
+    fi
+    st=$(stages_of "$c") || return 64
+    n=$(bfq name "$c") || return 64
+    printf '%s\n' "$n" >"$d/name"
     case $(bfq get "$c" plots.figures true 2>&1) in
-        true|false) ;;
-        *) die 64 "$c: plots.figures: expected true or false" ;;
+        true) fig=true ;; false) fig=false ;;
+        *) printf 'pipeline: %s: plots.figures: expected true or false\n' "$c" >&2; return 64 ;;
     esac
-    [ -z "${seen[$n]:-}" ] ||
-        die 64 "$c: session name '$n' is also the name of ${seen[$n]}; each session needs its own (it names OUT/<name>)"
-    seen[$n]=$c
-    names+=("$n")
-    for s in $st $( [ "$(bfq kind "$c" synth)" != absent ] && echo synth ); do
+    [ "$(bfq kind "$c" synth)" != absent ] && sy=yes
+    for s in $st $( [ $sy = yes ] && echo synth ); do
         if ! err=$("$BIN/$s" --config "$c" --print-config 2>&1 >/dev/null); then
             printf '%s\n' "$err" >&2
-            die 64 "$c: the '$s' section is invalid (session '$n'); nothing was run"
+            printf "pipeline: %s: the '%s' section is invalid (session '%s'); nothing was run\n" "$c" "$s" "$n" >&2
+            return 64
         fi
     done
+    printf '%s\n%s\n%s\n%s\n' "$n" "$st" "$sy" "$fig" >"$d/facts"
+}
+
+# 1. Validate every config, its session name and every stage section
+#    before running anything: JOBS configs at a time, then the results in
+#    the order of the configs (the first problem is the one reported).
+V=$(mktemp -d "${TMPDIR:-/tmp}/bodyflight.XXXXXX") || die 73 "cannot create a temporary folder (TMPDIR=${TMPDIR:-/tmp})"
+trap 'rm -rf -- "$V"' EXIT
+running=0 k=0
+for c in "$@"; do
+    if [ $running -ge "$JOBS" ]; then wait -n; running=$((running - 1)); fi
+    mkdir "$V/$k" || die 73 "$V: cannot write"
+    ( check_config "$c" "$V/$k" 2>"$V/$k/err" ) &
+    running=$((running + 1)) k=$((k + 1))
+done
+wait
+declare -A seen=()
+names=() STG=() SYN=() FIG=()
+k=0
+for c in "$@"; do
+    n=
+    [ -f "$V/$k/name" ] && read -r n <"$V/$k/name"
+    [ -z "$n" ] || [ -z "${seen[$n]:-}" ] ||
+        die 64 "$c: session name '$n' is also the name of ${seen[$n]}; each session needs its own (it names OUT/<name>)"
+    [ -f "$V/$k/facts" ] || { cat -- "$V/$k/err" >&2; exit 64; }
+    { read -r n; read -r st; read -r sy; read -r fig; } <"$V/$k/facts"
+    seen[$n]=$c
+    names+=("$n") STG+=("$st") SYN+=("$sy") FIG+=("$fig")
+    k=$((k + 1))
 done
 
 if [ -n "$COHORT_CFG" ]; then
@@ -167,19 +202,30 @@ status=$(mktemp -d "$OUT/.status.XXXXXX" 2>/dev/null) ||
 # last_lines LOG NAME: the last 3 non-empty lines of a stage log, each
 # prefixed with the session name (as data: no sed program built from it).
 last_lines() {
-    local l
-    grep -v '^[[:space:]]*$' "$1" | tail -n 3 | while IFS= read -r l; do
-        printf '  %s: %s\n' "$2" "$l"
+    local l k ls=() keep=()
+    mapfile -t ls <"$1" || return 0
+    for ((k = ${#ls[@]} - 1; k >= 0 && ${#keep[@]} < 3; k--)); do
+        l=${ls[k]}
+        [[ $l =~ ^[[:space:]]*$ ]] || keep=("$l" ${keep[@]+"${keep[@]}"})
     done
+    for l in ${keep[@]+"${keep[@]}"}; do printf '  %s: %s\n' "$2" "$l"; done
 }
 
+# ident FILE...: device, inode, size and modification time of each file
+# (a commit renames a new file into place: a new inode and time), the
+# cheap stand-in for hashing a session file of many MB.
+ident() { stat -L -c '%d:%i:%s:%.9Y' -- "$@" 2>/dev/null; }
+# what the figures are drawn with: the plot scripts, stickfig and bfq
+read -r PLOTS_SUM _ < <( { cat -- "$here"/plots/*; ident "$BIN/stickfig" "$BIN/bfq"; } | sha256sum)
+
 # draw N DIR SES: the figures of one session; redrawn only when the
-# session or the plot scripts changed.
+# session (ident) or the plot scripts (their hash) changed.
 draw() {
-    local n=$1 dir=$2 ses=$3 stamp
+    local n=$1 dir=$2 ses=$3 stamp old=
     [ -f "$ses" ] || return 0
-    stamp=$(cat -- "$ses" "$here"/plots/* 2>/dev/null | sha256sum | cut -c1-64)
-    if [ -z "$FORCE" ] && [ -f "$dir/.figures" ] && [ "$(cat -- "$dir/.figures")" = "$stamp" ]; then
+    stamp="$(ident "$ses") $PLOTS_SUM"
+    [ -f "$dir/.figures" ] && read -r old <"$dir/.figures"
+    if [ -z "$FORCE" ] && [ "$old" = "$stamp" ]; then
         printf 'pipeline: %s: figures in %s/ are up to date\n' "$n" "$dir"
         return 0
     fi
@@ -194,10 +240,10 @@ draw() {
 
 # 2. Run one session: recording, stages, figures.  Logs in OUT/<name>/log.
 run_session() {
-    local c=$1 n=$2 dir ses rec st s failed=
+    local c=$1 n=$2 st=$3 sy=$4 fig=$5 dir ses rec s failed=
     dir=$OUT/$n; ses=$dir/session.h5
-    mkdir -p -- "$dir/log" || { printf 'pipeline: %s: cannot create %s\n' "$n" "$dir/log" >&2; return 1; }
-    if [ "$(bfq kind "$c" synth)" != absent ]; then
+    [ -d "$dir/log" ] || mkdir -p -- "$dir/log" || { printf 'pipeline: %s: cannot create %s\n' "$n" "$dir/log" >&2; return 1; }
+    if [ "$sy" = yes ]; then
         rec=$dir/recording.mvnx
         if ! "$BIN/synth" --config "$c" "$rec" >"$dir/log/synth.log" 2>&1; then
             printf 'pipeline: %s: synth failed; see %s\n' "$n" "$dir/log/synth.log" >&2
@@ -206,7 +252,6 @@ run_session() {
     else
         rec=$(bfq path "$c" recording) || { printf "pipeline: %s: no 'recording' in %s\n" "$n" "$c" >&2; return 1; }
     fi
-    st=$(stages_of "$c")
     for s in $st; do
         local args=(--config "$c" $FORCE)
         [ "$s" = xsens2h5 ] && args+=("$rec")
@@ -219,7 +264,7 @@ run_session() {
     done
     # the figures of what the session holds, also after a failed stage
     # (unless the config says plots: {figures: false}), then its page
-    if [ "$(bfq get "$c" plots.figures true)" = true ]; then
+    if [ "$fig" = true ]; then
         draw "$n" "$dir" "$ses" || failed=${failed:-plots}
     fi
     [ -f "$ses" ] && { page session "$n" "$dir" "$ses" || failed=${failed:-report}; }
@@ -230,14 +275,18 @@ run_session() {
 # (KIND session) or of the cohort (cohort: DIR = OUT, FILE = cohort.h5);
 # rewritten only when the file, the figures, the logs or report changed.
 page() {
-    local kind=$1 n=$2 dir=$3 f=$4 stamp sf log
-    if [ "$kind" = session ]; then sf=$dir/.page log=$dir/log/report.log
-    else sf=$OUT/_cohort/.page log=$OUT/_cohort/log/report.log; fi
-    stamp=$( { cat -- "$f" "$BIN/report"; cat -- "$(dirname -- "$f")/.figures" 2>/dev/null
-               ls -- "$dir/log" 2>/dev/null
-               [ "$kind" = cohort ] && for c in "$dir"/*/index.html; do printf '%s\n' "$c"; done
-             } | sha256sum | cut -c1-64)
-    if [ -z "$FORCE" ] && [ -f "$sf" ] && [ -f "$dir/index.html" ] && [ "$(cat -- "$sf")" = "$stamp" ]; then
+    local kind=$1 n=$2 dir=$3 f=$4 stamp sf log old= fig
+    if [ "$kind" = session ]; then sf=$dir/.page log=$dir/log/report.log fig=$dir/.figures
+    else sf=$OUT/_cohort/.page log=$OUT/_cohort/log/report.log fig=$OUT/_cohort/.figures; fi
+    [ -f "$log" ] || : >"$log"   # it is linked from the page it writes
+    # the file and report (ident), the figures' stamp, the logs linked
+    # and, for the cohort, the session pages it links to
+    read -r stamp _ < <( { ident "$f" "$BIN/report"; [ -f "$fig" ] && cat -- "$fig"
+               printf '%s\n' "$dir"/log/*.log
+               [ "$kind" = cohort ] && printf '%s\n' "$dir"/*/index.html
+             } | sha256sum)
+    [ -f "$sf" ] && read -r old <"$sf"
+    if [ -z "$FORCE" ] && [ -f "$dir/index.html" ] && [ "$old" = "$stamp" ]; then
         printf 'pipeline: %s: page %s/index.html is up to date\n' "$n" "$dir"
         return 0
     fi
@@ -347,17 +396,19 @@ trap 'stop 143' TERM
 trap 'stop 130' INT
 trap 'stop 129' HUP
 i=0
+running=0
 for c in "$@"; do
-    while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n; done
-    n=${names[i]}
+    if [ $running -ge "$JOBS" ]; then wait -n; running=$((running - 1)); fi
+    n=${names[i]} st=${STG[i]} sy=${SYN[i]} fig=${FIG[i]}
     i=$((i + 1))
-    ( trap - TERM INT HUP; run_session "$c" "$n"; echo $? >"$status/$i" ) &
-    pids+=($!)
+    ( trap - TERM INT HUP; run_session "$c" "$n" "$st" "$sy" "$fig"; echo $? >"$status/$i" ) &
+    pids+=($!) running=$((running + 1))
 done
 wait
 fail=0
 for ((k = 1; k <= i; k++)); do
-    [ "$(cat -- "$status/$k" 2>/dev/null)" = 0 ] || fail=1
+    r=; [ -f "$status/$k" ] && read -r r <"$status/$k"
+    [ "$r" = 0 ] || fail=1
 done
 rm -rf -- "$status"
 if [ "$COHORT" = yes ]; then cohort_step || fail=1; fi

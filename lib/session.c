@@ -878,13 +878,59 @@ static int valid_stage(const char *stage)
     return 1;
 }
 
+/* The transaction's new file, created on first need: root attributes of
+ * a new session, or a copy of the old file without the stage's group.
+ * Returns 0 or an error naming the file (the session is unchanged). */
+static int ensure_new(ss_file *s, bf_err *e)
+{
+    int rc = 0;
+    hid_t fcpl = H5I_INVALID_HID, fapl = H5I_INVALID_HID;
+    hid_t root = H5I_INVALID_HID;
+    if (s->new_fid >= 0)
+        return 0;
+    if (!s->stage || s->committed || !s->tmp_path)
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: not in an open write "
+                       "transaction", s->path);
+    fcpl = make_gcpl(H5P_FILE_CREATE);
+    fapl = make_fapl();
+    s->new_fid = H5Fcreate(s->tmp_path, H5F_ACC_TRUNC, fcpl, fapl);
+    if (s->new_fid < 0) {
+        rc = h5_fail(s, e, BF_EX_CANTCREAT, NULL,
+                     "cannot create the new session file");
+        goto done;
+    }
+    if (s->creating) {
+        char when[32], sw[64];
+        int v = BF_SCHEMA_VERSION;
+        utc_now(when);
+        snprintf(sw, sizeof sw, "%s %s", BF_NAME, BF_VERSION);
+        root = H5Gopen2(s->new_fid, "/", H5P_DEFAULT);
+        if (root < 0 ||
+            put_attr_num(root, "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT,
+                         &v) < 0 ||
+            put_attr_str(root, "software", sw) < 0 ||
+            put_attr_str(root, "created", when) < 0)
+            rc = h5_fail(s, e, BF_EX_IOERR, "/", "cannot write root attributes");
+    } else {
+        rc = copy_session(s, e);
+    }
+done:
+    close_id(&root, H5Gclose);
+    close_id(&fapl, H5Pclose);
+    close_id(&fcpl, H5Pclose);
+    if (rc && s->new_fid >= 0) {
+        if (H5Fclose(s->new_fid) < 0)
+            H5Eclear2(H5E_DEFAULT);
+        s->new_fid = H5I_INVALID_HID;
+    }
+    return rc;
+}
+
 int ss_begin(const char *path, const char *stage, enum ss_create create,
              double wait_s, ss_file **out, bf_err *e)
 {
     struct stat st;
     int rc = 0;
-    hid_t fcpl = H5I_INVALID_HID, fapl = H5I_INVALID_HID;
-    hid_t root = H5I_INVALID_HID;
     ss_file *s = ss_new(path);
     *out = NULL;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -916,33 +962,12 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
     rc = make_temp(s, &st, e);
     if (rc)
         goto done;
-    fcpl = make_gcpl(H5P_FILE_CREATE);
-    fapl = make_fapl();
-    s->new_fid = H5Fcreate(s->tmp_path, H5F_ACC_TRUNC, fcpl, fapl);
-    if (s->new_fid < 0) {
-        rc = h5_fail(s, e, BF_EX_CANTCREAT, NULL,
-                     "cannot create the new session file");
-        goto done;
-    }
-    if (s->creating) {
-        char when[32], sw[64];
-        int v = BF_SCHEMA_VERSION;
-        utc_now(when);
-        snprintf(sw, sizeof sw, "%s %s", BF_NAME, BF_VERSION);
-        root = H5Gopen2(s->new_fid, "/", H5P_DEFAULT);
-        if (root < 0 ||
-            put_attr_num(root, "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT,
-                         &v) < 0 ||
-            put_attr_str(root, "software", sw) < 0 ||
-            put_attr_str(root, "created", when) < 0)
-            rc = h5_fail(s, e, BF_EX_IOERR, "/", "cannot write root attributes");
-    } else {
-        rc = copy_session(s, e);
-    }
+    /* a new session is written at once (root attributes); an existing one
+     * is copied only when the stage writes (ensure_new): an up-to-date
+     * stage never copies the file */
+    if (s->creating)
+        rc = ensure_new(s, e);
 done:
-    close_id(&root, H5Gclose);
-    close_id(&fapl, H5Pclose);
-    close_id(&fcpl, H5Pclose);
     if (rc) {
         ss_close(s);
         return rc;
@@ -1009,9 +1034,12 @@ static int fsync_dir(const char *path)
 int ss_commit(ss_file *s, const char *command_line, bf_err *e)
 {
     int rc;
-    if (!s->stage || s->committed || s->new_fid < 0)
+    if (!s->stage || s->committed || !s->tmp_path)
         return bf_fail(e, BF_EX_SOFTWARE, "%s: no open transaction to commit",
                        s->path);
+    rc = ensure_new(s, e);
+    if (rc)
+        return rc;
     rc = write_history(s, command_line, e);
     if (rc)
         return rc;
@@ -1485,11 +1513,12 @@ int ss_read_attr_double(ss_file *s, const char *obj, const char *name,
 /* writing                                                                  */
 
 /* Check that obj is "/<stage>" (allow_group) or "/<stage>/a/b" with no
- * empty, "." or ".." component. */
+ * empty, "." or ".." component; then make sure the new file exists (the
+ * first write copies the old file into it). */
 static int check_write(ss_file *s, const char *obj, int allow_group,
                        bf_err *e)
 {
-    if (!s->stage || s->committed || s->new_fid < 0)
+    if (!s->stage || s->committed || !s->tmp_path)
         return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: not in an open write "
                        "transaction", s->path, obj ? obj : "(null)");
     size_t g = strlen(s->group);
@@ -1507,7 +1536,7 @@ static int check_write(ss_file *s, const char *obj, int allow_group,
                            s->path, obj);
         p += k;
     }
-    return 0;
+    return ensure_new(s, e);
 }
 
 /* Create the groups above obj (and obj itself if `self`) in the new file. */

@@ -13,9 +13,11 @@
  *     ss_close(s)                                            // always
  *
  * Reads see the file as it was when the transaction began.  Writes go to
- * a new file beside the session (".NAME.h5.XXXXXX.tmp"): every top-level group
- * of the old file except the stage's own is copied into it, then the stage
- * writes its group afresh, so reruns never grow the file.  ss_commit
+ * a new file beside the session (".NAME.h5.XXXXXX.tmp"): on the first
+ * write (or at ss_commit) every top-level group of the old file except the
+ * stage's own is copied into it, then the stage writes its group afresh,
+ * so reruns never grow the file, and a stage that finds itself up to date
+ * (ss_up_to_date) and writes nothing copies nothing.  ss_commit
  * flushes, fsyncs and rename(2)s it over the session: a stage that fails,
  * is killed (even SIGKILL) or fills the disk leaves the old file exactly as
  * it was.  ss_close without ss_commit discards the new file.  Copied

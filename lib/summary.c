@@ -116,8 +116,19 @@ static int children(ss_file *s, sm_session *m, const char *group,
         return 0;
     if (ss_list_children(s, group, n, v, e))
         return e->code;
-    for (size_t i = 0; i < *n; i++)
-        mix_name(m, group, (*v)[i]);
+    /* a name that breaks the name rule (a file not written by bodyflight)
+     * is left out and counted, as `bfq ls` does: no caller sees it */
+    size_t k = 0;
+    for (size_t i = 0; i < *n; i++) {
+        if (!bf_name_ok((*v)[i])) {
+            free((*v)[i]);
+            m->n_unsafe++;
+            continue;
+        }
+        (*v)[k++] = (*v)[i];
+        mix_name(m, group, (*v)[k - 1]);
+    }
+    *n = k;
     return 0;
 }
 

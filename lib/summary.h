@@ -20,6 +20,8 @@
  *   /fit         coefficient names and values, when the group exists
  *   /xsens       the subject label and the recording's UTC start
  *                (/xsens/epoch_ms), when present
+ * A run, plant or case whose name breaks the name rule of bf.h is left out
+ * (counted in n_unsafe), so no caller ever handles such a name.
  * Every value read is mixed into `hash` (the dataset or attribute name,
  * its shape and bytes), so two reads of an unchanged session give the same
  * hash and a change to anything read gives another: the cohort stage's
@@ -91,6 +93,9 @@ typedef struct sm_session {
     size_t n_fit;
     char *subject_label; /* /xsens attribute, or NULL */
     double start_epoch_s; /* UTC Unix seconds of the first frame, or NaN */
+    size_t n_unsafe;      /* runs, plants, cases left out: their names
+                             break the name rule of bf.h (a file not
+                             written by bodyflight) */
     uint64_t hash;
 } sm_session;
 

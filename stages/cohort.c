@@ -621,7 +621,7 @@ static int write_group(ss_file *o, const session *ss, const table *t,
             W("margins/w_gain_crossover", ss_write_vector(o, q, c->M, c->wgc, "rad/s", e));
         }
         if (c->G)
-            W("margins/gain_crossovers", ss_write_matrix(o, q, c->G, 3, c->gcs, "mixed", e));
+            W("margins/gain_crossovers", ss_write_matrix(o, q, c->G, 3, c->gcs, "1", e));
         W("margins/kp", ss_write_vector(o, q, 1, &c->kp, "1", e));
         W("margins/delay", ss_write_vector(o, q, 1, &c->delay, "s", e));
 #undef W
@@ -703,6 +703,12 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < S; i++) {
         ss[i].path = st.sessions[i];
         ss[i].key_plant = -1;
+        if (strpbrk(ss[i].path, "\n\r")) {
+            bf_fail(&st.err, BF_EX_USAGE, "session %zu: a path with a line "
+                    "break cannot be recorded in the inputs (one per line); "
+                    "rename its folder", i + 1);
+            goto end;
+        }
         if (!(ss[i].name = name_of(ss[i].path))) {
             bf_fail(&st.err, access(ss[i].path, F_OK) ? BF_EX_NOINPUT : BF_EX_USAGE,
                     "%s: %s", ss[i].path,
@@ -741,6 +747,10 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < S; i++) {
         if (read_session(&st, &cf, &ss[i], i, &cv, &ncv))
             goto end;
+        if (ss[i].m.n_unsafe)
+            cli_info(&st, "%s: %zu runs, plants or cases left out: their "
+                     "names break the name rule (%s)", ss[i].path,
+                     ss[i].m.n_unsafe, BF_NAME_RULE);
         const char *sky = NULL, *date = NULL;
         for (size_t k = 0; k < cf.n_meta; k++)
             if (strcmp(cf.meta_name[k], ss[i].name) == 0) {

@@ -184,6 +184,7 @@ static const char *style =
     "1px solid #ccc}table{border-collapse:collapse;margin:.6em 0}"
     "th,td{border:1px solid #ccc;padding:.25em .6em;text-align:right}"
     "th{background:#eef2f7}td:first-child,th:first-child{text-align:left}"
+    ".scroll{overflow-x:auto;max-width:100%}"
     "td.na{color:#999}.u{color:#777;font-size:.85em}"
     "th.sort{cursor:pointer}th.sort:after{content:' \\2195';color:#999}"
     "figure{margin:1.2em 0}figure img{max-width:100%;border:1px solid #ddd}"
@@ -368,7 +369,8 @@ static void provenance(FILE *f, ss_file *s, char **groups, size_t ng)
     esc(f, sw ? sw : "?");
     fputs("</code>, created <code>", f);
     esc(f, cr ? cr : "?");
-    fputs("</code>.</p>\n<table><thead><tr><th>group</th><th>program</th>"
+    fputs("</code>.</p>\n<div class=\"scroll\"><table><thead><tr><th>group</th>"
+          "<th>program</th>"
           "<th>version</th><th>config hash</th><th>complete</th></tr></thead>"
           "<tbody>\n", f);
     for (int pass = 0; pass < 2; pass++)
@@ -417,7 +419,7 @@ static void provenance(FILE *f, ss_file *s, char **groups, size_t ng)
             free(cfg);
             free(inputs);
         }
-    fputs("</tbody></table>\n<details><summary>history (one line per stage "
+    fputs("</tbody></table></div>\n<details><summary>history (one line per stage "
           "run)</summary><pre>", f);
     esc(f, hist ? hist : "");
     fputs("</pre></details>\n", f);
@@ -474,6 +476,12 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
             fputs("</b>: trim not settled</li>\n", f);
             nw++;
         }
+    if (m->n_unsafe) {
+        fprintf(f, "<li>%zu runs, plants or cases left out: their names are "
+                "not safe names (letters, digits and _ . - +; a file not "
+                "written by bodyflight)</li>\n", m->n_unsafe);
+        nw++;
+    }
     if (m->similarity_unsettled) {
         fprintf(f, "<li>similarity: %d flights whose trim did not settle</li>\n",
                 m->similarity_unsettled);
@@ -503,7 +511,8 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
     fputs("</ul>\n", f);
 
     /* key numbers */
-    fputs("<h2 id=\"key\">Key numbers</h2>\n<table id=\"keys\"><thead><tr>"
+    fputs("<h2 id=\"key\">Key numbers</h2>\n<div class=\"scroll\">"
+          "<table id=\"keys\"><thead><tr>"
           "<th>quantity</th><th>value</th></tr></thead><tbody>\n", f);
     fputs("<tr><td>Sim_1, the first component's similarity (Eq. 7)</td>", f);
     num(f, m->sim_1, "", m->sim_1_index >= 0 ? "/similarity/sim" : NULL,
@@ -549,7 +558,7 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
     } else {
         fputs("</td><td class=\"na\">&ndash;</td>", f);
     }
-    fputs("</tr>\n</tbody></table>\n", f);
+    fputs("</tr>\n</tbody></table></div>\n", f);
 
     /* validation */
     fputs("<h2 id=\"validation\">Validation</h2>\n", f);
@@ -557,7 +566,8 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
         fputs("<p>No sim run compares with the measured yaw rate (a run "
               "with <code>recorded: true</code>).</p>\n", f);
     } else {
-        fputs("<table id=\"validation-table\"><thead><tr><th>run</th><th>RMS "
+        fputs("<div class=\"scroll\"><table id=\"validation-table\"><thead>"
+              "<tr><th>run</th><th>RMS "
               "simulated - measured</th><th>RMS of the measured yaw rate</th>"
               "<th>trim settled</th></tr></thead><tbody>\n", f);
         for (size_t i = 0; i < m->n_runs; i++) {
@@ -571,12 +581,13 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
             fprintf(f, "<td>%s</td></tr>\n",
                     m->runs[i].trim_settled < 0 ? "?" : m->runs[i].trim_settled ? "yes" : "no");
         }
-        fputs("</tbody></table>\n", f);
+        fputs("</tbody></table></div>\n", f);
     }
 
     /* plants */
     if (m->n_plants) {
-        fputs("<h2 id=\"margins\">Plants and margins</h2>\n<table id=\"plants\" "
+        fputs("<h2 id=\"margins\">Plants and margins</h2>\n"
+              "<div class=\"scroll\"><table id=\"plants\" "
               "class=\"sortable\"><thead><tr><th>plant</th><th>PC</th>"
               "<th>momentum</th><th>GM</th><th>at &omega;</th><th>PM</th>"
               "<th>at &omega;</th><th>trim settled</th></tr></thead><tbody>\n", f);
@@ -599,13 +610,14 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
             fprintf(f, "<td>%s</td></tr>\n",
                     p->trim_settled < 0 ? "?" : p->trim_settled ? "yes" : "no");
         }
-        fputs("</tbody></table>\n<p class=\"small\">Margins of the first "
+        fputs("</tbody></table></div>\n<p class=\"small\">Margins of the first "
               "amplitude; GM &infin; or &ndash;: the phase never reaches "
               "-180&deg; on the grid.</p>\n", f);
     }
     /* tracking */
     if (m->n_cases) {
-        fputs("<h2 id=\"tracking\">Tracking</h2>\n<table id=\"cases\"><thead>"
+        fputs("<h2 id=\"tracking\">Tracking</h2>\n<div class=\"scroll\">"
+              "<table id=\"cases\"><thead>"
               "<tr><th>case</th><th>RMS error</th><th>delay</th></tr></thead>"
               "<tbody>\n", f);
         for (size_t i = 0; i < m->n_cases; i++) {
@@ -617,11 +629,12 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
             num(f, m->cases[i].delay, "s", src, 0, NULL);
             fputs("</tr>\n", f);
         }
-        fputs("</tbody></table>\n", f);
+        fputs("</tbody></table></div>\n", f);
     }
     /* fit */
     if (m->n_fit) {
-        fputs("<h2 id=\"fit\">Fitted coefficients (/fit)</h2>\n<table id=\"fit\">"
+        fputs("<h2 id=\"fit\">Fitted coefficients (/fit)</h2>\n"
+              "<div class=\"scroll\"><table id=\"fit\">"
               "<thead><tr><th>coefficient</th><th>value</th></tr></thead>"
               "<tbody>\n", f);
         for (size_t i = 0; i < m->n_fit; i++) {
@@ -631,7 +644,7 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
                 "/fit/coefficients", (long)i, NULL);
             fputs("</tr>\n", f);
         }
-        fputs("</tbody></table>\n", f);
+        fputs("</tbody></table></div>\n", f);
     }
     figures(f, dir, "");
     provenance(f, s, m->groups, m->n_groups);
@@ -734,7 +747,7 @@ static int cohort_page(FILE *f, ss_file *s, const char *dir,
     fputs("<h2 id=\"key\">Key numbers</h2>\n<p class=\"small\">Click a column "
           "head to sort. GM, PM and their frequencies are those of each "
           "session's key plant (the first overlay plant it has).</p>\n"
-          "<table id=\"keys\" class=\"sortable\" data-h5=\"", f);
+          "<div class=\"scroll\"><table id=\"keys\" class=\"sortable\" data-h5=\"", f);
     href(f, prefix);
     fputs("cohort.h5\"><thead><tr><th>session</th><th>skydiver</th><th>date"
           "</th><th>key plant</th>", f);
@@ -771,12 +784,12 @@ static int cohort_page(FILE *f, ss_file *s, const char *dir,
                 NULL);
         fputs("</tr>\n", f);
     }
-    fputs("</tbody></table>\n", f);
+    fputs("</tbody></table></div>\n", f);
     /* against the reference */
     fputs("<h2 id=\"reference\">Against the reference</h2>\n<p>Each key "
           "number minus the reference's, and for each PC the |cosine| with "
           "the reference's best-matching PC (its number in brackets).</p>\n"
-          "<table id=\"diff\" class=\"sortable\" data-h5=\"", f);
+          "<div class=\"scroll\"><table id=\"diff\" class=\"sortable\" data-h5=\"", f);
     href(f, prefix);
     fputs("cohort.h5\"><thead><tr><th>session</th>", f);
     for (size_t c = 0; c < C; c++)
@@ -801,7 +814,7 @@ static int cohort_page(FILE *f, ss_file *s, const char *dir,
             num(f, diff[i * K + k], "", "/cohort/difference", (long)(i * K + k), NULL);
         fputs("</tr>\n", f);
     }
-    fputs("</tbody></table>\n", f);
+    fputs("</tbody></table></div>\n", f);
     /* every plant */
     bf_err e2;
     bf_err_clear(&e2);
@@ -814,7 +827,8 @@ static int cohort_page(FILE *f, ss_file *s, const char *dir,
         !rd_all(s, "/cohort/plants/phase_margin_deg", &n, &ppm, &e2) &&
         !rd_all(s, "/cohort/plants/w_gain_crossover", &n, &pwgc, &e2) &&
         n == P && np == P) {
-        fputs("<h2 id=\"plants\">Every plant's margins</h2>\n<table id=\"plants\" "
+        fputs("<h2 id=\"plants\">Every plant's margins</h2>\n"
+              "<div class=\"scroll\"><table id=\"plants\" "
               "class=\"sortable\" data-h5=\"", f);
         href(f, prefix);
         fputs("cohort.h5\"><thead><tr><th>session</th><th>plant</th><th>momentum"
@@ -832,7 +846,7 @@ static int cohort_page(FILE *f, ss_file *s, const char *dir,
             num(f, pwgc[j], "rad/s", "/cohort/plants/w_gain_crossover", (long)j, NULL);
             fputs("</tr>\n", f);
         }
-        fputs("</tbody></table>\n", f);
+        fputs("</tbody></table></div>\n", f);
     }
     figures(f, cdir, prefix);
     char **groups = NULL;

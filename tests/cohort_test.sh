@@ -62,6 +62,8 @@ t_true "... b's PCs match a's only partly (|cos| < 1 for some PC)" \
 t_true "the overlay holds each session's PC1 plant" [ "$("$Q" ls "$C/cohort.h5" /cohort/overlay | wc -l)" = 2 ]
 t_ok "... labelled session and plant" "$Q" attr "$C/cohort.h5" /cohort/overlay/p002 label
 t_grep "... 'b pc1'" '^b pc1$' "$T_LOG"
+t_ok "h5check: cohort.h5 conforms to schema/cohort.yaml" "$BF_BIN/h5check" "$C/cohort.h5" schema
+t_grep "... every dataset checked" 'conforms to the schema \(1 group, [1-9][0-9]* datasets\)' "$T_LOG"
 t_grep "provenance: the program" 'cohort' "$C/cohort.h5"
 t_ok "... inputs recorded" "$Q" attr "$C/cohort.h5" /cohort inputs
 t_grep "... one per session" "^file:$O/b/session.h5 [0-9a-f]{16}$" "$T_LOG"
