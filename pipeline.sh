@@ -320,10 +320,11 @@ cohort_step() {
 # the summary job.  The scripts are fixed text: paths reach them only as
 # arguments.
 submit_slurm() {
-    local sdir=$OUT/slurm n=$# tasks aid sid c abs out_abs
+    local sdir n=$# tasks aid sid c abs out_abs
     command -v sbatch >/dev/null || die 1 "--slurm: sbatch not found (install Slurm's client commands, or run without --slurm)"
-    mkdir -p -- "$sdir" || die 73 "$sdir: cannot create the Slurm folder"
     out_abs=$(cd -- "$OUT" && pwd) || die 73 "$OUT: cannot enter the output folder"
+    sdir=$out_abs/slurm
+    mkdir -p -- "$sdir" || die 73 "$sdir: cannot create the Slurm folder"
     : >"$sdir/configs.list.tmp" || die 73 "$sdir: cannot write"
     for c in "$@"; do
         case $c in *"$nl"*) die 64 "$c: a config path with a line break cannot go into a job list" ;; esac

@@ -310,6 +310,20 @@ static char *relative_to(const char *dir, const char *target)
     return r;
 }
 
+/* 1 when target is dir itself or lies inside it. */
+static int inside(const char *dir, const char *target)
+{
+    char *a = realpath(dir, NULL), *b = realpath(target, NULL);
+    int in = 0;
+    if (a && b) {
+        size_t n = strlen(a);
+        in = strncmp(a, b, n) == 0 && (b[n] == '/' || b[n] == '\0');
+    }
+    free(a);
+    free(b);
+    return in;
+}
+
 /* --- figures ------------------------------------------------------- */
 
 static void figures(FILE *f, const char *dir, const char *prefix_dir)
@@ -440,7 +454,7 @@ static int session_page(FILE *f, ss_file *s, const sm_session *m,
     fputs("</h1>\n", f);
     char *rel = relative_to(dir, spath);
     fputs("<main data-h5=\"", f);
-    href(f, rel ? rel : "session.h5");
+    href(f, rel ? rel : "session.h5"); /* main() checked it is inside */
     fputs("\"><p>Session file: <a href=\"", f);
     href(f, rel ? rel : "session.h5");
     fputs("\">", f);
@@ -932,6 +946,24 @@ int main(int argc, char **argv)
     } else if (!ss_exists(s, "/cohort/key_numbers")) {
         rc = bf_fail(&e, BF_EX_DATAERR, "%s: no /cohort group: not a cohort "
                      "file (write one with the cohort stage)", path);
+        goto done;
+    }
+    /* the page links the file (and the cohort's figures beside it): they
+     * must lie in the page's tree, which opens from any copy of it */
+    char *fdir = bf_strdup(path), *sl = strrchr(fdir, '/');
+    if (sl)
+        *sl = '\0';
+    else
+        strcpy(fdir, ".");
+    char *r = is_session ? relative_to(dir, path) : NULL;
+    int in = is_session ? r != NULL : inside(dir, fdir);
+    free(r);
+    free(fdir);
+    if (!in) {
+        rc = bf_fail(&e, BF_EX_USAGE, "%s: the %s file must lie %s %s (the "
+                     "page links to it, and the folder must open from any "
+                     "copy)", path, is_session ? "session" : "cohort",
+                     is_session ? "inside" : "in or below", dir);
         goto done;
     }
     size_t n = strlen(dir) + 32;

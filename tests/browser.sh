@@ -28,6 +28,17 @@ CK=$OUTD/.check.$$
 mkdir -p "$CK" || exit 73
 cleanup() { [ -n "${BF_BROWSER_KEEP:-}" ] && cp "$W/res.txt" "$W/console.txt" "$BF_BROWSER_KEEP/" 2>/dev/null; rm -rf -- "$W" "$CK"; }
 trap cleanup EXIT
+# fileurl PATH: file:// URL of an absolute path, every byte but the
+# unreserved ones and '/' percent-encoded (a path may hold spaces,
+# quotes, '#', '?', '%' or '\', which a URL would read otherwise)
+fileurl() {
+    printf 'file://'
+    printf '%s' "$1" | od -An -v -tx1 | tr -s ' \n' '\n\n' | grep . |
+        LC_ALL=C awk 'BEGIN { hex = "0123456789abcdef" }
+             { n = (index(hex, substr($1, 1, 1)) - 1) * 16 + index(hex, substr($1, 2, 1)) - 1
+               c = sprintf("%c", n)
+               if (c ~ /[A-Za-z0-9._~\/-]/) printf "%s", c; else printf "%%%s", toupper($1) }'
+}
 chrome() {
     prof=$1; shift
     "$CHROME" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
@@ -94,7 +105,7 @@ pages.forEach(check);
 JS
     echo '</script></body></html>'
 } >"$CK/check.html"
-chrome c --virtual-time-budget=60000 --dump-dom "file://$CK/check.html" >"$W/dom.html" 2>"$W/console.txt"
+chrome c --virtual-time-budget=60000 --dump-dom "$(fileurl "$CK/check.html")" >"$W/dom.html" 2>"$W/console.txt"
 sed -n '/<pre id="out">/,/END/p' "$W/dom.html" | sed 's/.*<pre id="out">//' |
     sed 's/&amp;/\&/g; s/&lt;/</g; s/&gt;/>/g; s/&quot;/"/g; s/&#39;/'"'"'/g' >"$W/res.txt"
 bad=0
@@ -123,9 +134,9 @@ done <"$W/res.txt"
 [ "$nn" -gt 0 ] || { echo "browser: no number with a source on the pages"; bad=1; }
 if [ -n "$SHOT" ]; then
     first=$(echo $pages | awk '{print $2}')
-    chrome s1 --hide-scrollbars --window-size=1200,2400 --screenshot="$SHOT/screenshot_cohort.png" "file://$OUTD/index.html" >/dev/null 2>&1
+    chrome s1 --hide-scrollbars --window-size=1200,2400 --screenshot="$SHOT/screenshot_cohort.png" "$(fileurl "$OUTD/index.html")" >/dev/null 2>&1
     [ -n "$first" ] && chrome s2 --hide-scrollbars --window-size=1200,2400 \
-        --screenshot="$SHOT/screenshot_$(dirname "$first").png" "file://$OUTD/$first" >/dev/null 2>&1
+        --screenshot="$SHOT/screenshot_$(dirname "$first").png" "$(fileurl "$OUTD/$first")" >/dev/null 2>&1
     [ -s "$SHOT/screenshot_cohort.png" ] || { echo "browser: no screenshot of the cohort page"; bad=1; }
 fi
 echo "browser: $np pages, $ni images, $nl links, $nn numbers checked"

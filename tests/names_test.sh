@@ -7,8 +7,12 @@
 # refused with exit 64 and the key's file:line:column, before anything
 # runs; draw.sh leaves out hostile group names of a session made
 # elsewhere, and draws into output folders and from session paths full of
-# such characters; the figure layer is locale-proof (a German locale gives
-# byte-identical data and parameter files).
+# such characters; the cohort, its figures and HTML pages leave hostile
+# run and plant names out and take hostile paths as data (escaped on the
+# pages, checked in headless Chromium); pipeline.sh --slurm writes fixed
+# job scripts and hands hostile paths to sbatch as single arguments; the
+# figure layer is locale-proof (a German locale gives byte-identical data
+# and parameter files).
 . tests/lib.sh
 BF_TESTS=${BF_TESTS:-build/tests}
 export BF_BIN
@@ -142,6 +146,82 @@ t_ok "draw.sh from a hostile session path" plots/draw.sh "$sp/session.h5" "$T/o2
 t_true "... no injected command ran" ok_no_marker
 t_true "... the figures exist" [ -s "$T/o2/bode.png" ] && [ -s "$T/o2/pca.png" ]
 t_grep "... the title is data in a quoted string" "^session = 'ses''s \\\$\\(touch " "$T/o2/data/bode.par"
+
+# the cohort, its figures and pages in pipeline.sh's layout, in a folder
+# with a hostile path: the hostile session above (its hostile runs and
+# plants left out) and a good one
+cp_="$T/co/x y'\$(touch PWNED3)\`touch PWNED3\`; \"q\" <b>&amp; \\ #?%"
+mkdir -p "$cp_/ok" "$cp_/good" && cp "$H" "$cp_/ok/session.h5" && cp "$S" "$cp_/good/session.h5"
+co="$cp_/_cohort"
+t_ok "cohort on the hostile session, from and into a hostile path" \
+    "$BF_BIN/cohort" "$cp_/ok/session.h5" "$cp_/good/session.h5" -o "$co"
+t_grep "... says the hostile names are left out" "ok/session.h5: $((2 * hn)) runs, plants or cases left out" "$T_LOG"
+t_ok "... its plants" "$BF_BIN/bfq" strings "$co/cohort.h5" /cohort/plants/plant
+t_true "... only the safe one of each session" [ "$(tr '\n' ' ' <"$T_LOG")" = "ok_plant ok_plant " ]
+t_ok "... overlay labels" "$BF_BIN/bfq" attr "$co/cohort.h5" /cohort/overlay/p001 label
+t_grep "... 'ok ok_plant'" '^ok ok_plant$' "$T_LOG"
+t_ok "h5check: the cohort file conforms" "$BF_BIN/h5check" "$co/cohort.h5" schema
+t_ok "draw.sh on the cohort file" plots/draw.sh "$co/cohort.h5" "$co"
+t_true "... bode_overlay.png drawn" [ -s "$co/bode_overlay.png" ]
+t_ok "draw.sh: the hostile session's figures" plots/draw.sh "$cp_/ok/session.h5" "$cp_/ok"
+t_ok "report session: the hostile session's page" "$BF_BIN/report" session "$cp_/ok/session.h5" "$cp_/ok" ok
+t_ok "report cohort: the cohort page" "$BF_BIN/report" cohort "$co/cohort.h5" "$cp_"
+t_true "... no injected command ran" ok_no_marker
+# the hostile names hold "touch PWNED'" "touch PWNED)" "touch PWNED\`"
+# (the path only PWNED3): none on the page, escaped or not
+t_true "no hostile run or plant name reaches the session page" \
+    sh -c "! grep -q -e 'touch PWNED[^3]' -e 'a;b|c' \"\$1/ok/index.html\"" _ "$cp_"
+t_grep "... it says what it left out" "$((2 * hn)) runs, plants or cases left out" "$cp_/ok/index.html"
+t_true "the hostile path reaches the cohort page (its inputs) only escaped" \
+    sh -c "! grep -q -F '<b>&amp;' \"\$1/index.html\" && grep -q -F '&lt;b&gt;&amp;amp; \\ #?%/ok/session.h5' \"\$1/index.html\"" _ "$cp_"
+t_ok "headless Chromium on the pages in the hostile folder" sh tests/browser.sh "$cp_"
+t_grep "... 2 pages, numbers checked" '^browser: 2 pages, [1-9][0-9]* images, [1-9][0-9]* links, [1-9][0-9]* numbers checked' "$T_LOG"
+t_code 64 "report: a session file outside the page's folder is refused" "$BF_BIN/report" session "$cp_/ok/session.h5" "$cp_/good"
+t_grep "... saying why" 'must lie inside' "$T_LOG"
+t_code 64 "report: a cohort file outside the page's folder is refused" "$BF_BIN/report" cohort "$co/cohort.h5" "$cp_/ok"
+rm -rf "$T/co2" && mkdir -p "$T/co2/a;b" "$T/co2/x$nl" && cp "$S" "$T/co2/a;b/session.h5" && cp "$S" "$T/co2/x$nl/session.h5"
+t_code 64 "cohort: a session folder that makes no session name" "$BF_BIN/cohort" "$T/co2/a;b/session.h5" -o "$T/co2/o"
+t_grep "... says the rule" 'does not make a session name' "$T_LOG"
+t_code 64 "cohort: a session path with a line break" "$BF_BIN/cohort" "$T/co2/x$nl/session.h5" -o "$T/co2/o"
+t_true "... nothing written" [ ! -e "$T/co2/o" ]
+
+# pipeline.sh --slurm with hostile config and output paths: the job
+# scripts are fixed text and every path reaches sbatch as one argument
+# (a stand-in sbatch records its arguments; the real one is tested in
+# slurm_test.sh)
+FB=$T/fakebin; mkdir -p "$FB"
+cat >"$FB/sbatch" <<'SB'
+#!/bin/sh
+k=$(ls "$FAKE_SBATCH" | wc -l)
+printf '%s\0' "$@" >"$FAKE_SBATCH/argv.$k"
+echo "$((4000 + k))"
+SB
+chmod +x "$FB/sbatch"
+for w in plain hostile; do
+    if [ $w = plain ]; then d=$T/sl_plain; else d="$odd/sl"; fi
+    mkdir -p "$d/cfg dir" "$T/fake_$w"
+    printf 'name: h1\npipeline:\n  stages: [euler]\n' >"$d/cfg dir/h1.yaml"
+    printf 'name: h2\npipeline:\n  stages: [euler]\n' >"$d/cfg dir/h2.yaml"
+    t_ok "$w: pipeline.sh --slurm" env PATH="$FB:$PATH" FAKE_SBATCH="$T/fake_$w" \
+        ./pipeline.sh -o "$d/out" --slurm --time=5 -- --per-task 1 "$d/cfg dir/h1.yaml" "$d/cfg dir/h2.yaml"
+done
+t_true "the task and summary scripts are the same text for hostile paths" \
+    sh -c 'cmp -s "$1/out/slurm/task.sh" "$2/out/slurm/task.sh" && cmp -s "$1/out/slurm/summary.sh" "$2/out/slurm/summary.sh"' _ "$T/sl_plain" "$odd/sl"
+ab=$(cd "$odd/sl" && pwd)
+t_true "... the configs' list holds the hostile paths, one a line" \
+    [ "$(cat "$odd/sl/out/slurm/configs.list")" = "$ab/cfg dir/h1.yaml$nl$ab/cfg dir/h2.yaml" ]
+# argv.0: the array; each path one argument
+t_true "... sbatch got the output folder as one argument" \
+    sh -c 'tr "\0" "\n" <"$1/argv.0" | grep -q -x -F -e "$2"' _ "$T/fake_hostile" "$ab/out"
+t_true "... and --chdir=<the hostile slurm folder> as one" \
+    sh -c 'tr "\0" "\n" <"$1/argv.0" | grep -q -x -F -e "--chdir=$2"' _ "$T/fake_hostile" "$ab/out/slurm"
+t_true "... the summary job depends on the array" \
+    sh -c 'tr "\0" "\n" <"$1/argv.1" | grep -q -x -e "--dependency=afterany:4000"' _ "$T/fake_hostile"
+t_true "... no injected command ran" ok_no_marker
+mkdir -p "$T/nl$nl" && printf 'name: h3\npipeline:\n  stages: [euler]\n' >"$T/nl$nl/h3.yaml"
+t_code 64 "--slurm: a config path with a line break is refused" env PATH="$FB:$PATH" FAKE_SBATCH="$T/fake_nl" \
+    ./pipeline.sh -o "$T/nlout" --slurm -- "$T/nl$nl/h3.yaml"
+t_true "... before sbatch" [ ! -e "$T/fake_nl" ] || [ -z "$(ls "$T/fake_nl")" ]
 
 # no script runs a shell command: no system() and no '<' pipe in plots/
 t_true "no system() call in plots/*.gp" sh -c "! grep -n 'system *(' plots/*.gp | grep -v '^[^:]*:[0-9]*: *#'"
