@@ -242,14 +242,34 @@ draw_sim() {
 
 # --- /freqresp: Bode plots with margins, step responses --------------------
 # The first value of a dataset (the first amplitude's margin), or NaN.
-first() { local v; v=$(q dump "$S" "$1" 2>/dev/null | head -n 1) && [ -n "$v" ] && printf '%s\n' "$v" || echo NaN; }
+first() { local v=; read -r v < <(q dump "$S" "$1" 2>/dev/null); [ -n "$v" ] && printf '%s\n' "$v" || echo NaN; }
+# firsts DSET...: the first value of each dataset on one line (NaN for one
+# that is absent); one bfq call when all exist with the same length.
+firsts() {
+    local l= v=() d out=()
+    if read -r l < <(q dump "$S" "$@" 2>/dev/null) && read -r -a v <<<"$l" && [ ${#v[@]} = $# ]; then
+        printf '%s\n' "${v[*]}"; return
+    fi
+    for d in "$@"; do out+=("$(first "$d")"); done
+    printf '%s\n' "${out[*]}"
+}
+# kids GROUP: the names under GROUP, space-separated with a space at each
+# end (" omega gain_db "), for `case` tests; empty when absent.
+kids() { local l=(); mapfile -t l < <(q ls "$S" "$1" 2>/dev/null); printf ' %s ' "${l[*]}"; }
+# with LISTING NAME...: every NAME is in the kids LISTING.
+with() { local l=$1 n; shift; for n in "$@"; do case $l in *" $n "*) ;; *) return 1 ;; esac; done; }
 # Output name and unit of a plant (schema/freqresp.yaml: tf plants and
 # angular outputs are rad/s, velocity outputs m/s).
+# $3: the plant has a step response (its units are asked for only then).
 plant_output() {
-    local o u g=${2:-/freqresp}
-    o=$(q attr "$S" "$g/$1" output 2>/dev/null | tr -c '[:alnum:]_\n' '_') || o=
-    u=$(q attr "$S" "$g/$1/step/response" units 2>/dev/null | tr -c '[:alnum:]/^_\n' '_') ||
+    local o u= g=${2:-/freqresp}
+    o=$(q attr "$S" "$g/$1" output 2>/dev/null) || o=
+    o=${o//[^[:alnum:]_]/_}
+    if [ -n "${3:-}" ] && u=$(q attr "$S" "$g/$1/step/response" units 2>/dev/null); then
+        u=${u//[^[:alnum:]\/^_]/_}
+    else
         case $o in fall_rate|*velocity|horizontal_speed) u=m/s ;; *) u=rad/s ;; esac
+    fi
     printf '%s %s\n' "${o:-y}" "${u:-rad/s}"
 }
 # Legend and marker parameters of plant i (gp_set lines): awk formats the
@@ -326,19 +346,24 @@ draw_bode_set() {
     # it has one (the cohort's "session plant")
     local FR=${FR:-/freqresp} lab BODE=bode$sfx
     local p list=() steps=() np=0 ns=0 na a om gd ph cols hdr tau kp note o u amps=() outs=() units=() alist=()
+    local k hs wgc pm wpc gm
     local P=$D/bode$sfx.lines SP=$D/step$sfx.lines
     : >"$P"; : >"$SP"
     for p in "$@"; do
-        read -r o u <<<"$(plant_output "$p" "$FR")"
-        lab=$(q attr "$S" "$FR/$p" label 2>/dev/null) || lab=$p
+        # what the plant holds: one listing of it (and of step/, multisine/)
+        k=$(kids "$FR/$p") hs=
+        with "$k" step && with "$(kids "$FR/$p/step")" time response && hs=1
+        read -r o u <<<"$(plant_output "$p" "$FR" "$hs")"
+        lab=$p; [ "$FR" = /freqresp ] || lab=$(q attr "$S" "$FR/$p" label 2>/dev/null) || lab=$p
         # the sine sweep (A x W), else the multisine tones (one curve)
-        if has "$FR/$p/omega" && has "$FR/$p/gain_db" && has "$FR/$p/phase_deg"; then
+        if with "$k" omega gain_db phase_deg; then
             om=$FR/$p/omega gd=$FR/$p/gain_db ph=$FR/$p/phase_deg
-            na=$(q dump "$S" "$FR/$p/amplitude" | wc -l) || return 1
-        elif has "$FR/$p/multisine/omega" && has "$FR/$p/multisine/gain_db"; then
+            mapfile -t amps < <(q dump "$S" "$FR/$p/amplitude")
+            na=${#amps[@]}; [ "$na" -gt 0 ] || return 1
+        elif with "$k" multisine && with "$(kids "$FR/$p/multisine")" omega gain_db; then
             om=$FR/$p/multisine/omega gd=$FR/$p/multisine/gain_db ph=$FR/$p/multisine/phase_deg na=0
         else continue; fi
-        tau=$(first "$FR/$p/margins/delay"); kp=$(first "$FR/$p/margins/kp")
+        read -r kp tau < <(firsts "$FR/$p/margins/kp" "$FR/$p/margins/delay")
         note=; [ "$(q attr "$S" "$FR/$p" trim_settled 2>/dev/null)" = 0 ] && note="; trim not settled"
         case $tau in NaN|nan|-nan) tau=0 ;; esac
         case $kp in NaN|nan|-nan|0) kp=1 ;; esac
@@ -348,7 +373,6 @@ draw_bode_set() {
         if [ "$na" = 0 ]; then
             cols=("$gd" "$ph"); hdr+=("multisine tones" phase loop_phase); amps=("tones")
         else
-            mapfile -t amps < <(q dump "$S" "$FR/$p/amplitude")
             for ((a = 0; a < na; a++)); do
                 cols+=("$gd:row$a" "$ph:row$a"); hdr+=("A = ${amps[a]} rad" phase loop_phase)
             done
@@ -359,16 +383,17 @@ draw_bode_set() {
         } >"$D/${BODE}_$p.dat" || return 1
         q dump "$S" "$FR/$p/margins/gain_crossovers" 2>/dev/null | bode_crossovers "$D/${BODE}_$p.dat" >"$D/${BODE}_${p}_gc.dat"
         np=$((np + 1)); list+=("$p"); outs+=("$o"); units+=("$u"); alist+=("${amps[*]}")
-        printf '%s %s %s %s %s %s %s\n' "$(first "$FR/$p/margins/w_gain_crossover")" "$(first "$FR/$p/margins/phase_margin_deg")" \
-               "$(first "$FR/$p/margins/w_phase_crossover")" "$(first "$FR/$p/margins/gain_margin_db")" "$kp" "$tau" \
+        read -r wgc pm wpc gm < <(firsts "$FR/$p/margins/w_gain_crossover" "$FR/$p/margins/phase_margin_deg" \
+                                         "$FR/$p/margins/w_phase_crossover" "$FR/$p/margins/gain_margin_db")
+        printf '%s %s %s %s %s %s %s\n' "$wgc" "$pm" "$wpc" "$gm" "$kp" "$tau" \
                "$([ "$na" = 0 ] && echo tones || echo "${amps[0]}")" |
             bode_params "$(esc "$lab")" "$note" "${amps[*]}" "$np" "$na" "$D/${BODE}_$p.dat" >>"$P" || return 1
         ps "FILES[$np]" "data/${BODE}_$p.dat" >>"$P"; ps "GCF[$np]" "data/${BODE}_${p}_gc.dat" >>"$P"
-        if has "$FR/$p/step/time" && has "$FR/$p/step/response"; then
+        if [ -n "$hs" ]; then
             { header time response; q dump "$S" "$FR/$p/step/time" "$FR/$p/step/response"; } >"$D/step_$p.dat" || return 1
             ns=$((ns + 1)); steps+=("$p")
-            printf '%s %s %s %s %s %s %s\n' "$(first "$FR/$p/step/amplitude")" "$(first "$FR/$p/step/rise_time")" "$(first "$FR/$p/step/settling_time")" \
-                 "$(first "$FR/$p/step/overshoot")" "$(first "$FR/$p/step/undershoot")" "$(first "$FR/$p/step/final_value")" "$(first "$FR/$p/step/ramp")" |
+            firsts "$FR/$p/step/amplitude" "$FR/$p/step/rise_time" "$FR/$p/step/settling_time" \
+                 "$FR/$p/step/overshoot" "$FR/$p/step/undershoot" "$FR/$p/step/final_value" "$FR/$p/step/ramp" |
             NAME=$(esc "$p") NOTE=$note UNIT=$u awk -v i=$ns '
                 function isnum(x) { return x ~ /^[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?$/ }
                 { s = sprintf("%s (step %.3g rad", ENVIRON["NAME"], $1) ($7 > 0 ? sprintf(", %.2g s ramp", $7) : "") ENVIRON["NOTE"] "): "
