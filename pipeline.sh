@@ -56,7 +56,7 @@ JOBS=$(nproc 2>/dev/null || echo 2)
 FORCE=
 COHORT=yes COHORT_CFG= SLURM= PER_TASK=8
 LISTS=() SBATCH=()
-ALL_STAGES="xsens2h5 euler pca sim similarity dofrank freqresp track"
+ALL_STAGES="xsens2h5 euler fit pca sim similarity dofrank freqresp track"
 
 die() { local code=$1; shift; printf 'pipeline: %s\n' "$*" >&2; exit "$code"; }
 while [ $# -gt 0 ]; do

@@ -29,7 +29,7 @@ static int run_job(const pca_model *md, const pca_sim_opts *o, pca_job *job,
     dyn_sim sim;
     dyn_out out;
     double dt = tr.dt_mean / (double)o->substeps;
-    dyn_init(&sim, o->body, pca_track_cb, &tr, dt);
+    dyn_init(&sim, job->body ? job->body : o->body, pca_track_cb, &tr, dt);
     memset(&job->trim, 0, sizeof job->trim);
     if (o->trim_s > 0 && (rc = dyn_trim(&sim, o->trim_s, &job->trim, e)))
         goto done;
@@ -87,6 +87,21 @@ int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
         return bf_fail(e, BF_EX_SOFTWARE,
                        "pca_simulate: substeps %d, threads %d, body %p",
                        o->substeps, o->threads, (const void *)o->body);
+    /* n_jobs flights over the recording, at frame interval / substeps,
+     * after the trim: against the work limits of bf.h */
+    double span = md->time[md->n - 1] - md->time[0];
+    double dt = span / (double)(md->n - 1) / o->substeps;
+    if (bf_work_limit(e, BF_EX_USAGE,
+                      (double)n_jobs * (span + o->trim_s) / dt,
+                      BF_WORK_MAX_STEPS, "integration steps", "lower "
+                      "substeps or trim, or fly fewer components",
+                      "%zu flights of %zu frames x %d substeps (+ trim %g "
+                      "s)", n_jobs, md->n, o->substeps, o->trim_s) ||
+        bf_work_limit(e, BF_EX_USAGE, 8.0 * (double)n_jobs * (double)md->n,
+                      BF_WORK_MAX_BYTES, "bytes of results", "fly fewer "
+                      "components", "%zu flights of %zu frames", n_jobs,
+                      md->n))
+        return e->code;
     for (size_t i = 0; i < n_jobs; i++)
         jobs[i].omega = bf_calloc(md->n, sizeof(double));
     runner r = {.md = md, .o = o, .jobs = jobs, .n_jobs = n_jobs};
@@ -209,13 +224,14 @@ int pca_model_read(ss_file *s, pca_model *md, bf_err *e)
     size_t r, c, n;
     int rc;
     memset(md, 0, sizeof *md);
-    if ((rc = ss_read_matrix(s, "/pca/neutral_pose", SK_NDOF, 1, &r, &c,
-                             &md->neutral, e)) ||
-        (rc = ss_read_matrix(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c, &md->pc,
-                             e)) ||
-        (rc = ss_read_matrix(s, "/pca/time", 0, 1, &n, &c, &md->time, e)) ||
-        (rc = ss_read_matrix(s, "/pca/control_signals", SK_NDOF, n, &r, &c,
-                             &md->control, e)))
+    if ((rc = ss_read_matrix_finite(s, "/pca/neutral_pose", SK_NDOF, 1, &r,
+                                    &c, &md->neutral, e)) ||
+        (rc = ss_read_matrix_finite(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c,
+                                    &md->pc, e)) ||
+        (rc = ss_read_matrix_finite(s, "/pca/time", 0, 1, &n, &c, &md->time,
+                                    e)) ||
+        (rc = ss_read_matrix_finite(s, "/pca/control_signals", SK_NDOF, n, &r,
+                                    &c, &md->control, e)))
         goto done;
     md->n = n;
     if (n < 2) {
@@ -223,20 +239,6 @@ int pca_model_read(ss_file *s, pca_model *md, bf_err *e)
                      ss_path(s), n);
         goto done;
     }
-    const struct { const char *name; const double *v; size_t len; } chk[] = {
-        {"/pca/neutral_pose", md->neutral, SK_NDOF},
-        {"/pca/pc", md->pc, SK_NDOF * SK_NDOF},
-        {"/pca/time", md->time, n},
-        {"/pca/control_signals", md->control, SK_NDOF * n},
-    };
-    for (size_t i = 0; i < BF_LEN(chk); i++)
-        for (size_t j = 0; j < chk[i].len; j++)
-            if (!isfinite(chk[i].v[j])) {
-                rc = bf_fail(e, BF_EX_DATAERR,
-                             "%s: %s: value %zu is not finite (rerun pca)",
-                             ss_path(s), chk[i].name, j);
-                goto done;
-            }
     for (size_t j = 1; j < n; j++)
         if (!(md->time[j] > md->time[j - 1])) {
             rc = bf_fail(e, BF_EX_DATAERR,

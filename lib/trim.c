@@ -31,7 +31,7 @@ int trim_operating_point(const body_model *body,
                          double pose0[SK_NDOF], dyn_sim *trimmed,
                          dyn_trim_report *report, trim_point *op, bf_err *e)
 {
-    enum { MAX_TRIMS = 12 };
+    enum { MAX_TRIMS = TRIM_MAX_TRIMS };
     double pose[SK_NDOF];
     dyn_sim sim;
     dyn_trim_report rep;

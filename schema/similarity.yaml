@@ -12,9 +12,17 @@ reads:
   - /pca/pc
   - /pca/control_signals
   - /pca/time
+  - /fit/coefficients      # aero fit (issue 12)
+  - /fit/coefficient_names
   - subject file (root key `subject`; its canonical YAML is in the config hash)
 
 config:
+  aero:
+    type: auto, subject or fit
+    default: auto
+    meaning: The aerodynamic coefficients flown - subject, the subject
+      file's; fit, the calibration in /fit (stage fit); auto, fit when the
+      session has /fit, else subject.  A new /fit reruns the stage.
   n:
     type: list of integers [0, 45], each once
     default: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 45]
@@ -34,6 +42,12 @@ config:
     meaning: Simulations run in parallel (each its own simulator).
 
 attributes:
+  - name: aero
+    dtype: string
+    optional: true
+    meaning: Where the coefficients flown came from - subject or fit
+      (aero_coefficients); absent in sessions written before the setting
+      existed.
   - name: err_0
     dtype: float64
     units: rad
@@ -51,6 +65,20 @@ attributes:
     meaning: Eq. 6-7 as computed, in words.
 
 datasets:
+  - path: /similarity/aero_coefficients
+    shape: [6]
+    dtype: float64
+    units: "1"
+    optional: true
+    meaning: The coefficients flown, C_D, C_L, C_M, C_pitch, C_yaw, C_roll
+      (the subject file's or /fit's, attribute aero).
+  - path: /similarity/aero_moment_bias
+    shape: [3]
+    dtype: float64
+    units: N m
+    optional: true
+    meaning: The constant body-frame moment flown (B axes; 0 unless the
+      subject file or /fit has one).
   - path: /similarity/time
     shape: [N]
     dtype: float64
@@ -81,20 +109,23 @@ datasets:
     meaning: Err_n = sum_k |Omega_45(k) - Omega_n(k)| dt (Eq. 6); for n = 0, Err_0 = sum_k |Omega_45(k)| dt.
   - path: /similarity/omega
     shape: [C, N]
-    dtype: float64
+    dtype: float32
     units: rad/s
     scales: [~, time]
     meaning: >
       Omega_n(t), the simulated yaw rate of pose_n at each frame (row 0 of
       n = 0 is the flight of the constant neutral pose, which need not be
       zero: the mean pose may turn).  omega[k] is sampled after k frame
-      intervals, k = 0 right after the trim.
+      intervals, k = 0 right after the trim.  float32 (relative error <=
+      2^-24, <= 4.8e-7 rad/s below 8 rad/s, far below the simulator's own
+      integration error); Sim_n is computed from the unrounded flights.
   - path: /similarity/reference
     shape: [N]
-    dtype: float64
+    dtype: float32
     units: rad/s
     scales: [time]
-    meaning: Omega_45, the flight of the exact recorded pose (all 45 components), always stored.
+    meaning: Omega_45, the flight of the exact recorded pose (all 45
+      components), always stored; float32 like omega.
   - path: /similarity/trim_settled
     shape: [F]
     dtype: int64

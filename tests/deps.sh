@@ -1,7 +1,7 @@
 #!/bin/sh
 # Install what bodyflight needs, when missing.
 #   Debian packages: as root installs them with apt-get; otherwise prints
-#   the exact command.
+#   the exact command.  --bench: also those of `make bench`.
 #   The BIDS validator (npm package bids-validator, pinned below) for the
 #   export tests: into build/deps/bids-validator (no root needed).
 #   tests/deps.sh --test (what `make test` runs) also installs what only
@@ -9,7 +9,9 @@
 #   cluster) and Chromium (the HTML pages are checked in it).
 set -eu
 cd "$(dirname "$0")/.."
-PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libjansson-dev gnuplot-nox time locales"
+PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libjansson-dev libdeflate-dev libgsl-dev gnuplot-nox time locales"
+# make bench also runs a Python peer of the importer (tests/bench_import.py)
+[ "${1:-}" = --bench ] && PKGS="$PKGS python3-numpy"
 [ "${1:-}" = --test ] && PKGS="$PKGS slurm-wlm munge chromium"
 missing=""
 for p in $PKGS; do

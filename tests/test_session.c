@@ -1,6 +1,7 @@
 /* test_session.c - the session file: round trips, errors, atomic commits
  * under SIGKILL and write errors, locking, reruns, hashing, provenance. */
 #include "harness.h"
+#include "lock.h"
 #include "session.h"
 
 #include <dirent.h>
@@ -849,6 +850,342 @@ static void test_reruns(th_state *t)
     unsetenv("SOURCE_DATE_EPOCH");
 }
 
+
+/* ---- in-place commits -------------------------------------------------- */
+
+static long long root_int(const char *path, const char *name)
+{
+    hid_t f = raw_open(path, H5F_ACC_RDONLY);
+    long long v = -1;
+    if (f >= 0 && H5Aexists(f, name) > 0) {
+        hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+        H5Aread(a, H5T_NATIVE_LLONG, &v);
+        H5Aclose(a);
+    }
+    if (f >= 0)
+        H5Fclose(f);
+    H5Eclear2(H5E_DEFAULT);
+    return v;
+}
+
+static int persists_free_space(const char *path)
+{
+    hid_t f = raw_open(path, H5F_ACC_RDONLY);
+    hid_t p = f >= 0 ? H5Fget_create_plist(f) : H5I_INVALID_HID;
+    H5F_fspace_strategy_t st;
+    hbool_t persist = 0;
+    hsize_t th;
+    if (p < 0 || H5Pget_file_space_strategy(p, &st, &persist, &th) < 0)
+        persist = 0;
+    if (p >= 0)
+        H5Pclose(p);
+    if (f >= 0)
+        H5Fclose(f);
+    return persist;
+}
+
+/* Commits that copy the file and rewrite the stage's group in place keep
+ * every other group intact, reuse the freed space (the file stays the
+ * size of its content), and a rewrite every IN_PLACE_MAX commits drops the
+ * variable-length strings HDF5 does not reclaim; a SIGKILL at any instant
+ * leaves one complete version. */
+static void test_in_place(th_state *t)
+{
+    char path[512];
+    bf_err e;
+    bf_err_clear(&e);
+    setenv("BF_COMMIT", "copy", 1);
+    fresh(path, sizeof path, "inplace.h5");
+    TH_EQ(t, write_euler(path, 2000, 0, &e), 0);
+    long size[41], most = 0, least = 1L << 40;
+    int cycled = 0;
+    for (int k = 1; k <= 40; k++) {
+        TH_EQ(t, write_pca(path, 45, 2000, (double)k, &e), 0);
+        size[k] = file_size(path);
+        long long c = root_int(path, "in_place_commits");
+        if (k > 2) {
+            most = size[k] > most ? size[k] : most;
+            least = size[k] < least ? size[k] : least;
+        }
+        cycled += c == -1; /* a rewrite: the counter is gone */
+    }
+    printf("in place: sizes %ld (1) %ld (2), %ld..%ld (3..40) bytes, %d "
+           "rewrites\n", size[1], size[2], least, most, cycled);
+    /* the pca group (720 kB raw) is rewritten 40 times: the file keeps
+     * its size, up to the strings of 16 commits */
+    TH_CHECK(t, most - size[2] <= 16 * 8192);
+    TH_CHECK(t, cycled >= 2 && cycled <= 4);
+    TH_CHECK(t, size[2] < 2 * size[1]);
+    TH_CHECK(t, euler_scales_ok(path));
+    ss_file *s;
+    double v = 0, *d = NULL;
+    size_t r, c;
+    TH_EQ(t, ss_open_read(path, &s, &e), 0);
+    TH_EQ(t, ss_read_attr_double(s, "/pca", "value", &v, &e), 0);
+    TH_NEAR(t, v, 40, 0);
+    TH_EQ(t, ss_read_matrix(s, "/euler/angles", 3, 2000, &r, &c, &d, &e), 0);
+    TH_NEAR(t, d ? d[5999] : 0, 0.001 * 5999, 0);
+    free(d);
+    char *h = NULL;
+    TH_EQ(t, ss_read_attr_string(s, "/", "history", &h, &e), 0);
+    int lines = 1;
+    for (char *q = h; q && *q; q++)
+        lines += *q == '\n';
+    TH_EQ(t, lines, 41);
+    free(h);
+    ss_close(s);
+    TH_CHECK(t, persists_free_space(path));
+
+    /* killed at arbitrary instants of copying and committing */
+    int last = 40;
+    for (int round = 0; round < 4; round++) {
+        pid_t pid = fork();
+        if (pid == 0) {
+            for (int k = last + 1;; k++) {
+                bf_err ce;
+                bf_err_clear(&ce);
+                if (write_pca(path, 45, 2000, (double)k, &ce))
+                    _exit(3);
+            }
+        }
+        struct timespec ts = {0, 2000000L + 7000000L * round};
+        nanosleep(&ts, NULL);
+        kill(pid, SIGKILL);
+        int st;
+        waitpid(pid, &st, 0);
+        TH_CHECK(t, WIFSIGNALED(st));
+        TH_EQ(t, ss_open_read(path, &s, &e), 0);
+        v = -1;
+        TH_EQ(t, ss_read_attr_double(s, "/pca", "value", &v, &e), 0);
+        int consistent = 1;
+        if (ss_read_matrix(s, "/pca/pc", 45, 2000, &r, &c, &d, &e) == 0)
+            for (size_t i = 0; i < r * c; i++)
+                consistent &= d[i] == v;
+        else
+            consistent = 0;
+        free(d);
+        d = NULL;
+        ss_close(s);
+        TH_CHECK(t, consistent && v >= last);
+        last = (int)v;
+        TH_CHECK(t, euler_scales_ok(path));
+    }
+    unsetenv("BF_COMMIT");
+}
+
+/* A session written by an older bodyflight (HDF5 1.8 format, free space
+ * not tracked) is rewritten by its next commit, into the 1.10 format with
+ * persistent free-space tracking; the content is kept. */
+static void test_convert_old(th_state *t)
+{
+    char path[512];
+    bf_err e;
+    bf_err_clear(&e);
+    fresh(path, sizeof path, "old18.h5");
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
+    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
+    int one = 1;
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(f, "schema_version", H5T_STD_I32LE, sp, H5P_DEFAULT,
+                         H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_INT, &one);
+    H5Aclose(a);
+    hsize_t n = 5;
+    hid_t sp1 = H5Screate_simple(1, &n, NULL);
+    hid_t g = H5Gcreate2(f, "/xsens", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t d = H5Dcreate2(g, "time", H5T_IEEE_F64LE, sp1, H5P_DEFAULT,
+                         H5P_DEFAULT, H5P_DEFAULT);
+    double tv[5] = {0, 1, 2, 3, 4};
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, tv);
+    H5Dclose(d);
+    H5Gclose(g);
+    H5Sclose(sp1);
+    H5Sclose(sp);
+    H5Fclose(f);
+    TH_CHECK(t, !persists_free_space(path));
+    setenv("BF_COMMIT", "copy", 1); /* asks for in place: not possible */
+    TH_EQ(t, write_pca(path, 2, 2, 1.0, &e), 0);
+    unsetenv("BF_COMMIT");
+    TH_CHECK(t, persists_free_space(path));
+    TH_EQ(t, root_int(path, "in_place_commits"), -1);
+    ss_file *s;
+    double *v = NULL;
+    size_t r, c;
+    TH_EQ(t, ss_open_read(path, &s, &e), 0);
+    TH_EQ(t, ss_read_matrix(s, "/xsens/time", 5, 1, &r, &c, &v, &e), 0);
+    TH_NEAR(t, v ? v[4] : 0, 4, 0);
+    free(v);
+    ss_close(s);
+}
+
+/* Streamed datasets: rows across many chunks (and a final partial one)
+ * read back exactly, packed ones as their values; a short stream gets
+ * chunks of its own length; a stream left open refuses the commit. */
+static void test_streams(th_state *t)
+{
+    char path[512];
+    bf_err e;
+    bf_err_clear(&e);
+    fresh(path, sizeof path, "stream.h5");
+    ss_file *s;
+    TH_EQ(t, ss_begin(path, "xsens", SS_CREATE_YES, 0, &s, &e), 0);
+    size_t rd[2] = {23, 4};
+    ss_stream *q, *x, *n, *o, *dup;
+    TH_EQ(t, ss_stream_begin(s, "/xsens/q", SS_I32, 2, rd, 6, "1", &q, &e), 0);
+    TH_EQ(t, ss_stream_begin(s, "/xsens/x", SS_F64, 0, NULL, -1, "s", &x, &e),
+          0);
+    TH_EQ(t, ss_stream_begin(s, "/xsens/n", SS_I64, 0, NULL, -1, "1", &n, &e),
+          0);
+    TH_EQ(t, ss_stream_begin(s, "/xsens/o", SS_U8, 1, rd, -1, "1", &o, &e), 0);
+    TH_EQ(t, ss_stream_begin(s, "/xsens/q", SS_I32, 2, rd, 6, "1", &dup, &e),
+          BF_EX_SOFTWARE);
+    bf_err_clear(&e);
+    const size_t N = 5000; /* 7 chunks of 712 rows and a partial one */
+    uint64_t rng = 99;
+    int32_t row[92];
+    long long sum = 0;
+    for (size_t i = 0; i < N; i++) {
+        for (int k = 0; k < 92; k++) {
+            row[k] = (int32_t)(rng_next(&rng) % 2000001) - 1000000;
+            sum += row[k];
+        }
+        double xv = (double)i / 240;
+        long long nv = (long long)i * 1000003LL;
+        TH_CHECK(t, ss_stream_append(q, row, 1, &e) == 0 &&
+                        ss_stream_append(x, &xv, 1, &e) == 0 &&
+                        ss_stream_append(n, &nv, 1, &e) == 0);
+    }
+    unsigned char few[3 * 23] = {1, 2, 3};
+    TH_EQ(t, ss_stream_append(o, few, 3, &e), 0);
+    TH_EQ(t, ss_stream_rows(q), N);
+    TH_EQ(t, ss_commit(s, "test", &e), BF_EX_SOFTWARE); /* still open */
+    TH_CHECK(t, strstr(e.msg, "not ended") != NULL);
+    bf_err_clear(&e);
+    TH_EQ(t, ss_stream_end(q, &e), 0);
+    TH_EQ(t, ss_stream_end(x, &e), 0);
+    TH_EQ(t, ss_stream_end(n, &e), 0);
+    TH_EQ(t, ss_stream_end(o, &e), 0);
+    ss_prov p = {"xsens2h5", BF_VERSION, "{}\n", 0, NULL, NULL};
+    TH_EQ(t, ss_provenance(s, &p, &e), 0);
+    TH_EQ(t, ss_commit(s, "test", &e), 0);
+    ss_close(s);
+    TH_EQ(t, ss_open_read(path, &s, &e), 0);
+    int rank;
+    size_t dims[3];
+    double *v = NULL;
+    TH_EQ(t, ss_read(s, "/xsens/q", &rank, dims, &v, &e), 0);
+    TH_CHECK(t, rank == 3 && dims[0] == N && dims[1] == 23 && dims[2] == 4);
+    double vs = 0;
+    int exact = 1;
+    rng = 99;
+    for (size_t i = 0; v && i < N * 92; i++) {
+        int32_t m = (int32_t)(rng_next(&rng) % 2000001) - 1000000;
+        double want = (double)m / 1e6;
+        exact &= memcmp(&want, &v[i], sizeof want) == 0;
+        vs += v[i];
+    }
+    TH_CHECK(t, exact); /* m / 10^6, the correctly rounded value */
+    TH_NEAR(t, vs, (double)sum / 1e6, 1e-6);
+    free(v);
+    long long *iv = NULL;
+    size_t ni = 0;
+    TH_EQ(t, ss_read_ints(s, "/xsens/n", &ni, &iv, &e), 0);
+    TH_CHECK(t, ni == N && iv && iv[N - 1] == (long long)(N - 1) * 1000003LL);
+    free(iv);
+    TH_EQ(t, ss_read(s, "/xsens/o", &rank, dims, &v, &e), 0);
+    TH_CHECK(t, dims[0] == 3 && v && v[0] == 1 && v[2] == 3 && v[68] == 0);
+    free(v);
+    ss_close(s);
+    /* the short stream is chunked to its 3 rows; q in 712-row chunks */
+    hid_t f = raw_open(path, H5F_ACC_RDONLY);
+    hsize_t ch[3] = {0, 0, 0};
+    hid_t d = H5Dopen2(f, "/xsens/o", H5P_DEFAULT), pl = H5Dget_create_plist(d);
+    H5Pget_chunk(pl, 3, ch);
+    TH_EQ(t, ch[0], 3);
+    H5Pclose(pl);
+    H5Dclose(d);
+    d = H5Dopen2(f, "/xsens/q", H5P_DEFAULT);
+    pl = H5Dget_create_plist(d);
+    H5Pget_chunk(pl, 3, ch);
+    TH_EQ(t, ch[0], 712);
+    TH_EQ(t, H5Pget_nfilters(pl), 2); /* shuffle, deflate: any HDF5 reads it */
+    H5Pclose(pl);
+    H5Dclose(d);
+    H5Fclose(f);
+}
+
+/* Each locking method of lock.h (forced with BF_LOCK, as on a filesystem
+ * where flock is unsupported) keeps a second writer out; readers share
+ * with flock and fcntl locks and are kept out by a writer; a lock file
+ * lets readers in, names its holder, is taken over from a writer that
+ * died on this host, and not from another host. */
+static pid_t spawn(const char *mode, const char *path, int fd);
+
+static void test_lock_methods(th_state *t)
+{
+    char path[512], lf[600];
+    bf_err e;
+    ss_file *s, *r;
+    int st;
+    bf_err_clear(&e);
+    TH_CHECK(t, lk_unsupported(ENOLCK) && lk_unsupported(EOPNOTSUPP) &&
+                    lk_unsupported(ENOSYS) && !lk_unsupported(EWOULDBLOCK) &&
+                    !lk_unsupported(EBADF));
+    static const char *const m[3] = {"flock", "fcntl", "lockfile"};
+    for (int k = 0; k < 3; k++) {
+        setenv("BF_LOCK", m[k], 1);
+        fresh(path, sizeof path, "lockm.h5");
+        TH_EQ(t, write_euler(path, 10, 0, &e), 0);
+        /* readers share */
+        TH_EQ(t, ss_open_read(path, &r, &e), 0);
+        TH_EQ(t, ss_open_read_wait(path, 0, &s, &e), 0);
+        ss_close(s);
+        ss_close(r);
+        TH_EQ(t, ss_begin(path, "pca", SS_CREATE_NO, 0, &s, &e), 0);
+        pid_t pid = spawn(k < 2 ? "busy" : "busy-writer", path, -1);
+        waitpid(pid, &st, 0);
+        TH_CHECK(t, WIFEXITED(st) && WEXITSTATUS(st) == 0);
+        snprintf(lf, sizeof lf, "%.*s/.lockm.h5.lock",
+                 (int)(strrchr(path, '/') - path), path);
+        TH_EQ(t, access(lf, F_OK) == 0, k == 2);
+        TH_EQ(t, ss_write_attr_double(s, "/pca", "value", 3, &e), 0);
+        TH_EQ(t, ss_commit(s, "pca", &e), 0);
+        ss_close(s);
+        TH_EQ(t, access(lf, F_OK) == 0, 0); /* released */
+        /* the commit happened */
+        TH_EQ(t, ss_open_read(path, &r, &e), 0);
+        TH_CHECK(t, ss_exists(r, "/pca") && ss_exists(r, "/euler/angles"));
+        ss_close(r);
+    }
+    /* lock files left behind */
+    char host[256] = "";
+    gethostname(host, sizeof host - 1);
+    pid_t dead = fork();
+    if (dead == 0)
+        _exit(0);
+    waitpid(dead, &st, 0); /* a pid that no longer runs */
+    FILE *f = fopen(lf, "w");
+    fprintf(f, "%s %ld\n", host, (long)dead);
+    fclose(f);
+    TH_EQ(t, ss_begin(path, "pca", SS_CREATE_NO, 0, &s, &e), 0);
+    TH_EQ(t, ss_commit(s, "pca", &e), 0);
+    ss_close(s);
+    TH_EQ(t, access(lf, F_OK) == 0, 0);
+    f = fopen(lf, "w");
+    fprintf(f, "another-host.example 4242\n");
+    fclose(f);
+    TH_EQ(t, ss_begin(path, "pca", SS_CREATE_NO, 0.1, &s, &e), BF_EX_IOERR);
+    TH_CHECK(t, strstr(e.msg, path) && strstr(e.msg, "another-host.example "
+                                                     "pid") == NULL &&
+                    strstr(e.msg, "another-host.example 4242") &&
+                    strstr(e.msg, "remove the lock file"));
+    ss_close(s);
+    unlink(lf);
+    unsetenv("BF_LOCK");
+}
+
 /* How many references to /euler/time or /euler/dof_names (forward, on
  * angles) and to /euler/angles (back, on the scales) h5dump, an
  * independent reader, finds. */
@@ -967,6 +1304,19 @@ static int child_main(const char *mode, const char *path, int fd)
         if (rc)
             fprintf(stderr, "child wait: %s\n", ce.msg);
         return rc;
+    }
+    if (!strcmp(mode, "busy-writer")) {
+        /* another writer holds the session: fail at once, naming it; a
+         * reader goes on (lock files: readers take no lock) */
+        rc = ss_begin(path, "euler", SS_CREATE_NO, 0, &s, &ce);
+        if (rc != BF_EX_IOERR || !strstr(ce.msg, path) ||
+            !strstr(ce.msg, "locked"))
+            return 1;
+        fprintf(stderr, "%s\n", ce.msg);
+        bf_err_clear(&ce);
+        rc = ss_open_read_wait(path, 0.05, &s, &ce);
+        ss_close(s);
+        return rc == 0 ? 0 : 2;
     }
     if (!strcmp(mode, "create")) {
         rc = ss_begin(path, "xsens", SS_CREATE_YES, 0, &s, &ce);
@@ -1274,8 +1624,355 @@ static int bench(const char *path)
     return 0;
 }
 
+/* ---- fixtures for tests/hostile_test.sh -------------------------------- */
+
+/* FILE read-write with plain HDF5 (not session.c: these fixtures are
+ * what another program, or damage, could leave). */
+static hid_t raw_rw(const char *path)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t f = raw_open(path, H5F_ACC_RDWR);
+    if (f < 0)
+        fprintf(stderr, "%s: cannot open\n", path);
+    return f;
+}
+
+static herr_t first_scale(hid_t did, unsigned dim, hid_t sid, void *data)
+{
+    (void)did;
+    (void)dim;
+    *(hid_t *)data = H5Dopen2(sid, ".", H5P_DEFAULT); /* our own handle */
+    return 1;
+}
+
+/* Datasets that have the scale `sc` attached, and on which dimension:
+ * collected by H5Ovisit so that --declare can detach and reattach them. */
+typedef struct scale_users {
+    hid_t f, sc;
+    size_t n;
+    char path[64][256];
+    unsigned dim[64];
+} scale_users;
+
+static herr_t find_users(hid_t obj, const char *name, const H5O_info_t *info,
+                         void *data)
+{
+    scale_users *u = data;
+    if (info->type != H5O_TYPE_DATASET || u->n >= 64)
+        return 0;
+    hid_t d = H5Dopen2(obj, name, H5P_DEFAULT);
+    if (d < 0)
+        return 0;
+    hid_t sp = H5Dget_space(d);
+    int r = H5Sget_simple_extent_ndims(sp);
+    H5Sclose(sp);
+    for (int k = 0; k < r && u->n < 64; k++)
+        if (H5DSis_attached(d, u->sc, (unsigned)k) > 0) {
+            snprintf(u->path[u->n], sizeof u->path[0], "/%s", name);
+            u->dim[u->n++] = (unsigned)k;
+        }
+    H5Dclose(d);
+    return 0;
+}
+
+/* --declare FILE DSET D0 [D1 [D2]]: replace DSET by a dataset of the same
+ * type class declaring that shape, with no data written (chunked,
+ * allocated late: the file stays small whatever it declares), keeping
+ * its units attribute. */
+static int declare_main(int argc, char **argv)
+{
+    const char *path = argv[2], *dset = argv[3];
+    int rank = argc - 4, rc = 1;
+    hsize_t dims[3], chunk[3];
+    for (int i = 0; i < rank; i++) {
+        dims[i] = strtoull(argv[4 + i], NULL, 10);
+        chunk[i] = dims[i] < 16 ? (dims[i] ? dims[i] : 1) : 16;
+    }
+    hid_t f = raw_rw(path), d = -1, t = -1, dcpl = -1, sp = -1, nd = -1;
+    char units[64] = "";
+    if (f < 0)
+        return 1;
+    d = H5Dopen2(f, dset, H5P_DEFAULT);
+    if (d < 0)
+        goto done;
+    t = H5Dget_type(d);
+    if (H5Aexists(d, "units") > 0) {
+        char *v = NULL;
+        hid_t a = H5Aopen(d, "units", H5P_DEFAULT), at = H5Aget_type(a);
+        if (H5Tis_variable_str(at) > 0 && H5Aread(a, at, &v) >= 0 && v) {
+            snprintf(units, sizeof units, "%s", v);
+            H5free_memory(v);
+        }
+        H5Tclose(at);
+        H5Aclose(a);
+    }
+    /* detach its dimension scales first, so that the scales' back
+     * references stay valid: the file is intact but for the shape */
+    hid_t osp = H5Dget_space(d);
+    int orank = H5Sget_simple_extent_ndims(osp);
+    H5Sclose(osp);
+    for (int k = 0; k < orank; k++) {
+        while (H5DSget_num_scales(d, (unsigned)k) > 0) {
+            hid_t sc = -1;
+            int idx = 0;
+            if (H5DSiterate_scales(d, (unsigned)k, &idx, first_scale, &sc) < 0 ||
+                sc < 0 || H5DSdetach_scale(d, sc, (unsigned)k) < 0) {
+                if (sc >= 0)
+                    H5Dclose(sc);
+                goto done;
+            }
+            H5Dclose(sc);
+        }
+    }
+    /* a dimension scale itself (time, names): detached from the datasets
+     * that use it, reattached to the new one below */
+    static scale_users users;
+    memset(&users, 0, sizeof users);
+    char scale_name[64] = "";
+    int is_scale = H5DSis_scale(d) > 0;
+    if (is_scale) {
+        users.f = f;
+        users.sc = d;
+        H5DSget_scale_name(d, scale_name, sizeof scale_name);
+        H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, find_users, &users);
+        for (size_t i = 0; i < users.n; i++) {
+            hid_t ud = H5Dopen2(f, users.path[i], H5P_DEFAULT);
+            if (ud < 0 || H5DSdetach_scale(ud, d, users.dim[i]) < 0) {
+                if (ud >= 0)
+                    H5Dclose(ud);
+                goto done;
+            }
+            H5Dclose(ud);
+        }
+    }
+    H5Dclose(d);
+    d = -1;
+    if (H5Ldelete(f, dset, H5P_DEFAULT) < 0)
+        goto done;
+    dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, rank, chunk);
+    H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_INCR);
+    sp = H5Screate_simple(rank, dims, NULL);
+    nd = H5Dcreate2(f, dset, t, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (nd < 0)
+        goto done;
+    if (is_scale) {
+        if (H5DSset_scale(nd, scale_name[0] ? scale_name : NULL) < 0)
+            goto done;
+        for (size_t i = 0; i < users.n; i++) {
+            hid_t ud = H5Dopen2(f, users.path[i], H5P_DEFAULT);
+            herr_t r = ud >= 0 ? H5DSattach_scale(ud, nd, users.dim[i]) : -1;
+            if (ud >= 0)
+                H5Dclose(ud);
+            if (r < 0)
+                goto done;
+        }
+    }
+    if (units[0]) {
+        hid_t st = H5Tcopy(H5T_C_S1), ss = H5Screate(H5S_SCALAR);
+        H5Tset_size(st, H5T_VARIABLE);
+        const char *u = units;
+        hid_t a = H5Acreate2(nd, "units", st, ss, H5P_DEFAULT, H5P_DEFAULT);
+        H5Awrite(a, st, &u);
+        H5Aclose(a);
+        H5Sclose(ss);
+        H5Tclose(st);
+    }
+    rc = 0;
+done:
+    if (rc)
+        fprintf(stderr, "--declare %s %s: failed\n", path, dset);
+    if (nd >= 0)
+        H5Dclose(nd);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (dcpl >= 0)
+        H5Pclose(dcpl);
+    if (t >= 0)
+        H5Tclose(t);
+    H5Fclose(f);
+    return rc;
+}
+
+/* --poke FILE DSET INDEX VALUE: overwrite element INDEX (row-major) of a
+ * numeric dataset with VALUE (nan, inf, -inf or a number). */
+static int poke_main(char **argv)
+{
+    hid_t f = raw_rw(argv[2]);
+    if (f < 0)
+        return 1;
+    hid_t d = H5Dopen2(f, argv[3], H5P_DEFAULT);
+    hid_t sp = d >= 0 ? H5Dget_space(d) : -1;
+    int rc = 1;
+    hssize_t n = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    hsize_t k = strtoull(argv[4], NULL, 10);
+    if (n > 0 && (hssize_t)k < n) {
+        double *buf = malloc((size_t)n * sizeof *buf);
+        if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                    buf) >= 0) {
+            buf[k] = strtod(argv[5], NULL);
+            rc = H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL,
+                          H5P_DEFAULT, buf) < 0;
+        }
+        free(buf);
+    }
+    if (rc)
+        fprintf(stderr, "--poke %s %s %s: failed\n", argv[2], argv[3],
+                argv[4]);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (d >= 0)
+        H5Dclose(d);
+    H5Fclose(f);
+    return rc;
+}
+
+/* --user-meta FILE GROUP LEN: the metadata a user may add with h5py: on
+ * GROUP a string attribute whose name is LEN characters ('a'..'z'
+ * repeated) with value "kept", and under GROUP a chain of subgroups whose
+ * path is LEN characters long or more, ending in a 1-D dataset "leaf".
+ * Prints the attribute name and the dataset path. */
+static int user_meta_main(char **argv)
+{
+    hid_t f = raw_rw(argv[2]);
+    size_t len = strtoul(argv[4], NULL, 10);
+    int rc = 1;
+    if (f < 0 || len < 1)
+        return 1;
+    char *name = malloc(len + 1), *path = malloc(len + strlen(argv[3]) + 300);
+    for (size_t i = 0; i < len; i++)
+        name[i] = (char)('a' + i % 26);
+    name[len] = '\0';
+    hid_t g = H5Gopen2(f, argv[3], H5P_DEFAULT);
+    hid_t st = H5Tcopy(H5T_C_S1), ss = H5Screate(H5S_SCALAR);
+    H5Tset_size(st, H5T_VARIABLE);
+    const char *v = "kept";
+    hid_t a = g >= 0 ? H5Acreate2(g, name, st, ss, H5P_DEFAULT, H5P_DEFAULT)
+                     : -1;
+    if (a >= 0 && H5Awrite(a, st, &v) >= 0)
+        rc = 0;
+    if (a >= 0)
+        H5Aclose(a);
+    /* subgroups of 200-character names until the path reaches len */
+    strcpy(path, argv[3]);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    while (strlen(path) < len) {
+        size_t k = strlen(path);
+        path[k] = '/';
+        for (size_t i = 0; i < 200; i++)
+            path[k + 1 + i] = (char)('A' + i % 26);
+        path[k + 201] = '\0';
+    }
+    strcat(path, "/leaf");
+    hsize_t dim = 3;
+    double x[3] = {1, 2, 3};
+    hid_t sp = H5Screate_simple(1, &dim, NULL);
+    hid_t d = H5Dcreate2(f, path, H5T_IEEE_F64LE, sp, lcpl, H5P_DEFAULT,
+                         H5P_DEFAULT);
+    if (d < 0 || H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL,
+                          H5P_DEFAULT, x) < 0)
+        rc = 1;
+    if (rc == 0)
+        printf("%s\n%s\n", name, path);
+    if (d >= 0)
+        H5Dclose(d);
+    H5Sclose(sp);
+    H5Pclose(lcpl);
+    H5Sclose(ss);
+    H5Tclose(st);
+    if (g >= 0)
+        H5Gclose(g);
+    H5Fclose(f);
+    free(name);
+    free(path);
+    return rc;
+}
+
+/* "test_session bench-commit FILE MB": a session of MB megabytes (an
+ * /xsens group holding that much incompressible data in 256 KiB chunks),
+ * then commits of a small stage group on top of it, rewriting the file
+ * (HDF5 object copies of every other group into a new file) and copying it
+ * (a kernel-side copy, then the group rewritten in place); prints the
+ * median of 3 commits of each and the file size after. */
+static int bench_commit(const char *path, long mb)
+{
+    bf_err e;
+    ss_file *s;
+    bf_err_clear(&e);
+    unlink(path);
+    int rc = ss_begin(path, "xsens", SS_CREATE_YES, 0, &s, &e);
+    double tv[4] = {0, 1, 2, 3};
+    if (!rc) rc = ss_write_vector(s, "/xsens/time", 4, tv, "s", &e);
+    if (!rc) rc = ss_commit(s, "bench", &e);
+    ss_close(s);
+    if (rc) {
+        fprintf(stderr, "%s\n", e.msg);
+        return 1;
+    }
+    /* the bulk: contiguous, uncompressed, written in 16 MiB slabs */
+    hid_t f = raw_open(path, H5F_ACC_RDWR);
+    hsize_t n = (hsize_t)mb * 1000000 / 8, slab = 2u << 20;
+    hid_t fsp = H5Screate_simple(1, &n, NULL), dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    hsize_t chunk = 32768; /* 256 KiB chunks, as the session's datasets */
+    H5Pset_chunk(dcpl, 1, &chunk);
+    hid_t d = H5Dcreate2(f, "/xsens/bulk", H5T_IEEE_F64LE, fsp, H5P_DEFAULT,
+                         dcpl, H5P_DEFAULT);
+    H5Pclose(dcpl);
+    double *buf = malloc(slab * sizeof *buf);
+    uint64_t x = 12345;
+    for (hsize_t at = 0; at < n; at += slab) {
+        hsize_t k = n - at < slab ? n - at : slab;
+        for (hsize_t i = 0; i < k; i++)
+            buf[i] = (double)(rng_next(&x) >> 11);
+        hid_t msp = H5Screate_simple(1, &k, NULL);
+        H5Sselect_hyperslab(fsp, H5S_SELECT_SET, &at, NULL, &k, NULL);
+        H5Dwrite(d, H5T_NATIVE_DOUBLE, msp, fsp, H5P_DEFAULT, buf);
+        H5Sclose(msp);
+    }
+    free(buf);
+    H5Dclose(d);
+    H5Sclose(fsp);
+    H5Fclose(f);
+    printf("commit on a %ld MB session (%ld bytes):", mb, file_size(path));
+    static const char *const modes[2] = {"rewrite", "copy"};
+    for (int m = 0; m < 2; m++) {
+        setenv("BF_COMMIT", modes[m], 1);
+        double tk[3];
+        for (int k = 0; k < 3; k++) {
+            double t0 = bf_now();
+            if (write_pca(path, 45, 2000, (double)k, &e)) {
+                fprintf(stderr, "%s\n", e.msg);
+                return 1;
+            }
+            tk[k] = bf_now() - t0;
+        }
+        for (int i = 0; i < 3; i++) /* median */
+            for (int j = i + 1; j < 3; j++)
+                if (tk[j] < tk[i]) {
+                    double w = tk[i];
+                    tk[i] = tk[j];
+                    tk[j] = w;
+                }
+        printf(" %s %.2f s%s", m ? "copy + in place" : "rewrite", tk[1],
+               m ? "" : ",");
+    }
+    unsetenv("BF_COMMIT");
+    printf(" (median of 3; file %ld bytes after)\n", file_size(path));
+    unlink(path);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 5 && argc <= 7 && !strcmp(argv[1], "--declare"))
+        return declare_main(argc, argv);
+    if (argc == 6 && !strcmp(argv[1], "--poke"))
+        return poke_main(argv);
+    if (argc == 5 && !strcmp(argv[1], "--user-meta"))
+        return user_meta_main(argv);
+    if (argc == 4 && !strcmp(argv[1], "bench-commit"))
+        return bench_commit(argv[2], atol(argv[3]));
     if (argc == 3 && !strcmp(argv[1], "bench"))
         return bench(argv[2]);
     if (argc == 5 && !strcmp(argv[1], "child"))
@@ -1288,8 +1985,12 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_sigkill);
     TH_RUN(&t, test_write_error);
     TH_RUN(&t, test_reruns);
+    TH_RUN(&t, test_in_place);
+    TH_RUN(&t, test_convert_old);
+    TH_RUN(&t, test_streams);
     TH_RUN(&t, test_copy_groups);
     TH_RUN(&t, test_lock);
+    TH_RUN(&t, test_lock_methods);
     TH_RUN(&t, test_hash);
     TH_RUN(&t, test_up_to_date);
     return th_done(&t);

@@ -5,6 +5,8 @@ name: instructor
 subject: ../subjects/default.yaml
 
 synth:
+  subject: ../subjects/instructor_truth.yaml   # the truth that flies (issue 12)
+  air_speed: 48      # the tunnel's air speed (m/s), a known setting
   seed: 11
   label: synthetic instructor
   duration: 120
@@ -39,14 +41,18 @@ synth:
 
 # --- the analysis (every stage's section; --print-config shows all keys) ---
 pipeline:
-  stages: [xsens2h5, euler, pca, sim, similarity, dofrank, freqresp, track]
+  stages: [xsens2h5, euler, fit, pca, sim, similarity, dofrank, freqresp, track]
 xsens2h5: {}
 euler: {}
+fit:                # calibrate the model (issue 12); the analysis does not know the truth
+  air_speed: 48      # the tunnel's, known (m/s)
+  truth: ../subjects/instructor_truth.yaml   # replayed for comparison only
 pca: {}
 similarity: {}      # Sim_n for n = 0..15 and 45 (Eq. 5-7)
 sim:
   runs:
     recorded: {recorded: true}          # model validation: replay, compare yaw rate
+    recorded_subject: {recorded: true, aero: subject}   # the same with the subject file's coefficients (before the fit)
     pc1_sine:                           # PC1 alone, 1.2 sin(2 pi 0.2 t): orbits (Fig. 5)
       program:
         neutral: pca
@@ -68,7 +74,7 @@ dofrank:
     pc1_without_head: {component: 1, exclude: ["Neck.*"]}
 freqresp:
   plants:                               # Fig. 6, in both formulations of the angular momentum
-    pc1: {pattern: {pc: 1}}                                   # the paper's (rigid, the default): flat, then about -20 dB/decade
+    pc1: {pattern: {pc: 1}, uncertainty: 2}                   # the paper's (rigid, the default): flat, then about -20 dB/decade; margins across the fit's uncertainty
     pc1_full: {pattern: {pc: 1}, momentum: full}              # companion figure: the pelvis counter-rotates
 track:
   cases:
