@@ -271,8 +271,9 @@ build() {
 }
 
 unit_tests=$(cd "$root" && ls tests/test_*.c | sed 's|^tests/||; s|\.c$||')
-# stage tests, slowest last
-shell_tests=$(cd "$root/tests" && ls *_test.sh | grep -v -e '^demo_test.sh$' -e '^plots_test.sh$')
+# stage tests, slowest last; slurm_test.sh is left out: it tests the
+# driver on a cluster (pipeline.sh --slurm), not lib/, and takes minutes
+shell_tests=$(cd "$root/tests" && ls *_test.sh | grep -v -e '^demo_test.sh$' -e '^plots_test.sh$' -e '^slurm_test.sh$')
 for s in plots_test.sh demo_test.sh; do
     [ -f "$root/tests/$s" ] && shell_tests="$shell_tests $s"
 done
