@@ -3,9 +3,12 @@
 #   make            build every stage into bin/ (optimised)
 #   make test       install missing Debian packages (as root), build with
 #                   -Werror and again with ASan+UBSan, run every test
-#   make demo       the embedded demo: three sessions, all stages, figures
+#   make demo       the embedded demo: three sessions, all stages, figures,
+#                   the cohort and the HTML pages (out/index.html)
 #   make paper-table  rewrite the README's paper-vs-bodyflight table from the demo
 #   make bench      benchmarks (speed and memory figures, printed)
+#   make mutate     the mutation check (tests/mutate.sh): do the tests catch
+#                   small bugs in lib/? (slow; not part of make test)
 #   make install    copy stages, plots and pipeline.sh under $(PREFIX)
 #
 # Sources are found by convention, so adding a module needs no edit here:
@@ -56,7 +59,7 @@ SAN_BIN  := $(addprefix build/san/bin/,$(STAGES))
 SAN_TEST := $(patsubst tests/%.c,build/san/tests/%,$(TEST_SRC))
 OPT_TEST := $(patsubst tests/%.c,build/tests/%,$(TEST_SRC))
 
-.PHONY: all deps test test-fast demo bench install clean paper-table
+.PHONY: all deps test test-fast demo bench mutate install clean paper-table
 .SECONDARY:
 
 all: $(BIN)
@@ -67,7 +70,8 @@ deps:
 
 # Full suite: optimised build (what users run) and the sanitizer build;
 # unit and stage tests run under ASan+UBSan.
-test: deps
+test:
+	@./tests/deps.sh --test
 	$(MAKE) -j$(NPROC) all $(SAN_BIN) $(SAN_TEST)
 	@BF_BIN=build/san/bin BF_TESTS=build/san/tests ./tests/run.sh
 
@@ -78,6 +82,8 @@ test-fast: all $(OPT_TEST)
 demo: deps
 	$(MAKE) -j$(NPROC) all
 	./pipeline.sh
+	@if command -v chromium >/dev/null; then sh tests/browser.sh out out; \
+	else echo "demo: no chromium: no screenshots of the pages (tests/deps.sh --test)"; fi
 
 # The README's paper-vs-bodyflight table, regenerated from the demo
 # sessions (tests/paper_test.sh; runs the demo when it has not run).
@@ -88,6 +94,11 @@ bench:
 	@./tests/deps.sh --bench
 	$(MAKE) -j$(NPROC) all
 	@./tests/bench.sh
+
+# Apply each mutant of tests/mutants.txt to a copy of the tree, rebuild,
+# run its tests; prints the kill rate and the survivors.
+mutate: deps
+	@./tests/mutate.sh
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/bodyflight/plots

@@ -59,6 +59,7 @@ struct ss_file {
     int write_rc;     /* first error of a chunk write, 0 if none */
     int in_place;     /* the new file is a copy of the old one */
     char *lockfile;   /* lock file held (lock.h fallback), or NULL */
+    off_t old_size;   /* bytes of the session at ss_begin (0: creating) */
 };
 
 static void streams_drop(ss_file *s);
@@ -1394,13 +1395,65 @@ static int valid_stage(const char *stage)
     return 1;
 }
 
+/* The transaction's new file, created on first need: root attributes of
+ * a new session, or a copy of the old file without the stage's group.
+ * Returns 0 or an error naming the file (the session is unchanged). */
+static int ensure_new(ss_file *s, bf_err *e)
+{
+    int rc = 0;
+    hid_t fcpl = H5I_INVALID_HID, fapl = H5I_INVALID_HID;
+    hid_t root = H5I_INVALID_HID;
+    if (s->new_fid >= 0)
+        return 0;
+    if (!s->stage || s->committed || !s->tmp_path)
+        return bf_fail(e, BF_EX_SOFTWARE, "%s: not in an open write "
+                       "transaction", s->path);
+    if (!s->creating && in_place_wanted(s, s->old_size))
+        return begin_in_place(s, s->old_size, e);
+    fcpl = make_fcpl();
+    fapl = make_fapl();
+    if (fapl >= 0 && sfd_set_fapl(fapl, &s->io) == 0)
+        s->new_fid = H5Fcreate(s->tmp_path, H5F_ACC_TRUNC, fcpl, fapl);
+    if (s->new_fid < 0) {
+        rc = h5_fail(s, e, BF_EX_CANTCREAT, NULL,
+                     "cannot create the new session file");
+        goto done;
+    }
+    if (s->creating) {
+        char when[32], sw[64];
+        int v = BF_SCHEMA_VERSION;
+        if ((rc = utc_now(when, e)))
+            goto done;
+        snprintf(sw, sizeof sw, "%s %s", BF_NAME, BF_VERSION);
+        root = H5Gopen2(s->new_fid, "/", H5P_DEFAULT);
+        if (root < 0 ||
+            put_attr_num(root, "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT,
+                         &v) < 0 ||
+            put_attr_str(root, "software", sw) < 0 ||
+            put_attr_str(root, "created", when) < 0)
+            rc = h5_fail(s, e, BF_EX_IOERR, "/", "cannot write root attributes");
+    } else {
+        rc = copy_session(s, e);
+    }
+    if (rc == 0)
+        rc = io_check(s, e);
+done:
+    close_id(&root, H5Gclose);
+    close_id(&fapl, H5Pclose);
+    close_id(&fcpl, H5Pclose);
+    if (rc && s->new_fid >= 0) {
+        if (H5Fclose(s->new_fid) < 0)
+            H5Eclear2(H5E_DEFAULT);
+        s->new_fid = H5I_INVALID_HID;
+    }
+    return rc;
+}
+
 int ss_begin(const char *path, const char *stage, enum ss_create create,
              double wait_s, ss_file **out, bf_err *e)
 {
     struct stat st;
     int rc = 0;
-    hid_t fcpl = H5I_INVALID_HID, fapl = H5I_INVALID_HID;
-    hid_t root = H5I_INVALID_HID;
     ss_file *s = ss_new(path);
     char now[32];
     *out = NULL;
@@ -1438,41 +1491,13 @@ int ss_begin(const char *path, const char *stage, enum ss_create create,
     rc = make_temp(s, &st, e);
     if (rc)
         goto done;
-    if (!s->creating && in_place_wanted(s, st.st_size)) {
-        rc = begin_in_place(s, st.st_size, e);
-        goto done;
-    }
-    fcpl = make_fcpl();
-    fapl = make_fapl();
-    if (fapl >= 0 && sfd_set_fapl(fapl, &s->io) == 0)
-        s->new_fid = H5Fcreate(s->tmp_path, H5F_ACC_TRUNC, fcpl, fapl);
-    if (s->new_fid < 0) {
-        rc = h5_fail(s, e, BF_EX_CANTCREAT, NULL,
-                     "cannot create the new session file");
-        goto done;
-    }
-    if (s->creating) {
-        char when[32], sw[64];
-        int v = BF_SCHEMA_VERSION;
-        if ((rc = utc_now(when, e)))
-            goto done;
-        snprintf(sw, sizeof sw, "%s %s", BF_NAME, BF_VERSION);
-        root = H5Gopen2(s->new_fid, "/", H5P_DEFAULT);
-        if (root < 0 ||
-            put_attr_num(root, "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT,
-                         &v) < 0 ||
-            put_attr_str(root, "software", sw) < 0 ||
-            put_attr_str(root, "created", when) < 0)
-            rc = h5_fail(s, e, BF_EX_IOERR, "/", "cannot write root attributes");
-    } else {
-        rc = copy_session(s, e);
-    }
-    if (rc == 0)
-        rc = io_check(s, e);
+    /* a new session is written at once (root attributes); an existing one
+     * is copied only when the stage writes (ensure_new): an up-to-date
+     * stage never copies the file */
+    s->old_size = s->creating ? 0 : st.st_size;
+    if (s->creating)
+        rc = ensure_new(s, e);
 done:
-    close_id(&root, H5Gclose);
-    close_id(&fapl, H5Pclose);
-    close_id(&fcpl, H5Pclose);
     if (rc) {
         ss_close(s);
         return rc;
@@ -1676,13 +1701,15 @@ static int keep_damaged(ss_file *s, bf_err *e)
 int ss_commit(ss_file *s, const char *command_line, bf_err *e)
 {
     int rc;
-    if (!s->stage || s->committed || s->new_fid < 0)
+    if (!s->stage || s->committed || !s->tmp_path)
         return bf_fail(e, BF_EX_SOFTWARE, "%s: no open transaction to commit",
                        s->path);
     if (s->streams)
         return streams_open(s, e);
     streams_drop(s); /* the compression threads are no longer needed */
-    rc = io_check(s, e);
+    rc = ensure_new(s, e);
+    if (rc == 0)
+        rc = io_check(s, e);
     if (rc == 0)
         rc = write_history(s, command_line, e);
     if (rc == 0)
@@ -2369,11 +2396,12 @@ int ss_dim_scale(ss_file *s, const char *dset, unsigned dim, char **scale,
 /* writing                                                                  */
 
 /* Check that obj is "/<stage>" (allow_group) or "/<stage>/a/b" with no
- * empty, "." or ".." component. */
+ * empty, "." or ".." component; then make sure the new file exists (the
+ * first write copies the old file into it). */
 static int check_write(ss_file *s, const char *obj, int allow_group,
                        bf_err *e)
 {
-    if (!s->stage || s->committed || s->new_fid < 0)
+    if (!s->stage || s->committed || !s->tmp_path)
         return bf_fail(e, BF_EX_SOFTWARE, "%s: %s: not in an open write "
                        "transaction", s->path, obj ? obj : "(null)");
     if (s->io.err)
@@ -2393,7 +2421,7 @@ static int check_write(ss_file *s, const char *obj, int allow_group,
                            s->path, obj);
         p += k;
     }
-    return 0;
+    return ensure_new(s, e);
 }
 
 /* Create the groups above obj (and obj itself if `self`) in the new file. */

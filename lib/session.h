@@ -32,6 +32,9 @@
  *   BF_COMMIT=copy or BF_COMMIT=rewrite in the environment forces one
  *   (copy still rewrites every 16th commit and files that do not track
  *   their free space); for diagnostics and benchmarks.
+ * The new file is made on the stage's first write (or at ss_commit): a
+ * stage that finds itself up to date (ss_up_to_date) and writes nothing
+ * copies nothing.
  * ss_commit flushes, fsyncs and rename(2)s the new file over the session:
  * a stage that fails, is killed (even SIGKILL) or fills the disk leaves
  * the old file exactly as it was.  ss_close without ss_commit discards the

@@ -243,14 +243,34 @@ draw_sim() {
 
 # --- /freqresp: Bode plots with margins, step responses --------------------
 # The first value of a dataset (the first amplitude's margin), or NaN.
-first() { local v; v=$(q dump "$S" "$1" 2>/dev/null | head -n 1) && [ -n "$v" ] && printf '%s\n' "$v" || echo NaN; }
+first() { local v=; read -r v < <(q dump "$S" "$1" 2>/dev/null); [ -n "$v" ] && printf '%s\n' "$v" || echo NaN; }
+# firsts DSET...: the first value of each dataset on one line (NaN for one
+# that is absent); one bfq call when all exist with the same length.
+firsts() {
+    local l= v=() d out=()
+    if read -r l < <(q dump "$S" "$@" 2>/dev/null) && read -r -a v <<<"$l" && [ ${#v[@]} = $# ]; then
+        printf '%s\n' "${v[*]}"; return
+    fi
+    for d in "$@"; do out+=("$(first "$d")"); done
+    printf '%s\n' "${out[*]}"
+}
+# kids GROUP: the names under GROUP, space-separated with a space at each
+# end (" omega gain_db "), for `case` tests; empty when absent.
+kids() { local l=(); mapfile -t l < <(q ls "$S" "$1" 2>/dev/null); printf ' %s ' "${l[*]}"; }
+# with LISTING NAME...: every NAME is in the kids LISTING.
+with() { local l=$1 n; shift; for n in "$@"; do case $l in *" $n "*) ;; *) return 1 ;; esac; done; }
 # Output name and unit of a plant (schema/freqresp.yaml: tf plants and
 # angular outputs are rad/s, velocity outputs m/s).
+# $3: the plant has a step response (its units are asked for only then).
 plant_output() {
-    local o u
-    o=$(q attr "$S" "/freqresp/$1" output 2>/dev/null | tr -c '[:alnum:]_\n' '_') || o=
-    u=$(q attr "$S" "/freqresp/$1/step/response" units 2>/dev/null | tr -c '[:alnum:]/^_\n' '_') ||
+    local o u= g=${2:-/freqresp}
+    o=$(q attr "$S" "$g/$1" output 2>/dev/null) || o=
+    o=${o//[^[:alnum:]_]/_}
+    if [ -n "${3:-}" ] && u=$(q attr "$S" "$g/$1/step/response" units 2>/dev/null); then
+        u=${u//[^[:alnum:]\/^_]/_}
+    else
         case $o in fall_rate|*velocity|horizontal_speed) u=m/s ;; *) u=rad/s ;; esac
+    fi
     printf '%s %s\n' "${o:-y}" "${u:-rad/s}"
 }
 # Legend and marker parameters of plant i (gp_set lines): awk formats the
@@ -322,20 +342,30 @@ draw_freqresp() {
 # plants, VARIANT (text) added to the titles.
 draw_bode_set() {
     local sfx=$1 variant=$2; shift 2
+    # FR (caller's): the group of the plants, /freqresp or a cohort file's
+    # /cohort/overlay; a plant's legend name is its `label` attribute when
+    # it has one (the cohort's "session plant")
+    local FR=${FR:-/freqresp} lab BODE=bode$sfx
     local p list=() steps=() np=0 ns=0 na a om gd ph cols hdr tau kp note o u amps=() outs=() units=() alist=()
+    local k hs wgc pm wpc gm
     local P=$D/bode$sfx.lines SP=$D/step$sfx.lines
     : >"$P"; : >"$SP"
     for p in "$@"; do
-        read -r o u <<<"$(plant_output "$p")"
+        # what the plant holds: one listing of it (and of step/, multisine/)
+        k=$(kids "$FR/$p") hs=
+        with "$k" step && with "$(kids "$FR/$p/step")" time response && hs=1
+        read -r o u <<<"$(plant_output "$p" "$FR" "$hs")"
+        lab=$p; [ "$FR" = /freqresp ] || lab=$(q attr "$S" "$FR/$p" label 2>/dev/null) || lab=$p
         # the sine sweep (A x W), else the multisine tones (one curve)
-        if has "/freqresp/$p/omega" && has "/freqresp/$p/gain_db" && has "/freqresp/$p/phase_deg"; then
-            om=/freqresp/$p/omega gd=/freqresp/$p/gain_db ph=/freqresp/$p/phase_deg
-            na=$(q dump "$S" "/freqresp/$p/amplitude" | wc -l) || return 1
-        elif has "/freqresp/$p/multisine/omega" && has "/freqresp/$p/multisine/gain_db"; then
-            om=/freqresp/$p/multisine/omega gd=/freqresp/$p/multisine/gain_db ph=/freqresp/$p/multisine/phase_deg na=0
+        if with "$k" omega gain_db phase_deg; then
+            om=$FR/$p/omega gd=$FR/$p/gain_db ph=$FR/$p/phase_deg
+            mapfile -t amps < <(q dump "$S" "$FR/$p/amplitude")
+            na=${#amps[@]}; [ "$na" -gt 0 ] || return 1
+        elif with "$k" multisine && with "$(kids "$FR/$p/multisine")" omega gain_db; then
+            om=$FR/$p/multisine/omega gd=$FR/$p/multisine/gain_db ph=$FR/$p/multisine/phase_deg na=0
         else continue; fi
-        tau=$(first "/freqresp/$p/margins/delay"); kp=$(first "/freqresp/$p/margins/kp")
-        note=; [ "$(q attr "$S" "/freqresp/$p" trim_settled 2>/dev/null)" = 0 ] && note="; trim not settled"
+        read -r kp tau < <(firsts "$FR/$p/margins/kp" "$FR/$p/margins/delay")
+        note=; [ "$(q attr "$S" "$FR/$p" trim_settled 2>/dev/null)" = 0 ] && note="; trim not settled"
         case $tau in NaN|nan|-nan) tau=0 ;; esac
         case $kp in NaN|nan|-nan|0) kp=1 ;; esac
         # columns: omega, then per amplitude gain (dB), phase of G (deg),
@@ -344,7 +374,6 @@ draw_bode_set() {
         if [ "$na" = 0 ]; then
             cols=("$gd" "$ph"); hdr+=("multisine tones" phase loop_phase); amps=("tones")
         else
-            mapfile -t amps < <(q dump "$S" "/freqresp/$p/amplitude")
             for ((a = 0; a < na; a++)); do
                 cols+=("$gd:row$a" "$ph:row$a"); hdr+=("A = ${amps[a]} rad" phase loop_phase)
             done
@@ -352,19 +381,20 @@ draw_bode_set() {
         { header "${hdr[@]}"
           q dump "$S" "$om" "${cols[@]}" |
               awk -v tau="$tau" '{ printf "%s", $1; for (c = 2; c < NF; c += 2) printf " %s %s %.9g", $c, $(c+1), $(c+1) - $1 * tau * 45 / atan2(1, 1); print "" }'
-        } >"$D/bode_$p.dat" || return 1
-        q dump "$S" "/freqresp/$p/margins/gain_crossovers" 2>/dev/null | bode_crossovers "$D/bode_$p.dat" >"$D/bode_${p}_gc.dat"
+        } >"$D/${BODE}_$p.dat" || return 1
+        q dump "$S" "$FR/$p/margins/gain_crossovers" 2>/dev/null | bode_crossovers "$D/${BODE}_$p.dat" >"$D/${BODE}_${p}_gc.dat"
         np=$((np + 1)); list+=("$p"); outs+=("$o"); units+=("$u"); alist+=("${amps[*]}")
-        printf '%s %s %s %s %s %s %s\n' "$(first "/freqresp/$p/margins/w_gain_crossover")" "$(first "/freqresp/$p/margins/phase_margin_deg")" \
-               "$(first "/freqresp/$p/margins/w_phase_crossover")" "$(first "/freqresp/$p/margins/gain_margin_db")" "$kp" "$tau" \
+        read -r wgc pm wpc gm < <(firsts "$FR/$p/margins/w_gain_crossover" "$FR/$p/margins/phase_margin_deg" \
+                                         "$FR/$p/margins/w_phase_crossover" "$FR/$p/margins/gain_margin_db")
+        printf '%s %s %s %s %s %s %s\n' "$wgc" "$pm" "$wpc" "$gm" "$kp" "$tau" \
                "$([ "$na" = 0 ] && echo tones || echo "${amps[0]}")" |
-            bode_params "$(esc "$p")" "$note" "${amps[*]}" "$np" "$na" "$D/bode_$p.dat" >>"$P" || return 1
-        ps "FILES[$np]" "data/bode_$p.dat" >>"$P"; ps "GCF[$np]" "data/bode_${p}_gc.dat" >>"$P"
-        if has "/freqresp/$p/step/time" && has "/freqresp/$p/step/response"; then
-            { header time response; q dump "$S" "/freqresp/$p/step/time" "/freqresp/$p/step/response"; } >"$D/step_$p.dat" || return 1
+            bode_params "$(esc "$lab")" "$note" "${amps[*]}" "$np" "$na" "$D/${BODE}_$p.dat" >>"$P" || return 1
+        ps "FILES[$np]" "data/${BODE}_$p.dat" >>"$P"; ps "GCF[$np]" "data/${BODE}_${p}_gc.dat" >>"$P"
+        if [ -n "$hs" ]; then
+            { header time response; q dump "$S" "$FR/$p/step/time" "$FR/$p/step/response"; } >"$D/step_$p.dat" || return 1
             ns=$((ns + 1)); steps+=("$p")
-            printf '%s %s %s %s %s %s %s\n' "$(first "/freqresp/$p/step/amplitude")" "$(first "/freqresp/$p/step/rise_time")" "$(first "/freqresp/$p/step/settling_time")" \
-                 "$(first "/freqresp/$p/step/overshoot")" "$(first "/freqresp/$p/step/undershoot")" "$(first "/freqresp/$p/step/final_value")" "$(first "/freqresp/$p/step/ramp")" |
+            firsts "$FR/$p/step/amplitude" "$FR/$p/step/rise_time" "$FR/$p/step/settling_time" \
+                 "$FR/$p/step/overshoot" "$FR/$p/step/undershoot" "$FR/$p/step/final_value" "$FR/$p/step/ramp" |
             NAME=$(esc "$p") NOTE=$note UNIT=$u awk -v i=$ns '
                 function isnum(x) { return x ~ /^[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?$/ }
                 { s = sprintf("%s (step %.3g rad", ENVIRON["NAME"], $1) ($7 > 0 ? sprintf(", %.2g s ramp", $7) : "") ENVIRON["NOTE"] "): "
@@ -388,8 +418,9 @@ draw_bode_set() {
     else alab='solid: the first amplitude (margins); dashed: the other amplitudes'; fi
     if [ $np -gt 0 ]; then
         { pn n "$np"; ps unit "$ulab"; ps output "$olab"; ps ALAB "$alab"; ps variant "$variant"; cat -- "$P"; } | plot bode.gp "bode$sfx"
-    else skip "bode$sfx" "no /freqresp plant has omega, gain_db and phase_deg (or multisine tones)"; fi
-    if [ $ns -gt 0 ]; then
+    else skip "bode$sfx" "no $FR plant has omega, gain_db and phase_deg (or multisine tones)"; fi
+    if [ "$FR" != /freqresp ]; then :   # a cohort overlay: no step responses
+    elif [ $ns -gt 0 ]; then
         { pn n "$ns"; ps unit "$ulab"; ps output "$olab"; ps variant "$variant"; cat -- "$SP"; } | plot step.gp "step$sfx"
     else skip "step$sfx" "no /freqresp plant has a step response (step/time, step/response)"; fi
     rm -f -- "$P" "$SP"
@@ -508,7 +539,66 @@ draw_fit() {
     } | plot fit.gp fit
 }
 
+# --- a cohort file (cohort.h5 of the cohort stage) -------------------------
+# bode_overlay: the Fig. 6 overlay of plants of several sessions; reference:
+# the |cosine| of each session's PCs with the reference's best match;
+# progress: key numbers against session date, one line per skydiver with
+# two or more dated sessions.
+draw_cohort() {
+    local names=() sky=() k i n c ncomp ref
+    FR=/cohort/overlay draw_bode_set _overlay "" $(q ls "$S" /cohort/overlay) || return 1
+    mapfile -t names < <(q strings "$S" /cohort/sessions) || return 1
+    mapfile -t sky < <(q strings "$S" /cohort/skydiver) || return 1
+    n=${#names[@]}
+    ncomp=$(num /cohort components 0)
+    ref=$(q attr "$S" /cohort reference 2>/dev/null) || ref=?
+    if [ "$n" -gt 0 ] && [ "${ncomp%.*}" -gt 0 ]; then
+        { header session $(seq -f 'PC%g' 1 "${ncomp%.*}"); q dump "$S" /cohort/pc_cosine | awk '{print NR, $0}'; } >"$D/reference.dat" || return 1
+        { pn n "$n"; pn ncomp "${ncomp%.*}"; ps dat data/reference.dat; ps ref "$(esc "$ref")"; pa NAMES "$n"
+          for ((k = 0; k < n; k++)); do ps "NAMES[$((k + 1))]" "$(esc "${names[k]}")"; done
+        } | plot reference.gp reference
+    else skip reference "no sessions with components"; fi
+    # key numbers by date: columns of /cohort/key_numbers by name
+    local cols=() kn
+    mapfile -t kn < <(q strings "$S" /cohort/key_names) || return 1
+    for c in sim_1 gain_margin phase_margin track_rms_error validation_rms; do
+        for ((k = 0; k < ${#kn[@]}; k++)); do [ "${kn[k]}" = "$c" ] && cols+=("/cohort/key_numbers:col$k"); done
+    done
+    [ ${#cols[@]} = 5 ] || { skip progress "/cohort/key_names lacks a key number"; return 0; }
+    q dump "$S" /cohort/date_days "${cols[@]}" >"$D/progress_all.dat" || return 1
+    # skydivers (by first appearance) with at least two dated sessions
+    local ns=0 u seen=() lines
+    : >"$D/progress.lines"
+    for ((i = 0; i < n; i++)); do
+        u=${sky[i]}
+        for k in "${seen[@]}"; do [ "$k" = "$u" ] && continue 2; done
+        seen+=("$u")
+        lines=$(for ((k = 0; k < n; k++)); do [ "${sky[k]}" = "$u" ] && echo $((k + 1)); done)
+        { header date sim_1 gain_margin phase_margin track_rms_error validation_rms
+          awk 'NR == FNR { want[$1] = 1; next } (FNR in want) && $1 ~ /^[-+]?[0-9]/ { print }' - "$D/progress_all.dat" <<<"$lines" | sort -g
+        } >"$D/progress_$((ns + 1)).dat"
+        [ "$(wc -l <"$D/progress_$((ns + 1)).dat")" -ge 3 ] || continue
+        ns=$((ns + 1)); printf 's\tFILES[%d]\tdata/progress_%d.dat\ns\tTITLES[%d]\t%s\n' $ns $ns $ns "$(esc "$u")" >>"$D/progress.lines"
+    done
+    if [ $ns -gt 0 ]; then
+        # OK[k]: column k has a value in some file (a panel without any
+        # says so instead of failing)
+        { pn n "$ns"; cat -- "$D/progress.lines"; pa OK 6
+          for k in 2 3 4 5; do
+              awk -v k=$k 'FNR > 1 && $k ~ /^[-+]?[0-9]/ { f = 1 } END { printf "n\tOK[%d]\t%d\n", k, f ? 1 : 0 }' "$D"/progress_[0-9]*.dat
+          done
+        } | plot progress.gp progress
+    else skip progress "no skydiver has two sessions with a date (cohort.sessions.<name>.date, or a recording with a UTC start)"; fi
+    rm -f -- "$D/progress.lines"
+}
+
 groups=" $(q ls "$S" / | tr '\n' ' ') "
+case $groups in
+    *" cohort "*)
+        draw_cohort || { echo "draw: the cohort figures failed (data export)" >&2; fail=1; }
+        echo "draw: $drawn figures in $OUT/"
+        [ $fail = 0 ]; exit ;;
+esac
 for g in pca similarity dofrank sim freqresp track fit; do
     case $groups in
         *" $g "*) "draw_$g" || { echo "draw: the $g figures failed (data export)" >&2; fail=1; } ;;

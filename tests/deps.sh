@@ -4,11 +4,15 @@
 #   the exact command.  --bench: also those of `make bench`.
 #   The BIDS validator (npm package bids-validator, pinned below) for the
 #   export tests: into build/deps/bids-validator (no root needed).
+#   tests/deps.sh --test (what `make test` runs) also installs what only
+#   the tests need: Slurm and munge (the job-array test starts a one-node
+#   cluster) and Chromium (the HTML pages are checked in it).
 set -eu
 cd "$(dirname "$0")/.."
 PKGS="build-essential pkg-config libhdf5-dev hdf5-tools liblapacke-dev libopenblas-dev libyaml-dev libxml2-dev libxxhash-dev libjansson-dev libdeflate-dev libgsl-dev gnuplot-nox time locales"
 # make bench also runs a Python peer of the importer (tests/bench_import.py)
 [ "${1:-}" = --bench ] && PKGS="$PKGS python3-numpy"
+[ "${1:-}" = --test ] && PKGS="$PKGS slurm-wlm munge chromium"
 missing=""
 for p in $PKGS; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

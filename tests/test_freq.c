@@ -10,6 +10,14 @@
 
 #include <complex.h>
 
+/* Accuracy of a default sweep against the analytic response.  The step
+ * halving criterion (0.05 dB, 0.5 deg) bounds the change from halving the
+ * step; RK4 errors fall 16-fold per halving, so what the estimator
+ * achieves is far better: up to 6.1e-4 dB and 4.2e-3 deg on these plants
+ * (7.3e-3 deg for the multisine).  The bounds keep a margin of about 4. */
+#define SWEEP_DB 2e-3
+#define SWEEP_DEG 0.02
+
 static double *grid(size_t *n)
 {
     double *w;
@@ -82,14 +90,21 @@ static void test_first_order(th_state *t)
 {
     double num[] = { 1 }, den[] = { 1, 1 }, db, deg;
     sweep_vs_analytic(t, "1/(s+1)", num, 1, den, 2, 1.0, &db, &deg, NULL);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     /* a lag with a gain and a fast pole: 5/(0.1 s + 1) */
     double num2[] = { 5 }, den2[] = { 0.1, 1 };
     sweep_vs_analytic(t, "5/(0.1s+1)", num2, 1, den2, 2, 0.3, &db, &deg,
                       NULL);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
+    /* biproper (a direct feed-through): a lag from +6 dB to 0 dB,
+     * (s + 2) / (s + 1) */
+    double num3[] = { 1, 2 }, den3[] = { 1, 1 };
+    sweep_vs_analytic(t, "(s+2)/(s+1)", num3, 2, den3, 2, 0.3, &db, &deg,
+                      NULL);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
 }
 
 static void test_second_order(th_state *t)
@@ -99,8 +114,8 @@ static void test_second_order(th_state *t)
     fr_sweep s;
     sweep_vs_analytic(t, "4/(s^2+0.8s+4)", num, 1, den, 3, 0.5, &db, &deg,
                       &s);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     /* phase goes from 0 to -180 deg: unwrapped, no jump */
     TH_NEAR(t, s.phase_unwrapped[0] / BF_DEG, 0, 0.5);
     TH_NEAR(t, s.phase_unwrapped[s.n_w - 1] / BF_DEG, -179.5, 0.5);
@@ -113,8 +128,8 @@ static void test_third_order_and_margins(th_state *t)
     fr_sweep s;
     sweep_vs_analytic(t, "24/(s^3+6s^2+11s+6)", num, 1, den, 4, 0.1, &db,
                       &deg, &s);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     double *g = bf_malloc(s.n_w * sizeof *g);
     for (size_t i = 0; i < s.n_w; i++)
         g[i] = s.f[i].pt[0].gain_db;
@@ -163,24 +178,24 @@ static void test_integrator_and_nmp(th_state *t)
     double num[] = { 1 }, den[] = { 1, 0 }, db, deg;
     fr_sweep s;
     sweep_vs_analytic(t, "1/s", num, 1, den, 2, 0.3, &db, &deg, &s);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     double wd = 0;
     for (size_t i = 0; i < s.n_w; i++)
         wd = fmax(wd, fabs(s.phase_unwrapped[i] / BF_DEG + 90));
-    TH_CHECK(t, wd < 0.5);
+    TH_CHECK(t, wd < SWEEP_DEG);
     fr_sweep_free(&s);
     /* (1 - s)/(s + 1)^2: phase -3 atan(w), down to -267 deg at 100 rad/s */
     double num2[] = { -1, 1 }, den2[] = { 1, 2, 1 };
     sweep_vs_analytic(t, "(1-s)/(s+1)^2", num2, 2, den2, 3, 0.3, &db, &deg,
                       &s);
-    TH_CHECK(t, db < 0.05);
-    TH_CHECK(t, deg < 0.5);
+    TH_CHECK(t, db < SWEEP_DB);
+    TH_CHECK(t, deg < SWEEP_DEG);
     wd = 0;
     for (size_t i = 0; i < s.n_w; i++)
         wd = fmax(wd, fabs(s.phase_unwrapped[i] + 3 * atan(s.omega[i])) /
                           BF_DEG);
-    TH_CHECK(t, wd < 0.5);
+    TH_CHECK(t, wd < SWEEP_DEG);
     TH_NEAR(t, s.phase_unwrapped[s.n_w - 1] / BF_DEG, -268.28, 0.5);
     fr_sweep_free(&s);
 }
@@ -340,6 +355,32 @@ static void test_step_halving(th_state *t)
            "(%ld steps/period), change %.4f dB %.4f deg\n", f.dt,
            f.steps_per_period, f.halving_db, f.halving_deg);
     fr_freq_free(&f);
+    /* The rule itself, with the gain criterion binding (1e-3 dB; phase
+     * criterion out of the way): the reported change is the one measured
+     * when halving the chosen step, it is below the criterion, and
+     * halving the step before it was not. */
+    {
+        fr_opts ob = o;
+        ob.halving_db = 1e-3;
+        ob.halving_deg = 180;
+        p.dt_max = 0.8;
+        TH_CHECK(t, fr_frequency(&p, 0.5, &A, 1, &ob, &f, &e) == 0);
+        long N = f.steps_per_period;
+        fr_point a, b, c;
+        TH_CHECK(t, fr_sine(&p, 0.5, 1.0, N / 2, &ob, &a, &e) == 0);
+        TH_CHECK(t, fr_sine(&p, 0.5, 1.0, N, &ob, &b, &e) == 0);
+        TH_CHECK(t, fr_sine(&p, 0.5, 1.0, 2 * N, &ob, &c, &e) == 0);
+        TH_CHECK(t, f.dt_ok);
+        TH_NEAR(t, f.halving_db, fabs(c.gain_db - b.gain_db), 1e-12);
+        TH_NEAR(t, f.halving_deg, fabs(c.phase - b.phase) / BF_DEG, 1e-9);
+        TH_NEAR(t, f.pt[0].gain_db, b.gain_db, 0);
+        TH_CHECK(t, f.halving_db < 1e-3);
+        TH_CHECK(t, fabs(b.gain_db - a.gain_db) >= 1e-3);
+        printf("  halving, gain criterion 1e-3 dB at 0.5 rad/s: %ld steps "
+               "per period (change %.1e dB; %.1e dB at half of them)\n", N,
+               f.halving_db, fabs(b.gain_db - a.gain_db));
+        fr_freq_free(&f);
+    }
     /* dt = 5 s: RK4 is unstable for the pole at -3 (|lambda dt| = 15):
      * the diverging run is retried with halved steps */
     p.dt_max = 5;
@@ -395,8 +436,8 @@ static void test_multisine(th_state *t)
     printf("  multisine (%zu tones, crest %.2f): worst %.2e dB, %.2e deg, "
            "frequency shift %.1f %%\n", ms.n, ms.crest, wdb, wdeg,
            100 * wfreq);
-    TH_CHECK(t, wdb < 0.05);
-    TH_CHECK(t, wdeg < 0.5);
+    TH_CHECK(t, wdb < SWEEP_DB);
+    TH_CHECK(t, wdeg < 2 * SWEEP_DEG);
     TH_CHECK(t, wfreq < 0.1);
     free(ph);
     free(w);
@@ -464,6 +505,151 @@ static void test_margins_analytic(th_state *t)
     TH_EQ(t, mg_margins_compute(w, g, ph, 0, 1.0, 0.0, &m, &e), BF_EX_USAGE);
 }
 
+/* Slow poles: a lightly damped pair -s +- j w at the drive frequency w
+ * leaves a transient at w itself, decaying as e^(-s t) (from rest it
+ * starts as large as the steady response).  Eq. 9 over a window that
+ * starts before it has died is biased by what is left of it, so periodic
+ * steady state must be declared when e^(-s t) has fallen to steady_tol:
+ * at t = ln(1/tol) / s, with the estimate then within tol of G(jw).  The
+ * slower the pole, the closer the per-half-window decay r is to 1 and the
+ * more of the remaining transient lies in the geometric tail D2 / (1 - r)
+ * of window_steady's estimate (r = 0.98 for s = 0.005: 50 x D2). */
+static void test_slow_poles(th_state *t)
+{
+    const double w = 10, sig[] = {0.005, 0.01, 0.02, 0.05};
+    const double tols[] = {1e-4, 1e-5};
+    double worst_err = 0, worst_t = 0;
+    for (int i = 0; i < 4; i++)
+        for (int k = 0; k < 2; k++) {
+            double s = sig[i], wn2 = s * s + w * w;
+            double num[] = { wn2 }, den[] = { 1, 2 * s, wn2 };
+            tf_model m;
+            fr_plant p;
+            fr_opts o;
+            fr_point a;
+            bf_err e;
+            bf_err_clear(&e);
+            TH_EQ(t, tf_init(&m, num, 1, den, 3, "slow pair", &e), 0);
+            fr_plant_tf(&p, &m);
+            fr_opts_default(&o);
+            o.steady_tol = tols[k];
+            o.transient_max_s = 5000; /* room for the slowest pole */
+            TH_EQ(t, fr_sine(&p, w, 1.0, 256, &o, &a, &e), 0);
+            TH_CHECK(t, a.steady == 1);
+            double complex G = tf_eval(&m, I * w);
+            double err = cabs(a.H - G) / cabs(G) / tols[k];
+            double t_det = (double)a.transient_periods * 2 * BF_PI / w;
+            double t_exp = log(1 / tols[k]) / s;
+            /* within the stated tolerance (achieved: 0.84-1.15 tol) */
+            TH_CHECK(t, err < 1.5);
+            /* declared when the transient has decayed to tol (achieved:
+             * within 0.3 %); one period of slack */
+            TH_NEAR(t, t_det, t_exp, 0.01 * t_exp + 2 * BF_PI / w);
+            worst_err = fmax(worst_err, err);
+            worst_t = fmax(worst_t, fabs(t_det / t_exp - 1));
+        }
+    printf("  slow pole pairs (s = 0.005..0.05 at w = 10): error up to %.2f "
+           "x steady_tol, detected within %.2f %% of ln(1/tol)/s\n",
+           worst_err, 100 * worst_t);
+}
+
+/* Margins of loops known in closed form, sampled exactly on coarse grids
+ * (5 and 10 points per decade, shifted by 16ths of a step so that the
+ * crossings fall everywhere between grid points): the cubic through four
+ * points in log w leaves errors of order h^4, so halving the step divides
+ * the worst error by about 16 (a three-point interpolant: 8). */
+typedef struct mg_case {
+    const char *name;
+    double num[2], den[4];
+    size_t nn, nd;
+    double kp;
+} mg_case;
+
+/* Exact crossover of |kp L| = 1 (phase = 0) or arg L = -180 deg (phase =
+ * 1) in [lo, hi], by bisection on the analytic response. */
+static double exact_crossing(const tf_model *m, double kp, int phase,
+                             double lo, double hi)
+{
+    for (int it = 0; it < 200; it++) {
+        double mid = sqrt(lo * hi);
+        double complex L = kp * tf_eval(m, I * mid);
+        int before = phase ? carg(L) > -BF_PI && carg(L) < 0 : cabs(L) > 1;
+        if (before)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return sqrt(lo * hi);
+}
+
+/* Worst errors over 16 grid shifts at ppd points per decade. */
+static void coarse_margins(th_state *t, const mg_case *c, const tf_model *m,
+                           int ppd, double wgc, double pm, double wpc,
+                           double gm, double err[4])
+{
+    memset(err, 0, 4 * sizeof *err);
+    for (int sh = 0; sh < 16; sh++) {
+        double w[128], g[128], ph[128];
+        size_t n = 0;
+        for (int i = 0; n < 128; i++) {
+            double x = -2 + (i + sh / 16.0) / ppd;
+            if (x > 2)
+                break;
+            w[n] = pow(10, x);
+            double complex G = tf_eval(m, I * w[n]);
+            g[n] = 20 * log10(cabs(G));
+            ph[n] = carg(G);
+            n++;
+        }
+        fr_unwrap(ph, n, 1);
+        mg_margins r;
+        bf_err e;
+        bf_err_clear(&e);
+        TH_EQ(t, mg_margins_compute(w, g, ph, n, c->kp, 0.0, &r, &e), 0);
+        TH_EQ(t, r.n_gain, 1);
+        TH_EQ(t, r.n_phase, 1);
+        err[0] = fmax(err[0], fabs(r.w_gain_crossover / wgc - 1));
+        err[1] = fmax(err[1], fabs(r.phase_margin / BF_DEG - pm));
+        err[2] = fmax(err[2], fabs(r.w_phase_crossover / wpc - 1));
+        err[3] = fmax(err[3], fabs(r.gain_margin_db - gm));
+        mg_free(&r);
+    }
+}
+
+static void test_margins_coarse_grid(th_state *t)
+{
+    /* bounds at 5 points per decade: 1.5 x the worst error achieved */
+    static const mg_case cases[2] = {
+        {"24/((s+1)(s+2)(s+3))", {24}, {1, 6, 11, 6}, 1, 4, 1.0},
+        {"1.2 (1-s)/(s+1)^2", {-1, 1}, {1, 2, 1}, 2, 3, 1.2}};
+    static const double bound5[2][4] = {{1.3e-3, 0.11, 1.5e-3, 0.04},
+                                        {2.6e-3, 0.07, 2.4e-3, 0.02}};
+    for (int k = 0; k < 2; k++) {
+        const mg_case *c = &cases[k];
+        tf_model m;
+        bf_err e;
+        bf_err_clear(&e);
+        TH_EQ(t, tf_init(&m, c->num, c->nn, c->den, c->nd, c->name, &e), 0);
+        double wgc = exact_crossing(&m, c->kp, 0, 0.1, 10);
+        double wpc = exact_crossing(&m, c->kp, 1, 0.1, 10);
+        double pm = 180 + carg(c->kp * tf_eval(&m, I * wgc)) / BF_DEG;
+        double gm = -20 * log10(c->kp * cabs(tf_eval(&m, I * wpc)));
+        double e5[4], e10[4];
+        coarse_margins(t, c, &m, 5, wgc, pm, wpc, gm, e5);
+        coarse_margins(t, c, &m, 10, wgc, pm, wpc, gm, e10);
+        printf("  %s (w_gc %.4f, PM %.3f deg, w_pc %.4f, GM %.3f dB), worst "
+               "errors at 5 / 10 points per decade: w_gc %.1e / %.1e, PM "
+               "%.1e / %.1e deg, w_pc %.1e / %.1e, GM %.1e / %.1e dB\n",
+               c->name, wgc, pm, wpc, gm, e5[0], e10[0], e5[1], e10[1],
+               e5[2], e10[2], e5[3], e10[3]);
+        for (int q = 0; q < 4; q++) {
+            if (bound5[k][q] > 0)
+                TH_CHECK(t, e5[q] < bound5[k][q]);
+            TH_CHECK(t, e5[q] / e10[q] > 12); /* fourth order */
+        }
+    }
+}
+
 static void step_of(th_state *t, const double *num, size_t nn,
                     const double *den, size_t nd, mg_step_info *si)
 {
@@ -508,6 +694,26 @@ static void test_step_metrics(th_state *t)
     printf("  step of (1-s)/(s+1)^2: undershoot %.4f (exact %.4f), rise "
            "%.3f s, settling %.3f s\n", si.undershoot, 2 * exp(-0.5) - 1,
            si.rise_time, si.settling_time);
+    /* on a coarse record the metrics are exact to the sample: y = 1 -
+     * e^-t every 0.1 s leaves the 2 % band for good between t = 3.9 and
+     * 4.0 (ln 50 = 3.912): settled at the first sample inside, 4.0 s; the
+     * 10 % and 90 % crossings are interpolated between samples */
+    {
+        enum { NS = 301 };
+        double tt[NS], yy[NS];
+        for (int k = 0; k < NS; k++)
+            tt[k] = 0.1 * k, yy[k] = 1 - exp(-tt[k]);
+        mg_step_metrics(tt, yy, NS, 0.02, 0.25, &si);
+        TH_CHECK(t, si.settled);
+        TH_NEAR(t, si.settling_time, 4.0, 1e-9);
+        double t10 = 0.1 + (0.1 - yy[1]) / (yy[2] - yy[1]) * 0.1;
+        double t90 = 2.3 + (0.9 - yy[23]) / (yy[24] - yy[23]) * 0.1;
+        TH_NEAR(t, si.rise_time, t90 - t10, 1e-9);
+        double fin = 0; /* the mean of the last quarter: samples 225..300 */
+        for (int k = 225; k < NS; k++)
+            fin += yy[k] / 76;
+        TH_NEAR(t, si.final, fin, 1e-15);
+    }
     /* an integrator never settles: no final value to settle to */
     double n4[] = { 1 }, d4[] = { 1, 0 };
     step_of(t, n4, 1, d4, 2, &si);
@@ -582,6 +788,8 @@ int main(void)
     TH_RUN(&t, test_step_metrics);
     TH_RUN(&t, test_linearity_figures);
     TH_RUN(&t, test_steady_state_detection);
+    TH_RUN(&t, test_slow_poles);
+    TH_RUN(&t, test_margins_coarse_grid);
     TH_RUN(&t, test_step_halving);
     TH_RUN(&t, test_first_order);
     TH_RUN(&t, test_second_order);
