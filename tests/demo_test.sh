@@ -142,15 +142,17 @@ sha > "$T/sha2"
 t_true "a rerun leaves sessions and recordings byte-identical" cmp -s "$T/sha1" "$T/sha2"
 
 # a changed pca setting reruns pca and what reads /pca, not the importer
-# (on a copy of the instructor's session: $OUT stays the demo's, which
-# tests/paper_test.sh reads)
-mkdir -p "$T/cfg/demo" "$T/changed"
+# (the instructor's demo folder is put back afterwards: tests/paper_test.sh
+# reads the demo sessions)
+mkdir -p "$T/cfg/demo"
 for d in subjects patterns programs track; do ln -sfn "$(pwd)/configs/$d" "$T/cfg/$d"; done
 sed 's/^pca: {}/pca: {window: {duration: 100}}/' configs/demo/instructor.yaml > "$T/cfg/demo/instructor.yaml"
-cp -p -r "$OUT/instructor" "$T/changed/instructor"
-t_ok "the pipeline runs with a changed pca window" env BF_BIN="$(cd "$BIN" && pwd)" ./pipeline.sh -o "$T/changed" "$T/cfg/demo/instructor.yaml"
+cp -p -r "$OUT/instructor" "$T/instructor.demo"
+t_ok "the pipeline runs with a changed pca window" env BF_BIN="$(cd "$BIN" && pwd)" ./pipeline.sh -o "$OUT" "$T/cfg/demo/instructor.yaml"
 cp "$T_LOG" "$T/third.log"
-L=$T/changed/instructor/log
+L=$T/changed.log
+rm -rf "$L" && cp -r "$OUT/instructor/log" "$L"
+rm -rf "$OUT/instructor" && mv "$T/instructor.demo" "$OUT/instructor"
 for s in pca sim similarity dofrank freqresp track; do
     t_grep "changed pca window: $s reran" "^$s: wrote /$s" "$L/$s.log"
 done

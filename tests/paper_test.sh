@@ -150,7 +150,7 @@ e1=$(simn "$E" 1); ex=$($Q dump "$E" /pca/explained 2>/dev/null | head -n 1)
 need 4a "$e1"
 if ok s="$e1" -- 's >= 0.7'; then v=reproduced
 elif ok s="$e1" -- 's >= 0.35'; then v="direction"
-else v="not reproduced: the demo generator's position hold wins the yaw coherence and the elite's PCA spreads turning over PC1-PC3 (Sim_2 = $(fmt "$(simn "$E" 2)"))"; fi
+else v="not reproduced: the yaw rate needs PC1 and PC2 together (Sim_2 = $(fmt "$(simn "$E" 2)")): the demo elite's switched PC2/PC3 pair turns harder than his PC1 at the same angle (row 7), and PCA ranks components by posture variance, not by turning"; fi
 row 4a "Elite: PC1 dominates turning" "Sim_1 high (PC1 the closed-loop turning pattern)" \
     "Sim_1 = $(fmt "$e1") (PC1 explains $(fmt "$ex") of the variance)" "reproduced: Sim_1 >= 0.7" "$v"
 
