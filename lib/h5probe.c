@@ -56,7 +56,7 @@ static int fail(char why[400], const char *what)
     if (!why[0]) {
         char m[400];
         h5_message(m);
-        snprintf(why, 400, "%s: %s", what, m);
+        snprintf(why, 400, "%.96s: %.300s", what, m); /* bounded */
     }
     H5Eclear2(H5E_DEFAULT);
     return -1;
@@ -320,7 +320,8 @@ static int probe_tree(hid_t fid, const char *name, char why[400])
             snprintf(path, k, "%s/%s", top, objs.v[i]);
         rc = probe_object(fid, path, w);
         if (rc)
-            snprintf(why, 400, "%s: %s", path, w[0] ? w : "unreadable");
+            snprintf(why, 400, "%.96s: %.300s", path,
+                     w[0] ? w : "unreadable"); /* bounded */
     }
 done:
     if (o >= 0)
