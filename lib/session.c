@@ -2382,10 +2382,13 @@ int ss_dim_scale(ss_file *s, const char *dset, unsigned dim, char **scale,
     close_id(&sp, H5Sclose);
     if (rank >= 0 && dim < (unsigned)rank &&
         H5DSget_num_scales(did, dim) > 0) {
-        scale_ctx c = {""};
+        scale_ctx c = {NULL};
         if (H5DSiterate_scales(did, dim, NULL, scale_name, &c) >= 0 &&
-            c.name[0])
-            *scale = bf_strdup(c.name);
+            c.name && c.name[0]) {
+            *scale = c.name; /* ownership to the caller */
+            c.name = NULL;
+        }
+        free(c.name);
     }
     H5Eclear2(H5E_DEFAULT);
     close_id(&did, H5Dclose);
