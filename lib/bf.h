@@ -14,7 +14,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
-#define BF_VERSION "0.2.0"
+#define BF_VERSION "0.3.0"
 #define BF_NAME "bodyflight"
 #define BF_SCHEMA_VERSION 1
 

@@ -75,7 +75,7 @@
  * 64 KiB are chunked with shuffle + deflate; their chunks are compressed
  * by worker threads (lib/zpool.h) and stored with direct chunk writes.
  *
- * Root attributes: schema_version (int), software ("bodyflight 0.2.0"),
+ * Root attributes: schema_version (int), software ("bodyflight 0.3.0"),
  * created (UTC, "2024-05-01T12:00:00Z"), history (a 1-D array of
  * variable-length strings, one line per committed stage run, oldest first;
  * only the last SS_HISTORY_MAX lines are kept so reruns cannot grow the

@@ -37,7 +37,7 @@ root_attributes:
       with a newer version than they know.
   - name: software
     dtype: string
-    meaning: Program that created the file, e.g. "bodyflight 0.2.0".
+    meaning: Program that created the file, e.g. "bodyflight 0.3.0".
   - name: created
     dtype: string
     pattern: '^[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}Z$'

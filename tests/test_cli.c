@@ -155,7 +155,7 @@ static void test_usage(th_state *t)
     HAS(t, r->out, "usage:");
     r = run(&use_spec, "--version", NULL);
     TH_EQ(t, r->code, 0);
-    TH_CHECK(t, !strcmp(r->out, "demo_use (bodyflight 0.2.0)\n"));
+    TH_CHECK(t, !strcmp(r->out, "demo_use (bodyflight 0.3.0)\n"));
 
     r = run(&use_spec, "--forse", "s.h5", NULL);
     TH_EQ(t, r->code, 64);
@@ -196,7 +196,7 @@ static void test_settings(th_state *t)
     run_out *r = run(&use_spec, "--print-config", NULL);
     TH_EQ(t, r->code, 0);
     const char *want_default =
-        "# demo_use (bodyflight 0.2.0): use the demo group\n"
+        "# demo_use (bodyflight 0.3.0): use the demo group\n"
         "demo_use:\n  # time step (s)\n  dt: 0.01\n"
         "  # number of components\n  n: 3\n"
         "  # analysis window\n  window:\n    # start (s)\n    t0: 0\n";
