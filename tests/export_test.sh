@@ -82,6 +82,12 @@ t_grep "motion.json: SamplingFrequency" '"SamplingFrequency": 240' "${B}_motion.
 t_grep "motion.json: TrackingSystemName = tracksys" '"TrackingSystemName": "xsens"' "${B}_motion.json"
 t_grep "motion.json: Manufacturer" '"Manufacturer": "Xsens"' "${B}_motion.json"
 t_grep "motion.json: RecordingDuration 3 s" '"RecordingDuration": 3\.0' "${B}_motion.json"
+# MotionChannelCount: every row of _channels.tsv (the latency one too),
+# and it is the number of columns of every _motion.tsv row
+nch=$(($(wc -l < "${B}_channels.tsv") - 1))
+t_grep "motion.json: MotionChannelCount = the channels listed ($nch)" "\"MotionChannelCount\": $nch([^0-9]|$)" "${B}_motion.json"
+t_true "motion.tsv: $nch columns in every row" \
+    awk -F '\t' -v n="$nch" 'NF != n { bad = 1 } END { exit bad }' "${B}_motion.tsv"
 t_grep "channels: header in Motion-BIDS order" '^name	component	type	tracked_point	units' "${B}_channels.tsv"
 t_grep "channels: quaternion component naming" '^RightHand_quat_x	quat_x	ORNT	RightHand	n/a' "${B}_channels.tsv"
 t_grep "channels: positions in m" '^Head_pos_z	z	POS	Head	m' "${B}_channels.tsv"
