@@ -435,12 +435,53 @@ static int poison(const char *path, const char *dset, long index)
     return rc;
 }
 
+/* fit_flight_rms against the analytic answer: errors of +-(k + 1) on
+ * component k, so every channel's RMS is its component's k + 1 whatever
+ * the number of samples of a split (the horizontal channel: the RMS of
+ * the error vector, sqrt(6^2 + 7^2)); a split without samples is NaN,
+ * and so is a channel the recordings lack. */
+static void test_flight_rms(th_state *t)
+{
+    enum { N = 10 };
+    fit_window w[2] = {{.split = FIT_SPLIT_FIT}, {.split = FIT_SPLIT_HELD_OUT}};
+    fit_problem P;
+    memset(&P, 0, sizeof P);
+    P.win = w;
+    P.n_win = 2;
+    P.available = ((1u << FIT_NCHAN) - 1) & ~(1u << FIT_PITCH);
+    double sim[N * FIT_NCOMP], meas[N * FIT_NCOMP], rms[FIT_NCHAN * FIT_NSPLIT];
+    size_t win[N];
+    for (size_t j = 0; j < N; j++) {
+        win[j] = j < 3 ? 0 : 1; /* 3 samples fit, 7 held out */
+        for (int k = 0; k < FIT_NCOMP; k++) {
+            meas[j * FIT_NCOMP + k] = 0.25 * k;
+            sim[j * FIT_NCOMP + k] = 0.25 * k + (j % 2 ? 1.0 : -1.0) * (k + 1);
+        }
+    }
+    fit_flight f = {.n_samples = N, .sim = sim, .meas = meas, .window = win};
+    fit_flight_rms(&P, &f, rms);
+    static const double want[FIT_NCHAN] = {1, 2, 3, 4, 5, 0, 8};
+    for (int c = 0; c < FIT_NCHAN; c++)
+        for (int sp = 0; sp < 2; sp++) {
+            double r = rms[c * FIT_NSPLIT + sp];
+            if (c == FIT_PITCH)
+                TH_CHECK(t, isnan(r));
+            else if (c == FIT_HORIZONTAL)
+                TH_NEAR(t, r, sqrt(85.0), 1e-12);
+            else
+                TH_NEAR(t, r, want[c], 1e-12);
+        }
+    for (int c = 0; c < FIT_NCHAN; c++)
+        TH_CHECK(t, isnan(rms[c * FIT_NSPLIT + FIT_SPLIT_VALIDATION]));
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 5 && strcmp(argv[1], "--poison") == 0)
         return poison(argv[2], argv[3], atol(argv[4]));
     th_state t = TH_INIT("test_fit");
     TH_RUN(&t, test_names);
+    TH_RUN(&t, test_flight_rms);
     TH_RUN(&t, test_windows);
     TH_RUN(&t, test_set_state);
     TH_RUN(&t, test_replay_exact);
