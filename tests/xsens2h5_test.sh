@@ -176,11 +176,20 @@ old_or_new() {
         "$BF_BIN/h5check" -q "$T/kill.h5" >/dev/null 2>&1
 }
 killed=0
-for wait in 0.1 0.25 0.5 0.8; do
+# ("poll": as soon as the transaction file exists, so that at least one
+# kill lands while streaming however fast or loaded the machine is)
+for wait in poll 0.1 0.25 0.5 0.8; do
     cp "$T/kill.before" "$T/kill.h5"
     "$X" -q --force "$LONG" "$T/kill.h5" 2>/dev/null &
     pid=$!
-    sleep $wait
+    if [ $wait = poll ]; then
+        for i in $(seq 1 500); do
+            ls -a "$T" | grep -q '^\.kill\.h5\.[0-9a-f]*\.tmp$' && break
+            sleep 0.01
+        done
+    else
+        sleep $wait
+    fi
     # streaming: the transaction file exists while frames go in
     busy=$(ls -a "$T" | grep -c '^\.kill\.h5\.[0-9a-f]*\.tmp$')
     kill -9 $pid 2>/dev/null && killed=$((killed + busy))
