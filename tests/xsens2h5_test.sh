@@ -176,6 +176,14 @@ old_or_new() {
         "$BF_BIN/h5check" -q "$T/kill.h5" >/dev/null 2>&1
 }
 killed=0
+# wait_transaction NAME: until NAME's transaction file (.NAME.*.tmp) is
+# in $T, at most 5 s
+wait_transaction() {
+    for i in $(seq 1 500); do
+        for f in "$T"/."$1".*.tmp; do [ -e "$f" ] && return 0; done
+        sleep 0.01
+    done
+}
 # ("poll": as soon as the transaction file exists, so that at least one
 # kill lands while streaming however fast or loaded the machine is)
 for wait in poll 0.1 0.25 0.5 0.8; do
@@ -183,10 +191,7 @@ for wait in poll 0.1 0.25 0.5 0.8; do
     "$X" -q --force "$LONG" "$T/kill.h5" 2>/dev/null &
     pid=$!
     if [ $wait = poll ]; then
-        for i in $(seq 1 500); do
-            ls -a "$T" | grep -q '^\.kill\.h5\.[0-9a-f]*\.tmp$' && break
-            sleep 0.01
-        done
+        wait_transaction kill.h5
     else
         sleep $wait
     fi
@@ -206,10 +211,7 @@ t_grep "the long import: 6000 frames" '\{6000/Inf, 23, 4\}' "$T/kill.ls"
 # fraction of a second on an idle machine, a fixed delay may miss it)
 "$X" -q "$LONG" "$T/newkill.h5" 2>/dev/null &
 pid=$!
-for i in $(seq 1 500); do
-    ls -a "$T" | grep -q '^\.newkill\.h5\..*\.tmp$' && break
-    sleep 0.01
-done
+wait_transaction newkill.h5
 kill -9 $pid 2>/dev/null
 wait $pid 2>/dev/null
 t_true "killed first import: no session file" test ! -e "$T/newkill.h5"
