@@ -2017,10 +2017,13 @@ static void dim_label(ss_file *s, const char *dset, unsigned dim, size_t at,
         if (at < n)
             snprintf(out, len, "%s", names[at]);
         ss_free_strings(names, n);
-    } else if (bf_err_clear(&e2), ss_read(s, sc, &rank, dd, &v, &e2) == 0 &&
-               rank == 1 && at < dd[0]) {
-        const char *base = strrchr(sc, '/');
-        snprintf(out, len, "%s %.6g", base ? base + 1 : sc, v[at]);
+    } else {
+        bf_err_clear(&e2); /* not strings: a numeric scale (time) */
+        if (ss_read(s, sc, &rank, dd, &v, &e2) == 0 && rank == 1 &&
+            at < dd[0]) {
+            const char *base = strrchr(sc, '/');
+            snprintf(out, len, "%s %.6g", base ? base + 1 : sc, v[at]);
+        }
     }
 done:
     free(v);
