@@ -4,8 +4,8 @@
  * model.md 4-5). */
 #include "fit.h"
 
+#include <assert.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -17,6 +17,7 @@
 #include <gsl/gsl_vector.h>
 
 #include "dyn.h"
+#include "pool.h"
 #include "quat.h"
 
 /* Weighted residual given to a sample of a diverged window (the trust
@@ -355,59 +356,50 @@ typedef struct batch {
     size_t n_wl;
     double **out;            /* n_theta buffers */
     size_t *n_div;           /* n_theta counters */
-    pthread_mutex_t lock;
-    size_t next, done;
+    unsigned char *div;      /* n_theta x n_wl: flight diverged */
     const char *phase;
     size_t prog_base, prog_total;
 } batch;
 
-static void *batch_worker(void *arg)
+/* Job i of the pool: theta i / n_wl, window i % n_wl. */
+static int batch_job(void *ctx, size_t i, pool *p, bf_err *e)
 {
-    batch *B = arg;
-    size_t total = B->n_theta * B->n_wl;
-    for (;;) {
-        pthread_mutex_lock(&B->lock);
-        size_t i = B->next++;
-        pthread_mutex_unlock(&B->lock);
-        if (i >= total)
-            return NULL;
-        size_t c = i / B->n_wl, j = i % B->n_wl;
-        int d = fly_window(B->P, B->theta + c * FIT_NPARAM,
+    batch *B = ctx;
+    size_t c = i / B->n_wl, j = i % B->n_wl;
+    B->div[i] = fly_window(B->P, B->theta + c * FIT_NPARAM,
                            &B->P->win[B->wl[j]],
-                           B->out[c] + B->off[j] * FIT_NCOMP);
-        pthread_mutex_lock(&B->lock);
-        B->n_div[c] += (size_t)d;
-        B->done++;
-        if (B->P->progress && B->prog_total)
-            B->P->progress(B->P->progress_ctx, B->phase,
-                           B->prog_base + B->done, B->prog_total);
-        pthread_mutex_unlock(&B->lock);
-    }
+                           B->out[c] + B->off[j] * FIT_NCOMP) != 0;
+    return 0;
 }
 
-/* Run a batch on P->threads threads (the caller's included). */
+static void batch_progress(void *ctx, size_t done, size_t total)
+{
+    const batch *B = ctx;
+    if (B->prog_total)
+        B->P->progress(B->P->progress_ctx, B->phase, B->prog_base + done,
+                       B->prog_total);
+}
+
+/* Run a batch on P->threads threads (lib/pool.h; the flights cannot
+ * fail: a diverged one is counted). */
 static void batch_run(batch *B)
 {
-    size_t total = B->n_theta * B->n_wl, nt = (size_t)B->P->threads;
-    if (nt > total)
-        nt = total;
-    if (nt < 1)
-        nt = 1;
-    pthread_t *th = bf_calloc(nt, sizeof *th);
-    size_t started = 0;
-    pthread_mutex_init(&B->lock, NULL);
-    B->next = B->done = 0;
+    size_t total = B->n_theta * B->n_wl;
+    B->div = bf_calloc(total ? total : 1, 1);
+    pool_batch pb = {.n = total, .threads = B->P->threads, .job = batch_job,
+                     .ctx = B,
+                     .progress = B->P->progress ? batch_progress : NULL,
+                     .progress_ctx = B};
+    bf_err e;
+    bf_err_clear(&e);
+    int rc = pool_run(&pb, NULL, &e);
+    assert(rc == 0); /* threads >= 0 and the jobs do not fail */
+    (void)rc;
     memset(B->n_div, 0, B->n_theta * sizeof *B->n_div);
-    for (size_t i = 1; i < nt; i++) {
-        if (pthread_create(&th[i], NULL, batch_worker, B) != 0)
-            break;
-        started = i;
-    }
-    batch_worker(B);
-    for (size_t i = 1; i <= started; i++)
-        pthread_join(th[i], NULL);
-    pthread_mutex_destroy(&B->lock);
-    free(th);
+    for (size_t i = 0; i < total; i++)
+        B->n_div[i / B->n_wl] += B->div[i];
+    free(B->div);
+    B->div = NULL;
 }
 
 /* The windows of the splits in split_mask: indices and sample offsets;

@@ -182,7 +182,7 @@ typedef struct fit_problem {
                                         inverse), channel units */
     int decimate;                    /* residual every n-th frame (>= 1) */
     double dt;                       /* largest integration step (s) */
-    int threads;                     /* >= 1 */
+    int threads;                     /* 0 = all cores (pool.h) */
     /* Progress after each finished window flight, under the pool's lock
      * (may be NULL); `phase` names what is running. */
     void (*progress)(void *ctx, const char *phase, size_t done,

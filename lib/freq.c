@@ -2,13 +2,12 @@
  * steady state, step halving, parallel sweep, multisine, step response
  * (see freq.h). */
 #include "freq.h"
+#include "pool.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 void fr_opts_default(fr_opts *o)
 {
@@ -487,39 +486,22 @@ typedef struct sweep_job {
     const fr_plant *p;
     const fr_opts *o;
     fr_sweep *s;
-    pthread_mutex_t lock;
-    size_t next, done;
-    int failed;
-    bf_err err;
     fr_progress_fn progress;
     void *pctx;
 } sweep_job;
 
-static void *sweep_worker(void *arg)
+/* Job i of the pool: frequency i of the sweep. */
+static int sweep_one(void *ctx, size_t i, pool *pl, bf_err *e)
 {
-    sweep_job *j = arg;
-    for (;;) {
-        pthread_mutex_lock(&j->lock);
-        size_t i = j->next++;
-        int stop = j->failed || i >= j->s->n_w;
-        pthread_mutex_unlock(&j->lock);
-        if (stop)
-            break;
-        bf_err e;
-        bf_err_clear(&e);
-        int rc = fr_frequency(j->p, j->s->omega[i], j->s->amps, j->s->n_amp,
-                              j->o, &j->s->f[i], &e);
-        pthread_mutex_lock(&j->lock);
-        if (rc && !j->failed) {
-            j->failed = 1;
-            j->err = e;
-        }
-        j->done++;
-        if (j->progress && !j->failed)
-            j->progress(j->pctx, j->done, j->s->n_w);
-        pthread_mutex_unlock(&j->lock);
-    }
-    return NULL;
+    const sweep_job *j = ctx;
+    return fr_frequency(j->p, j->s->omega[i], j->s->amps, j->s->n_amp,
+                        j->o, &j->s->f[i], e);
+}
+
+static void sweep_progress(void *ctx, size_t done, size_t total)
+{
+    const sweep_job *j = ctx;
+    j->progress(j->pctx, done, total);
 }
 
 int fr_sweep_run(const fr_plant *p, const double *omega, size_t n_w,
@@ -545,39 +527,13 @@ int fr_sweep_run(const fr_plant *p, const double *omega, size_t n_w,
     out->amps = bf_malloc(n_amp * sizeof *out->amps);
     memcpy(out->amps, amps, n_amp * sizeof *amps);
     out->f = bf_calloc(n_w, sizeof *out->f);
-    if (threads <= 0) {
-        long nc = sysconf(_SC_NPROCESSORS_ONLN);
-        threads = nc > 0 ? (int)nc : 1;
-    }
-    if ((size_t)threads > n_w)
-        threads = (int)n_w;
-    out->threads = threads;
-    sweep_job j;
-    memset(&j, 0, sizeof j);
-    j.p = p;
-    j.o = o;
-    j.s = out;
-    j.progress = progress;
-    j.pctx = pctx;
-    bf_err_clear(&j.err);
-    pthread_mutex_init(&j.lock, NULL);
-    pthread_t *tid = bf_calloc((size_t)threads, sizeof *tid);
-    int started = 0;
-    for (int k = 1; k < threads; k++) {
-        if (pthread_create(&tid[k], NULL, sweep_worker, &j) != 0)
-            break;
-        started++;
-    }
-    sweep_worker(&j); /* the calling thread works too */
-    for (int k = 1; k <= started; k++)
-        pthread_join(tid[k], NULL);
-    free(tid);
-    pthread_mutex_destroy(&j.lock);
-    out->threads = started + 1;
-    if (j.failed) {
-        *e = j.err;
-        return e->code;
-    }
+    sweep_job j = {.p = p, .o = o, .s = out, .progress = progress,
+                   .pctx = pctx};
+    pool_batch pb = {.n = n_w, .threads = threads, .job = sweep_one,
+                     .ctx = &j, .progress = progress ? sweep_progress : NULL,
+                     .progress_ctx = &j};
+    if ((rc = pool_run(&pb, &out->threads, e)))
+        return rc;
     out->phase_unwrapped = bf_malloc(n_amp * n_w * sizeof(double));
     for (size_t a = 0; a < n_amp; a++) {
         double *row = out->phase_unwrapped + a * n_w;

@@ -127,7 +127,7 @@ void fr_freq_free(fr_freq *f);
 
 /* --- sweep ----------------------------------------------------------------- */
 
-/* Progress callback: called under the sweep's lock after each frequency. */
+/* Progress callback: called under the pool's lock after each frequency. */
 typedef void (*fr_progress_fn)(void *ctx, size_t done, size_t total);
 
 typedef struct fr_sweep {
@@ -139,7 +139,7 @@ typedef struct fr_sweep {
                                 frequency */
     double wall_seconds, sim_seconds;
     long cost;
-    int threads;
+    int threads;         /* threads that ran */
 } fr_sweep;
 
 /* Check a grid: non-empty, positive, finite, strictly increasing.  what
@@ -153,9 +153,10 @@ int fr_log_grid(double w_min, double w_max, double per_decade,
                 double **omega, size_t *n, bf_err *e);
 
 /* Measure every frequency (fr_frequency) on `threads` worker threads
- * (<= 0: all online cores), the lowest (most expensive) first.  Each
- * worker's runs are its own (the plant's start()).  The first error stops
- * the sweep. */
+ * (lib/pool.h: 0 = all online cores), the lowest (most expensive)
+ * first.  Each worker's runs are its own (the plant's start()).  An error
+ * stops the sweep; the one returned is that of the lowest failing
+ * frequency, whatever the thread count. */
 int fr_sweep_run(const fr_plant *p, const double *omega, size_t n_w,
                  const double *amps, size_t n_amp, const fr_opts *o,
                  int threads, fr_progress_fn progress, void *pctx,

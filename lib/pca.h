@@ -207,7 +207,7 @@ typedef struct pca_sim_opts {
     const body_model *body;
     int substeps;       /* RK4 steps per frame interval (>= 1) */
     double trim_s;      /* seconds of trim in the t = 0 pose */
-    int threads;        /* worker threads (>= 1) */
+    int threads;        /* worker threads, 0 = all cores (pool.h) */
     /* Called after each finished job, under the runner's lock (may be
      * NULL). */
     void (*progress)(void *ctx, size_t done, size_t total);
@@ -215,15 +215,16 @@ typedef struct pca_sim_opts {
 } pca_sim_opts;
 
 /* Read substeps, trim and threads from a stage section (documented
- * defaults: 1 substep, 20 s trim (model.md 4), 2 threads).  body is set
+ * defaults: 1 substep, 20 s trim (model.md 4), threads 0 = all cores).  body is set
  * separately. */
 int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
 
 /* Run the jobs (each its own track and dyn_sim, in parallel on
- * o->threads threads): simulate from a trim in the t = 0 pose for n
+ * o->threads threads, lib/pool.h): simulate from a trim in the t = 0 pose for n
  * frames at dt = mean frame interval / substeps and record the yaw rate
  * at each frame (omega[0] after the trim, omega[k] after k frame
- * intervals).  Returns 0 or the first job's error. */
+ * intervals).  Returns 0 or the error of the failing job of lowest index
+ * (pool.h: the same whatever the thread count). */
 int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
                  size_t n_jobs, bf_err *e);
 void pca_jobs_free(pca_job *jobs, size_t n_jobs);

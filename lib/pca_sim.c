@@ -1,9 +1,9 @@
 /* pca_sim.c - parallel simulations of pose tracks and Eq. 6-7 (see pca.h).
  * Kept apart from pca.c so the PCA itself links without the dynamics. */
 #include "pca.h"
+#include "pool.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -11,10 +11,6 @@ typedef struct runner {
     const pca_model *md;
     const pca_sim_opts *o;
     pca_job *jobs;
-    size_t n_jobs;
-    pthread_mutex_t lock;
-    size_t next, done;
-    bf_err err;          /* first failure (under lock) */
 } runner;
 
 /* One job: its own track and simulator.  Pure apart from job's outputs. */
@@ -56,34 +52,16 @@ done:
     return rc;
 }
 
-static void *worker(void *arg)
+static int job_fn(void *ctx, size_t i, pool *p, bf_err *e)
 {
-    runner *r = arg;
-    for (;;) {
-        pthread_mutex_lock(&r->lock);
-        if (r->err.code || r->next >= r->n_jobs) {
-            pthread_mutex_unlock(&r->lock);
-            return NULL;
-        }
-        size_t i = r->next++;
-        pthread_mutex_unlock(&r->lock);
-        bf_err e;
-        bf_err_clear(&e);
-        int rc = run_job(r->md, r->o, &r->jobs[i], &e);
-        pthread_mutex_lock(&r->lock);
-        if (rc && !r->err.code)
-            r->err = e;
-        r->done++;
-        if (r->o->progress)
-            r->o->progress(r->o->progress_ctx, r->done, r->n_jobs);
-        pthread_mutex_unlock(&r->lock);
-    }
+    const runner *r = ctx;
+    return run_job(r->md, r->o, &r->jobs[i], e);
 }
 
 int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
                  size_t n_jobs, bf_err *e)
 {
-    if (o->substeps < 1 || o->threads < 1 || !o->body)
+    if (o->substeps < 1 || o->threads < 0 || !o->body)
         return bf_fail(e, BF_EX_SOFTWARE,
                        "pca_simulate: substeps %d, threads %d, body %p",
                        o->substeps, o->threads, (const void *)o->body);
@@ -104,25 +82,11 @@ int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
         return e->code;
     for (size_t i = 0; i < n_jobs; i++)
         jobs[i].omega = bf_calloc(md->n, sizeof(double));
-    runner r = {.md = md, .o = o, .jobs = jobs, .n_jobs = n_jobs};
-    bf_err_clear(&r.err);
-    pthread_mutex_init(&r.lock, NULL);
-    size_t nt = (size_t)o->threads < n_jobs ? (size_t)o->threads : n_jobs;
-    pthread_t *th = bf_calloc(nt ? nt : 1, sizeof *th);
-    size_t started = 0;
-    for (; started + 1 < nt; started++)
-        if (pthread_create(&th[started], NULL, worker, &r) != 0)
-            break;
-    worker(&r); /* the calling thread works too */
-    for (size_t i = 0; i < started; i++)
-        pthread_join(th[i], NULL);
-    free(th);
-    pthread_mutex_destroy(&r.lock);
-    if (r.err.code) {
-        bf_fail(e, r.err.code, "%s", r.err.msg);
-        return r.err.code;
-    }
-    return 0;
+    runner r = {.md = md, .o = o, .jobs = jobs};
+    pool_batch b = {.n = n_jobs, .threads = o->threads, .job = job_fn,
+                    .ctx = &r, .progress = o->progress,
+                    .progress_ctx = o->progress_ctx};
+    return pool_run(&b, NULL, e);
 }
 
 void pca_jobs_free(pca_job *jobs, size_t n_jobs)
@@ -145,8 +109,9 @@ int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e)
         cfg_double(sec, "trim", 20.0, 0, 3600,
                    "seconds held in the t = 0 pose before each run, to "
                    "settle fall rate and attitude", &o->trim_s, e) ||
-        cfg_int(sec, "threads", 2, 1, 256,
-                "simulations run in parallel", &threads, e))
+        cfg_int(sec, "threads", 0, 0, POOL_THREADS_MAX,
+                "simulations run in parallel; " POOL_THREADS_DOC, &threads,
+                e))
         return e->code;
     o->substeps = (int)substeps;
     o->threads = (int)threads;
@@ -200,11 +165,14 @@ void pca_fly_report(const cli_stage *st, const pca_model *md,
 {
     size_t N = md->n;
     double wall = f->t_end - f->t_start;
+    size_t threads = (size_t)pool_threads(o->threads);
+    if (threads > n_jobs)
+        threads = n_jobs;
     double simulated = (double)n_jobs * (md->time[N - 1] - md->time[0] +
                                          o->trim_s);
-    cli_verbose(st, "%zu simulations of %zu frames (%d substeps, %d "
+    cli_verbose(st, "%zu simulations of %zu frames (%d substeps, %zu "
                 "threads): %.2f s wall, %.0f simulated s, %.1fx real time; "
-                "write %.3f s", n_jobs, N, o->substeps, o->threads, wall,
+                "write %.3f s", n_jobs, N, o->substeps, threads, wall,
                 simulated, simulated / wall, t_written - f->t_end);
 }
 

@@ -55,9 +55,9 @@ config:
     units: s
     meaning: Seconds each flight holds its t = 0 pose before the run.
   threads:
-    type: integer [1, 256]
-    default: 2
-    meaning: Simulations run in parallel.
+    type: integer [0, 1024]
+    default: 0
+    meaning: Simulations run in parallel; 0 = all cores.
 
 attributes:
   - name: aero

@@ -33,6 +33,10 @@ config:
     type: auto, subject or fit
     default: the section's aero
     meaning: The coefficients this one flies (as aero).
+  threads:
+    type: integer [0, 1024]
+    default: 0
+    meaning: Runs flown in parallel (each its own simulator); 0 = all cores.
   runs:
     type: map (run name -> run)
     default: "{recorded: {recorded: true}}"

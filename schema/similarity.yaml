@@ -37,9 +37,9 @@ config:
     units: s
     meaning: Seconds each flight holds its t = 0 pose before the run (model.md 4).
   threads:
-    type: integer [1, 256]
-    default: 2
-    meaning: Simulations run in parallel (each its own simulator).
+    type: integer [0, 1024]
+    default: 0
+    meaning: Simulations run in parallel (each its own simulator); 0 = all cores.
 
 attributes:
   - name: aero

@@ -29,6 +29,7 @@
 #include "cli.h"
 #include "config.h"
 #include "fit.h"
+#include "pool.h"
 #include "pose.h"
 #include "session.h"
 #include "skel.h"
@@ -271,8 +272,8 @@ static int read_settings(cli_stage *st, const body_model *body, settings *S)
         cfg_double_gt(s, "bias_scale", 1, 0, 1000,
                       "N m: the bias' standard error is relative to "
                       "max(|bias|, this)", &S->o.bias_scale, e) ||
-        cfg_int(s, "threads", 0, 0, 1024,
-                "worker threads for the window flights; 0 = all cores",
+        cfg_int(s, "threads", 0, 0, POOL_THREADS_MAX,
+                "worker threads for the window flights; " POOL_THREADS_DOC,
                 &S->threads, e) ||
         body_momentum_override(s, &S->momentum, e))
         return e->code;
@@ -932,8 +933,7 @@ int main(int argc, char **argv)
     memcpy(P->noise, S.noise, sizeof P->noise);
     P->decimate = (int)S.decimate;
     P->dt = S.dt;
-    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    P->threads = S.threads > 0 ? (int)S.threads : ncpu > 0 ? (int)ncpu : 1;
+    P->threads = pool_threads((int)S.threads);
     prog_ctx pc = {&st};
     P->progress = on_progress;
     P->progress_ctx = &pc;

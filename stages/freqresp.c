@@ -16,7 +16,6 @@
 #include <math.h>
 
 #include <gsl/gsl_eigen.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,6 +28,7 @@
 #include "fit.h"
 #include "freq.h"
 #include "margin.h"
+#include "pool.h"
 #include "pose.h"
 #include "session.h"
 #include "skel.h"
@@ -287,9 +287,7 @@ static int check_work(cfg_sec *sec, const settings *S, const plant *p,
         dt_max = fp.dt_max;
     }
     const char *w = cfg_where(sec, NULL), *nm = cfg_name(sec);
-    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    double threads = S->threads > 0 ? (double)S->threads
-                                    : (double)(ncpu > 0 ? ncpu : 1);
+    double threads = (double)pool_threads((int)S->threads);
     if (threads > (double)S->n_w)
         threads = (double)S->n_w;
     if (S->method != M_MULTISINE) {
@@ -407,8 +405,8 @@ static int read_settings(cli_stage *st, settings *S)
                  "sine (Eq. 9 per frequency), multisine (all frequencies in "
                  "one run, a quick look) or both (compared)", &S->method,
                  e) ||
-        cfg_int(sec, "threads", 0, 0, 1024,
-                "worker threads; 0 = all cores", &S->threads, e) ||
+        cfg_int(sec, "threads", 0, 0, POOL_THREADS_MAX,
+                "worker threads; " POOL_THREADS_DOC, &S->threads, e) ||
         cfg_double_gt(sec, "steady_tol", 1e-4, 0, 0.1,
                       "periodic steady state: transient left in the window, "
                       "relative to the response", &S->o.steady_tol, e) ||

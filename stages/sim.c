@@ -19,7 +19,6 @@
  * independent and fly in parallel threads; output is written afterwards.
  */
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,6 +29,7 @@
 #include "cli.h"
 #include "config.h"
 #include "dyn.h"
+#include "pool.h"
 #include "pose.h"
 #include "quat.h"
 #include "session.h"
@@ -58,7 +58,6 @@ typedef struct run {
     double rms, rms_meas, rec_t0;
     double drift, final_yaw;        /* summary(): horizontal_drift, final_yaw_rate */
     dyn_trim_report trim_rep;
-    bf_err err;
 } run;
 
 typedef struct sim_job {
@@ -68,9 +67,9 @@ typedef struct sim_job {
     size_t n_runs;
     const sig_curve *yaw_curve;     /* measured yaw rate, or NULL */
     const subj_fit *fit;            /* /fit, when a run flies it */
-    pthread_mutex_t lock;
-    size_t next;                    /* next run to take */
-    size_t steps_done, steps_total;
+    int threads;                    /* `threads` (pool.h) */
+    size_t steps_done, steps_total; /* under the pool's lock */
+    size_t steps_add;
 } sim_job;
 
 static void run_free(run *r)
@@ -161,13 +160,18 @@ static int read_run(cfg_sec *rs, int def_recorded, int def_aero, run *r,
     return pose_program_parse(rs, "program", &r->prog, e);
 }
 
-static int read_settings(cli_stage *st, run **out, size_t *n_out)
+static int read_settings(cli_stage *st, run **out, size_t *n_out,
+                         int *threads)
 {
     bf_err *e = &st->err;
     cfg_sec *s = cli_section(st);
     int aero;
-    if (subj_aero_setting(s, SUBJ_AERO_AUTO, &aero, e))
+    long nt;
+    if (subj_aero_setting(s, SUBJ_AERO_AUTO, &aero, e) ||
+        cfg_int(s, "threads", 0, 0, POOL_THREADS_MAX,
+                "runs flown in parallel; " POOL_THREADS_DOC, &nt, e))
         return e->code;
+    *threads = (int)nt;
     cfg_sec *runs = cfg_sub(s, "runs",
                             "simulations to fly, by name (written under "
                             "/sim/<name>)");
@@ -256,13 +260,26 @@ static size_t collect_inputs(const run *r, size_t n_runs, const probe *p,
 
 /* --- simulation ---------------------------------------------------------- */
 
-static void progress(sim_job *job, size_t steps)
+typedef struct steps_note {
+    sim_job *job;
+    size_t steps;
+} steps_note;
+
+static void progress_locked(void *arg)
 {
-    pthread_mutex_lock(&job->lock);
-    job->steps_done += steps;
-    cli_progress(job->st, "simulated steps", job->steps_done,
-                 job->steps_total);
-    pthread_mutex_unlock(&job->lock);
+    const steps_note *n = arg;
+    n->job->steps_done += n->steps;
+    cli_progress(n->job->st, "simulated steps", n->job->steps_done,
+                 n->job->steps_total);
+}
+
+/* Count `steps` simulated steps of run i; returns 1 if run i's result is
+ * no longer needed (a run listed earlier failed, pool.h). */
+static int progress(sim_job *job, pool *p, size_t i, size_t steps)
+{
+    steps_note n = {job, steps};
+    pool_locked(p, progress_locked, &n);
+    return pool_stopped(p, i);
 }
 
 /* Segment joint centres and orientations in the inertial frame, from the
@@ -305,12 +322,12 @@ static void store(run *r, size_t k, const dyn_out *o)
     r->beta[k] = o->beta;
 }
 
-static int fly(sim_job *job, run *r)
+static int fly(sim_job *job, size_t i, pool *p, bf_err *e)
 {
+    run *r = &job->runs[i];
     body_model body = *job->body;
     dyn_sim sim;
     dyn_out o;
-    bf_err *e = &r->err;
     size_t chunk = 0;
     if (r->rho > 0)
         body.rho = r->rho;
@@ -355,7 +372,9 @@ static int fly(sim_job *job, run *r)
         if (r->record_segments)
             record_segments(r, k, &body, &o);
         if (++chunk == 2400 || k == steps) {
-            progress(job, chunk);
+            if (progress(job, p, i, chunk))
+                return BF_EX_SOFTWARE; /* not reported: an earlier run's
+                                          error is */
             chunk = 0;
         }
     }
@@ -411,48 +430,26 @@ static void summary(run *r)
     r->final_yaw = sum / (double)m; /* m >= 1: the last sample counts */
 }
 
-static void *worker(void *arg)
+/* Job i of the pool: fly run i, then its summary and validation. */
+static int fly_job(void *ctx, size_t i, pool *p, bf_err *e)
 {
-    sim_job *job = arg;
-    for (;;) {
-        pthread_mutex_lock(&job->lock);
-        size_t i = job->next++;
-        pthread_mutex_unlock(&job->lock);
-        if (i >= job->n_runs)
-            return NULL;
-        run *r = &job->runs[i];
-        if (fly(job, r) != 0)
-            continue;
-        summary(r);
-        if (r->validate)
-            validate(r, job->yaw_curve);
-    }
+    sim_job *job = ctx;
+    int rc = fly(job, i, p, e);
+    if (rc)
+        return rc;
+    summary(&job->runs[i]);
+    if (job->runs[i].validate)
+        validate(&job->runs[i], job->yaw_curve);
+    return 0;
 }
 
+/* Fly every run on `threads` threads (pool.h); the error returned is that
+ * of the first failing run in the config's order. */
 static int fly_all(sim_job *job)
 {
-    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    size_t nt = ncpu > 0 ? (size_t)ncpu : 1;
-    if (nt > job->n_runs)
-        nt = job->n_runs;
-    pthread_t *th = bf_calloc(nt, sizeof *th);
-    size_t started = 0;
-    pthread_mutex_init(&job->lock, NULL);
-    for (size_t i = 1; i < nt; i++)
-        if (pthread_create(&th[i], NULL, worker, job) == 0)
-            started = i;
-        else
-            break;
-    worker(job);
-    for (size_t i = 1; i <= started; i++)
-        pthread_join(th[i], NULL);
-    pthread_mutex_destroy(&job->lock);
-    free(th);
-    for (size_t i = 0; i < job->n_runs; i++)
-        if (job->runs[i].err.code)
-            return bf_fail(&job->st->err, job->runs[i].err.code, "%s",
-                           job->runs[i].err.msg);
-    return 0;
+    pool_batch b = {.n = job->n_runs, .threads = job->threads,
+                    .job = fly_job, .ctx = job};
+    return pool_run(&b, NULL, &job->st->err);
 }
 
 /* --- output ------------------------------------------------------------- */
@@ -623,7 +620,9 @@ int main(int argc, char **argv)
         goto done;
     if (subj_load(&st, &body))
         goto done;
-    if (read_settings(&st, &runs, &n_runs) || cli_settings_done(&st) ||
+    int threads = 0;
+    if (read_settings(&st, &runs, &n_runs, &threads) ||
+        cli_settings_done(&st) ||
         st.done)
         goto done;
     probe_session(st.session_path, &pr);
@@ -665,8 +664,8 @@ int main(int argc, char **argv)
                       "%s: sim.runs: %zu runs together",
                       cfg_where(cli_section(&st), "runs"), n_runs))
         goto done;
-    sim_job job = {&st, &body, runs, n_runs, yaw, &fit,
-                   PTHREAD_MUTEX_INITIALIZER, 0, 0, 0};
+    sim_job job = {.st = &st, .body = &body, .runs = runs, .n_runs = n_runs,
+                   .yaw_curve = yaw, .fit = &fit, .threads = threads};
     for (size_t i = 0; i < n_runs; i++)
         job.steps_total += (size_t)llround(runs[i].duration / runs[i].dt) + 1;
     if (fly_all(&job))

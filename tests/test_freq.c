@@ -780,10 +780,111 @@ static void test_bad_input(th_state *t)
     free(gw);
 }
 
+/* A tf plant whose runs fail to start below a step size: every frequency
+ * whose step is finer fails (dt = period / steps_min falls with omega). */
+typedef struct failing_plant {
+    fr_plant inner;
+    double dt_fail;
+} failing_plant;
+
+static int failing_start(const void *plant, double dt, fr_input_fn u,
+                         const void *uctx, void **run, double *y0, bf_err *e)
+{
+    const failing_plant *fp = plant;
+    if (dt < fp->dt_fail)
+        return bf_fail(e, BF_EX_DATAERR, "refused dt %.9g", dt);
+    return fp->inner.ops->start(fp->inner.ctx, dt, u, uctx, run, y0, e);
+}
+
+static int failing_advance(void *run, size_t n, double *y, bf_err *e);
+static long failing_cost(const void *run);
+static void failing_stop(void *run);
+static const fr_plant_ops *tf_ops_of;
+static int failing_advance(void *run, size_t n, double *y, bf_err *e)
+{
+    return tf_ops_of->advance(run, n, y, e);
+}
+static long failing_cost(const void *run) { return tf_ops_of->cost(run); }
+static void failing_stop(void *run) { tf_ops_of->stop(run); }
+
+/* The pool (lib/pool.h) under the sweep: bit-identical results for 1, 2
+ * and 7 threads, and the error of the lowest failing frequency whatever
+ * the thread count. */
+static void test_sweep_threads(th_state *t)
+{
+    double num[] = { 2 }, den[] = { 1, 3, 1 }, A[] = { 0.2, 0.4 };
+    tf_model m;
+    bf_err e;
+    bf_err_clear(&e);
+    TH_EQ(t, tf_init(&m, num, 1, den, 3, "p", &e), 0);
+    fr_plant p;
+    fr_plant_tf(&p, &m);
+    fr_opts o;
+    fr_opts_default(&o);
+    size_t n;
+    double *w = grid(&n);
+    fr_sweep ref, s;
+    TH_EQ(t, fr_sweep_run(&p, w, n, A, 2, &o, 1, NULL, NULL, &ref, &e), 0);
+    TH_EQ(t, ref.threads, 1);
+    const int threads[] = { 2, 7 };
+    for (size_t k = 0; k < BF_LEN(threads); k++) {
+        TH_EQ(t, fr_sweep_run(&p, w, n, A, 2, &o, threads[k], NULL, NULL, &s,
+                              &e), 0);
+        TH_CHECK(t, s.threads >= 1 && s.threads <= threads[k]);
+        int same = 1;
+        for (size_t i = 0; i < n; i++)
+            for (size_t a = 0; a < 2; a++)
+                same &= s.f[i].pt[a].gain_db == ref.f[i].pt[a].gain_db &&
+                        s.f[i].pt[a].phase == ref.f[i].pt[a].phase;
+        same &= memcmp(s.phase_unwrapped, ref.phase_unwrapped,
+                       2 * n * sizeof(double)) == 0;
+        TH_CHECK(t, same);
+        TH_EQ(t, s.cost, ref.cost);
+        fr_sweep_free(&s);
+    }
+    fr_sweep_free(&ref);
+    /* failures: the frequencies above ~3 rad/s (their step is < 0.03 s) */
+    static fr_plant_ops ops;
+    tf_ops_of = p.ops;
+    ops.start = failing_start;
+    ops.advance = failing_advance;
+    ops.cost = failing_cost;
+    ops.stop = failing_stop;
+    failing_plant fp = { p, 2 * BF_PI / 3.0 / (double)o.steps_min };
+    fr_plant bad = { &ops, &fp, p.dt_max };
+    char first[sizeof e.msg] = "";
+    const int all[] = { 1, 2, 7 };
+    for (size_t k = 0; k < BF_LEN(all); k++) {
+        bf_err_clear(&e);
+        TH_EQ(t, fr_sweep_run(&bad, w, n, A, 2, &o, all[k], NULL, NULL, &s,
+                              &e), BF_EX_DATAERR);
+        TH_CHECK(t, strstr(e.msg, "refused dt") != NULL);
+        if (k == 0)
+            snprintf(first, sizeof first, "%s", e.msg);
+        else
+            TH_CHECK(t, strcmp(e.msg, first) == 0);
+        fr_sweep_free(&s);
+    }
+    /* ... and it is the lowest failing frequency's: each frequency alone */
+    size_t k0 = 0;
+    for (; k0 < n; k0++) {
+        bf_err_clear(&e);
+        int rc = fr_sweep_run(&bad, w + k0, 1, A, 2, &o, 1, NULL, NULL, &s,
+                              &e);
+        fr_sweep_free(&s);
+        if (rc)
+            break;
+    }
+    TH_CHECK(t, k0 > 0 && k0 < n - 1); /* some pass, several fail */
+    TH_CHECK(t, strcmp(e.msg, first) == 0);
+    free(w);
+}
+
 int main(void)
 {
     th_state t = TH_INIT("test_freq");
     TH_RUN(&t, test_bad_input);
+    TH_RUN(&t, test_sweep_threads);
     TH_RUN(&t, test_margins_analytic);
     TH_RUN(&t, test_step_metrics);
     TH_RUN(&t, test_linearity_figures);
