@@ -6,16 +6,13 @@
  *     45 x N data (Eq. 1), the unit-norm movement components (columns of
  *     PC), singular values, eigenvalues and their fractions, control
  *     signals (Eq. 2), with a fixed sign rule;
- *   - spectra: dominant frequency of a control signal (periodogram peak),
- *     Welch magnitude-squared coherence with the yaw rate, lag and
- *     correlation of pairs of control signals (candidate synergies,
- *     Section 2.4.5); a small radix-2 FFT inside;
  *   - pca_track: a C1 pose function of time built from the PCA arrays
  *     (Eq. 5 and 8: neutral + chosen components, optionally with a DOF
  *     mask, driven by the recorded control signals), usable as a
  *     dyn_pose_fn;
- *   - pca_simulate (lib/pca_sim.c): run many such simulations in parallel
- *     and the Err / Sim measures of Eq. 6-7.
+ *   - pca_model_read: the /pca arrays a simulation needs.
+ * Spectra of control signals are in spectra.h; simulations of pose
+ * tracks and the Err / Sim measures of Eq. 6-7 in pca_sim.h.
  *
  * Layout conventions (as in the session file): a data matrix is rows =
  * DOFs, columns = frames, row-major; pc[k * m + i] = DOF k of component i
@@ -37,10 +34,6 @@
 #include <stddef.h>
 
 #include "bf.h"
-#include "body.h"
-#include "cli.h"
-#include "config.h"
-#include "dyn.h"
 #include "session.h"
 #include "skel.h"
 
@@ -103,42 +96,6 @@ void pca_free(pca_result *r);
  * -1 if v was negated, else 1. */
 int pca_sign_rule(double *v, size_t m, size_t stride);
 
-/* --- spectra (Section 4.1: "the same fundamental frequency as the
- * recorded yaw rate") ------------------------------------------------ */
-
-/* In-place complex FFT of length n (a power of 2): X_k = sum_j x_j
- * exp(-2 pi i jk/n) (inverse: + sign, no 1/n).  re, im: n values. */
-void pca_fft(double *re, double *im, size_t n, int inverse);
-
-/* Dominant frequency (Hz) of x (n samples at fs Hz): the peak of the
- * periodogram of the Hann-windowed, mean-removed signal zero-padded to a
- * power of 2 >= 2n, over frequencies >= f_min (and > 0), refined by a
- * parabola through the log-power of the peak bin and its neighbours.
- * Returns NaN if x is constant or n < 4. */
-double pca_dominant_frequency(const double *x, size_t n, double fs,
-                              double f_min);
-
-/* Welch-averaged magnitude-squared coherence of each of the `rows`
- * signals X[r*n .. r*n+n-1] with y (n samples): Hann-windowed segments of
- * seg_len samples (a power of 2, <= n), 50 % overlap, mean removed per
- * segment; trailing samples that fill no segment are not used.
- * coh[r*(seg_len/2+1) + b] is the coherence at b * fs / seg_len Hz, in
- * [0, 1] (0 where either spectrum vanishes).  Returns the number of
- * segments averaged (with 1 segment the coherence is 1 everywhere). */
-size_t pca_coherence(const double *X, size_t rows, size_t n, const double *y,
-                     size_t seg_len, double *coh);
-
-/* Lag and correlation of pairs of signals (Section 2.4.5): for rows i, j
- * of X (rows x n, zero-mean signals such as control signals), the lag
- * tau in [-max_lag, max_lag] frames maximising |r_ij(tau)|,
- * r_ij(tau) = sum_t x_i(t) x_j(t + tau) / sqrt(E_i E_j) (sum over the
- * overlap), and r_ij at that lag.  tau > 0: x_j follows x_i by tau frames.
- * lag[i*rows + j] (frames; lag[j][i] = -lag[i][j]) and corr[i*rows + j]
- * (signed, symmetric, diagonal 1); a signal of zero energy gives 0 and 0.
- * Ties in |r| go to the smaller |tau|.  max_lag < n. */
-void pca_lag_correlation(const double *X, size_t rows, size_t n,
-                         size_t max_lag, long *lag, double *corr);
-
 /* --- pose tracks (Eq. 5 and 8) ------------------------------------- */
 
 /* pose(t) = neutral + sum_{i : use[i]} alpha_i(t) * (mask .* PC_i), the
@@ -169,7 +126,7 @@ void pca_track_eval(const pca_track *tr, double t, double q[SK_NDOF]);
 /* dyn_pose_fn adapter: ctx = const pca_track *. */
 void pca_track_cb(void *ctx, double t, double q[SK_NDOF]);
 
-/* --- simulations (lib/pca_sim.c) ----------------------------------- */
+/* --- the /pca arrays (lib/pca_sim.c) ------------------------------- */
 
 /* The /pca arrays a simulation needs (45 DOFs). */
 typedef struct pca_model {
@@ -190,73 +147,5 @@ enum { PCA_MODEL_N_INPUTS = 4 };
  * shape, non-finite value or fewer than 2 frames = 65. */
 int pca_model_read(ss_file *s, pca_model *md, bf_err *e);
 void pca_model_free(pca_model *md);
-
-/* One simulation: the components and DOFs engaged, and its outputs. */
-typedef struct pca_job {
-    unsigned char use[SK_NDOF];   /* components engaged */
-    unsigned char mask[SK_NDOF];  /* DOFs engaged (Eq. 8; all 1 = Eq. 5) */
-    double *omega;                /* n: yaw rate at the frames (rad/s),
-                                     allocated by pca_simulate */
-    dyn_trim_report trim;
-    const body_model *body;       /* the body flown; NULL = the options'
-                                     (a run flying other coefficients) */
-} pca_job;
-
-/* Settings shared by the simulating stages. */
-typedef struct pca_sim_opts {
-    const body_model *body;
-    int substeps;       /* RK4 steps per frame interval (>= 1) */
-    double trim_s;      /* seconds of trim in the t = 0 pose */
-    int threads;        /* worker threads, 0 = all cores (pool.h) */
-    /* Called after each finished job, under the runner's lock (may be
-     * NULL). */
-    void (*progress)(void *ctx, size_t done, size_t total);
-    void *progress_ctx;
-} pca_sim_opts;
-
-/* Read substeps, trim and threads from a stage section (documented
- * defaults: 1 substep, 20 s trim (model.md 4), threads 0 = all cores).  body is set
- * separately. */
-int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
-
-/* Run the jobs (each its own track and dyn_sim, in parallel on
- * o->threads threads, lib/pool.h): simulate from a trim in the t = 0 pose for n
- * frames at dt = mean frame interval / substeps and record the yaw rate
- * at each frame (omega[0] after the trim, omega[k] after k frame
- * intervals).  Returns 0 or the error of the failing job of lowest index
- * (pool.h: the same whatever the thread count). */
-int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
-                 size_t n_jobs, bf_err *e);
-void pca_jobs_free(pca_job *jobs, size_t n_jobs);
-
-/* What pca_fly measured for a Sim stage. */
-typedef struct pca_flights {
-    double dt;                /* mean frame interval of the model (s) */
-    const double *reference;  /* yaw rate of the reference flight (rad/s),
-                                 md->n values, owned by its job */
-    double err0;              /* Err_0 of the reference (rad, Eq. 6-7) */
-    double t_start, t_end;    /* bf_now() around the flights (s) */
-} pca_flights;
-
-/* The flights of a Sim stage (similarity, dofrank): set o->body = body and
- * progress lines on st ("simulations"), run pca_simulate, and measure
- * Err_0 of jobs[ref] (the recorded pose).  Says a warning when Err_0 = 0
- * (Sim undefined) and a note naming how many flights did not settle in
- * the trim (followed by `note_tail`, e.g. "; see /similarity/trim_settled",
- * or ""). Returns 0 or st->err's code (prefixed with the session path). */
-int pca_fly(cli_stage *st, const pca_model *md, pca_sim_opts *o,
-            const body_model *body, pca_job *jobs, size_t n_jobs,
-            size_t ref, const char *note_tail, pca_flights *out);
-
-/* The -v line after the commit: flights, frames, substeps, threads, wall
- * and simulated seconds, and the write time t_written - f->t_end (s;
- * t_written = bf_now() when the outputs were written). */
-void pca_fly_report(const cli_stage *st, const pca_model *md,
-                    const pca_sim_opts *o, size_t n_jobs,
-                    const pca_flights *f, double t_written);
-
-/* Eq. 6 (in pca.c): Err = sum_k |ref_k - x_k| * dt (rad); x = NULL means zero
- * (Err_0 of Eq. 7). */
-double pca_err(const double *ref, const double *x, size_t n, double dt);
 
 #endif

@@ -1,6 +1,7 @@
-/* pca_sim.c - parallel simulations of pose tracks and Eq. 6-7 (see pca.h).
+/* pca_sim.c - parallel simulations of pose tracks and Eq. 6-7 (see
+ * pca_sim.h; pca_model_read: pca.h).
  * Kept apart from pca.c so the PCA itself links without the dynamics. */
-#include "pca.h"
+#include "pca_sim.h"
 #include "pool.h"
 
 #include <math.h>
@@ -218,4 +219,23 @@ done:
     if (rc)
         pca_model_free(md);
     return rc;
+}
+
+/* Eq. 6 */
+double pca_err(const double *ref, const double *x, size_t n, double dt)
+{
+    double s = 0;
+    for (size_t k = 0; k < n; k++)
+        s += fabs(ref[k] - (x ? x[k] : 0.0));
+    return s * dt;
+}
+
+/* Eq. 7 */
+double pca_similarity(const double *ref, const double *x, size_t n,
+                      double dt, double *err)
+{
+    double err0 = pca_err(ref, NULL, n, dt), en = pca_err(ref, x, n, dt);
+    if (err)
+        *err = en;
+    return err0 > 0 ? 1.0 - en / err0 : NAN;
 }

@@ -23,6 +23,7 @@
 #include "cli.h"
 #include "config.h"
 #include "pca.h"
+#include "pca_sim.h"
 #include "session.h"
 #include "skel.h"
 #include "subject.h"
@@ -188,8 +189,7 @@ static int write_run(ss_file *s, const run *r, const pca_job *jobs,
     size_t nn = 0;
     for (size_t j = 0; j < nj; j++) {
         const pca_job *jb = &jobs[r->first_job + j];
-        err[j] = pca_err(o45, jb->omega, N, dt);
-        sim[j] = err0 > 0 ? 1.0 - err[j] / err0 : NAN;
+        sim[j] = pca_similarity(o45, jb->omega, N, dt, &err[j]); /* Eq. 7 */
         memcpy(omega + j * N, jb->omega, N * sizeof *omega);
         long long cnt = 0;
         for (int k = 0; k < M; k++)
@@ -347,10 +347,9 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < n_runs; i++) {
         const run *r = &runs[i];
         const double *ref = jobs[r->ref_job].omega;
-        double e0 = pca_err(ref, NULL, N, dt);
         for (size_t j = 0; j < r->n_jobs; j++) {
-            double sj = e0 > 0 ? 1.0 - pca_err(ref, jobs[r->first_job + j].omega,
-                                               N, dt) / e0 : NAN;
+            double sj = pca_similarity(ref, jobs[r->first_job + j].omega, N,
+                                       dt, NULL);
             if (r->top)
                 cli_info(&st, "  %s: PC%ld top %zu DOFs (+%s): Sim = %6.3f",
                          r->name, r->component, j + 1,

@@ -15,6 +15,7 @@
 #include "cli.h"
 #include "config.h"
 #include "pca.h"
+#include "spectra.h"
 #include "session.h"
 #include "skel.h"
 
@@ -181,16 +182,16 @@ static int write_all(cli_stage *st, const settings *o, const pca_result *r,
                  100 * worst, fs);
 
     /* dominant frequency of each control signal and of the yaw rate */
-    double domf[M], fyaw = pca_dominant_frequency(yaw, n, fs, o->f_min);
+    double domf[M], fyaw = spec_dominant_frequency(yaw, n, fs, o->f_min);
     for (int i = 0; i < M; i++)
-        domf[i] = pca_dominant_frequency(r->control + (size_t)i * n, n, fs,
-                                         o->f_min);
+        domf[i] = spec_dominant_frequency(r->control + (size_t)i * n, n, fs,
+                                          o->f_min);
     /* coherence with the yaw rate */
     size_t L = welch_length(o->segment, fs, n), nb = L ? L / 2 + 1 : 1, K = 0;
     double *coh = bf_malloc(M * nb * sizeof *coh), *cf = bf_malloc(nb * sizeof *cf);
     double ycoh[M];
     if (L) {
-        K = pca_coherence(r->control, M, n, yaw, L, coh);
+        K = spec_coherence(r->control, M, n, yaw, L, coh);
         for (size_t b = 0; b < nb; b++)
             cf[b] = (double)b * fs / (double)L;
     } else {
@@ -212,7 +213,7 @@ static int write_all(cli_stage *st, const settings *o, const pca_result *r,
     long *lag = bf_malloc(ms * ms * sizeof *lag);
     double *corr = bf_malloc(ms * ms * sizeof *corr);
     double *lag_s = bf_malloc(ms * ms * sizeof *lag_s);
-    pca_lag_correlation(r->control, ms, n, maxlag, lag, corr);
+    spec_lag_correlation(r->control, ms, n, maxlag, lag, corr);
     for (size_t i = 0; i < ms * ms; i++)
         lag_s[i] = (double)lag[i] / fs;
     double t1 = bf_now();

@@ -22,6 +22,7 @@
 #include "cli.h"
 #include "config.h"
 #include "pca.h"
+#include "pca_sim.h"
 #include "session.h"
 #include "skel.h"
 #include "subject.h"
@@ -143,10 +144,10 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < count; i++) {
         memcpy(omega + i * N, jobs[i].omega, N * sizeof *omega);
         nll[i] = ns[i];
-        err[i] = ns[i] == 0 ? err0 : pca_err(o45, jobs[i].omega, N, dt);
-        sim[i] = err0 > 0 ? 1.0 - err[i] / err0 : NAN;
+        sim[i] = pca_similarity(o45, ns[i] == 0 ? NULL : jobs[i].omega, N,
+                                dt, &err[i]);
         if (ns[i] == 0 && err0 > 0)
-            sim_neutral = 1.0 - pca_err(o45, jobs[i].omega, N, dt) / err0;
+            sim_neutral = pca_similarity(o45, jobs[i].omega, N, dt, NULL);
     }
 
     ss_file *s = st.session;

@@ -4,6 +4,8 @@
 #include "harness.h"
 #include "bf.h"
 #include "pca.h"
+#include "pca_sim.h"
+#include "spectra.h"
 #include "skel.h"
 
 #include <lapacke.h>
@@ -469,7 +471,7 @@ static void test_fft(th_state *t)
     unsigned long long s = 5;
     for (int j = 0; j < N; j++)
         re[j] = r0[j] = urand(&s), im[j] = i0[j] = urand(&s);
-    pca_fft(re, im, N, 0);
+    spec_fft(re, im, N, 0);
     double worst = 0;
     for (int k = 0; k < N; k++) {
         double xr = 0, xi = 0;
@@ -481,7 +483,7 @@ static void test_fft(th_state *t)
         worst = fmax(worst, fmax(fabs(xr - re[k]), fabs(xi - im[k])));
     }
     TH_CHECK(t, worst < 1e-12);
-    pca_fft(re, im, N, 1);
+    spec_fft(re, im, N, 1);
     worst = 0;
     for (int j = 0; j < N; j++)
         worst = fmax(worst, fabs(re[j] / N - r0[j]) + fabs(im[j] / N - i0[j]));
@@ -500,17 +502,17 @@ static void test_spectra(th_state *t)
         x[j] = sin(2 * BF_PI * 0.25 * tt + 0.3) + 0.2 * urand(&s) +
                1.5 * sin(2 * BF_PI * 0.02 * tt); /* slow drift */
     }
-    double f = pca_dominant_frequency(x, n, fs, 0.05);
+    double f = spec_dominant_frequency(x, n, fs, 0.05);
     printf("  dominant frequency %.5f Hz (planted 0.25)\n", f);
     TH_NEAR(t, f, 0.25, 0.002);
-    TH_NEAR(t, pca_dominant_frequency(x, n, fs, 0.0), 0.02, 0.002);
+    TH_NEAR(t, spec_dominant_frequency(x, n, fs, 0.0), 0.02, 0.002);
     for (size_t j = 0; j < n; j++)
         y[j] = 1.0;
-    TH_CHECK(t, isnan(pca_dominant_frequency(y, n, fs, 0)));
+    TH_CHECK(t, isnan(spec_dominant_frequency(y, n, fs, 0)));
     double f2 = 3.7;
     for (size_t j = 0; j < n; j++)
         y[j] = cos(2 * BF_PI * f2 * (double)j / fs);
-    TH_NEAR(t, pca_dominant_frequency(y, n, fs, 0), f2, 1e-3);
+    TH_NEAR(t, spec_dominant_frequency(y, n, fs, 0), f2, 1e-3);
 
     /* coherence: row 0 = y delayed and scaled (coherence ~ 1), row 1 =
      * y + independent noise of equal power (0.5), row 2 independent (~0) */
@@ -523,7 +525,7 @@ static void test_spectra(th_state *t)
     }
     size_t L = 512, nb = L / 2 + 1;
     double *coh = bf_malloc(3 * nb * sizeof *coh);
-    size_t K = pca_coherence(X, 3, n, y, L, coh);
+    size_t K = spec_coherence(X, 3, n, y, L, coh);
     TH_EQ(t, K, 1 + (n - L) / (L / 2));
     double lo0 = 1, m1 = 0, m2 = 0;
     for (size_t b = 1; b < nb - 1; b++) {
@@ -549,7 +551,7 @@ static void test_spectra(th_state *t)
     }
     long lag[9];
     double corr[9];
-    pca_lag_correlation(X, 3, nn, 120, lag, corr);
+    spec_lag_correlation(X, 3, nn, 120, lag, corr);
     printf("  lag correlation: lag %ld corr %.4f; independent %.4f\n",
            lag[1], corr[1], corr[2]);
     TH_EQ(t, lag[1], 25);
@@ -630,6 +632,16 @@ static void test_err(th_state *t)
     TH_NEAR(t, pca_err(a, b, 4, 0.5), 1.25, 1e-15);
     TH_NEAR(t, pca_err(a, NULL, 4, 0.5), 3.0, 1e-15);
     TH_NEAR(t, pca_err(a, a, 4, 0.5), 0.0, 0);
+    /* Eq. 7: Sim = 1 - Err / Err_0 = 1 - 1.25 / 3 */
+    double err = -1;
+    TH_NEAR(t, pca_similarity(a, b, 4, 0.5, &err), 1 - 1.25 / 3.0, 1e-15);
+    TH_NEAR(t, err, 1.25, 1e-15);
+    TH_NEAR(t, pca_similarity(a, a, 4, 0.5, NULL), 1.0, 0);
+    TH_NEAR(t, pca_similarity(a, NULL, 4, 0.5, &err), 0.0, 0);
+    TH_NEAR(t, err, 3.0, 1e-15);
+    double zero[4] = {0, 0, 0, 0}; /* a reference that does not turn */
+    TH_CHECK(t, isnan(pca_similarity(zero, b, 4, 0.5, &err)));
+    TH_NEAR(t, err, 2.25, 1e-15);
 }
 
 int main(void)
