@@ -44,8 +44,6 @@ double ctl_hold_eval(const ctl_hold *h, double t)
 {
     if (h->dt <= 0)
         return h->a1;
-    /* linear also slightly outside the step, so that central differences
-     * of the pose at the step's ends (dyn.h joint rates) see the ramp's
-     * slope */
+    /* the line, also outside the step (ctl.h) */
     return h->a0 + (h->a1 - h->a0) * (t - h->t0) / h->dt;
 }

@@ -26,7 +26,11 @@ double ctl_limit_apply(ctl_limit *l, double prev, double want, double dt);
 double ctl_limit_saturation(const ctl_limit *l);
 
 /* First-order hold of a channel over one step [t0, t0 + dt]: the value
- * ramps from a0 to a1.  ctl_hold_eval(h, t) for t in the step (clamped). */
+ * ramps from a0 to a1.  ctl_hold_eval(h, t) = a0 + (a1 - a0) (t - t0) / dt,
+ * the ramp's line, NOT clamped to the step: dyn.h takes joint rates by
+ * central differences at t +- rate_h, which straddle the ends of the step,
+ * and the line gives them the step's own slope there (a clamped hold
+ * would halve it).  dt <= 0: a1. */
 typedef struct ctl_hold {
     double t0, dt, a0, a1;
 } ctl_hold;

@@ -2,6 +2,8 @@
  * (see dyn.h; model.md 4 and 5). */
 #include "dyn.h"
 
+#include <assert.h>
+
 #include <math.h>
 #include <string.h>
 #include <time.h>
@@ -229,6 +231,24 @@ void dyn_init(dyn_sim *sim, const body_model *body, dyn_pose_fn pose,
     double A = body_exposed_area(body, q0, below);
     double den = body->rho * body->C_D * A;
     sim->s.v[2] = den > 0 ? -sqrt(2 * body->total_mass * body->g / den) : 0;
+}
+
+void dyn_set_pose(dyn_sim *sim, dyn_pose_fn pose, void *ctx)
+{
+    assert(pose);
+    sim->pose = pose;
+    sim->ctx = ctx;
+}
+
+void dyn_continue(dyn_sim *sim, const dyn_sim *from, dyn_pose_fn pose,
+                  void *ctx, double dt)
+{
+    assert(dt > 0 && sim != from);
+    *sim = *from; /* a plain struct (dyn.h) */
+    dyn_set_pose(sim, pose, ctx);
+    sim->dt = dt;
+    sim->rhs_evals = 0;
+    sim->props_evals = 0;
 }
 
 void dyn_set_state(dyn_sim *sim, double t, const double p[3],

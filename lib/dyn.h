@@ -118,6 +118,18 @@ void dyn_init(dyn_sim *sim, const body_model *body, dyn_pose_fn pose,
 void dyn_set_state(dyn_sim *sim, double t, const double p[3],
                    const double v[3], const double q[4], const double w_B[3]);
 
+/* Drive the simulation from now on by pose(ctx, t), keeping its state (a
+ * controller taking over from a trim).  For a smooth continuation the new
+ * callback gives the current pose at sim->s.t. */
+void dyn_set_pose(dyn_sim *sim, dyn_pose_fn pose, void *ctx);
+
+/* Start sim as a copy of `from` (state, time, body, settings and pose
+ * caches: a trimmed state flown again without trimming again), driven by
+ * pose(ctx, t) at step dt > 0, its cost counters (rhs_evals, props_evals)
+ * at 0.  The copy shares nothing with `from` but the body. */
+void dyn_continue(dyn_sim *sim, const dyn_sim *from, dyn_pose_fn pose,
+                  void *ctx, double dt);
+
 /* One RK4 step of dt; renormalises q. */
 void dyn_step(dyn_sim *sim);
 

@@ -63,14 +63,10 @@ static int skp_start(const void *plant, double dt, fr_input_fn u,
     (void)e;
     const skp_plant *pl = plant;
     skp_run *r = bf_malloc(sizeof *r);
-    r->sim = pl->trimmed; /* a plain struct: the trimmed state */
     r->pl = pl;
     r->u = u;
     r->uctx = uctx;
-    r->sim.pose = run_pose_cb;
-    r->sim.ctx = r;
-    r->sim.dt = dt;
-    r->sim.rhs_evals = 0;
+    dyn_continue(&r->sim, &pl->trimmed, run_pose_cb, r, dt);
     dyn_out o;
     dyn_output(&r->sim, &o);
     *y0 = skp_output_value(pl->output, &o);
@@ -121,8 +117,7 @@ int skp_init(skp_plant *p, const body_model *body,
     if ((rc = trim_operating_point(&p->body, neutral, pattern, trim_s, trim_dt,
                                   max_offset, p->pose0, &p->trimmed,
                                   &p->trim, &p->op, e)))
-        return rc;
-    p->trimmed.ctx = p->pose0;
+        return rc; /* p->trimmed holds p->pose0 (trim.h) */
     p->fr.ops = &skp_ops;
     p->fr.ctx = p;
     p->fr.dt_max = dt_max;

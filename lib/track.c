@@ -748,22 +748,14 @@ done:
 
 /* --- plants ------------------------------------------------------------------ */
 
-/* The hold's ramp as a line, not clamped to its step: dyn.h takes joint
- * rates by central differences at t +- rate_h, which straddle the ends of
- * the step; the line gives them the step's own slope there (a clamped
- * hold would halve it). */
-static double hold_line(const ctl_hold *h, double t)
-{
-    return h->dt > 0 ? h->a0 + (h->a1 - h->a0) * (t - h->t0) / h->dt : h->a1;
-}
-
 /* Eq. 14 / 17 / 18: pose = pose_0 + sum_c pattern_c (alpha_c). */
 static void skydiver_pose(void *ctx, double t, double q[SK_NDOF])
 {
     const trk_skydiver *sd = ctx;
     memcpy(q, sd->pose0, sizeof sd->pose0);
     for (size_t c = 0; c < sd->n_patterns; c++)
-        pose_pattern_apply(&sd->patterns[c], hold_line(&sd->holds[c], t), q);
+        pose_pattern_apply(&sd->patterns[c], ctl_hold_eval(&sd->holds[c], t),
+                           q);
 }
 
 static int skydiver_start(void *self, const ctl_hold *holds, size_t n,
@@ -778,8 +770,8 @@ static int skydiver_start(void *self, const ctl_hold *holds, size_t n,
                              sd->trim, dt, sd->trim_offset_max, sd->pose0,
                              &sd->sim, &sd->trim_report, &sd->op, e))
         return e->code;
-    sd->sim.pose = skydiver_pose; /* the loop moves the pose from pose_0 */
-    sd->sim.ctx = sd;
+    dyn_set_pose(&sd->sim, skydiver_pose, sd); /* the loop moves the pose
+                                                  from pose_0 */
     return 0;
 }
 
@@ -825,7 +817,7 @@ static double tf_input(const void *ctx, double t)
     const trk_tfplant *tp = ctx;
     double u = 0;
     for (size_t c = 0; c < tp->n; c++)
-        u += hold_line(&tp->holds[c], t);
+        u += ctl_hold_eval(&tp->holds[c], t);
     return u;
 }
 

@@ -64,7 +64,8 @@ int trim_operating_point(const body_model *body,
                 op->yaw_rate = r1;
                 memcpy(pose0, pose, sizeof pose);
                 *trimmed = sim;
-                trimmed->ctx = pose0; /* the copy holds its own pose */
+                dyn_set_pose(trimmed, hold_cb, pose0); /* the copy holds
+                                                          its own pose */
                 *report = rep;
                 return 0;
             }

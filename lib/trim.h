@@ -47,8 +47,8 @@ typedef struct trim_point {
  * bracketed (at most 12 trims), for the pose neutral + pattern(alpha_0)
  * whose trim ends with zero yaw rate.  Writes the operating pose to
  * `pose0`, its trimmed state to *trimmed (dyn_init'ed on body, which must
- * outlive it, with a callback holding pose0: reset sim->pose before
- * stepping), the trim report to *report and the search to *op.  A search
+ * outlive it, with a callback holding pose0: give it its own with
+ * dyn_set_pose or dyn_continue before stepping), the trim report to *report and the search to *op.  A search
  * that does not converge keeps alpha_0 = 0 (the neutral, op->converged =
  * 0).  max_offset = 0 skips the search.  Returns 0 or the trim's error. */
 int trim_operating_point(const body_model *body,

@@ -74,6 +74,12 @@ static void test_hold(th_state *t)
      * the slope */
     TH_NEAR(t, (ctl_hold_eval(&h, 1.5 + 1e-5) - ctl_hold_eval(&h, 1.5 - 1e-5)) / 2e-5, 4.0, 1e-6);
     TH_NEAR(t, (ctl_hold_eval(&h, 1.0 + 1e-5) - ctl_hold_eval(&h, 1.0 - 1e-5)) / 2e-5, 4.0, 1e-6);
+    /* not clamped (ctl.h): the line a step beyond the end */
+    TH_NEAR(t, ctl_hold_eval(&h, 2.0), 6.0, 1e-15);
+    TH_NEAR(t, ctl_hold_eval(&h, 0.5), 0.0, 1e-15);
+    /* an empty step holds the new value */
+    ctl_hold_set(&h, 1.0, 0.0, 2.0, 4.0);
+    TH_NEAR(t, ctl_hold_eval(&h, 7.0), 4.0, 0);
 }
 
 int main(void)

@@ -1053,6 +1053,48 @@ static void test_counter_rotation_response(th_state *t)
     fr_freq_free(&rl);
 }
 
+/* dyn_continue: a trimmed state flown again by another pose callback at
+ * another step is the same flight as the trimmed simulation itself
+ * continued that way (dyn_set_pose, same step), with its own counters;
+ * the trimmed original is left as it was. */
+static void test_continue(th_state *t)
+{
+    static body_model b;
+    static dyn_sim trim, a, c;
+    prog hold, move;
+    dyn_trim_report r;
+    bf_err e;
+    bf_err_clear(&e);
+    body_default(&b);
+    prog_box(&hold);
+    prog_box(&move);
+    double v[SK_NDOF] = {0};
+    v[SK_NDOF - 1] = 1; /* one DOF swinging */
+    v[3] = -0.5;
+    prog_add(&move, SIG_CONE_COS, 0.4, 0.7, v);
+    dyn_init(&trim, &b, prog_cb, &hold, 1.0 / 60);
+    TH_EQ(t, dyn_trim(&trim, 2.0, &r, &e), 0);
+    dyn_state before = trim.s;
+    long evals = trim.rhs_evals;
+    a = trim;
+    a.dt = 1.0 / 120; /* what dyn_continue does, by hand */
+    dyn_set_pose(&a, prog_cb, &move);
+    dyn_continue(&c, &trim, prog_cb, &move, 1.0 / 120);
+    TH_EQ(t, c.rhs_evals, 0);
+    TH_EQ(t, c.props_evals, 0);
+    TH_CHECK(t, c.dt == 1.0 / 120);
+    for (int k = 0; k < 240; k++) {
+        dyn_step(&a);
+        dyn_step(&c);
+    }
+    TH_CHECK(t, memcmp(&a.s, &c.s, sizeof a.s) == 0);
+    TH_EQ(t, c.rhs_evals, a.rhs_evals - evals);
+    TH_CHECK(t, c.s.t > 1.99 && fabs(c.s.H[0]) + fabs(c.s.H[1]) +
+                                    fabs(c.s.H[2]) > 0); /* it moved */
+    TH_CHECK(t, memcmp(&trim.s, &before, sizeof before) == 0);
+    TH_EQ(t, trim.rhs_evals, evals);
+}
+
 static void test_bench_info(th_state *t)
 {
     static body_model b;
@@ -1094,6 +1136,7 @@ int main(int argc, char **argv)
     TH_RUN(&t, test_rigid_formulation);
     TH_RUN(&t, test_counter_rotation_response);
     TH_RUN(&t, test_operating_point);
+    TH_RUN(&t, test_continue);
     TH_RUN(&t, test_bench_info);
     return th_done(&t);
 }
