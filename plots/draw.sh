@@ -275,11 +275,15 @@ plant_output() {
 }
 # Legend and marker parameters of plant i (gp_set lines): awk formats the
 # margins of the first amplitude; the text reaches gnuplot through gp_set.
-# The markers sit on the values of the stage: arg L = -180 deg (mod 360,
-# the branch nearest the sampled curve) at w_pc, -180 + PM at w_gc,
-# |k_p G| = 1 / GM at w_pc; the curve between grid points is read off
-# log-linearly (a marker's place, not a margin: the stage's margins come
-# from its own interpolation, lib/margin.c).
+# The markers sit on the values of the stage: arg L = -180 deg at w_pc,
+# -180 + PM at w_gc, |k_p G| = 1 / GM at w_pc, the crossovers and margins
+# as lib/margin.c found them (cubic through four grid points in log w).
+# The phase curve is read off here only to choose the branch (a multiple
+# of 360 deg) a phase marker sits on: linearly in log w, as gnuplot draws
+# the curve between grid points on the log axis, so the marker lands on
+# the branch the figure shows.  Cubic or linear give the same branch
+# unless the phase turns by 180 deg between two grid points; no figure
+# value comes from this interpolation.
 bode_params() {
     NAME=$1 NOTE=$2 AMPS=$3 awk -v i="$4" -v na="$5" '
         function isnum(x) { return x ~ /^[-+]?([0-9]+[.]?[0-9]*|[.][0-9]+)([eE][-+]?[0-9]+)?$/ }
@@ -310,7 +314,8 @@ bode_params() {
           printf "s\tAMPS[%d]\t%s\n", i, na == 0 ? "multisine" : ENVIRON["AMPS"] }' "$6" -
 }
 # Every gain crossover of the first amplitude (w, PM) and the loop phase
-# read off the curve at w (log-linear), for the open markers.
+# read off the curve at w (linear in log w, as drawn), which only picks
+# the 360-deg branch of the open marker at -180 + PM (bode.gp).
 bode_crossovers() {
     awk 'FNR == NR { if (FNR > 1) { n++; x[n] = $1; p[n] = $4 }; next }
          $1 == 0 { w = $2; v = "NaN"
