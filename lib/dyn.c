@@ -40,6 +40,7 @@ static void pose_at(dyn_sim *sim, double t, double q[SK_NDOF],
         return;
     }
     double qp[SK_NDOF], qm[SK_NDOF];
+    assert(sim->pose && sim->rate_h > 0);
     double tp = t + sim->rate_h, tm = t - sim->rate_h, inv = 1 / (tp - tm);
     sim->pose(sim->ctx, t, q);
     sim->pose(sim->ctx, tp, qp);
@@ -73,6 +74,7 @@ static int props_slot(dyn_sim *sim, double t)
         if (sim->slot[i].used < sim->slot[lru].used)
             lru = i;
     }
+    assert(lru >= 0 && lru < DYN_NSLOT);
     dyn_props_slot *sl = &sim->slot[lru];
     memcpy(sl->q, q, sizeof q);
     memcpy(sl->qd, qd, sizeof qd);
@@ -215,6 +217,7 @@ void dyn_init(dyn_sim *sim, const body_model *body, dyn_pose_fn pose,
               void *ctx, double dt)
 {
     static const double R0[9] = {0, 0, 1, -1, 0, 0, 0, -1, 0};
+    assert(body && pose && dt > 0);
     memset(sim, 0, sizeof *sim);
     sim->body = body;
     sim->pose = pose;
@@ -283,6 +286,7 @@ void dyn_step(dyn_sim *sim)
 {
     dyn_state *s = &sim->s, st;
     double h = sim->dt, t = s->t;
+    assert(h > 0 && sim->body && sim->pose); /* dyn_init's, dyn_continue's */
     const body_props *P0 = props_at(sim, t);
     deriv k1, k2, k3, k4;
     rhs(sim, s, P0, &k1);
@@ -292,6 +296,7 @@ void dyn_step(dyn_sim *sim)
     axpy(s, 0.5 * h, &k2, &st);
     rhs(sim, &st, Pm, &k3);
     int i1 = props_slot(sim, t + h);
+    assert(i1 >= 0 && i1 < DYN_NSLOT && sim->slot[i1].valid);
     const body_props *P1 = &sim->slot[i1].bp;
     axpy(s, h, &k3, &st);
     rhs(sim, &st, P1, &k4);
@@ -313,6 +318,7 @@ void dyn_step(dyn_sim *sim)
  * when the state still is at that time, else composed afresh. */
 static const body_props *props_now(dyn_sim *sim)
 {
+    assert(sim->end_slot < DYN_NSLOT);
     if (sim->end_slot >= 0 && sim->end_t == sim->s.t &&
         sim->slot[sim->end_slot].valid)
         return &sim->slot[sim->end_slot].bp;
@@ -423,6 +429,7 @@ int dyn_trim(dyn_sim *sim, double seconds, dyn_trim_report *rep, bf_err *e)
         return bf_fail(e, BF_EX_USAGE,
                        "trim: duration %g s must be finite and >= 0",
                        seconds);
+    assert(!sim->hold && sim->dt > 0); /* trims do not nest */
     sim->pose(sim->ctx, 0.0, sim->hold_q);
     sim->hold = 1;
     long n = lround(seconds / sim->dt);

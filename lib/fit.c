@@ -366,6 +366,7 @@ static int batch_job(void *ctx, size_t i, pool *p, bf_err *e)
 {
     batch *B = ctx;
     size_t c = i / B->n_wl, j = i % B->n_wl;
+    assert(c < B->n_theta && B->wl[j] < B->P->n_win);
     B->div[i] = fly_window(B->P, B->theta + c * FIT_NPARAM,
                            &B->P->win[B->wl[j]],
                            B->out[c] + B->off[j] * FIT_NCOMP) != 0;

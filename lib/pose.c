@@ -2,6 +2,7 @@
  * 18 and Section 4.3; YAML forms documented in configs/README.md). */
 #include "pose.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -1563,6 +1564,7 @@ static void program_push(pose_program *pp, const pose_pattern *p,
 {
     pp->pats = bf_realloc(pp->pats, (pp->n_terms + 1) * sizeof *pp->pats);
     pp->sigs = bf_realloc(pp->sigs, (pp->n_terms + 1) * sizeof *pp->sigs);
+    assert(p && sg); /* every term has its pattern and its signal */
     pp->pats[pp->n_terms] = *p;
     pp->sigs[pp->n_terms] = sg;
     pp->n_terms++;
@@ -1673,6 +1675,7 @@ size_t pose_program_terms(const pose_program *pp) { return pp->n_terms; }
 
 void pose_eval(const pose_program *pp, double t, double angles[SK_NDOF])
 {
+    assert(pp->bound); /* pose_program_bind before flying a parsed one */
     /* Eq. 3: pose(t) = N_pose + sum_i alpha_i(t) PC_i */
     if (pp->angles)
         sig_curve_eval(pp->angles, pp->angles_t0 + t, angles);

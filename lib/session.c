@@ -2,6 +2,7 @@
  * (see session.h and design.md "The session file"). */
 #include "session.h"
 
+#include <assert.h>
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -1718,6 +1719,7 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
         rc = io_check(s, e);
     if (rc)
         return rc;
+    assert(s->new_fid >= 0 && !s->streams); /* ensure_new, streams_drop */
     herr_t r = H5Fclose(s->new_fid);
     s->new_fid = H5I_INVALID_HID;
     if (s->io.err)
@@ -1752,6 +1754,7 @@ int ss_commit(ss_file *s, const char *command_line, bf_err *e)
     free(s->tmp_path);
     s->tmp_path = NULL;
     s->committed = 1;
+    assert(s->new_fid < 0); /* committed: nothing left open to write */
     if (fsync_dir(s->real) != 0)
         return bf_fail(e, BF_EX_IOERR,
                        "%s: written, but cannot sync its directory: %s",

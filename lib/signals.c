@@ -3,6 +3,7 @@
  * and optionally low-pass filtered"). */
 #include "signals.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -106,6 +107,7 @@ double sig_curve_t1(const sig_curve *c) { return c->t[c->n - 1]; }
  * t[0] <= tt < t[n-1]. */
 static size_t find_interval(const double *t, size_t n, double tt)
 {
+    assert(n >= 2 && t[0] <= tt && tt < t[n - 1]);
     size_t lo = 0, hi = n - 1;
     while (hi - lo > 1) {
         size_t mid = lo + (hi - lo) / 2;
@@ -114,6 +116,7 @@ static size_t find_interval(const double *t, size_t n, double tt)
         else
             hi = mid;
     }
+    assert(t[lo] <= tt && tt < t[lo + 1]);
     return lo;
 }
 
@@ -132,6 +135,7 @@ static int locate(const sig_curve *c, double tt, size_t *i, double *s,
     }
     *i = find_interval(c->t, c->n, tt);
     *h = c->t[*i + 1] - c->t[*i];
+    assert(*h > 0); /* sig_curve_new: strictly increasing times */
     *s = (tt - c->t[*i]) / *h;
     return 0;
 }
@@ -157,6 +161,7 @@ void sig_curve_eval(const sig_curve *c, double t, double *out)
 
 double sig_curve_eval1(const sig_curve *c, size_t ch, double t)
 {
+    assert(ch < c->nch);
     size_t i;
     double s = 0, h = 0;
     int where = locate(c, t, &i, &s, &h);
@@ -465,6 +470,7 @@ double sig_eval(const sig_signal *s, double t)
         return v;
     }
     }
+    assert(!"sig_eval: unknown signal kind");
     return 0;
 }
 

@@ -2,6 +2,7 @@
  * spectra.h). */
 #include "spectra.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +18,7 @@ typedef struct fft_plan {
 
 static void plan_init(fft_plan *p, size_t n)
 {
+    assert(n >= 2 && (n & (n - 1)) == 0); /* radix 2 */
     p->n = n;
     p->c = bf_malloc((n / 2 + 1) * sizeof(double));
     p->s = bf_malloc((n / 2 + 1) * sizeof(double));
@@ -161,6 +163,7 @@ size_t spec_coherence(const double *X, size_t rows, size_t n, const double *y,
     if (L < 2 || L > n)
         return 0;
     size_t K = 1 + (n - L) / hop;
+    assert(K >= 1 && (K - 1) * hop + L <= n); /* segments inside x */
     fft_plan p;
     plan_init(&p, L);
     double *win = bf_malloc(L * sizeof *win);

@@ -1,6 +1,7 @@
 /* table.c - session datasets as a table of labelled columns (see table.h). */
 #include "table.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -121,10 +122,12 @@ static char *col_label(const char *dset, const dinfo *d, size_t c)
             unlabelled |= !d->labels[k];
         }
     size_t idx[3], rem = c;
+    assert(d->rank <= 3 && d->row >= 0 && d->row < (d->rank ? d->rank : 1));
     for (int j = no - 1; j >= 0; j--) {
         idx[j] = rem % d->dims[other[j]];
         rem /= d->dims[other[j]];
     }
+    assert(rem == 0); /* c < the product of the other dims */
     size_t cap = 256;
     char *out = bf_malloc(cap);
     out[0] = '\0';
@@ -132,6 +135,7 @@ static char *col_label(const char *dset, const dinfo *d, size_t c)
         snprintf(out, cap, "%s", base_name(dset));
     for (int j = 0; j < no; j++) {
         char num[32];
+        assert(!d->labels[other[j]] || idx[j] < d->n_labels[other[j]]);
         const char *part = d->labels[other[j]]
                                ? d->labels[other[j]][idx[j]]
                                : (snprintf(num, sizeof num, "%zu", idx[j] + 1),
@@ -239,9 +243,11 @@ int tbl_from_session(ss_file *s, const char *const *dsets, size_t n, tbl *t,
             }
         }
         /* strides of the row-major data */
-        size_t stride[3] = {1, 1, 1};
+        size_t stride[3] = {1, 1, 1}, total = 1;
         for (int k = d.rank - 2; k >= 0; k--)
             stride[k] = stride[k + 1] * d.dims[k + 1];
+        for (int k = 0; k < d.rank; k++)
+            total *= d.dims[k];
         int other[3], no = 0;
         for (int k = 0; k < d.rank; k++)
             if (k != d.row)
@@ -262,6 +268,9 @@ int tbl_from_session(ss_file *s, const char *const *dsets, size_t n, tbl *t,
                 off += (rem % d.dims[other[j]]) * stride[other[j]];
                 rem /= d.dims[other[j]];
             }
+            assert(rows == 0 ||
+                   off + (rows - 1) * stride[d.row] < total); /* in data */
+            (void)total;
             for (size_t r = 0; r < rows; r++)
                 col->v[r] = d.data[off + r * stride[d.row]];
         }
