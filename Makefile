@@ -28,6 +28,7 @@ PKG_LIBS   := -lhdf5_hl $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 
 WARN    := -Wall -Wextra -Werror -Wshadow -Wno-unused-parameter
 CSTD    := -std=c11 -D_GNU_SOURCE
+# assert() stays on in every build (no -DNDEBUG; README "Assertions").
 CFLAGS  ?= -O2 -g
 SANFLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined
 
