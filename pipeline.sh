@@ -56,7 +56,6 @@ JOBS=$(nproc 2>/dev/null || echo 2)
 FORCE=
 COHORT=yes COHORT_CFG= SLURM= PER_TASK=8
 LISTS=() SBATCH=()
-ALL_STAGES="xsens2h5 euler fit pca sim similarity dofrank freqresp track"
 
 die() { local code=$1; shift; printf 'pipeline: %s\n' "$*" >&2; exit "$code"; }
 while [ $# -gt 0 ]; do
@@ -108,10 +107,28 @@ if [ $# = 0 ]; then
     set -- "$here"/configs/demo/instructor.yaml "$here"/configs/demo/student.yaml "$here"/configs/demo/elite.yaml
     [ -n "$COHORT_CFG" ] || COHORT_CFG=$here/configs/demo/cohort.yaml
 fi
-for s in $ALL_STAGES synth bfq cohort report; do
+[ -x "$BIN/bfq" ] || die 1 "$BIN/bfq is missing: run 'make' first"
+bfq() { "$BIN/bfq" "$@"; }
+# The stage registry (lib/stages.h, printed by `bfq stages`): the
+# per-session stages in pipeline order (ALL_STAGES), the ones that read
+# the recording (TAKES_REC), and the stage that writes a recording from a
+# config section (SYNTH).  Names are data: checked to be plain words.
+ALL_STAGES= SYNTH=
+declare -A TAKES_REC=()
+reg=$(bfq stages | sort -t "$(printf '\t')" -k4,4n -s) || die 70 "bfq stages failed: the stage registry is unreadable"
+while IFS=$'\t' read -r s sec kind order reads _; do
+    case $s$sec in ''|*[!a-z0-9_]*) die 70 "bfq stages: a stage name that is not a plain word: '$s'" ;; esac
+    case $kind in
+        session) [ "$order" -gt 0 ] || continue
+                 ALL_STAGES=${ALL_STAGES:+$ALL_STAGES }$s
+                 case " $reads " in *" recording "*) TAKES_REC[$s]=1 ;; esac ;;
+        recording) SYNTH=$s ;;
+    esac
+done <<<"$reg"
+[ -n "$ALL_STAGES" ] && [ -n "$SYNTH" ] || die 70 "bfq stages: the registry has no pipeline stages or no recording writer"
+for s in $ALL_STAGES $SYNTH cohort report; do
     [ -x "$BIN/$s" ] || die 1 "$BIN/$s is missing: run 'make' first"
 done
-bfq() { "$BIN/bfq" "$@"; }
 
 # Stages a config asks for, validated against the known names.
 stages_of() {
@@ -147,8 +164,8 @@ check_config() {
         true) fig=true ;; false) fig=false ;;
         *) printf 'pipeline: %s: plots.figures: expected true or false\n' "$c" >&2; return 64 ;;
     esac
-    [ "$(bfq kind "$c" synth)" != absent ] && sy=yes
-    for s in $st $( [ $sy = yes ] && echo synth ); do
+    [ "$(bfq kind "$c" "$SYNTH")" != absent ] && sy=yes
+    for s in $st $( [ $sy = yes ] && echo "$SYNTH" ); do
         if ! err=$("$BIN/$s" --config "$c" --print-config 2>&1 >/dev/null); then
             printf '%s\n' "$err" >&2
             printf "pipeline: %s: the '%s' section is invalid (session '%s'); nothing was run\n" "$c" "$s" "$n" >&2
@@ -245,16 +262,16 @@ run_session() {
     [ -d "$dir/log" ] || mkdir -p -- "$dir/log" || { printf 'pipeline: %s: cannot create %s\n' "$n" "$dir/log" >&2; return 1; }
     if [ "$sy" = yes ]; then
         rec=$dir/recording.mvnx
-        if ! "$BIN/synth" --config "$c" "$rec" >"$dir/log/synth.log" 2>&1; then
-            printf 'pipeline: %s: synth failed; see %s\n' "$n" "$dir/log/synth.log" >&2
-            tail -n 5 -- "$dir/log/synth.log" >&2; return 1
+        if ! "$BIN/$SYNTH" --config "$c" "$rec" >"$dir/log/$SYNTH.log" 2>&1; then
+            printf 'pipeline: %s: %s failed; see %s\n' "$n" "$SYNTH" "$dir/log/$SYNTH.log" >&2
+            tail -n 5 -- "$dir/log/$SYNTH.log" >&2; return 1
         fi
     else
         rec=$(bfq path "$c" recording) || { printf "pipeline: %s: no 'recording' in %s\n" "$n" "$c" >&2; return 1; }
     fi
     for s in $st; do
         local args=(--config "$c" $FORCE)
-        [ "$s" = xsens2h5 ] && args+=("$rec")
+        [ -n "${TAKES_REC[$s]:-}" ] && args+=("$rec")
         if ! "$BIN/$s" "${args[@]}" "$ses" >"$dir/log/$s.log" 2>&1; then
             printf "pipeline: %s: stage '%s' failed; see %s\n" "$n" "$s" "$dir/log/$s.log" >&2
             tail -n 5 -- "$dir/log/$s.log" >&2

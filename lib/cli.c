@@ -9,16 +9,9 @@
 #include <string.h>
 #include <unistd.h>
 
-#define LOCK_WAIT_S 30.0
+#include "stages.h"
 
-/* Top-level keys of a session config: shared keys, every stage's section,
- * and the sections pipeline.sh reads (synth: recording generator, plots,
- * pipeline). */
-static const char *const root_keys[] = {
-    "name",     "recording", "subject",  "session",    "xsens2h5",
-    "euler",    "pca",       "sim",      "similarity", "dofrank",
-    "freqresp", "track",     "synth",    "plots",      "pipeline",
-    "export",   "fit"};
+#define LOCK_WAIT_S 30.0
 
 static const char *const long_opts[] = {
     "--config", "--set",  "--force",   "--print-config",
@@ -329,9 +322,22 @@ void cli_hash_text(cli_stage *st, const char *text)
 static int check_root(cli_stage *st, cfg_sec *sec)
 {
     cfg_sec *root = cfg_root(st->config);
-    const char *allowed[BF_LEN(root_keys) + 1];
-    size_t na = BF_LEN(root_keys);
-    memcpy(allowed, root_keys, sizeof root_keys);
+    size_t ns, nk;
+    const stg_stage *stages = stg_all(&ns);
+    const char *const *shared = stg_shared_keys(&nk);
+    const char *allowed[64];
+    size_t na = 0;
+    if (nk + ns + 1 > BF_LEN(allowed))
+        return bf_fail(&st->err, BF_EX_SOFTWARE,
+                       "cli: the stage registry has more top-level keys "
+                       "than check_root holds (%zu)", BF_LEN(allowed));
+    for (size_t i = 0; i < nk; i++)
+        allowed[na++] = shared[i];
+    /* every stage section of a session config (the cohort's config is
+     * its own file), and this stage's own */
+    for (size_t i = 0; i < ns; i++)
+        if (stages[i].kind != STG_COHORT)
+            allowed[na++] = stages[i].section;
     allowed[na++] = st->spec->stage;
     int n = cfg_map_size(root, &st->err);
     for (int i = 0; i < n; i++) {
@@ -449,7 +455,7 @@ void cli_add_input(const char ***names, size_t *n, const char *name)
     (*names)[(*n)++] = name;
 }
 
-/* Begin the transaction (cli_open's first half). */
+/* Begin the transaction (cli_begin without the state checks). */
 static int open_transaction(cli_stage *st)
 {
     if (!st->session_path)
@@ -458,13 +464,16 @@ static int open_transaction(cli_stage *st)
     if (!st->config_yaml)
         return bf_fail(&st->err, BF_EX_SOFTWARE,
                        "cli_open before cli_settings_done");
+    if (st->session)
+        return bf_fail(&st->err, BF_EX_SOFTWARE,
+                       "cli_begin: the transaction is already open");
     return ss_begin(st->session_path,
                     st->spec->group ? st->spec->group : st->spec->stage,
                     st->spec->creates_session ? SS_CREATE_YES : SS_CREATE_NO,
                     LOCK_WAIT_S, &st->session, &st->err);
 }
 
-/* The up-to-date check (cli_open's second half). */
+/* The up-to-date check (cli_check's second half). */
 static int check_up_to_date(cli_stage *st)
 {
     ss_prov p = make_prov(st);
@@ -484,49 +493,105 @@ int cli_open_hashed(cli_stage *st, const char *const *names,
         return st->err.code ? st->err.code : 1;
     if (open_transaction(st))
         return st->err.code;
-    st->input_names = bf_calloc(n_inputs ? n_inputs : 1,
-                                sizeof *st->input_names);
-    st->input_hashes = bf_calloc(n_inputs ? n_inputs : 1,
-                                 sizeof *st->input_hashes);
-    for (size_t i = 0; i < n_inputs; i++) {
-        st->input_names[i] = bf_strdup(names[i]);
-        st->input_hashes[i] = hashes[i];
-        st->n_inputs = i + 1;
-    }
+    for (size_t i = 0; i < n_inputs; i++)
+        cli_need(st, names[i]);
+    for (size_t i = 0; i < st->n_inputs; i++)
+        for (size_t j = 0; j < n_inputs; j++)
+            if (!strcmp(st->input_names[i], names[j]))
+                st->input_hashes[i] = hashes[j];
+    st->inputs_hashed = 1;
     return check_up_to_date(st);
 }
 
-int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs)
+int cli_begin(cli_stage *st)
 {
     if (st->err.code || st->done)
         return st->err.code ? st->err.code : 1;
-    if (open_transaction(st))
-        return st->err.code;
-    st->input_names = bf_calloc(n_inputs, sizeof *st->input_names);
-    st->input_hashes = bf_calloc(n_inputs, sizeof *st->input_hashes);
-    for (size_t i = 0; i < n_inputs; i++) {
-        const char *in = inputs[i];
+    return open_transaction(st);
+}
+
+int cli_has(const cli_stage *st, const char *dataset)
+{
+    return st->session && ss_exists(st->session, dataset);
+}
+
+void cli_need(cli_stage *st, const char *name)
+{
+    for (size_t i = 0; i < st->n_inputs; i++)
+        if (strcmp(st->input_names[i], name) == 0)
+            return;
+    st->input_names = bf_realloc(st->input_names,
+                                 (st->n_inputs + 1) * sizeof *st->input_names);
+    st->input_hashes = bf_realloc(st->input_hashes, (st->n_inputs + 1) *
+                                                        sizeof *st->input_hashes);
+    st->input_names[st->n_inputs] = bf_strdup(name);
+    st->input_hashes[st->n_inputs++] = 0;
+}
+
+int cli_has_all(const cli_stage *st, const char *const *datasets, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!cli_has(st, datasets[i]))
+            return 0;
+    return 1;
+}
+
+int cli_want(cli_stage *st, const char *const *datasets, size_t n)
+{
+    if (!cli_has_all(st, datasets, n))
+        return 0;
+    for (size_t i = 0; i < n; i++)
+        cli_need(st, datasets[i]);
+    return 1;
+}
+
+size_t cli_want_each(cli_stage *st, const char *const *datasets, size_t n)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++)
+        k += cli_want(st, &datasets[i], 1);
+    return k;
+}
+
+int cli_check(cli_stage *st)
+{
+    if (st->err.code || st->done)
+        return st->err.code ? st->err.code : 1;
+    if (!st->session)
+        return bf_fail(&st->err, BF_EX_SOFTWARE,
+                       "cli_check without cli_begin");
+    for (size_t i = 0; i < st->n_inputs; i++) {
+        const char *in = st->input_names[i];
         int rc = strncmp(in, "file:", 5)
                      ? ss_hash_dataset(st->session, in, &st->input_hashes[i],
                                        &st->err)
                      : ss_hash_file(in + 5, &st->input_hashes[i], &st->err);
         if (rc)
             return st->err.code;
-        st->input_names[i] = bf_strdup(in);
-        st->n_inputs = i + 1;
         cli_verbose(st, "input %s: %016llx", in,
                     (unsigned long long)st->input_hashes[i]);
     }
+    st->inputs_hashed = 1;
     return check_up_to_date(st);
+}
+
+int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs)
+{
+    if (cli_begin(st))
+        return st->err.code ? st->err.code : 1;
+    for (size_t i = 0; i < n_inputs; i++)
+        cli_need(st, inputs[i]);
+    return cli_check(st);
 }
 
 int cli_commit(cli_stage *st)
 {
     if (st->err.code)
         return st->err.code;
-    if (!st->session)
+    if (!st->session || !st->inputs_hashed)
         return bf_fail(&st->err, BF_EX_SOFTWARE,
-                       "cli_commit without cli_open");
+                       "cli_commit without cli_open (or cli_begin and "
+                       "cli_check)");
     ss_prov p = make_prov(st);
     if (ss_provenance(st->session, &p, &st->err) ||
         ss_commit(st->session, st->command_line, &st->err))
@@ -568,6 +633,7 @@ int cli_end(cli_stage *st)
     st->input_names = NULL;
     st->input_hashes = NULL;
     st->n_inputs = 0;
+    st->inputs_hashed = 0;
     return code;
 }
 

@@ -14,6 +14,7 @@
  *     if (cli_settings_done(&st)) return cli_end(&st);  // unknown keys,
  *                                                 // --print-config
  *     if (cli_open(&st, inputs, n_inputs)) return cli_end(&st);
+ *                         // (or cli_begin / cli_need / cli_check, below)
  *     if (st.up_to_date) return cli_end(&st);     // says "up to date"
  *     ... read inputs from st.session, compute, write ...
  *     cli_commit(&st);
@@ -102,10 +103,11 @@ typedef struct cli_stage {
     ss_file *session;               /* open transaction after cli_open */
     char *config_yaml;              /* canonical YAML of the section */
     char *extra_hash_text;          /* cli_hash_text() additions */
-    /* inputs recorded for provenance */
+    /* inputs recorded for provenance (cli_need; owned) */
     size_t n_inputs;
     char **input_names;
     uint64_t *input_hashes;
+    int inputs_hashed;              /* cli_check (or cli_open) ran */
 } cli_stage;
 
 /* Parse the command line and load the config (--config file or empty,
@@ -127,8 +129,9 @@ cfg_sec *cli_section(cli_stage *st);
 void cli_hash_text(cli_stage *st, const char *text);
 
 /* After all settings were read: check unknown keys in the root (top-level
- * keys must be stage names, recording / subject / session / name, synth,
- * plots or pipeline) and in the stage section; build the canonical YAML;
+ * keys must be the config sections of the stage registry (stages.h:
+ * every stage but the cohort) or its shared keys: name, recording,
+ * subject, session, plots, pipeline) and in the stage section; build the canonical YAML;
  * handle --print-config (prints the section with docs on stdout under a
  * top-level "STAGE:" key, ready to paste into a session config; sets
  * done). */
@@ -150,8 +153,46 @@ void cli_add_input(const char ***names, size_t *n, const char *name);
 /* Begin the session transaction (lock wait 30 s; the session is created
  * when spec->creates_session) and hash the named inputs (datasets such
  * as "/euler/angles", or "file:PATH" for files outside the session); sets
- * st->up_to_date and done (never with --force) and says "up to date". */
+ * st->up_to_date and done (never with --force) and says "up to date".
+ * The same as cli_begin, cli_need for each input (a repeated name is
+ * listed once) and cli_check. */
 int cli_open(cli_stage *st, const char *const *inputs, size_t n_inputs);
+
+/* Inputs declared inside the transaction, for a stage whose inputs
+ * depend on what the session holds.  The session is opened once, under
+ * the lock, so nothing can change between looking and hashing:
+ *
+ *     if (cli_begin(&st)) goto done;              // lock, open once
+ *     int pca = cli_has(&st, "/pca/pc");          // look, under the lock
+ *     cli_need(&st, "/euler/angles");             // an input it reads
+ *     cli_want(&st, pair, 2);                     // inputs, if present
+ *     if (cli_check(&st) || st.up_to_date) goto done;  // hash, up to date
+ *
+ * cli_begin returns 0 when the stage should go on (the transaction is
+ * open: st->session), else as cli_open (error, or st->done already set);
+ * it is an error (BF_EX_SOFTWARE) before cli_settings_done or twice. */
+int cli_begin(cli_stage *st);
+/* 1 when the open transaction's session holds dataset (a path like
+ * "/pca/pc"), else 0 (also before cli_begin). */
+int cli_has(const cli_stage *st, const char *dataset);
+/* 1 when it holds every one of the n datasets, else 0. */
+int cli_has_all(const cli_stage *st, const char *const *datasets, size_t n);
+/* Declare an input: a dataset the stage reads ("/euler/angles"; one that
+ * is missing fails in cli_check naming it, BF_EX_NOINPUT) or "file:PATH"
+ * for a file outside the session.  A repeated name is listed once, in
+ * the order of first declaration (the order provenance records); name is
+ * copied. */
+void cli_need(cli_stage *st, const char *name);
+/* Declare the n datasets when every one of them exists (cli_has), and
+ * return 1; else declare none and return 0. */
+int cli_want(cli_stage *st, const char *const *datasets, size_t n);
+/* Declare each of the n datasets that exists; returns how many did. */
+size_t cli_want_each(cli_stage *st, const char *const *datasets, size_t n);
+/* Hash the declared inputs and check whether the stage's output is up to
+ * date (cli_open's second half): returns 0 when the stage should compute,
+ * nonzero on an error or when up to date (st->up_to_date, st->done; never
+ * with --force).  Needs cli_begin; cli_commit needs it (or cli_open). */
+int cli_check(cli_stage *st);
 
 /* cli_open for inputs outside the transaction's file whose hashes the
  * stage computed itself (the sessions a cohort summary read: name

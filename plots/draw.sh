@@ -599,7 +599,18 @@ case $groups in
         echo "draw: $drawn figures in $OUT/"
         [ $fail = 0 ]; exit ;;
 esac
-for g in pca similarity dofrank sim freqresp track fit; do
+# The groups with figures, in pipeline order, from the stage registry
+# (lib/stages.h, printed by `bfq stages`): a session stage's FIGURES field
+# names the group and its draw_<group> function above.
+reg=$("$BFQ" stages) || die "bfq stages failed: the stage registry is unreadable"
+figs=()
+while IFS=$'\t' read -r _ _ kind _ _ _ g; do
+    [ "$kind" = session ] && [ "$g" != - ] || continue
+    case $g in ''|*[!a-z0-9_]*) die "bfq stages: a figure group that is not a plain word: '$g'" ;; esac
+    declare -F "draw_$g" >/dev/null || die "the stage registry names figures of /$g, but draw.sh has no draw_$g"
+    figs+=("$g")
+done <<<"$reg"
+for g in "${figs[@]}"; do
     case $groups in
         *" $g "*) "draw_$g" || { echo "draw: the $g figures failed (data export)" >&2; fail=1; } ;;
         *) skip "the /$g figures" "the session has no /$g group" ;;

@@ -13,6 +13,11 @@
  *                                    the file's base name), checked against
  *                                    the name rule of bf.h: exit 64 naming
  *                                    the key when it breaks it
+ *   bfq stages                       the stage registry (lib/stages.h), a
+ *                                    line a stage, tab-separated: NAME
+ *                                    SECTION KIND ORDER READS WRITES
+ *                                    FIGURES ("-" when empty); pipeline.sh
+ *                                    and plots/draw.sh read it
  *   bfq dump SESSION SPEC...         datasets as whitespace columns
  *   bfq attr SESSION OBJECT NAME     print an attribute
  *   bfq has SESSION OBJECT           exit 0 if the object exists, else 1
@@ -43,6 +48,7 @@
 #include "cli.h"
 #include "config.h"
 #include "session.h"
+#include "stages.h"
 
 typedef struct column_set {
     size_t n_rows;       /* lines to print */
@@ -53,7 +59,7 @@ typedef struct column_set {
 static int usage(void)
 {
     fputs("usage: bfq get|path CONFIG KEY [DEFAULT] | keys|kind|list CONFIG KEY |\n"
-          "       name CONFIG |\n"
+          "       name CONFIG | stages |\n"
           "       dump SESSION SPEC... | attr SESSION OBJECT NAME | has SESSION OBJECT |\n"
           "       ls SESSION GROUP | strings SESSION DSET\n",
           stderr);
@@ -277,6 +283,14 @@ int main(int argc, char **argv)
     bf_err e;
     int rc;
     bf_err_clear(&e);
+    if (argc == 2 && !strcmp(argv[1], "stages")) {
+        if (stg_print(stdout)) {
+            fprintf(stderr, "bfq: stages: cannot write the table to "
+                            "stdout\n");
+            return BF_EX_IOERR;
+        }
+        return 0;
+    }
     if (argc < 3)
         return usage();
     const char *cmd = argv[1];

@@ -54,8 +54,6 @@ typedef struct recording {
     unsigned char dof_valid[SK_NDOF];
     int n_valid;
     int has_joint_angle;            /* /xsens/joint_angle + joint_names */
-    const char *inputs[8];
-    size_t n_inputs;
 } recording;
 
 static int read_settings(cli_stage *st, settings *set)
@@ -119,15 +117,13 @@ static int read_version(ss_file *s, int *version, bf_err *e)
     return 0;
 }
 
-/* Open the session read-only, learn version and configuration, refuse a
- * partial recording unless allowed, and list the inputs. */
+/* In the open transaction (cli_begin): learn version and configuration,
+ * refuse a partial recording unless allowed, and declare the inputs. */
 static int probe(cli_stage *st, const settings *set, recording *rec)
 {
     bf_err *e = &st->err;
-    ss_file *s = NULL;
+    ss_file *s = st->session;
     int rc = 0;
-    if ((rc = ss_open_read(st->session_path, &s, e)))
-        goto done;
     if (!ss_exists(s, "/xsens/orientation")) {
         rc = bf_fail(e, BF_EX_NOINPUT,
                      "%s: no dataset /xsens/orientation: run xsens2h5 on "
@@ -171,10 +167,9 @@ static int probe(cli_stage *st, const settings *set, recording *rec)
                      SK_NDOF);
         goto done;
     }
-    size_t n = 0;
-    rec->inputs[n++] = "/xsens/orientation";
-    rec->inputs[n++] = set->time_mode == TIME_INDEX ? "/xsens/time"
-                                                    : "/xsens/time_ms";
+    cli_need(st, "/xsens/orientation");
+    cli_need(st, set->time_mode == TIME_INDEX ? "/xsens/time"
+                                              : "/xsens/time_ms");
     if (rec->version == 3) {
         if (!ss_exists(s, "/xsens/calibration/npose/orientation")) {
             rc = bf_fail(e, BF_EX_DATAERR,
@@ -186,26 +181,22 @@ static int probe(cli_stage *st, const settings *set, recording *rec)
                          st->session_path);
             goto done;
         }
-        rec->inputs[n++] = "/xsens/calibration/npose/orientation";
-    } else if (ss_exists(s, "/xsens/calibration/tpose/orientation") &&
-               ss_exists(s, "/xsens/calibration/tpose-isb/orientation")) {
-        rec->inputs[n++] = "/xsens/calibration/tpose/orientation";
-        rec->inputs[n++] = "/xsens/calibration/tpose-isb/orientation";
+        cli_need(st, "/xsens/calibration/npose/orientation");
+    } else {
+        static const char *const tpose[] = {
+            "/xsens/calibration/tpose/orientation",
+            "/xsens/calibration/tpose-isb/orientation"};
+        cli_want(st, tpose, BF_LEN(tpose));
     }
-    rec->has_joint_angle = ss_exists(s, "/xsens/joint_angle") &&
-                           ss_exists(s, "/xsens/joint_names");
-    if (rec->has_joint_angle) {
-        rec->inputs[n++] = "/xsens/joint_angle";
-        rec->inputs[n++] = "/xsens/joint_names";
-    }
-    rec->n_inputs = n;
+    static const char *const joint_angle[] = {"/xsens/joint_angle",
+                                              "/xsens/joint_names"};
+    rec->has_joint_angle = cli_want(st, joint_angle, BF_LEN(joint_angle));
     /* the attributes steer the computation: make them part of the hash */
     char text[256];
     snprintf(text, sizeof text, "xsens mvnx_version=%d configuration=%s",
              rec->version, rec->configuration ? rec->configuration : "");
     cli_hash_text(st, text);
 done:
-    ss_close(s);
     return rc;
 }
 
@@ -372,9 +363,8 @@ int main(int argc, char **argv)
         goto done;
     if (read_settings(&st, &set) || cli_settings_done(&st) || st.done)
         goto done;
-    if (probe(&st, &set, &rec))
-        goto done;
-    if (cli_open(&st, rec.inputs, rec.n_inputs) || st.up_to_date)
+    if (cli_begin(&st) || probe(&st, &set, &rec) || cli_check(&st) ||
+        st.up_to_date)
         goto done;
 
     ss_file *s = st.session;

@@ -290,27 +290,14 @@ static const char *const euler_inputs[] = {
     "/euler/time", "/euler/attitude", "/euler/angular_velocity",
     "/euler/yaw_rate", "/euler/angles", "/euler/dof_valid"};
 
-static size_t collect_inputs(const char *path, const settings *S,
-                             const char ***out)
+/* Declare, in the open transaction, the inputs that exist (a missing
+ * /euler dataset is reported when loading, naming the stage to run). */
+static void declare_inputs(cli_stage *st)
 {
-    const char **v = NULL;
-    size_t n = 0;
-    ss_file *s = NULL;
-    bf_err e;
-    bf_err_clear(&e);
-    int ok = ss_open_read(path, &s, &e) == 0;
-    for (size_t i = 0; i < BF_LEN(euler_inputs); i++)
-        if (ok && ss_exists(s, euler_inputs[i]))
-            cli_add_input(&v, &n, euler_inputs[i]);
-    if (ok && ss_exists(s, "/xsens/position") &&
-        ss_exists(s, "/xsens/segment_names")) {
-        cli_add_input(&v, &n, "/xsens/position");
-        cli_add_input(&v, &n, "/xsens/segment_names");
-    }
-    ss_close(s);
-    (void)S;
-    *out = v;
-    return n;
+    static const char *const position[] = {"/xsens/position",
+                                           "/xsens/segment_names"};
+    cli_want_each(st, euler_inputs, BF_LEN(euler_inputs));
+    cli_want(st, position, BF_LEN(position));
 }
 
 /* --- reading a session ------------------------------------------------------ */
@@ -795,7 +782,6 @@ int main(int argc, char **argv)
     cli_stage st;
     settings S;
     body_model body, truth;
-    const char **inputs = NULL;
     loaded L[2];
     fit_window *win = NULL;
     size_t n_win = 0;
@@ -821,13 +807,15 @@ int main(int argc, char **argv)
                  "least fit.air_speed (the tunnel's, m/s; 0 in free fall)");
         goto done;
     }
-    size_t n_in = collect_inputs(st.session_path, &S, &inputs);
+    if (cli_begin(&st))
+        goto done;
+    declare_inputs(&st);
     char vfile[1100];
     if (S.validation) {
         snprintf(vfile, sizeof vfile, "file:%s", S.validation);
-        cli_add_input(&inputs, &n_in, vfile);
+        cli_need(&st, vfile);
     }
-    if (cli_open(&st, inputs, n_in) || st.up_to_date)
+    if (cli_check(&st) || st.up_to_date)
         goto done;
     if (S.momentum >= 0)
         body.momentum = S.momentum;
@@ -1005,6 +993,5 @@ done:
     free(O);
     free(P);
     free(win);
-    free(inputs);
     return cli_end(&st);
 }

@@ -553,19 +553,13 @@ static int read_settings(cli_stage *st, settings *S)
 
 /* --- inputs ---------------------------------------------------------------- */
 
-/* Datasets the skydiver plants need that exist (a missing one is reported
- * when binding, with the key that needs it), and the files they read. */
-static size_t collect_inputs(const settings *S, const char *path,
-                             const char ***out)
+/* Declare, in the open transaction, the datasets the skydiver plants need
+ * that exist (a missing one is reported when binding, with the key that
+ * needs it), and the files they read. */
+static void declare_inputs(cli_stage *st, const settings *S)
 {
-    const char **v = NULL;
-    size_t n = 0;
-    ss_file *s = NULL;
-    bf_err e;
-    bf_err_clear(&e);
-    int has_pca = 0;
-    if (ss_open_read(path, &s, &e) == 0)
-        has_pca = ss_exists(s, "/pca/pc") && ss_exists(s, "/pca/neutral_pose");
+    static const char *const pca[] = {"/pca/pc", "/pca/neutral_pose"};
+    int has_pca = cli_has_all(st, pca, BF_LEN(pca));
     for (size_t i = 0; i < S->n_pl; i++) {
         const plant *p = &S->pl[i];
         if (p->is_tf || !p->selected)
@@ -574,17 +568,11 @@ static size_t collect_inputs(const settings *S, const char *path,
         const char *const *files;
         unsigned needs = pose_pattern_spec_needs(p->pattern) |
                          pose_neutral_spec_needs(p->neutral);
-        size_t k = pose_needs_datasets(needs, has_pca, names);
-        for (size_t j = 0; j < k; j++)
-            if (s && ss_exists(s, names[j]))
-                cli_add_input(&v, &n, names[j]);
+        cli_want_each(st, names, pose_needs_datasets(needs, has_pca, names));
         size_t nf = pose_pattern_spec_files(p->pattern, &files);
         for (size_t j = 0; j < nf; j++)
-            cli_add_input(&v, &n, files[j]);
+            cli_need(st, files[j]);
     }
-    ss_close(s);
-    *out = v;
-    return n;
 }
 
 /* --- computing ------------------------------------------------------------- */
@@ -1295,7 +1283,6 @@ int main(int argc, char **argv)
     cli_stage st;
     settings S;
     body_model body;
-    const char **inputs = NULL;
     pose_env env;
     memset(&S, 0, sizeof S);
     pose_env_init(&env);
@@ -1318,8 +1305,12 @@ int main(int argc, char **argv)
     }
     if (n_sky && subj_load(&st, &body)) /* tf plants need no subject */
         goto done;
-    size_t n_in = collect_inputs(&S, st.session_path, &inputs);
-    int has_fit = subj_fit_exists(st.session_path), any_fit = 0, any_unc = 0;
+    if (cli_begin(&st))
+        goto done;
+    declare_inputs(&st, &S);
+    static const char *const fit_in[] = {SUBJ_FIT_INPUTS, "/fit/covariance",
+                                         "/fit/free"};
+    int has_fit = cli_has_all(&st, fit_in, 2), any_fit = 0, any_unc = 0;
     for (size_t i = 0; i < S.n_pl; i++) {
         plant *p = &S.pl[i];
         if (!p->selected || p->is_tf)
@@ -1330,12 +1321,10 @@ int main(int argc, char **argv)
         any_fit |= p->aero == SUBJ_AERO_FIT;
         any_unc |= p->aero == SUBJ_AERO_FIT && p->unc_dirs > 0;
     }
-    static const char *const fit_in[] = {SUBJ_FIT_INPUTS, "/fit/covariance",
-                                         "/fit/free"};
     for (size_t i = 0; any_fit && i < BF_LEN(fit_in) - (any_unc ? 0 : 2);
          i++)
-        cli_add_input(&inputs, &n_in, fit_in[i]);
-    if (cli_open(&st, inputs, n_in) || st.up_to_date)
+        cli_need(&st, fit_in[i]);
+    if (cli_check(&st) || st.up_to_date)
         goto done;
     subj_fit fit;
     double th[FIT_NPARAM] = {0}, cov[FIT_NPARAM * FIT_NPARAM] = {0};
@@ -1362,7 +1351,6 @@ int main(int argc, char **argv)
     cli_commit(&st);
 done:
     settings_free(&S);
-    free(inputs);
     pose_env_free(&env);
     return cli_end(&st);
 }

@@ -197,61 +197,38 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out)
 
 /* --- inputs ------------------------------------------------------------ */
 
-/* Which of the session's datasets exist (before the transaction; the
- * transaction then hashes exactly these). */
-typedef struct probe {
-    int pca, control, angles, yaw;
-} probe;
-
-static void probe_session(const char *path, probe *p)
+/* Declare the inputs of all runs in the open transaction: the datasets
+ * they need that exist (a missing one is reported when binding, with the
+ * config key that needs it) and the files they read. */
+static void declare_inputs(cli_stage *st, const run *r, size_t n_runs)
 {
-    ss_file *s = NULL;
-    bf_err e;
-    bf_err_clear(&e);
-    memset(p, 0, sizeof *p);
-    if (ss_open_read(path, &s, &e))
-        return; /* cli_open reports a missing or bad file */
-    p->pca = ss_exists(s, "/pca/pc") && ss_exists(s, "/pca/neutral_pose");
-    p->control = ss_exists(s, "/pca/control_signals") &&
-                 ss_exists(s, "/pca/time");
-    p->angles = ss_exists(s, "/euler/angles") && ss_exists(s, "/euler/time");
-    p->yaw = ss_exists(s, "/euler/yaw_rate") && ss_exists(s, "/euler/time");
-    ss_close(s);
-}
-
-/* Inputs of all runs: the datasets they need that exist (a missing one is
- * reported when binding, with the config key that needs it) and the files
- * they read. */
-static size_t collect_inputs(const run *r, size_t n_runs, const probe *p,
-                             const char ***out)
-{
-    const char **v = NULL;
-    size_t n = 0;
+    /* which of the session's datasets exist, in pairs */
+    int has_pca = cli_has(st, "/pca/pc") && cli_has(st, "/pca/neutral_pose");
+    int control = cli_has(st, "/pca/control_signals") &&
+                  cli_has(st, "/pca/time");
+    int angles = cli_has(st, "/euler/angles") && cli_has(st, "/euler/time");
+    static const char *const yaw[] = {"/euler/yaw_rate", "/euler/time"};
     for (size_t i = 0; i < n_runs; i++) {
         const char *names[6];
         const char *const *files;
         unsigned needs = pose_program_needs(r[i].prog);
-        size_t k = pose_needs_datasets(needs, p->pca, names);
+        size_t k = pose_needs_datasets(needs, has_pca, names);
         for (size_t j = 0; j < k; j++) {
             const char *d = names[j];
-            int exists = strncmp(d, "/euler/", 7) == 0 ? p->angles
+            int exists = strncmp(d, "/euler/", 7) == 0 ? angles
                          : strcmp(d, "/pca/control_signals") == 0 ||
                                    strcmp(d, "/pca/time") == 0
-                             ? p->control
-                             : p->pca;
+                             ? control
+                             : has_pca;
             if (exists)
-                cli_add_input(&v, &n, d);
+                cli_need(st, d);
         }
-        if (r[i].validate && p->yaw) {
-            cli_add_input(&v, &n, "/euler/yaw_rate");
-            cli_add_input(&v, &n, "/euler/time");
-        }
+        if (r[i].validate)
+            cli_want(st, yaw, BF_LEN(yaw));
         size_t nf = pose_program_files(r[i].prog, &files);
         for (size_t j = 0; j < nf; j++)
-            cli_add_input(&v, &n, files[j]);
+            cli_need(st, files[j]);
     }
-    *out = v;
-    return n;
 }
 
 /* --- simulation ---------------------------------------------------------- */
@@ -613,9 +590,7 @@ int main(int argc, char **argv)
     body_model body;
     run *runs = NULL;
     size_t n_runs = 0;
-    const char **inputs = NULL;
     sig_curve *yaw = NULL;
-    probe pr;
     subj_fit fit;
     memset(&fit, 0, sizeof fit);
 
@@ -626,21 +601,21 @@ int main(int argc, char **argv)
     if (read_settings(&st, &runs, &n_runs) || cli_settings_done(&st) ||
         st.done)
         goto done;
-    probe_session(st.session_path, &pr);
-    size_t n_in = collect_inputs(runs, n_runs, &pr, &inputs);
-    int has_fit = subj_fit_exists(st.session_path), any_fit = 0;
+    if (cli_begin(&st))
+        goto done;
+    declare_inputs(&st, runs, n_runs);
+    static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
+    int has_fit = cli_has_all(&st, fit_in, BF_LEN(fit_in));
+    int any_fit = 0;
     for (size_t i = 0; i < n_runs; i++) {
         if (subj_aero_resolve(runs[i].sec, runs[i].aero_setting, has_fit,
                               &runs[i].aero, &st.err))
             goto done;
         any_fit |= runs[i].aero == SUBJ_AERO_FIT;
     }
-    if (any_fit) {
-        static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
-        for (size_t i = 0; i < BF_LEN(fit_in); i++)
-            cli_add_input(&inputs, &n_in, fit_in[i]);
-    }
-    if (cli_open(&st, inputs, n_in) || st.up_to_date)
+    for (size_t i = 0; any_fit && i < BF_LEN(fit_in); i++)
+        cli_need(&st, fit_in[i]);
+    if (cli_check(&st) || st.up_to_date)
         goto done;
     if (any_fit && subj_fit_read(st.session, &fit, &st.err))
         goto done;
@@ -690,7 +665,6 @@ done:
     for (size_t i = 0; i < n_runs; i++)
         run_free(&runs[i]);
     free(runs);
-    free(inputs);
     sig_curve_free(yaw);
     return cli_end(&st);
 }

@@ -319,7 +319,7 @@ static int read_settings(cli_stage *st, tcase **out, size_t *n_out)
 
 /* --- inputs ---------------------------------------------------------------- */
 
-static void add_spec(const char ***v, size_t *n, unsigned *needs,
+static void add_spec(cli_stage *st, unsigned *needs,
                      const pose_pattern_spec *ps)
 {
     const char *const *files;
@@ -328,47 +328,33 @@ static void add_spec(const char ***v, size_t *n, unsigned *needs,
     *needs |= pose_pattern_spec_needs(ps);
     size_t nf = pose_pattern_spec_files(ps, &files);
     for (size_t j = 0; j < nf; j++)
-        cli_add_input(v, n, files[j]);
+        cli_need(st, files[j]);
 }
 
-/* Datasets and files the cases read; only existing datasets are listed
- * (a missing one is reported when binding, naming the config key). */
-static size_t collect_inputs(const char *path, const tcase *c, size_t nc,
-                             int *has_pca, const char ***out)
+/* Declare the datasets and files the cases read in the open transaction;
+ * only existing datasets are declared (a missing one is reported when
+ * binding, naming the config key). */
+static void declare_inputs(cli_stage *st, const tcase *c, size_t nc)
 {
-    const char **v = NULL, *names[6];
-    size_t n = 0;
+    static const char *const pca[] = {"/pca/pc", "/pca/neutral_pose"};
+    static const char *const yaw_in[] = {"/euler/yaw_rate", "/euler/time"};
+    const char *names[6];
     unsigned needs = 0;
     int yaw = 0;
-    ss_file *s = NULL;
-    bf_err e;
-    bf_err_clear(&e);
     for (size_t i = 0; i < nc; i++) {
         if (c[i].neutral)
             needs |= pose_neutral_spec_needs(c[i].neutral);
         yaw |= trk_ref_needs_recording(c[i].ref);
         for (size_t j = 0; j < c[i].n_ch; j++) {
-            add_spec(&v, &n, &needs, c[i].ch[j].pat);
+            add_spec(st, &needs, c[i].ch[j].pat);
             for (int k = 0; k < 4; k++)
-                add_spec(&v, &n, &needs, c[i].ch[j].syn[k]);
+                add_spec(st, &needs, c[i].ch[j].syn[k]);
         }
     }
-    *has_pca = 0;
-    if (ss_open_read(path, &s, &e) == 0) {
-        *has_pca = ss_exists(s, "/pca/pc") && ss_exists(s, "/pca/neutral_pose");
-        size_t k = pose_needs_datasets(needs, *has_pca, names);
-        for (size_t j = 0; j < k; j++)
-            if (ss_exists(s, names[j]))
-                cli_add_input(&v, &n, names[j]);
-        if (yaw && ss_exists(s, "/euler/yaw_rate") &&
-            ss_exists(s, "/euler/time")) {
-            cli_add_input(&v, &n, "/euler/yaw_rate");
-            cli_add_input(&v, &n, "/euler/time");
-        }
-        ss_close(s);
-    }
-    *out = v;
-    return n;
+    int has_pca = cli_has_all(st, pca, BF_LEN(pca));
+    cli_want_each(st, names, pose_needs_datasets(needs, has_pca, names));
+    if (yaw)
+        cli_want(st, yaw_in, BF_LEN(yaw_in));
 }
 
 /* --- binding and flying ------------------------------------------------------ */
@@ -656,8 +642,6 @@ int main(int argc, char **argv)
     body_model body;
     tcase *cases = NULL;
     size_t nc = 0;
-    const char **inputs = NULL;
-    int has_pca = 0;
     subj_fit fit;
     memset(&fit, 0, sizeof fit);
 
@@ -673,9 +657,11 @@ int main(int argc, char **argv)
                  "configs/track/elite_eq14.yaml for a case");
         goto done;
     }
-    size_t n_in = collect_inputs(st.session_path, cases, nc, &has_pca,
-                                 &inputs);
-    int has_fit = subj_fit_exists(st.session_path), any_fit = 0;
+    if (cli_begin(&st))
+        goto done;
+    declare_inputs(&st, cases, nc);
+    static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
+    int has_fit = cli_has_all(&st, fit_in, BF_LEN(fit_in)), any_fit = 0;
     for (size_t i = 0; i < nc; i++) {
         if (cases[i].is_tf)
             continue;
@@ -684,12 +670,9 @@ int main(int argc, char **argv)
             goto done;
         any_fit |= cases[i].aero == SUBJ_AERO_FIT;
     }
-    if (any_fit) {
-        static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
-        for (size_t i = 0; i < BF_LEN(fit_in); i++)
-            cli_add_input(&inputs, &n_in, fit_in[i]);
-    }
-    if (cli_open(&st, inputs, n_in) || st.up_to_date)
+    for (size_t i = 0; any_fit && i < BF_LEN(fit_in); i++)
+        cli_need(&st, fit_in[i]);
+    if (cli_check(&st) || st.up_to_date)
         goto done;
     if (any_fit && subj_fit_read(st.session, &fit, &st.err))
         goto done;
@@ -733,6 +716,5 @@ done:
     for (size_t i = 0; i < nc; i++)
         case_free(&cases[i]);
     free(cases);
-    free(inputs);
     return cli_end(&st);
 }

@@ -8,6 +8,7 @@
 
 #include <fcntl.h>
 #include <stdarg.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 /* A producer (creates the session, reads a file) and a consumer (reads the
@@ -410,6 +411,123 @@ static void test_add_input(th_state *t)
     free(v);
 }
 
+/* Inputs declared inside the transaction (cli_begin / cli_has / cli_need
+ * / cli_check): the stage looks at the session under the lock, so a
+ * writer cannot slip in between looking and hashing.  A writer holds the
+ * lock while a stage (a child process) starts: the stage waits in
+ * cli_begin and then sees the writer's committed dataset; while the
+ * stage holds its transaction, a second writer cannot begin. */
+static const cli_spec probe_spec = {"demo_probe", "demo_probe [options] SESSION.h5",
+                                    "look, then declare inputs", 1, 0, NULL};
+
+static int probe_child(const char *ses, int locked_fd, int ready_fd,
+                       int held_fd, int go_fd)
+{
+    cli_stage st;
+    char *argv[] = {"demo_probe", "-q", (char *)ses, NULL};
+    char c = 'r';
+    if (cli_start(&st, 3, argv, &probe_spec) || cli_settings_done(&st))
+        return 90 + cli_end(&st) * 0;
+    /* the writer holds the lock; then: about to lock */
+    if (read(locked_fd, &c, 1) != 1 || write(ready_fd, &c, 1) != 1)
+        return 91;
+    if (cli_begin(&st))
+        return cli_end(&st) ? 92 : 93;
+    int seen = cli_has(&st, "/late/x");
+    static const char *const both[] = {"/late/x", "/late/missing"};
+    int want_both = cli_want(&st, both, 2); /* declares neither */
+    if (seen)
+        cli_need(&st, "/late/x");
+    cli_need(&st, "/late/x"); /* a repeat is listed once */
+    if (write(held_fd, &c, 1) != 1 || read(go_fd, &c, 1) != 1)
+        return 94;
+    if (cli_check(&st))
+        return 95;
+    double one = 1;
+    if (ss_write_vector(st.session, "/demo_probe/v", 1, &one, "1",
+                        &st.err) ||
+        cli_commit(&st))
+        return 96 + cli_end(&st) * 0;
+    int n_in = (int)st.n_inputs;
+    cli_end(&st);
+    /* 10: saw the writer's data, declared it once, not the pair */
+    return seen && !want_both && n_in == 1 ? 10 : 20;
+}
+
+static void test_declared_inputs(th_state *t)
+{
+    const char *ses = tmp("probe.h5");
+    ss_file *w = NULL, *w2 = NULL;
+    bf_err e;
+    bf_err_clear(&e);
+    unlink(ses);
+    if (!TH_CHECK(t, ss_begin(ses, "base", SS_CREATE_YES, 0, &w, &e) == 0))
+        return;
+    double one = 1;
+    TH_CHECK(t, ss_write_vector(w, "/base/v", 1, &one, "1", &e) == 0);
+    TH_CHECK(t, ss_commit(w, "test", &e) == 0);
+    ss_close(w);
+    w = NULL;
+    /* the child forks first (a lock is held by an open file description,
+     * which a child would inherit) */
+    int locked[2], ready[2], held[2], go[2];
+    if (!TH_CHECK(t, pipe(locked) == 0 && pipe(ready) == 0 &&
+                         pipe(held) == 0 && pipe(go) == 0))
+        return;
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0)
+        _exit(probe_child(ses, locked[0], ready[1], held[1], go[0]));
+    if (!TH_CHECK(t, pid > 0))
+        return;
+    /* the writer: holds the lock with /late/x not yet committed */
+    char c = 'w';
+    TH_CHECK(t, ss_begin(ses, "late", SS_CREATE_NO, 0, &w, &e) == 0);
+    TH_CHECK(t, ss_write_vector(w, "/late/x", 1, &one, "1", &e) == 0);
+    TH_CHECK(t, write(locked[1], &c, 1) == 1);
+    TH_CHECK(t, read(ready[0], &c, 1) == 1);
+    usleep(300000); /* the child is waiting for the lock in cli_begin */
+    TH_CHECK(t, ss_commit(w, "test", &e) == 0);
+    ss_close(w);
+    /* the child now holds its transaction: no writer can begin */
+    TH_CHECK(t, read(held[0], &c, 1) == 1);
+    bf_err e2;
+    bf_err_clear(&e2);
+    TH_CHECK(t, ss_begin(ses, "other", SS_CREATE_NO, 0, &w2, &e2) != 0);
+    ss_close(w2);
+    TH_CHECK(t, write(go[1], &c, 1) == 1);
+    int status = 0;
+    TH_CHECK(t, waitpid(pid, &status, 0) == pid);
+    TH_EQ(t, WIFEXITED(status) ? WEXITSTATUS(status) : -1, 10);
+    for (int k = 0; k < 2; k++)
+        close(locked[k]), close(ready[k]), close(held[k]), close(go[k]);
+    /* the stage's provenance: up to date with the same inputs */
+    cli_stage st;
+    char *argv[] = {"demo_probe", "-q", (char *)ses, NULL};
+    TH_CHECK(t, cli_start(&st, 3, argv, &probe_spec) == 0 &&
+                    cli_settings_done(&st) == 0);
+    TH_CHECK(t, cli_begin(&st) == 0);
+    cli_need(&st, "/late/x");
+    TH_CHECK(t, cli_check(&st) == 1 && st.up_to_date);
+    TH_EQ(t, cli_end(&st), 0);
+    /* a declared dataset that is missing fails in cli_check, naming it */
+    TH_CHECK(t, cli_start(&st, 3, argv, &probe_spec) == 0 &&
+                    cli_settings_done(&st) == 0 && cli_begin(&st) == 0);
+    cli_need(&st, "/late/absent");
+    TH_EQ(t, cli_check(&st), 66);
+    TH_CHECK(t, strstr(st.err.msg, "/late/absent") != NULL);
+    cli_end(&st);
+    /* cli_begin twice, or cli_check without it, is a misuse */
+    TH_CHECK(t, cli_start(&st, 3, argv, &probe_spec) == 0 &&
+                    cli_settings_done(&st) == 0);
+    TH_EQ(t, cli_check(&st), BF_EX_SOFTWARE);
+    cli_end(&st);
+    TH_CHECK(t, cli_start(&st, 3, argv, &probe_spec) == 0 &&
+                    cli_settings_done(&st) == 0 && cli_begin(&st) == 0);
+    TH_EQ(t, cli_begin(&st), BF_EX_SOFTWARE);
+    cli_end(&st);
+}
+
 static void test_command_line(th_state *t)
 {
     cli_stage st;
@@ -447,6 +565,7 @@ int main(void)
     TH_RUN(&t, test_session_flow);
     TH_RUN(&t, test_progress);
     TH_RUN(&t, test_add_input);
+    TH_RUN(&t, test_declared_inputs);
     TH_RUN(&t, test_command_line);
     return th_done(&t);
 }
