@@ -1148,9 +1148,8 @@ cfg_sec *cfg_sub(cfg_sec *s, const char *key, const char *doc)
     return k;
 }
 
-enum cfg_kind cfg_kind(cfg_sec *s, const char *key)
+static enum cfg_kind kind_of(const node *v)
 {
-    node *v = lookup(s, key);
     if (!v)
         return CFG_ABSENT;
     switch (v->kind) {
@@ -1163,6 +1162,29 @@ enum cfg_kind cfg_kind(cfg_sec *s, const char *key)
     default:
         return CFG_NULL;
     }
+}
+
+enum cfg_kind cfg_kind(cfg_sec *s, const char *key)
+{
+    return kind_of(lookup(s, key));
+}
+
+/* The i-th element of the sequence under key, or NULL. */
+static node *item_of(cfg_sec *s, const char *key, size_t i)
+{
+    node *v = lookup(s, key);
+    return v && v->kind == NK_SEQ && i < v->n ? v->items[i] : NULL;
+}
+
+enum cfg_kind cfg_item_kind(cfg_sec *s, const char *key, size_t i)
+{
+    return kind_of(item_of(s, key, i));
+}
+
+const char *cfg_where_item(cfg_sec *s, const char *key, size_t i)
+{
+    node *it = item_of(s, key, i);
+    return it ? where_of(s->d, &it->at) : cfg_where(s, key);
 }
 
 const char *cfg_where(cfg_sec *s, const char *key)

@@ -75,6 +75,13 @@ enum cfg_kind cfg_kind(cfg_sec *s, const char *key);
  * NULL or absent); for messages. */
 const char *cfg_where(cfg_sec *s, const char *key);
 
+/* Kind and "FILE:LINE:COL" of the i-th element of the sequence under key
+ * (CFG_ABSENT, and the location of key, when key is not a sequence or i
+ * is past its end); for checking a list element by element and naming
+ * the element in messages.  Neither marks anything as read. */
+enum cfg_kind cfg_item_kind(cfg_sec *s, const char *key, size_t i);
+const char *cfg_where_item(cfg_sec *s, const char *key, size_t i);
+
 /* Typed scalar accessors.  min/max are inclusive bounds (use -INFINITY /
  * INFINITY for none).  `doc` is a one-line description for
  * --print-config.  Return 0 or BF_EX_USAGE with a located message. */

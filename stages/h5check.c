@@ -23,9 +23,9 @@
 
 #include <hdf5.h>
 #include <hdf5_hl.h>
-#include <yaml.h>
 
 #include "bf.h"
+#include "config.h"
 #include "session.h"
 
 #define HC_MAXDIM 8
@@ -99,140 +99,121 @@ static void problem(hc_ctx *c, const char *obj, const char *fmt, ...)
     c->problems++;
 }
 
-/* ---- schema files (libyaml document API) ------------------------------ */
+/* ---- schema files (read with config.h) -------------------------------- */
 
-typedef struct hc_yaml {
-    const char *file;
-    yaml_document_t doc;
-    bf_err *e;
-} hc_yaml;
+/* Schema files are YAML read through config.h: every message names the
+ * schema's FILE:LINE:COL (cfg_where).  The schema's own key checks (the
+ * allowed and required keys of each entry) are made here, since its
+ * messages list the allowed keys. */
 
-static int yfail(hc_yaml *y, yaml_node_t *n, const char *fmt, ...)
+static int yfail(bf_err *e, const char *where, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
-/* Fail with "FILE:LINE:COL: what" (the position of node n). */
-static int yfail(hc_yaml *y, yaml_node_t *n, const char *fmt, ...)
+/* Fail with "FILE:LINE:COL: what" (where: cfg_where / cfg_where_item). */
+static int yfail(bf_err *e, const char *where, const char *fmt, ...)
 {
     char what[512];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(what, sizeof what, fmt, ap);
     va_end(ap);
-    return bf_fail(y->e, BF_EX_USAGE, "%s:%zu:%zu: %s", y->file,
-                   n ? n->start_mark.line + 1 : 0,
-                   n ? n->start_mark.column + 1 : 0, what);
+    return bf_fail(e, BF_EX_USAGE, "%s: %s", where, what);
 }
 
-static const char *yscalar(yaml_node_t *n)
+static int has(cfg_sec *m, const char *key)
 {
-    return n && n->type == YAML_SCALAR_NODE ? (const char *)n->data.scalar.value
-                                            : NULL;
+    return cfg_kind(m, key) != CFG_ABSENT;
 }
 
-static yaml_node_t *yget(hc_yaml *y, yaml_node_t *map, const char *key)
+/* The text of the scalar under key, or NULL (absent, or not a scalar). */
+static const char *yscalar(cfg_sec *m, const char *key)
 {
-    if (!map || map->type != YAML_MAPPING_NODE)
+    const char *v = NULL;
+    bf_err tmp;
+    bf_err_clear(&tmp);
+    if (cfg_kind(m, key) != CFG_SCALAR ||
+        cfg_string(m, key, NULL, NULL, &v, &tmp))
         return NULL;
-    for (yaml_node_pair_t *p = map->data.mapping.pairs.start;
-         p < map->data.mapping.pairs.top; p++) {
-        const char *k = yscalar(yaml_document_get_node(&y->doc, p->key));
-        if (k && !strcmp(k, key))
-            return yaml_document_get_node(&y->doc, p->value);
-    }
-    return NULL;
+    return v;
 }
 
-/* Number of items of a sequence node (0 for anything else). */
-static size_t yitems(yaml_node_t *seq)
+/* Every key of m must be in `allowed` (NULL-terminated), and every key of
+ * `need` (NULL-terminated, may be NULL) must be present (config.h refuses
+ * a key given twice when it loads the file). */
+static int ykeys(cfg_sec *m, const char *what, const char *const *allowed,
+                 const char *const *need, bf_err *e)
 {
-    return seq && seq->type == YAML_SEQUENCE_NODE
-               ? (size_t)(seq->data.sequence.items.top -
-                          seq->data.sequence.items.start)
-               : 0;
-}
-
-/* Item i of a sequence node, or NULL. */
-static yaml_node_t *yitem(hc_yaml *y, yaml_node_t *seq, size_t i)
-{
-    return i < yitems(seq) ? yaml_document_get_node(
-                                 &y->doc, seq->data.sequence.items.start[i])
-                           : NULL;
-}
-
-/* Every key of map must be in `allowed` (NULL-terminated), each once, and
- * every key of `need` (NULL-terminated, may be NULL) must be present. */
-static int ykeys(hc_yaml *y, yaml_node_t *map, const char *what,
-                 const char *const *allowed, const char *const *need)
-{
-    if (!map || map->type != YAML_MAPPING_NODE)
-        return yfail(y, map, "%s must be a mapping (key: value lines)", what);
-    for (yaml_node_pair_t *p = map->data.mapping.pairs.start;
-         p < map->data.mapping.pairs.top; p++) {
-        yaml_node_t *kn = yaml_document_get_node(&y->doc, p->key);
-        const char *k = yscalar(kn);
+    bf_err tmp;
+    bf_err_clear(&tmp);
+    int n = cfg_map_size(m, &tmp);
+    if (n < 0)
+        return yfail(e, cfg_where(m, NULL), "%s must be a mapping (key: "
+                     "value lines)", what);
+    for (int i = 0; i < n; i++) {
+        const char *k = cfg_map_key(m, (size_t)i);
         int ok = 0;
-        for (int i = 0; k && allowed[i]; i++)
-            ok |= !strcmp(k, allowed[i]);
+        for (int j = 0; allowed[j]; j++)
+            ok |= !strcmp(k, allowed[j]);
         if (!ok) {
             char list[256];
             size_t o = 0;
             list[0] = '\0';
-            for (int i = 0; allowed[i] && o < sizeof list; i++)
+            for (int j = 0; allowed[j] && o < sizeof list; j++)
                 o += (size_t)snprintf(list + o, sizeof list - o, " %s",
-                                      allowed[i]);
-            return yfail(y, kn, "%s: unknown key '%s' (allowed:%s)", what,
-                         k ? k : "?", list);
-        }
-        for (yaml_node_pair_t *q = map->data.mapping.pairs.start; q < p;
-             q++) {
-            const char *kq = yscalar(yaml_document_get_node(&y->doc, q->key));
-            if (kq && !strcmp(k, kq))
-                return yfail(y, kn, "%s: key '%s' given twice", what, k);
+                                      allowed[j]);
+            return yfail(e, cfg_where(m, k), "%s: unknown key '%s' "
+                         "(allowed:%s)", what, k, list);
         }
     }
     for (int i = 0; need && need[i]; i++)
-        if (!yget(y, map, need[i]))
-            return yfail(y, map, "%s: key '%s' is required", what, need[i]);
+        if (!has(m, need[i]))
+            return yfail(e, cfg_where(m, NULL), "%s: key '%s' is required",
+                         what, need[i]);
     return 0;
 }
 
-static char *ystr(hc_yaml *y, yaml_node_t *map, const char *key, int need)
+/* The non-empty string under key, malloc'd; NULL when absent and not
+ * needed (else an error). */
+static char *ystr(cfg_sec *m, const char *key, int need, bf_err *e)
 {
-    yaml_node_t *n = yget(y, map, key);
-    const char *v = yscalar(n);
-    if (!n && !need)
+    const char *v = yscalar(m, key);
+    if (!has(m, key) && !need)
         return NULL;
     if (!v || !*v) {
-        yfail(y, n ? n : map, "'%s' must be a non-empty string", key);
+        yfail(e, cfg_where(m, key), "'%s' must be a non-empty string", key);
         return NULL;
     }
     return bf_strdup(v);
 }
 
-static int ybool(hc_yaml *y, yaml_node_t *map, const char *key, int *out)
+static int ybool(cfg_sec *m, const char *key, int *out, bf_err *e)
 {
-    yaml_node_t *n = yget(y, map, key);
-    const char *v = yscalar(n);
-    *out = 0;
-    if (!n)
-        return 0;
-    if (v && (!strcmp(v, "true") || !strcmp(v, "yes")))
-        *out = 1;
-    else if (!v || (strcmp(v, "false") && strcmp(v, "no")))
-        return yfail(y, n, "'%s' must be true or false", key);
-    return 0;
+    return cfg_bool(m, key, 0, NULL, out, e);
 }
 
 /* `meaning` (required everywhere: the schema is the user's documentation)
  * must be a non-empty string. */
-static int ymeaning(hc_yaml *y, yaml_node_t *map)
+static int ymeaning(cfg_sec *m, bf_err *e)
 {
-    yaml_node_t *n = yget(y, map, "meaning");
-    const char *v = yscalar(n);
+    const char *v = yscalar(m, "meaning");
     if (!v || !*v)
-        return yfail(y, n ? n : map, "'meaning' must be a non-empty "
-                     "string");
+        return yfail(e, cfg_where(m, "meaning"), "'meaning' must be a "
+                     "non-empty string");
     return 0;
+}
+
+/* Length of the list under key (0 when absent); a value that is not a
+ * list is an error saying `how` it is written. */
+static int ylist(cfg_sec *m, const char *key, const char *how, bf_err *e)
+{
+    enum cfg_kind k = cfg_kind(m, key);
+    if (k == CFG_ABSENT)
+        return 0;
+    if (k != CFG_SEQ) {
+        yfail(e, cfg_where(m, key), "'%s' must be a list (%s)", key, how);
+        return -1;
+    }
+    return cfg_seq_size(m, key, e);
 }
 
 /* "packed" (datasets only): fixed-point numbers, int32 with attributes
@@ -242,12 +223,12 @@ static int ymeaning(hc_yaml *y, yaml_node_t *map)
 static const char *const DTYPES[] = {"float64", "float32", "int64", "int32",
                                      "string", "packed", NULL};
 
-static int check_dtype(hc_yaml *y, yaml_node_t *n, const char *dt)
+static int check_dtype(const char *where, const char *dt, bf_err *e)
 {
     for (int i = 0; DTYPES[i]; i++)
         if (dt && !strcmp(dt, DTYPES[i]))
             return 0;
-    return yfail(y, n, "dtype '%s' is not one of float64 float32 int64 "
+    return yfail(e, where, "dtype '%s' is not one of float64 float32 int64 "
                  "int32 string packed", dt ? dt : "?");
 }
 
@@ -261,10 +242,10 @@ static const char *const DS_IMPLICIT_PACKED[] = {
     "units", "CLASS", "NAME", "REFERENCE_LIST", "DIMENSION_LIST", "decimals",
     "scale_factor", NULL};
 
-/* A list of attribute declarations.  on_dataset: names of DS_IMPLICIT are
- * refused (they are not declared by hand). */
-static int load_attrs(hc_yaml *y, yaml_node_t *seq, int on_dataset,
-                      hc_attr **out, size_t *n)
+/* The list of attribute declarations under key of m.  on_dataset: names
+ * of DS_IMPLICIT are refused (they are not declared by hand). */
+static int load_attrs(cfg_sec *parent, const char *key, int on_dataset,
+                      hc_attr **out, size_t *n, bf_err *e)
 {
     static const char *const keys[] = {"name", "dtype", "units", "pattern",
                                        "value", "optional", "shape",
@@ -272,55 +253,59 @@ static int load_attrs(hc_yaml *y, yaml_node_t *seq, int on_dataset,
     static const char *const need[] = {"name", "dtype", "meaning", NULL};
     *out = NULL;
     *n = 0;
-    if (!seq)
-        return 0;
-    if (seq->type != YAML_SEQUENCE_NODE)
-        return yfail(y, seq, "'attributes' must be a list (- name: ...)");
-    size_t k = yitems(seq);
-    *out = bf_calloc(k ? k : 1, sizeof **out);
-    for (size_t i = 0; i < k; i++) {
-        yaml_node_t *m = yitem(y, seq, i);
+    int k = ylist(parent, key, "- name: ...", e);
+    if (k < 0)
+        return e->code;
+    *out = bf_calloc(k ? (size_t)k : 1, sizeof **out);
+    for (size_t i = 0; i < (size_t)k; i++) {
+        cfg_sec *m;
         hc_attr *a = &(*out)[i];
+        if (cfg_seq_entry(parent, key, i, &m, e))
+            return e->code;
         *n = i + 1;
-        if (ykeys(y, m, "attribute", keys, need) || ymeaning(y, m))
-            return y->e->code;
-        a->name = ystr(y, m, "name", 1);
-        a->dtype = ystr(y, m, "dtype", 1);
-        a->pattern = ystr(y, m, "pattern", 0);
-        if (y->e->code)
-            return y->e->code;
+        if (ykeys(m, "attribute", keys, need, e) || ymeaning(m, e))
+            return e->code;
+        a->name = ystr(m, "name", 1, e);
+        a->dtype = ystr(m, "dtype", 1, e);
+        a->pattern = ystr(m, "pattern", 0, e);
+        if (e->code)
+            return e->code;
         for (size_t j = 0; j < i; j++)
             if (!strcmp((*out)[j].name, a->name))
-                return yfail(y, m, "attribute '%s' declared twice", a->name);
+                return yfail(e, cfg_where(m, NULL), "attribute '%s' "
+                             "declared twice", a->name);
         for (int j = 0; on_dataset && DS_IMPLICIT[j]; j++)
             if (!strcmp(a->name, DS_IMPLICIT[j]))
-                return yfail(y, m, "attribute '%s' is implied (units: and "
-                             "scales: declare it)", a->name);
-        yaml_node_t *sh = yget(y, m, "shape");
-        if (sh && yitems(sh) != 1)
-            return yfail(y, sh, "attribute %s: shape must be [symbol] (a "
-                         "1-D array)", a->name);
-        a->is_array = sh != NULL;
-        yaml_node_t *vn = yget(y, m, "value");
-        if (vn) {
-            const char *v = yscalar(vn);
+                return yfail(e, cfg_where(m, NULL), "attribute '%s' is "
+                             "implied (units: and scales: declare it)",
+                             a->name);
+        bf_err tmp;
+        bf_err_clear(&tmp);
+        if (has(m, "shape") && (cfg_kind(m, "shape") != CFG_SEQ ||
+                                cfg_seq_size(m, "shape", &tmp) != 1))
+            return yfail(e, cfg_where(m, "shape"), "attribute %s: shape "
+                         "must be [symbol] (a 1-D array)", a->name);
+        a->is_array = has(m, "shape");
+        if (has(m, "value")) {
+            const char *v = yscalar(m, "value");
             char *end = NULL;
             a->value = v ? strtoll(v, &end, 10) : 0;
             if (!v || !*v || *end)
-                return yfail(y, vn, "attribute %s: value must be an integer",
-                             a->name);
+                return yfail(e, cfg_where(m, "value"), "attribute %s: value "
+                             "must be an integer", a->name);
             a->has_value = 1;
         }
         if (a->pattern) {
             regex_t re;
             if (regcomp(&re, a->pattern, REG_EXTENDED | REG_NOSUB))
-                return yfail(y, yget(y, m, "pattern"), "pattern '%s' is not "
-                             "an extended regular expression", a->pattern);
+                return yfail(e, cfg_where(m, "pattern"), "pattern '%s' is "
+                             "not an extended regular expression",
+                             a->pattern);
             regfree(&re);
         }
-        if (ybool(y, m, "optional", &a->optional) ||
-            check_dtype(y, yget(y, m, "dtype"), a->dtype))
-            return y->e->code;
+        if (ybool(m, "optional", &a->optional, e) ||
+            check_dtype(cfg_where(m, "dtype"), a->dtype, e))
+            return e->code;
     }
     return 0;
 }
@@ -353,147 +338,162 @@ static int shape_entry_ok(const char *v)
 
 /* units: a string, or a list of the values accepted ([rad/s, m/s] for a
  * dataset whose units follow a configured output). */
-static int load_units(hc_yaml *y, yaml_node_t *n, hc_dset *d)
+static int load_units(cfg_sec *m, hc_dset *d, bf_err *e)
 {
-    if (!n)
+    enum cfg_kind kind = cfg_kind(m, "units");
+    if (kind == CFG_ABSENT)
         return 0;
-    size_t k = n->type == YAML_SEQUENCE_NODE ? yitems(n) : 1;
-    if (k == 0 || k > HC_MAXUNITS)
-        return yfail(y, n, "units: a string or a list of 1 to %d strings",
-                     HC_MAXUNITS);
-    for (size_t i = 0; i < k; i++) {
-        const char *v = yscalar(n->type == YAML_SEQUENCE_NODE
-                                    ? yitem(y, n, i) : n);
+    bf_err tmp;
+    bf_err_clear(&tmp);
+    int k = kind == CFG_SEQ ? cfg_seq_size(m, "units", &tmp) : 1;
+    if (k <= 0 || k > HC_MAXUNITS)
+        return yfail(e, cfg_where(m, "units"), "units: a string or a list "
+                     "of 1 to %d strings", HC_MAXUNITS);
+    for (size_t i = 0; i < (size_t)k; i++) {
+        const char *v = NULL;
+        if (kind != CFG_SEQ)
+            v = yscalar(m, "units");
+        else if (cfg_item_kind(m, "units", i) == CFG_SCALAR)
+            cfg_seq_scalar(m, "units", i, &v, &tmp);
         if (!v || !*v)
-            return yfail(y, n, "units must be non-empty strings");
+            return yfail(e, cfg_where_item(m, "units", i), "units must be "
+                         "non-empty strings");
         d->units[d->nunits++] = bf_strdup(v);
     }
     return 0;
 }
 
-static int load_dsets(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
+static int load_dsets(cfg_sec *root, hc_stage *st, bf_err *e)
 {
     static const char *const keys[] = {"path", "shape", "dtype", "units",
                                        "scales", "attributes", "optional",
                                        "meaning", NULL};
     static const char *const need[] = {"path", "shape", "dtype", "meaning",
                                        NULL};
-    if (!seq)
-        return 0;
-    if (seq->type != YAML_SEQUENCE_NODE)
-        return yfail(y, seq, "'datasets' must be a list (- path: ...)");
-    size_t k = yitems(seq);
-    st->dsets = bf_calloc(k ? k : 1, sizeof *st->dsets);
-    for (size_t i = 0; i < k; i++) {
-        yaml_node_t *m = yitem(y, seq, i);
+    int k = ylist(root, "datasets", "- path: ...", e);
+    if (k < 0)
+        return e->code;
+    st->dsets = bf_calloc(k ? (size_t)k : 1, sizeof *st->dsets);
+    for (size_t i = 0; i < (size_t)k; i++) {
+        cfg_sec *m;
         hc_dset *d = &st->dsets[i];
+        if (cfg_seq_entry(root, "datasets", i, &m, e))
+            return e->code;
         st->ndsets = i + 1;
-        if (ykeys(y, m, "dataset", keys, need) || ymeaning(y, m))
-            return y->e->code;
-        d->path = ystr(y, m, "path", 1);
-        d->dtype = ystr(y, m, "dtype", 1);
-        if (y->e->code || load_units(y, yget(y, m, "units"), d) ||
-            ybool(y, m, "optional", &d->optional) ||
-            check_dtype(y, yget(y, m, "dtype"), d->dtype))
-            return y->e->code;
+        if (ykeys(m, "dataset", keys, need, e) || ymeaning(m, e))
+            return e->code;
+        d->path = ystr(m, "path", 1, e);
+        d->dtype = ystr(m, "dtype", 1, e);
+        if (e->code || load_units(m, d, e) ||
+            ybool(m, "optional", &d->optional, e) ||
+            check_dtype(cfg_where(m, "dtype"), d->dtype, e))
+            return e->code;
         if (!inside(d->path, st->group))
-            return yfail(y, m, "path %s is outside the stage's group",
-                         d->path);
+            return yfail(e, cfg_where(m, NULL), "path %s is outside the "
+                         "stage's group", d->path);
         for (size_t j = 0; j < i; j++)
             if (!strcmp(st->dsets[j].path, d->path))
-                return yfail(y, m, "dataset %s declared twice", d->path);
+                return yfail(e, cfg_where(m, NULL), "dataset %s declared "
+                             "twice", d->path);
         if (strcmp(d->dtype, "string") && !d->nunits)
-            return yfail(y, m, "numeric dataset %s needs units", d->path);
+            return yfail(e, cfg_where(m, NULL), "numeric dataset %s needs "
+                         "units", d->path);
         if (!strcmp(d->dtype, "string") && d->nunits)
-            return yfail(y, yget(y, m, "units"), "string dataset %s cannot "
-                         "have units", d->path);
-        yaml_node_t *sh = yget(y, m, "shape");
-        if (sh->type != YAML_SEQUENCE_NODE)
-            return yfail(y, sh, "%s: shape must be a list ([45, N])",
-                         d->path);
-        for (size_t j = 0, r = yitems(sh); j < r; j++) {
-            yaml_node_t *it = yitem(y, sh, j);
-            const char *v = yscalar(it);
+            return yfail(e, cfg_where(m, "units"), "string dataset %s "
+                         "cannot have units", d->path);
+        if (cfg_kind(m, "shape") != CFG_SEQ)
+            return yfail(e, cfg_where(m, "shape"), "%s: shape must be a "
+                         "list ([45, N])", d->path);
+        int r = cfg_seq_size(m, "shape", e);
+        for (size_t j = 0; j < (size_t)r; j++) {
+            const char *v = NULL;
+            if (cfg_item_kind(m, "shape", j) == CFG_SCALAR &&
+                cfg_seq_scalar(m, "shape", j, &v, e))
+                return e->code;
             if (d->rank == HC_MAXDIM)
-                return yfail(y, sh, "%s: too many dimensions", d->path);
+                return yfail(e, cfg_where(m, "shape"), "%s: too many "
+                             "dimensions", d->path);
             if (!shape_entry_ok(v))
-                return yfail(y, it, "shape entry '%s' is neither an integer "
-                             "nor a symbol (letters, digits, _)",
-                             v ? v : "?");
+                return yfail(e, cfg_where_item(m, "shape", j), "shape "
+                             "entry '%s' is neither an integer nor a symbol "
+                             "(letters, digits, _)", v ? v : "?");
             d->shape[d->rank++] = bf_strdup(v);
         }
-        yaml_node_t *sc = yget(y, m, "scales");
-        if (sc && sc->type != YAML_SEQUENCE_NODE)
-            return yfail(y, sc, "%s: scales must be a list", d->path);
-        for (size_t j = 0, r = yitems(sc); j < r; j++) {
-            yaml_node_t *it = yitem(y, sc, j);
-            const char *v = yscalar(it);
+        if (has(m, "scales") && cfg_kind(m, "scales") != CFG_SEQ)
+            return yfail(e, cfg_where(m, "scales"), "%s: scales must be a "
+                         "list", d->path);
+        r = has(m, "scales") ? cfg_seq_size(m, "scales", e) : 0;
+        for (size_t j = 0; j < (size_t)r; j++) {
+            const char *v = NULL;
+            if (cfg_item_kind(m, "scales", j) == CFG_SCALAR &&
+                cfg_seq_scalar(m, "scales", j, &v, e))
+                return e->code;
             if (d->nscales == d->rank)
-                return yfail(y, sc, "%s: more scales than dimensions",
-                             d->path);
+                return yfail(e, cfg_where(m, "scales"), "%s: more scales "
+                             "than dimensions", d->path);
             int none = !v || !*v || !strcmp(v, "~") || !strcmp(v, "null");
             if (!none && strchr(v, '/'))
-                return yfail(y, it, "scale '%s': the name of a sibling "
-                             "dataset (same HDF5 group), or ~", v);
+                return yfail(e, cfg_where_item(m, "scales", j), "scale '%s': "
+                             "the name of a sibling dataset (same HDF5 "
+                             "group), or ~", v);
             d->scales[d->nscales++] = none ? NULL : bf_strdup(v);
         }
-        if (load_attrs(y, yget(y, m, "attributes"), 1, &d->attrs,
-                       &d->nattrs))
-            return y->e->code;
+        if (load_attrs(m, "attributes", 1, &d->attrs, &d->nattrs, e))
+            return e->code;
     }
     return 0;
 }
 
-static int load_subs(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
+static int load_subs(cfg_sec *root, hc_stage *st, bf_err *e)
 {
     static const char *const keys[] = {"path", "attributes", "optional",
                                        "meaning", NULL};
     static const char *const need[] = {"path", "meaning", NULL};
-    if (!seq)
-        return 0;
-    if (seq->type != YAML_SEQUENCE_NODE)
-        return yfail(y, seq, "'groups' must be a list (- path: ...)");
-    size_t k = yitems(seq);
-    st->subs = bf_calloc(k ? k : 1, sizeof *st->subs);
-    for (size_t i = 0; i < k; i++) {
-        yaml_node_t *m = yitem(y, seq, i);
+    int k = ylist(root, "groups", "- path: ...", e);
+    if (k < 0)
+        return e->code;
+    st->subs = bf_calloc(k ? (size_t)k : 1, sizeof *st->subs);
+    for (size_t i = 0; i < (size_t)k; i++) {
+        cfg_sec *m;
         hc_sub *g = &st->subs[i];
+        if (cfg_seq_entry(root, "groups", i, &m, e))
+            return e->code;
         st->nsubs = i + 1;
-        if (ykeys(y, m, "group", keys, need) || ymeaning(y, m))
-            return y->e->code;
-        g->path = ystr(y, m, "path", 1);
-        if (y->e->code || ybool(y, m, "optional", &g->optional))
-            return y->e->code;
+        if (ykeys(m, "group", keys, need, e) || ymeaning(m, e))
+            return e->code;
+        g->path = ystr(m, "path", 1, e);
+        if (e->code || ybool(m, "optional", &g->optional, e))
+            return e->code;
         if (!inside(g->path, st->group))
-            return yfail(y, m, "group %s is not a subgroup of the stage's "
-                         "group", g->path);
-        if (load_attrs(y, yget(y, m, "attributes"), 0, &g->attrs,
-                       &g->nattrs))
-            return y->e->code;
+            return yfail(e, cfg_where(m, NULL), "group %s is not a subgroup "
+                         "of the stage's group", g->path);
+        if (load_attrs(m, "attributes", 0, &g->attrs, &g->nattrs, e))
+            return e->code;
     }
     return 0;
 }
 
 /* reads: a list of strings; '/' entries are dataset paths (kept), others
  * describe files in words. */
-static int load_reads(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
+static int load_reads(cfg_sec *root, hc_stage *st, bf_err *e)
 {
-    if (!seq)
-        return 0;
-    if (seq->type != YAML_SEQUENCE_NODE)
-        return yfail(y, seq, "'reads' must be a list (- /euler/angles)");
-    size_t k = yitems(seq);
-    st->reads = bf_calloc(k ? k : 1, sizeof *st->reads);
-    for (size_t i = 0; i < k; i++) {
-        yaml_node_t *it = yitem(y, seq, i);
-        const char *v = yscalar(it);
+    int k = ylist(root, "reads", "- /euler/angles", e);
+    if (k < 0)
+        return e->code;
+    st->reads = bf_calloc(k ? (size_t)k : 1, sizeof *st->reads);
+    for (size_t i = 0; i < (size_t)k; i++) {
+        const char *v = NULL;
+        if (cfg_item_kind(root, "reads", i) == CFG_SCALAR &&
+            cfg_seq_scalar(root, "reads", i, &v, e))
+            return e->code;
+        const char *where = cfg_where_item(root, "reads", i);
         if (!v || !*v)
-            return yfail(y, it, "a reads entry must be a dataset path or "
+            return yfail(e, where, "a reads entry must be a dataset path or "
                          "words");
         if (v[0] != '/')
             continue;
         if (!strcmp(v, st->group) || inside(v, st->group))
-            return yfail(y, it, "reads %s: a stage reads upstream groups, "
+            return yfail(e, where, "reads %s: a stage reads upstream groups, "
                          "not its own", v);
         st->reads[st->nreads++] = bf_strdup(v);
     }
@@ -502,29 +502,29 @@ static int load_reads(hc_yaml *y, yaml_node_t *seq, hc_stage *st)
 
 /* config: documentation of the stage's config section, checked for form:
  * key -> {type, default, units?, meaning}. */
-static int check_config_doc(hc_yaml *y, yaml_node_t *map)
+static int check_config_doc(cfg_sec *root, bf_err *e)
 {
     static const char *const keys[] = {"type", "default", "units", "meaning",
                                        NULL};
     static const char *const need[] = {"type", "default", "meaning", NULL};
-    if (!map)
+    enum cfg_kind kind = cfg_kind(root, "config");
+    if (kind == CFG_ABSENT)
         return 0;
-    if (map->type != YAML_MAPPING_NODE)
-        return yfail(y, map, "'config' must be a mapping (key: {type, "
-                     "default, meaning})");
-    for (yaml_node_pair_t *p = map->data.mapping.pairs.start;
-         p < map->data.mapping.pairs.top; p++) {
-        yaml_node_t *kn = yaml_document_get_node(&y->doc, p->key);
-        yaml_node_t *vn = yaml_document_get_node(&y->doc, p->value);
+    if (kind != CFG_MAP)
+        return yfail(e, cfg_where(root, "config"), "'config' must be a "
+                     "mapping (key: {type, default, meaning})");
+    cfg_sec *map = cfg_sub(root, "config", NULL);
+    int n = cfg_map_size(map, e);
+    for (int i = 0; i < n; i++) {
+        cfg_sec *vn;
         char what[160];
         snprintf(what, sizeof what, "config key %s",
-                 yscalar(kn) ? yscalar(kn) : "?");
-        if (!yscalar(kn))
-            return yfail(y, kn, "a config key must be a string");
-        if (ykeys(y, vn, what, keys, need) || ymeaning(y, vn))
-            return y->e->code;
+                 cfg_map_key(map, (size_t)i));
+        if (cfg_map_entry(map, (size_t)i, &vn, e) ||
+            ykeys(vn, what, keys, need, e) || ymeaning(vn, e))
+            return e->code;
     }
-    return 0;
+    return n < 0 ? e->code : 0;
 }
 
 /* Parse one schema file; session.yaml fills root/prov, others a stage. */
@@ -538,32 +538,16 @@ static int load_file(const char *path, hc_schema *s, int is_session,
                                        "groups", NULL};
     static const char *const need[] = {"stage", "group", "meaning",
                                        "datasets", NULL};
-    hc_yaml y;
-    memset(&y, 0, sizeof y);
-    y.file = path;
-    y.e = e;
-    yaml_parser_t parser;
-    FILE *f = NULL;
-    int rc = 0, have_doc = 0;
-    if (bf_fopen_regular(path, "schema file", &f, e))
-        return e->code;
-    yaml_parser_initialize(&parser);
-    yaml_parser_set_input_file(&parser, f);
-    if (!yaml_parser_load(&parser, &y.doc)) {
-        rc = bf_fail(e, BF_EX_USAGE, "%s:%zu:%zu: %s", path,
-                     parser.problem_mark.line + 1,
-                     parser.problem_mark.column + 1,
-                     parser.problem ? parser.problem : "YAML error");
-        goto done;
-    }
-    have_doc = 1;
-    yaml_node_t *root = yaml_document_get_root_node(&y.doc);
+    cfg_doc *d = NULL;
+    int rc = 0;
+    if ((rc = cfg_load(path, &d, e)))
+        return rc;
+    cfg_sec *root = cfg_root(d);
     if (is_session) {
-        if (ykeys(&y, root, "session schema", skeys, skeys) ||
-            load_attrs(&y, yget(&y, root, "root_attributes"), 0, &s->root,
-                       &s->nroot) ||
-            load_attrs(&y, yget(&y, root, "provenance_attributes"), 0,
-                       &s->prov, &s->nprov))
+        if (ykeys(root, "session schema", skeys, skeys, e) ||
+            load_attrs(root, "root_attributes", 0, &s->root, &s->nroot, e) ||
+            load_attrs(root, "provenance_attributes", 0, &s->prov, &s->nprov,
+                       e))
             rc = e->code;
         goto done;
     }
@@ -571,41 +555,37 @@ static int load_file(const char *path, hc_schema *s, int is_session,
     hc_stage *st = &s->stages[s->nstages++];
     memset(st, 0, sizeof *st);
     st->file = bf_strdup(path);
-    if (ykeys(&y, root, "stage schema", keys, need) || ymeaning(&y, root)) {
+    if (ykeys(root, "stage schema", keys, need, e) || ymeaning(root, e)) {
         rc = e->code;
         goto done;
     }
-    st->stage = ystr(&y, root, "stage", 1);
-    st->group = ystr(&y, root, "group", 1);
+    st->stage = ystr(root, "stage", 1, e);
+    st->group = ystr(root, "group", 1, e);
     if (e->code) {
         rc = e->code;
         goto done;
     }
     if (st->group[0] != '/' || !st->group[1] || strchr(st->group + 1, '/'))
-        rc = yfail(&y, yget(&y, root, "group"), "group '%s' must be a "
+        rc = yfail(e, cfg_where(root, "group"), "group '%s' must be a "
                    "top-level group (/name)", st->group);
     if (!rc)
-        rc = load_reads(&y, yget(&y, root, "reads"), st);
+        rc = load_reads(root, st, e);
     if (!rc)
-        rc = check_config_doc(&y, yget(&y, root, "config"));
+        rc = check_config_doc(root, e);
     if (!rc)
-        rc = load_attrs(&y, yget(&y, root, "attributes"), 0, &st->attrs,
-                        &st->nattrs);
+        rc = load_attrs(root, "attributes", 0, &st->attrs, &st->nattrs, e);
     if (!rc)
-        rc = load_dsets(&y, yget(&y, root, "datasets"), st);
+        rc = load_dsets(root, st, e);
     if (!rc)
-        rc = load_subs(&y, yget(&y, root, "groups"), st);
+        rc = load_subs(root, st, e);
     for (size_t i = 0; i < st->nattrs && !rc; i++)
         for (size_t j = 0; j < s->nprov && !rc; j++)
             if (!strcmp(st->attrs[i].name, s->prov[j].name))
-                rc = yfail(&y, yget(&y, root, "attributes"), "attribute '%s' "
+                rc = yfail(e, cfg_where(root, "attributes"), "attribute '%s' "
                            "is a provenance attribute (session.yaml)",
                            st->attrs[i].name);
 done:
-    if (have_doc)
-        yaml_document_delete(&y.doc);
-    yaml_parser_delete(&parser);
-    fclose(f);
+    cfg_free(d);
     return rc;
 }
 

@@ -185,7 +185,7 @@ schema_error strunits "euler.yaml:[0-9]+:[0-9]+: string dataset /euler/dof_names
 bad implied euler; sed -i 's/{name: description, dtype: string/{name: units, dtype: string/' "$T/s_implied/euler.yaml"
 schema_error implied "euler.yaml:[0-9]+:[0-9]+: attribute 'units' is implied"
 bad dup pca; sed -i 's/^stage: pca$/stage: pca\nstage: pca/' "$T/s_dup/pca.yaml"
-schema_error dup "pca.yaml:[0-9]+:[0-9]+: stage schema: key 'stage' given twice"
+schema_error dup "pca.yaml:[0-9]+:[0-9]+: duplicate key 'stage' \(first at line [0-9]+\)"   # config.h refuses it as it loads
 bad outside similarity; sed -i 's|^  - path: /similarity/n$|  - path: /pca/n|' "$T/s_outside/similarity.yaml"
 schema_error outside "similarity.yaml:[0-9]+:[0-9]+: path /pca/n is outside the stage's group"
 

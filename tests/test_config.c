@@ -520,6 +520,13 @@ static void test_kind_where_sub(th_state *t)
     TH_EQ(t, cfg_kind(r, "zz"), CFG_ABSENT);
     TH_CHECK(t, !strcmp(cfg_where(r, "b"), "c.yaml:2:4"));
     TH_CHECK(t, !strcmp(cfg_where(r, "zz"), cfg_where(r, NULL)));
+    /* elements of a sequence: kind and place of each */
+    TH_EQ(t, cfg_item_kind(r, "b", 0), CFG_SCALAR);
+    TH_EQ(t, cfg_item_kind(r, "b", 1), CFG_ABSENT);
+    TH_EQ(t, cfg_item_kind(r, "a", 0), CFG_ABSENT);
+    TH_CHECK(t, !strcmp(cfg_where_item(r, "b", 0), "c.yaml:2:5"));
+    TH_CHECK(t, !strcmp(cfg_where_item(r, "b", 1), "c.yaml:2:4"));
+    TH_CHECK(t, !cfg_was_read(r, "b"));
     cfg_sec *sec = cfg_sub(r, "sec", "a section");
     TH_CHECK(t, cfg_sub(r, "sec", NULL) == sec);
     cfg_sec *inner = cfg_sub(sec, "inner", NULL);
