@@ -25,6 +25,32 @@ t_code 64 "missing key without default is an error" $Q get "$C" nope
 t_grep "the error names the file and key" "c.yaml: key 'nope'" "$T_LOG"
 t_code 64 "unknown command" $Q frobnicate "$C" x
 t_code 66 "dump of a missing session" $Q dump "$T/none.h5" /x
+# stages: the stage registry pipeline.sh and draw.sh read (lib/stages.h)
+t_ok "bfq stages" sh -c '"$1" stages >"$2"' sh "$Q" "$T/stages.txt"
+t_true "seven tab-separated fields on every line" \
+    awk -F '\t' 'NF != 7 { exit 1 }' "$T/stages.txt"
+t_true "the pipeline stages, in data flow order" [ "$(awk -F '\t' '$3 == "session" && $4 > 0 { print $4, $1 }' "$T/stages.txt" |
+    sort -n | cut -d' ' -f2 | tr '\n' ' ')" = "xsens2h5 euler fit pca sim similarity dofrank freqresp track " ]
+t_true "xsens2h5 reads the recording and writes /xsens" \
+    [ "$(awk -F '\t' '$1 == "xsens2h5" { print $5 "|" $6 "|" $7 }' "$T/stages.txt")" = "recording|xsens|-" ]
+# every stage is built, has a schema for what it writes to a session, and
+# every figure group has its draw function
+bad=
+while IFS="$(printf '\t')" read -r n sec kind order reads writes fig; do
+    [ -x "$BF_BIN/$n" ] || bad="$bad $n:binary"
+    case $kind in session|cohort) [ -f "schema/$n.yaml" ] || bad="$bad $n:schema" ;; esac
+    [ "$fig" = - ] || grep -q "^draw_$fig() {" plots/draw.sh || bad="$bad $n:draw_$fig"
+    # (synth needs its turning patterns to print its section)
+    [ "$kind" = recording ] ||
+        t_ok "the $n stage's section is its --print-config key" sh -c '"$1" --print-config | grep -q "^$2:"' sh "$BF_BIN/$n" "$sec"
+done <"$T/stages.txt"
+t_true "every stage built, with schema and draw function${bad:+ (missing:$bad)}" [ -z "$bad" ]
+# a config key that is no stage's section is refused, one that is passes
+printf 'name: r\nnot_a_stage: {}\n' >"$T/r1.yaml"
+t_code 64 "a top-level key outside the registry" "$BF_BIN/pca" --config "$T/r1.yaml" --print-config
+t_grep "... named" "unknown key 'not_a_stage'" "$T_LOG"
+printf 'name: r\nexport: {}\nsynth: {}\nplots: {}\n' >"$T/r2.yaml"
+t_ok "the sections of other stages and the shared keys pass" "$BF_BIN/pca" --config "$T/r2.yaml" --print-config
 # ls: the children of a group, sorted
 S=$T/s.h5
 t_ok "make a session" "${BF_TESTS:-build/tests}/test_pca_stages" --make-session "$S" 2 60
