@@ -160,110 +160,33 @@ static int one_form(cfg_sec *node, const char *what, const char *const *forms,
 /* ---------------------------------------------------------------------- */
 /* DOF selection                                                          */
 
-int pose_glob_match(const char *g, const char *s)
-{
-    /* iterative matcher with single backtrack point for '*' */
-    const char *star = NULL, *resume = NULL;
-    while (*s) {
-        if (*g == '?' || (*g && *g != '*' && *g == *s)) {
-            g++, s++;
-        } else if (*g == '*') {
-            star = g++;
-            resume = s;
-        } else if (star) {
-            g = star + 1;
-            s = ++resume;
-        } else {
-            return 0;
-        }
-    }
-    while (*g == '*')
-        g++;
-    return *g == '\0';
-}
-
-/* Rewrite the paper's joint names to the project's (Abdomen -> Lumbar,
- * Head -> Neck) and a bare joint name to "Joint.*". */
-static void canonical_selector(const char *in, char *out, size_t n)
-{
-    static const char *const alias[][2] = {{"Abdomen", "Lumbar"},
-                                           {"Head", "Neck"}};
-    const char *rest = in, *pre = "";
-    for (size_t i = 0; i < BF_LEN(alias); i++) {
-        size_t l = strlen(alias[i][0]);
-        if (strncmp(in, alias[i][0], l) == 0 &&
-            (in[l] == '\0' || in[l] == '.')) {
-            pre = alias[i][1];
-            rest = in + l;
-            break;
-        }
-    }
-    snprintf(out, n, "%s%s%s", pre, rest, strchr(in, '.') ? "" : ".*");
-}
-
-int pose_dof_select(const char *selector, unsigned char sel[SK_NDOF])
-{
-    char c[256];
-    int count = 0;
-    canonical_selector(selector, c, sizeof c);
-    for (int k = 0; k < SK_NDOF; k++)
-        if (pose_glob_match(c, sk_dof_name(k))) {
-            sel[k] = 1;
-            count++;
-        }
-    return count;
-}
-
-void pose_top_m(const double v[SK_NDOF], const unsigned char *cand, int m,
-                unsigned char sel[SK_NDOF])
-{
-    memset(sel, 0, SK_NDOF);
-    for (int r = 0; r < m; r++) {
-        int best = -1;
-        for (int k = 0; k < SK_NDOF; k++) {
-            if (sel[k] || (cand && !cand[k]))
-                continue;
-            if (best < 0 || fabs(v[k]) > fabs(v[best]))
-                best = k;
-        }
-        if (best < 0)
-            break;
-        sel[best] = 1;
-    }
-}
-
 /* Closest DOF label to word, or NULL. */
 static const char *closest_dof(const char *word)
 {
     return cfg_closest(word, sk_dof_names(), SK_NDOF);
 }
 
-/* Select DOFs for the i-th selector of key (for messages); error when
- * nothing matches. */
-static int select_or_fail(cfg_sec *s, const char *key, const char *selector,
-                          unsigned char sel[SK_NDOF], bf_err *e)
+int pose_select_dofs(cfg_sec *s, const char *key, const char *selector,
+                     unsigned char sel[SK_NDOF], bf_err *e)
 {
-    if (pose_dof_select(selector, sel) > 0)
+    if (sk_dof_select(selector, sel) > 0)
         return 0;
     const char *sug = closest_dof(selector);
     if (sug)
         return fail_key(e, s, key, "no DOF matches '%s'; did you mean '%s'?",
                         selector, sug);
-    return fail_key(e, s, key,
-                    "no DOF matches '%s' (DOFs are <Joint>.<phi|theta|psi>, "
-                    "e.g. RightElbow.phi; joints Lumbar, Thorax, Neck, "
-                    "Right/Left Shoulder, Elbow, Wrist, Hip, Knee, Ankle; "
-                    "globs such as *Hip.* allowed)", selector);
+    return fail_key(e, s, key, "no DOF matches '%s' (%s)", selector,
+                    SK_DOF_SELECTOR_HELP);
 }
 
 /* Exact single DOF (aliases allowed, no globs) for value maps. */
 static int dof_exact(const char *label)
 {
-    char c[256];
-    if (strpbrk(label, "*?") || !strchr(label, '.'))
+    unsigned char sel[SK_NDOF] = {0};
+    if (strpbrk(label, "*?[") || !strchr(label, '.') ||
+        sk_dof_select(label, sel) != 1)
         return -1;
-    canonical_selector(label, c, sizeof c);
-    return sk_dof_index(c);
+    return (int)((unsigned char *)memchr(sel, 1, sizeof sel) - sel);
 }
 
 /* Read a mapping {DOF label: degrees} into v (rad). */
@@ -334,7 +257,7 @@ static int parse_edits(cfg_sec *s, const char *key, const char *unit,
         }
         if (cfg_string(it, "dof", NULL, "DOF name or glob to edit", &dof, e))
             goto fail;
-        if (select_or_fail(it, "dof", dof, ed[i].sel, e))
+        if (pose_select_dofs(it, "dof", dof, ed[i].sel, e))
             goto fail;
         if (one_form(it, "edit", ops, other, &op, e))
             goto fail;
@@ -515,7 +438,7 @@ static int parse_mask(cfg_sec *node, pose_pattern_spec *ps, bf_err *e)
                         &n, e))
             return e->code;
         for (size_t i = 0; i < n; i++)
-            if (select_or_fail(m, keys[kk], list[i], ps->cand, e))
+            if (pose_select_dofs(m, keys[kk], list[i], ps->cand, e))
                 return e->code;
         any = 1;
     }
@@ -527,7 +450,7 @@ static int parse_mask(cfg_sec *node, pose_pattern_spec *ps, bf_err *e)
                         &n, e))
             return e->code;
         for (size_t i = 0; i < n; i++)
-            if (select_or_fail(m, "exclude", list[i], ex, e))
+            if (pose_select_dofs(m, "exclude", list[i], ex, e))
                 return e->code;
         for (int d = 0; d < SK_NDOF; d++)
             if (ex[d])
@@ -718,7 +641,7 @@ static int apply_modifiers(const pose_pattern_spec *ps, double v[SK_NDOF],
     if (ps->has_mask) { /* Eq. 8: unengaged DOFs stay at neutral */
         unsigned char sel[SK_NDOF];
         if (ps->top > 0)
-            pose_top_m(v, ps->cand, ps->top, sel);
+            sk_top_m(v, ps->cand, ps->top, sel, NULL);
         else
             memcpy(sel, ps->cand, sizeof sel);
         for (int k = 0; k < SK_NDOF; k++)

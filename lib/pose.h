@@ -82,21 +82,15 @@ enum pose_needs {
  * (<= 6) and fills names[0..] with static strings. */
 size_t pose_needs_datasets(unsigned needs, int has_pca, const char *names[6]);
 
-/* --- DOF selection helpers (pure) ------------------------------------- */
+/* --- DOF selection (the grammar is skel's sk_dof_select) -------------- */
 
-/* Shell-style match of a DOF label: '*' any run, '?' one character. */
-int pose_glob_match(const char *glob, const char *name);
-/* Mark the DOFs a selector names: an exact label ("RightElbow.phi"), a
- * glob ("*Hip.*"), or a joint name meaning its three DOFs ("RightHip").
- * The paper's names "Abdomen" (= Lumbar) and "Head" (= Neck) are accepted
- * as aliases.  Sets sel[k] = 1 for matches (others untouched); returns
- * the number of DOFs matched. */
-int pose_dof_select(const char *selector, unsigned char sel[SK_NDOF]);
-/* Eq. 8: sel[k] = 1 for the m entries of v with the largest |v[k]| among
- * the candidates (cand[k] != 0; NULL = all), ties to the lower index;
- * every other sel[k] = 0. */
-void pose_top_m(const double v[SK_NDOF], const unsigned char *cand, int m,
-                unsigned char sel[SK_NDOF]);
+/* Mark in sel the DOFs that `selector`, the value of key of s (or one
+ * item of its list), names (sk_dof_select: labels, globs, joint names,
+ * the aliases Abdomen and Head).  Returns 0, or BF_EX_USAGE when it
+ * matches nothing: the message names the file:line:col, the key and the
+ * selector, with the closest DOF label or the grammar. */
+int pose_select_dofs(cfg_sec *s, const char *key, const char *selector,
+                     unsigned char sel[SK_NDOF], bf_err *e);
 
 /* --- patterns --------------------------------------------------------- */
 

@@ -117,20 +117,27 @@ static size_t find_interval(const double *t, size_t n, double tt)
     return lo;
 }
 
-/* Where tt falls: *i = knot index, *s in [0,1) (or the hold cases), *h the
- * interval length; returns 0 for interior, -1 before, +1 after the data. */
+/* Where tt falls: *i = knot index, *s in [0,1) and *h the interval length
+ * inside the data (returns 0); before (-1) or after (+1) the data *i is
+ * the end knot and *s the distance past it (s, signed, at most one mean
+ * knot interval: the end slope continues that far, then the value is
+ * held; signals.h). */
 static int locate(const sig_curve *c, double tt, size_t *i, double *s,
                   double *h)
 {
-    if (c->n == 1 || tt <= c->t[0]) {
+    size_t n = c->n;
+    double hm = n > 1 ? (c->t[n - 1] - c->t[0]) / (double)(n - 1) : 0;
+    if (n == 1 || tt <= c->t[0]) {
         *i = 0;
+        *s = fmax(tt - c->t[0], -hm);
         return -1;
     }
-    if (tt >= c->t[c->n - 1]) {
-        *i = c->n - 1;
+    if (tt >= c->t[n - 1]) {
+        *i = n - 1;
+        *s = fmin(tt - c->t[n - 1], hm);
         return 1;
     }
-    *i = find_interval(c->t, c->n, tt);
+    *i = find_interval(c->t, n, tt);
     *h = c->t[*i + 1] - c->t[*i];
     *s = (tt - c->t[*i]) / *h;
     return 0;
@@ -146,13 +153,22 @@ static double hermite(const sig_curve *c, size_t ch, size_t i, double s,
     return h00 * x[i] + h10 * h * m[i] + h01 * x[i + 1] + h11 * h * m[i + 1];
 }
 
+/* Channel ch at the place locate found. */
+static double curve_at(const sig_curve *c, size_t ch, int where, size_t i,
+                       double s, double h)
+{
+    if (where)
+        return c->x[ch * c->n + i] + s * c->m[ch * c->n + i];
+    return hermite(c, ch, i, s, h);
+}
+
 void sig_curve_eval(const sig_curve *c, double t, double *out)
 {
     size_t i;
     double s = 0, h = 0;
     int where = locate(c, t, &i, &s, &h);
     for (size_t ch = 0; ch < c->nch; ch++)
-        out[ch] = where ? c->x[ch * c->n + i] : hermite(c, ch, i, s, h);
+        out[ch] = curve_at(c, ch, where, i, s, h);
 }
 
 double sig_curve_eval1(const sig_curve *c, size_t ch, double t)
@@ -160,7 +176,7 @@ double sig_curve_eval1(const sig_curve *c, size_t ch, double t)
     size_t i;
     double s = 0, h = 0;
     int where = locate(c, t, &i, &s, &h);
-    return where ? c->x[ch * c->n + i] : hermite(c, ch, i, s, h);
+    return curve_at(c, ch, where, i, s, h);
 }
 
 /* ---------------------------------------------------------------------- */

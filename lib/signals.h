@@ -22,7 +22,11 @@
  * through the 5 nearest knots (4 or fewer when n < 5), so the interpolant
  * is C1 everywhere and reproduces polynomials of degree <= 3 exactly
  * (degree <= 4 at the knot slopes) on any grid.  Outside [t0, t_{n-1}] the
- * end values are held. */
+ * end slope continues for one mean knot interval, then that value is held:
+ * the curve stays C1 across its ends, so the central-difference rates the
+ * simulator takes of a pose (dyn.h, model.md 3-5: joint rates enter h_rel
+ * and the segments' air velocity) are the recording's own at t0 and
+ * t_{n-1}, where a hold would halve them. */
 typedef struct sig_curve sig_curve;
 
 /* x is nch rows x n columns, row-major (row = channel, the session file's

@@ -2,7 +2,9 @@
  * model.md sections 1, 2, 3 "zero-pose joint centres" and 6). */
 #include "skel.h"
 
+#include <fnmatch.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "bf.h"
@@ -91,6 +93,65 @@ int sk_dof_index(const char *name)
         if (strcmp(name, dof_names[k]) == 0)
             return k;
     return -1;
+}
+
+int sk_glob_match(const char *glob, const char *name)
+{
+    return fnmatch(glob, name, 0) == 0;
+}
+
+/* Rewrite the paper's joint names to the project's (Abdomen -> Lumbar,
+ * Head -> Neck) and a bare joint name to "Joint.*". */
+static void canonical_selector(const char *in, char *out, size_t n)
+{
+    static const char *const alias[][2] = {{"Abdomen", "Lumbar"},
+                                           {"Head", "Neck"}};
+    const char *rest = in, *pre = "";
+    for (size_t i = 0; i < BF_LEN(alias); i++) {
+        size_t l = strlen(alias[i][0]);
+        if (strncmp(in, alias[i][0], l) == 0 &&
+            (in[l] == '\0' || in[l] == '.')) {
+            pre = alias[i][1];
+            rest = in + l;
+            break;
+        }
+    }
+    snprintf(out, n, "%s%s%s", pre, rest, strchr(in, '.') ? "" : ".*");
+}
+
+int sk_dof_select(const char *selector, unsigned char sel[SK_NDOF])
+{
+    char c[256];
+    int count = 0;
+    canonical_selector(selector, c, sizeof c);
+    for (int k = 0; k < SK_NDOF; k++)
+        if (sk_glob_match(c, dof_names[k])) {
+            sel[k] = 1;
+            count++;
+        }
+    return count;
+}
+
+int sk_top_m(const double v[SK_NDOF], const unsigned char *cand, int m,
+             unsigned char sel[SK_NDOF], int *order)
+{
+    int r = 0;
+    memset(sel, 0, SK_NDOF);
+    for (; r < m; r++) {
+        int best = -1;
+        for (int k = 0; k < SK_NDOF; k++) {
+            if (sel[k] || (cand && !cand[k]))
+                continue;
+            if (best < 0 || fabs(v[k]) > fabs(v[best]))
+                best = k;
+        }
+        if (best < 0)
+            break;
+        sel[best] = 1;
+        if (order)
+            order[r] = best;
+    }
+    return r;
 }
 
 int sk_parent(int seg) { return seg >= 0 && seg < SK_NSEG ? parent_of[seg] : -1; }

@@ -49,6 +49,34 @@ const char *sk_dof_name(int dof);
 const char *const *sk_dof_names(void);
 /* DOF index of a label such as "RightElbow.phi"; -1 when unknown. */
 int sk_dof_index(const char *name);
+/* --- DOF selectors: the one grammar of every key that selects DOFs
+ * (pose masks and edits, pca.weights / pca.exclude, dofrank engage /
+ * exclude) ------------------------------------------------------------ */
+
+/* fnmatch(3) glob of a DOF label ('*' any run, '?' one character,
+ * [...] a set): 1 if name matches. */
+int sk_glob_match(const char *glob, const char *name);
+/* Mark the DOFs a selector names: an exact label ("RightElbow.phi"), a
+ * glob ("*Hip.*"), or a joint name meaning its three DOFs ("RightHip").
+ * The paper's joint names "Abdomen" (= Lumbar) and "Head" (= Neck) are
+ * accepted as aliases, alone or before ".phi" etc.  Sets sel[k] = 1 for
+ * the matches (others untouched); returns the number matched (0: the
+ * caller reports the selector and its key, with SK_DOF_SELECTOR_HELP). */
+int sk_dof_select(const char *selector, unsigned char sel[SK_NDOF]);
+/* What a selector may be, for "matches no DOF" messages. */
+#define SK_DOF_SELECTOR_HELP                                                \
+    "DOFs are <Joint>.<phi|theta|psi>, e.g. RightElbow.phi; joints Lumbar " \
+    "(or Abdomen), Thorax, Neck (or Head), Right/Left Shoulder, Elbow, "    \
+    "Wrist, Hip, Knee, Ankle; a joint name means its three DOFs; globs "    \
+    "such as *Hip.* allowed"
+/* Eq. 8: sel[k] = 1 for the m entries of v with the largest |v[k]| among
+ * the candidates (cand[k] != 0; NULL = all), ties to the lower index;
+ * every other sel[k] = 0.  order (NULL or SK_NDOF ints) receives the
+ * selected DOFs by rank (order[r] = the r-th largest, r < m); returns
+ * the number selected (min(m, candidates)). */
+int sk_top_m(const double v[SK_NDOF], const unsigned char *cand, int m,
+             unsigned char sel[SK_NDOF], int *order);
+
 /* Parent segment of seg; -1 for the pelvis. */
 int sk_parent(int seg);
 /* Segment moved by joint j (= j + 1); joint moving segment s (= s - 1). */

@@ -12,7 +12,6 @@
  *               hips only", "PC1 without the head" (Section 4.1).
  * Reads /pca, writes /dofrank/<name> (schema/dofrank.yaml).
  */
-#include <fnmatch.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +22,7 @@
 #include "cli.h"
 #include "config.h"
 #include "pca.h"
+#include "pose.h"
 #include "session.h"
 #include "skel.h"
 #include "subject.h"
@@ -50,24 +50,21 @@ typedef struct run {
     size_t ref_job;          /* the reference flight with the run's aero */
 } run;
 
-/* Set hit[k] = v for DOFs matching any pattern of list key of s. */
-static int apply_globs(cfg_sec *s, const char *key, const char *doc,
-                       unsigned char *hit, unsigned char v, bf_err *e)
+/* Set hit[k] = v for the DOFs any selector of list key of s names. */
+static int apply_selectors(cfg_sec *s, const char *key, const char *doc,
+                           unsigned char *hit, unsigned char v, bf_err *e)
 {
-    const char *const *pat;
-    size_t np;
-    if (cfg_strings(s, key, NULL, 0, doc, &pat, &np, e))
+    const char *const *sel;
+    size_t ns;
+    if (cfg_strings(s, key, NULL, 0, doc, &sel, &ns, e))
         return e->code;
-    for (size_t i = 0; i < np; i++) {
-        int any = 0;
+    for (size_t i = 0; i < ns; i++) {
+        unsigned char m[M] = {0};
+        if (pose_select_dofs(s, key, sel[i], m, e))
+            return e->code;
         for (int k = 0; k < M; k++)
-            if (fnmatch(pat[i], sk_dof_name(k), 0) == 0)
-                hit[k] = v, any = 1;
-        if (!any)
-            return bf_fail(e, BF_EX_USAGE,
-                           "%s: %s.%s: '%s' matches no DOF (names such as "
-                           "'Neck.psi', globs such as '*Hip.*')",
-                           cfg_where(s, key), cfg_name(s), key, pat[i]);
+            if (m[k])
+                hit[k] = v;
     }
     return 0;
 }
@@ -135,8 +132,8 @@ static int read_runs(cli_stage *st, int def_aero, run **out, size_t *count)
         /* engage: only the listed DOFs (absent or [] = all) */
         unsigned char eng[M];
         memset(eng, 0, sizeof eng);
-        if (apply_globs(s, "engage", "DOFs engaged (names or globs; "
-                        "absent or [] = all)", eng, 1, e))
+        if (apply_selectors(s, "engage", "DOFs engaged (labels, joints or "
+                            "globs; absent or [] = all)", eng, 1, e))
             return e->code;
         int listed = 0;
         for (int k = 0; k < M; k++)
@@ -144,8 +141,8 @@ static int read_runs(cli_stage *st, int def_aero, run **out, size_t *count)
         if (!listed)
             memset(eng, 1, sizeof eng);
         if (
-            apply_globs(s, "exclude", "DOFs left at the neutral pose "
-                        "(names or globs)", eng, 0, e))
+            apply_selectors(s, "exclude", "DOFs left at the neutral pose "
+                            "(labels, joints or globs)", eng, 0, e))
             return e->code;
         int any = 0;
         for (int k = 0; k < M; k++)

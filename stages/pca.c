@@ -5,7 +5,6 @@
  * signals.  Reads /euler/{angles,time,yaw_rate}, writes /pca
  * (schema/pca.yaml).  -v prints the elapsed time of each step.
  */
-#include <fnmatch.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,6 +14,7 @@
 #include "cli.h"
 #include "config.h"
 #include "pca.h"
+#include "pose.h"
 #include "session.h"
 #include "skel.h"
 
@@ -38,22 +38,6 @@ typedef struct settings {
     double max_lag;             /* s */
 } settings;
 
-/* DOFs matching a name or glob; error (located) if none. */
-static int match_dofs(cfg_sec *s, const char *key, const char *pat,
-                      unsigned char hit[M], bf_err *e)
-{
-    int any = 0;
-    for (int k = 0; k < M; k++)
-        if (fnmatch(pat, sk_dof_name(k), 0) == 0)
-            hit[k] = 1, any = 1;
-    if (!any)
-        return bf_fail(e, BF_EX_USAGE,
-                       "%s: %s.%s: '%s' matches no DOF (names such as "
-                       "'RightElbow.phi', globs such as '*Wrist.*')",
-                       cfg_where(s, key), cfg_name(s), key, pat);
-    return 0;
-}
-
 static int read_settings(cli_stage *st, settings *o)
 {
     bf_err *e = &st->err;
@@ -70,7 +54,8 @@ static int read_settings(cli_stage *st, settings *o)
     for (int k = 0; k < M; k++)
         o->weight[k] = 1.0;
     cfg_sec *w = cfg_sub(sec, "weights",
-                         "DOF weights (name or glob: weight >= 0), applied "
+                         "DOF weights (DOF selector - label, joint, glob, Abdomen / Head: "
+                         "weight >= 0), applied "
                          "in order; the SVD is of diag(w) * data");
     int nw = cfg_map_size(w, e);
     if (nw < 0 || e->code)
@@ -80,7 +65,7 @@ static int read_settings(cli_stage *st, settings *o)
         double v;
         unsigned char hit[M] = {0};
         if (cfg_double(w, key, 1.0, 0, 1e6, "weight", &v, e) ||
-            match_dofs(w, key, key, hit, e))
+            pose_select_dofs(w, key, key, hit, e))
             return e->code;
         for (int k = 0; k < M; k++)
             if (hit[k])
@@ -89,13 +74,13 @@ static int read_settings(cli_stage *st, settings *o)
     const char *const *ex;
     size_t nex;
     if (cfg_strings(sec, "exclude", NULL, 0,
-                    "DOFs left out of the analysis (names or globs); they "
+                    "DOFs left out of the analysis (labels, joints or globs); they "
                     "keep their own zero-eigenvalue components",
                     &ex, &nex, e))
         return e->code;
     for (size_t i = 0; i < nex; i++) {
         unsigned char hit[M] = {0};
-        if (match_dofs(sec, "exclude", ex[i], hit, e))
+        if (pose_select_dofs(sec, "exclude", ex[i], hit, e))
             return e->code;
         for (int k = 0; k < M; k++)
             if (hit[k])

@@ -5,6 +5,7 @@
 #include "signals.h"
 
 static double cubic(double t) { return 0.3 - 1.2 * t + 0.7 * t * t - 0.25 * t * t * t; }
+static double cubic_slope(double t) { return -1.2 + 1.4 * t - 0.75 * t * t; }
 
 /* Hermite interpolation reproduces a cubic exactly, on a jittered grid. */
 static void test_hermite_cubic(th_state *t)
@@ -28,9 +29,24 @@ static void test_hermite_cubic(th_state *t)
         worst = fmax(worst, fabs(sig_curve_eval1(c, 0, q) - out[0]));
     }
     TH_CHECK(t, worst < 1e-12);
-    /* hold outside the data */
-    TH_NEAR(t, sig_curve_eval1(c, 0, -5), cubic(tt[0]), 1e-15);
-    TH_NEAR(t, sig_curve_eval1(c, 0, 99), cubic(tt[N - 1]), 1e-15);
+    /* outside the data the end slope (exact for a cubic) continues for
+     * one mean knot interval hm, then the value is held */
+    double hm = (tt[N - 1] - tt[0]) / (N - 1), a = tt[0], b = tt[N - 1];
+    TH_NEAR(t, sig_curve_eval1(c, 0, a - 0.5 * hm),
+            cubic(a) - 0.5 * hm * cubic_slope(a), 1e-12);
+    TH_NEAR(t, sig_curve_eval1(c, 0, b + 0.25 * hm),
+            cubic(b) + 0.25 * hm * cubic_slope(b), 1e-12);
+    TH_NEAR(t, sig_curve_eval1(c, 0, -5), cubic(a) - hm * cubic_slope(a),
+            1e-12);
+    TH_NEAR(t, sig_curve_eval1(c, 0, 99), cubic(b) + hm * cubic_slope(b),
+            1e-12);
+    /* so a central difference across an end is the end slope (a hold
+     * would halve it) */
+    double dh = 1e-6;
+    TH_NEAR(t, (sig_curve_eval1(c, 0, b + dh) - sig_curve_eval1(c, 0, b - dh)) /
+                   (2 * dh), cubic_slope(b), 1e-5);
+    sig_curve_eval(c, 99, out);
+    TH_NEAR(t, out[1], 2.0, 1e-15);
     sig_curve_free(c);
 }
 
