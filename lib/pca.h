@@ -10,12 +10,10 @@
  *     Welch magnitude-squared coherence with the yaw rate, lag and
  *     correlation of pairs of control signals (candidate synergies,
  *     Section 2.4.5); a small radix-2 FFT inside;
- *   - pca_track: a C1 pose function of time built from the PCA arrays
- *     (Eq. 5 and 8: neutral + chosen components, optionally with a DOF
- *     mask, driven by the recorded control signals), usable as a
- *     dyn_pose_fn;
- *   - pca_simulate (lib/pca_sim.c): run many such simulations in parallel
- *     and the Err / Sim measures of Eq. 6-7.
+ *   - pca_simulate (lib/pca_sim.c): fly many Eq. 5 / Eq. 8 pose
+ *     programs (neutral + chosen components, optionally with a DOF mask,
+ *     driven by the recorded control signals: pose.h) in parallel, and
+ *     the Err / Sim measures of Eq. 6-7.
  *
  * Layout conventions (as in the session file): a data matrix is rows =
  * DOFs, columns = frames, row-major; pc[k * m + i] = DOF k of component i
@@ -41,6 +39,7 @@
 #include "cli.h"
 #include "config.h"
 #include "dyn.h"
+#include "pose.h"
 #include "session.h"
 #include "skel.h"
 
@@ -139,57 +138,20 @@ size_t pca_coherence(const double *X, size_t rows, size_t n, const double *y,
 void pca_lag_correlation(const double *X, size_t rows, size_t n,
                          size_t max_lag, long *lag, double *corr);
 
-/* --- pose tracks (Eq. 5 and 8) ------------------------------------- */
-
-/* pose(t) = neutral + sum_{i : use[i]} alpha_i(t) * (mask .* PC_i), the
- * control signals alpha_i sampled at the frames and interpolated by a C1
- * cubic Hermite spline in time (slopes: three-point differences, one-sided
- * at the ends; linear extrapolation up to one frame beyond the ends, then
- * held).  t is seconds from the first frame. */
-typedef struct pca_track {
-    size_t n;        /* frames */
-    double *t;       /* n: frame times from the first frame (s) */
-    double *q;       /* n x 45, frame-major: pose at each frame (rad) */
-    double *dq;      /* n x 45: slopes (rad/s) */
-    double dt_mean;  /* mean frame interval (s) */
-} pca_track;
-
-/* Build a track from PCA arrays of m = 45 DOFs: neutral (45), pc (45 x 45
- * as in pca_result), control (45 x n), time (n, s, strictly increasing).
- * use: 45 flags (component i engaged); mask: 45 flags (DOF k engaged,
- * Eq. 8) or NULL (all).  Returns 0 or BF_EX_DATAERR (n < 2, time not
- * increasing). */
-int pca_track_init(pca_track *tr, const double *neutral, const double *pc,
-                   const double *control, const double *time, size_t n,
-                   const unsigned char use[SK_NDOF],
-                   const unsigned char *mask, bf_err *e);
-void pca_track_free(pca_track *tr);
-/* Pose at time t (pure, thread-safe). */
-void pca_track_eval(const pca_track *tr, double t, double q[SK_NDOF]);
-/* dyn_pose_fn adapter: ctx = const pca_track *. */
-void pca_track_cb(void *ctx, double t, double q[SK_NDOF]);
-
 /* --- simulations (lib/pca_sim.c) ----------------------------------- */
 
-/* The /pca arrays a simulation needs (45 DOFs). */
-typedef struct pca_model {
-    size_t n;          /* frames */
-    double *neutral;   /* 45 (rad) */
-    double *pc;        /* 45 x 45 */
-    double *control;   /* 45 x n (rad) */
-    double *time;      /* n (s) */
-} pca_model;
-
-/* The datasets pca_model_read reads, for cli_open's input list. */
-#define PCA_MODEL_INPUTS                                                    \
+/* The /pca datasets a simulation reads (pca_sim_load), for cli_open's
+ * input list. */
+#define PCA_SIM_INPUTS                                                      \
     "/pca/neutral_pose", "/pca/pc", "/pca/control_signals", "/pca/time"
-enum { PCA_MODEL_N_INPUTS = 4 };
+enum { PCA_SIM_N_INPUTS = 4 };
 
-/* Read the model from a session's /pca (arrays malloc'd, free with
- * pca_model_free).  Errors name the file and dataset: missing = 66, wrong
- * shape, non-finite value or fewer than 2 frames = 65. */
-int pca_model_read(ss_file *s, pca_model *md, bf_err *e);
-void pca_model_free(pca_model *md);
+/* Load the session's /pca into env (pose_env_load, the one /pca loader)
+ * and check what flying it needs: pc, neutral pose, control signals and
+ * at least 2 strictly increasing times.  Errors name the file and
+ * dataset: missing = 66, wrong shape, non-finite value, too few frames or
+ * time not increasing = 65.  env is freed on failure. */
+int pca_sim_load(ss_file *s, pose_env *env, bf_err *e);
 
 /* One simulation: the components and DOFs engaged, and its outputs. */
 typedef struct pca_job {
@@ -219,12 +181,20 @@ typedef struct pca_sim_opts {
  * separately. */
 int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
 
-/* Run the jobs (each its own track and dyn_sim, in parallel on
+/* The pose function of a job as a pose program (Eq. 5 / 8):
+ * pose(t) = neutral + sum_{i : use[i]} alpha_i(t) * (mask .* PC_i), alpha_i
+ * the recorded control signal i of env (pose_signal_recorded, unfiltered:
+ * C1 cubic Hermite between the frames, signals.h), t = 0 at the first
+ * frame.  Returns 0 (*out bound, caller frees) or the signal's error. */
+int pca_job_program(const pose_env *env, const pca_job *job,
+                    pose_program **out, bf_err *e);
+
+/* Run the jobs (each its own pose program and dyn_sim, in parallel on
  * o->threads threads): simulate from a trim in the t = 0 pose for n
  * frames at dt = mean frame interval / substeps and record the yaw rate
  * at each frame (omega[0] after the trim, omega[k] after k frame
  * intervals).  Returns 0 or the first job's error. */
-int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
+int pca_simulate(const pose_env *env, const pca_sim_opts *o, pca_job *jobs,
                  size_t n_jobs, bf_err *e);
 void pca_jobs_free(pca_job *jobs, size_t n_jobs);
 
@@ -232,7 +202,7 @@ void pca_jobs_free(pca_job *jobs, size_t n_jobs);
 typedef struct pca_flights {
     double dt;                /* mean frame interval of the model (s) */
     const double *reference;  /* yaw rate of the reference flight (rad/s),
-                                 md->n values, owned by its job */
+                                 env->n_frames values, owned by its job */
     double err0;              /* Err_0 of the reference (rad, Eq. 6-7) */
     double t_start, t_end;    /* bf_now() around the flights (s) */
 } pca_flights;
@@ -243,14 +213,14 @@ typedef struct pca_flights {
  * (Sim undefined) and a note naming how many flights did not settle in
  * the trim (followed by `note_tail`, e.g. "; see /similarity/trim_settled",
  * or ""). Returns 0 or st->err's code (prefixed with the session path). */
-int pca_fly(cli_stage *st, const pca_model *md, pca_sim_opts *o,
+int pca_fly(cli_stage *st, const pose_env *env, pca_sim_opts *o,
             const body_model *body, pca_job *jobs, size_t n_jobs,
             size_t ref, const char *note_tail, pca_flights *out);
 
 /* The -v line after the commit: flights, frames, substeps, threads, wall
  * and simulated seconds, and the write time t_written - f->t_end (s;
  * t_written = bf_now() when the outputs were written). */
-void pca_fly_report(const cli_stage *st, const pca_model *md,
+void pca_fly_report(const cli_stage *st, const pose_env *env,
                     const pca_sim_opts *o, size_t n_jobs,
                     const pca_flights *f, double t_written);
 

@@ -1,4 +1,5 @@
-/* pca_sim.c - parallel simulations of pose tracks and Eq. 6-7 (see pca.h).
+/* pca_sim.c - parallel simulations of Eq. 5 / 8 pose programs and Eq. 6-7
+ * (see pca.h).
  * Kept apart from pca.c so the PCA itself links without the dynamics. */
 #include "pca.h"
 
@@ -8,7 +9,7 @@
 #include <string.h>
 
 typedef struct runner {
-    const pca_model *md;
+    const pose_env *env;
     const pca_sim_opts *o;
     pca_job *jobs;
     size_t n_jobs;
@@ -17,19 +18,50 @@ typedef struct runner {
     bf_err err;          /* first failure (under lock) */
 } runner;
 
-/* One job: its own track and simulator.  Pure apart from job's outputs. */
-static int run_job(const pca_model *md, const pca_sim_opts *o, pca_job *job,
+int pca_job_program(const pose_env *env, const pca_job *job,
+                    pose_program **out, bf_err *e)
+{
+    pose_program *pp = pose_program_new(env->neutral);
+    for (int i = 0; i < SK_NDOF; i++) {
+        if (!job->use[i])
+            continue;
+        pose_pattern p; /* Eq. 8: mask .* PC_i */
+        pose_signal *sg;
+        memset(&p, 0, sizeof p);
+        for (int k = 0; k < SK_NDOF; k++)
+            p.v[k] = job->mask[k] ? env->pc[k * SK_NDOF + i] : 0.0;
+        if (pose_signal_recorded(env, i + 1, 0, 0, 2, &sg, e)) {
+            pose_program_free(pp);
+            *out = NULL;
+            return e->code;
+        }
+        pose_program_add(pp, &p, sg);
+    }
+    *out = pp;
+    return 0;
+}
+
+/* Mean frame interval of env's control signals (s). */
+static double frame_dt(const pose_env *env)
+{
+    size_t n = env->n_frames;
+    return (env->time[n - 1] - env->time[0]) / (double)(n - 1);
+}
+
+/* One job: its own pose program and simulator.  Pure apart from job's
+ * outputs. */
+static int run_job(const pose_env *env, const pca_sim_opts *o, pca_job *job,
                    bf_err *e)
 {
-    pca_track tr;
-    int rc = pca_track_init(&tr, md->neutral, md->pc, md->control, md->time,
-                            md->n, job->use, job->mask, e);
+    pose_program *pp;
+    int rc = pca_job_program(env, job, &pp, e);
     if (rc)
         return rc;
     dyn_sim sim;
     dyn_out out;
-    double dt = tr.dt_mean / (double)o->substeps;
-    dyn_init(&sim, job->body ? job->body : o->body, pca_track_cb, &tr, dt);
+    size_t n = env->n_frames;
+    double dt = frame_dt(env) / (double)o->substeps;
+    dyn_init(&sim, job->body ? job->body : o->body, pose_eval_cb, pp, dt);
     memset(&job->trim, 0, sizeof job->trim);
     if (o->trim_s > 0 && (rc = dyn_trim(&sim, o->trim_s, &job->trim, e)))
         goto done;
@@ -37,13 +69,13 @@ static int run_job(const pca_model *md, const pca_sim_opts *o, pca_job *job,
         job->trim.settled = 1;
     dyn_output(&sim, &out);
     job->omega[0] = out.yaw_rate;
-    for (size_t k = 1; k < md->n; k++) {
+    for (size_t k = 1; k < n; k++) {
         for (int s = 0; s < o->substeps; s++)
             dyn_step(&sim);
         dyn_output(&sim, &out);
         job->omega[k] = out.yaw_rate;
     }
-    for (size_t k = 0; k < md->n; k++)
+    for (size_t k = 0; k < n; k++)
         if (!isfinite(job->omega[k])) {
             rc = bf_fail(e, BF_EX_DATAERR,
                          "the simulation diverged (yaw rate not finite at "
@@ -52,7 +84,7 @@ static int run_job(const pca_model *md, const pca_sim_opts *o, pca_job *job,
             goto done;
         }
 done:
-    pca_track_free(&tr);
+    pose_program_free(pp);
     return rc;
 }
 
@@ -69,7 +101,7 @@ static void *worker(void *arg)
         pthread_mutex_unlock(&r->lock);
         bf_err e;
         bf_err_clear(&e);
-        int rc = run_job(r->md, r->o, &r->jobs[i], &e);
+        int rc = run_job(r->env, r->o, &r->jobs[i], &e);
         pthread_mutex_lock(&r->lock);
         if (rc && !r->err.code)
             r->err = e;
@@ -80,7 +112,7 @@ static void *worker(void *arg)
     }
 }
 
-int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
+int pca_simulate(const pose_env *env, const pca_sim_opts *o, pca_job *jobs,
                  size_t n_jobs, bf_err *e)
 {
     if (o->substeps < 1 || o->threads < 1 || !o->body)
@@ -89,22 +121,26 @@ int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
                        o->substeps, o->threads, (const void *)o->body);
     /* n_jobs flights over the recording, at frame interval / substeps,
      * after the trim: against the work limits of bf.h */
-    double span = md->time[md->n - 1] - md->time[0];
-    double dt = span / (double)(md->n - 1) / o->substeps;
+    size_t n = env->n_frames;
+    if (!env->has_pca || !env->control || !env->time || n < 2)
+        return bf_fail(e, BF_EX_SOFTWARE, "pca_simulate: %s has no /pca to "
+                       "fly (load it with pca_sim_load)",
+                       env->source ? env->source : "the session");
+    double span = env->time[n - 1] - env->time[0];
+    double dt = span / (double)(n - 1) / o->substeps;
     if (bf_work_limit(e, BF_EX_USAGE,
                       (double)n_jobs * (span + o->trim_s) / dt,
                       BF_WORK_MAX_STEPS, "integration steps", "lower "
                       "substeps or trim, or fly fewer components",
                       "%zu flights of %zu frames x %d substeps (+ trim %g "
-                      "s)", n_jobs, md->n, o->substeps, o->trim_s) ||
-        bf_work_limit(e, BF_EX_USAGE, 8.0 * (double)n_jobs * (double)md->n,
+                      "s)", n_jobs, n, o->substeps, o->trim_s) ||
+        bf_work_limit(e, BF_EX_USAGE, 8.0 * (double)n_jobs * (double)n,
                       BF_WORK_MAX_BYTES, "bytes of results", "fly fewer "
-                      "components", "%zu flights of %zu frames", n_jobs,
-                      md->n))
+                      "components", "%zu flights of %zu frames", n_jobs, n))
         return e->code;
     for (size_t i = 0; i < n_jobs; i++)
-        jobs[i].omega = bf_calloc(md->n, sizeof(double));
-    runner r = {.md = md, .o = o, .jobs = jobs, .n_jobs = n_jobs};
+        jobs[i].omega = bf_calloc(n, sizeof(double));
+    runner r = {.env = env, .o = o, .jobs = jobs, .n_jobs = n_jobs};
     bf_err_clear(&r.err);
     pthread_mutex_init(&r.lock, NULL);
     size_t nt = (size_t)o->threads < n_jobs ? (size_t)o->threads : n_jobs;
@@ -158,21 +194,21 @@ static void fly_progress(void *ctx, size_t done, size_t total)
     cli_progress((const cli_stage *)ctx, "simulations", done, total);
 }
 
-int pca_fly(cli_stage *st, const pca_model *md, pca_sim_opts *o,
+int pca_fly(cli_stage *st, const pose_env *env, pca_sim_opts *o,
             const body_model *body, pca_job *jobs, size_t n_jobs,
             size_t ref, const char *note_tail, pca_flights *out)
 {
     bf_err *e = &st->err;
-    size_t N = md->n;
+    size_t N = env->n_frames;
     memset(out, 0, sizeof *out);
     o->body = body;
     o->progress = fly_progress;
     o->progress_ctx = st;
     out->t_start = bf_now();
-    if (pca_simulate(md, o, jobs, n_jobs, e))
+    if (pca_simulate(env, o, jobs, n_jobs, e))
         return bf_context(e, "%s: ", ss_path(st->session));
     out->t_end = bf_now();
-    out->dt = (md->time[N - 1] - md->time[0]) / (double)(N - 1);
+    out->dt = frame_dt(env);
     out->reference = jobs[ref].omega;
     out->err0 = pca_err(out->reference, NULL, N, out->dt); /* Eq. 7 */
     if (!(out->err0 > 0))
@@ -194,13 +230,13 @@ int pca_fly(cli_stage *st, const pca_model *md, pca_sim_opts *o,
     return 0;
 }
 
-void pca_fly_report(const cli_stage *st, const pca_model *md,
+void pca_fly_report(const cli_stage *st, const pose_env *env,
                     const pca_sim_opts *o, size_t n_jobs,
                     const pca_flights *f, double t_written)
 {
-    size_t N = md->n;
+    size_t N = env->n_frames;
     double wall = f->t_end - f->t_start;
-    double simulated = (double)n_jobs * (md->time[N - 1] - md->time[0] +
+    double simulated = (double)n_jobs * (env->time[N - 1] - env->time[0] +
                                          o->trim_s);
     cli_verbose(st, "%zu simulations of %zu frames (%d substeps, %d "
                 "threads): %.2f s wall, %.0f simulated s, %.1fx real time; "
@@ -208,39 +244,27 @@ void pca_fly_report(const cli_stage *st, const pca_model *md,
                 simulated, simulated / wall, t_written - f->t_end);
 }
 
-void pca_model_free(pca_model *md)
+int pca_sim_load(ss_file *s, pose_env *env, bf_err *e)
 {
-    if (!md)
-        return;
-    free(md->neutral);
-    free(md->pc);
-    free(md->control);
-    free(md->time);
-    memset(md, 0, sizeof *md);
-}
-
-int pca_model_read(ss_file *s, pca_model *md, bf_err *e)
-{
-    size_t r, c, n;
+    static const char *const need[] = {PCA_SIM_INPUTS};
     int rc;
-    memset(md, 0, sizeof *md);
-    if ((rc = ss_read_matrix_finite(s, "/pca/neutral_pose", SK_NDOF, 1, &r,
-                                    &c, &md->neutral, e)) ||
-        (rc = ss_read_matrix_finite(s, "/pca/pc", SK_NDOF, SK_NDOF, &r, &c,
-                                    &md->pc, e)) ||
-        (rc = ss_read_matrix_finite(s, "/pca/time", 0, 1, &n, &c, &md->time,
-                                    e)) ||
-        (rc = ss_read_matrix_finite(s, "/pca/control_signals", SK_NDOF, n, &r,
-                                    &c, &md->control, e)))
+    pose_env_init(env);
+    for (size_t i = 0; i < BF_LEN(need); i++)
+        if (!ss_exists(s, need[i])) {
+            rc = bf_fail(e, BF_EX_NOINPUT, "%s: %s is missing: run the pca "
+                         "stage first", ss_path(s), need[i]);
+            goto done;
+        }
+    if ((rc = pose_env_load(s, env, e)))
         goto done;
-    md->n = n;
+    size_t n = env->n_frames;
     if (n < 2) {
         rc = bf_fail(e, BF_EX_DATAERR, "%s: /pca/time: %zu frames, need 2",
                      ss_path(s), n);
         goto done;
     }
     for (size_t j = 1; j < n; j++)
-        if (!(md->time[j] > md->time[j - 1])) {
+        if (!(env->time[j] > env->time[j - 1])) {
             rc = bf_fail(e, BF_EX_DATAERR,
                          "%s: /pca/time is not strictly increasing at frame "
                          "%zu", ss_path(s), j);
@@ -248,6 +272,6 @@ int pca_model_read(ss_file *s, pca_model *md, bf_err *e)
         }
 done:
     if (rc)
-        pca_model_free(md);
+        pose_env_free(env);
     return rc;
 }

@@ -102,10 +102,19 @@ void sig_curve_free(sig_curve *c)
 double sig_curve_t0(const sig_curve *c) { return c->t[0]; }
 double sig_curve_t1(const sig_curve *c) { return c->t[c->n - 1]; }
 
-/* Interval i with t[i] <= tt < t[i+1] (binary search), for n >= 2 and
- * t[0] <= tt < t[n-1]. */
+/* Interval i with t[i] <= tt < t[i+1], for n >= 2 and t[0] <= tt <
+ * t[n-1]: guessed from the mean interval and walked a few knots (exact at
+ * once on an even grid), else a binary search. */
 static size_t find_interval(const double *t, size_t n, double tt)
 {
+    double g = (tt - t[0]) / (t[n - 1] - t[0]) * (double)(n - 1);
+    size_t i = g < (double)(n - 2) ? (size_t)g : n - 2;
+    for (int walk = 0; walk < 3 && t[i] > tt; walk++)
+        i--;
+    for (int walk = 0; walk < 3 && t[i + 1] <= tt; walk++)
+        i++;
+    if (t[i] <= tt && tt < t[i + 1])
+        return i;
     size_t lo = 0, hi = n - 1;
     while (hi - lo > 1) {
         size_t mid = lo + (hi - lo) / 2;

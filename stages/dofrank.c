@@ -44,7 +44,8 @@ typedef struct run {
     long top;                /* > 0: ranked sweep 1..top; 0: subset */
     unsigned char mask[M];   /* subset: DOFs engaged */
     size_t first_job, n_jobs;
-    int order[M];            /* ranked: DOF indices by |PC| (filled later) */
+    int order[M];            /* ranked: DOF indices by |PC| (filled later,
+                                sk_top_m) */
     cfg_sec *sec;
     int aero_setting, aero;  /* enum subj_aero: setting, resolved */
     size_t ref_job;          /* the reference flight with the run's aero */
@@ -155,21 +156,6 @@ static int read_runs(cli_stage *st, int def_aero, run **out, size_t *count)
     return 0;
 }
 
-/* DOFs of component c (0-based) by decreasing |PC_c[k]|, ties to the
- * lower index (insertion sort: stable). */
-static void rank_dofs(const double *pc, int c, int order[M])
-{
-    for (int k = 0; k < M; k++) {
-        int j = k;
-        double a = fabs(pc[k * M + c]);
-        while (j > 0 && fabs(pc[order[j - 1] * M + c]) < a) {
-            order[j] = order[j - 1];
-            j--;
-        }
-        order[j] = k;
-    }
-}
-
 static int write_run(ss_file *s, const run *r, const pca_job *jobs,
                      size_t N, double dt, const body_model *flown,
                      int own_ref, bf_err *e)
@@ -231,11 +217,11 @@ int main(int argc, char **argv)
     cli_stage st;
     pca_sim_opts so;
     body_model body;
-    pca_model md;
+    pose_env env;
     run *runs = NULL;
     size_t n_runs = 0, n_jobs = 0;
     pca_job *jobs = NULL;
-    memset(&md, 0, sizeof md);
+    pose_env_init(&env);
     if (cli_start(&st, argc, argv, &spec))
         return cli_end(&st);
     bf_err *e = &st.err;
@@ -261,7 +247,7 @@ int main(int argc, char **argv)
             goto done;
         any_fit |= runs[i].aero == SUBJ_AERO_FIT;
     }
-    static const char *const inputs[] = {PCA_MODEL_INPUTS, SUBJ_FIT_INPUTS};
+    static const char *const inputs[] = {PCA_SIM_INPUTS, SUBJ_FIT_INPUTS};
     if (cli_open(&st, inputs, BF_LEN(inputs) - (any_fit ? 0 : 2)) ||
         st.up_to_date)
         goto done;
@@ -275,9 +261,9 @@ int main(int argc, char **argv)
             goto done;
         subj_fit_apply(&fit, &bodies[SUBJ_AERO_FIT]);
     }
-    if (pca_model_read(st.session, &md, e))
+    if (pca_sim_load(st.session, &env, e))
         goto done;
-    size_t N = md.n;
+    size_t N = env.n_frames;
 
     /* jobs: the reference (all components, all DOFs) with the section's
      * coefficients, one with the other coefficients when a run flies
@@ -307,8 +293,13 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < n_runs; i++) {
         run *r = &runs[i];
         int c = (int)r->component - 1;
-        if (r->top)
-            rank_dofs(md.pc, c, r->order);
+        if (r->top) { /* Eq. 8: DOFs by decreasing |PC_c[k]| */
+            double v[M];
+            unsigned char sel[M];
+            for (int k = 0; k < M; k++)
+                v[k] = env.pc[k * M + c];
+            sk_top_m(v, NULL, (int)r->top, sel, r->order);
+        }
         for (size_t j = 0; j < r->n_jobs; j++) {
             pca_job *jb = &jobs[r->first_job + j];
             jb->body = &bodies[r->aero];
@@ -321,11 +312,11 @@ int main(int argc, char **argv)
         }
     }
     pca_flights fl;
-    if (pca_fly(&st, &md, &so, &bodies[aero], jobs, n_jobs, 0, "", &fl))
+    if (pca_fly(&st, &env, &so, &bodies[aero], jobs, n_jobs, 0, "", &fl))
         goto done;
     const double dt = fl.dt, err0 = fl.err0, *o45 = fl.reference;
     ss_file *s = st.session;
-    if (ss_write_vector(s, "/dofrank/time", N, md.time, "s", e) ||
+    if (ss_write_vector(s, "/dofrank/time", N, env.time, "s", e) ||
         ss_write_vector(s, "/dofrank/reference", N, o45, "rad/s", e) ||
         ss_attach_scale(s, "/dofrank/reference", 0, "/dofrank/time", "time", e) ||
         ss_write_attr_double(s, "/dofrank", "err_0", err0, e) ||
@@ -340,7 +331,7 @@ int main(int argc, char **argv)
     double t_written = bf_now();
     if (cli_commit(&st))
         goto done;
-    pca_fly_report(&st, &md, &so, n_jobs, &fl, t_written);
+    pca_fly_report(&st, &env, &so, n_jobs, &fl, t_written);
     for (size_t i = 0; i < n_runs; i++) {
         const run *r = &runs[i];
         const double *ref = jobs[r->ref_job].omega;
@@ -362,6 +353,6 @@ done:
         pca_jobs_free(jobs, n_jobs);
     free(jobs);
     free(runs);
-    pca_model_free(&md);
+    pose_env_free(&env);
     return cli_end(&st);
 }

@@ -77,13 +77,13 @@ int main(int argc, char **argv)
     cli_stage st;
     pca_sim_opts so;
     body_model body;
-    pca_model md;
+    pose_env env;
     long *ns = NULL;
     size_t count = 0, n_jobs = 0;
     pca_job *jobs = NULL;
     double *omega = NULL, *sim = NULL, *err = NULL;
     long long *nll = NULL, *settled = NULL;
-    memset(&md, 0, sizeof md);
+    pose_env_init(&env);
     if (cli_start(&st, argc, argv, &spec))
         return cli_end(&st);
     bf_err *e = &st.err;
@@ -97,7 +97,7 @@ int main(int argc, char **argv)
     if (subj_aero_resolve(sec, aero_set, subj_fit_exists(st.session_path),
                           &aero, e))
         goto done;
-    static const char *const inputs[] = {PCA_MODEL_INPUTS, SUBJ_FIT_INPUTS};
+    static const char *const inputs[] = {PCA_SIM_INPUTS, SUBJ_FIT_INPUTS};
     if (cli_open(&st, inputs,
                  BF_LEN(inputs) - (aero == SUBJ_AERO_FIT ? 0 : 2)) ||
         st.up_to_date)
@@ -107,9 +107,9 @@ int main(int argc, char **argv)
             goto done;
         subj_fit_apply(&fit, &body);
     }
-    if (pca_model_read(st.session, &md, e))
+    if (pca_sim_load(st.session, &env, e))
         goto done;
-    size_t N = md.n;
+    size_t N = env.n_frames;
 
     /* jobs: one per n, plus the reference (45) unless listed */
     size_t ref = count;
@@ -126,7 +126,7 @@ int main(int argc, char **argv)
         }
     }
     pca_flights fl;
-    if (pca_fly(&st, &md, &so, &body, jobs, n_jobs, ref,
+    if (pca_fly(&st, &env, &so, &body, jobs, n_jobs, ref,
                 "; see /similarity/trim_settled", &fl))
         goto done;
 
@@ -152,7 +152,7 @@ int main(int argc, char **argv)
     ss_file *s = st.session;
     size_t tsn = count + (ref == count);
     if (ss_write_ints(s, "/similarity/n", count, nll, e) ||
-        ss_write_vector(s, "/similarity/time", N, md.time, "s", e) ||
+        ss_write_vector(s, "/similarity/time", N, env.time, "s", e) ||
         ss_write_vector(s, "/similarity/sim", count, sim, "1", e) ||
         ss_write_vector(s, "/similarity/err", count, err, "rad", e) ||
         ss_write_matrix_f32(s, "/similarity/omega", count, N, omega, "rad/s",
@@ -176,7 +176,7 @@ int main(int argc, char **argv)
     double t_written = bf_now();
     if (cli_commit(&st))
         goto done;
-    pca_fly_report(&st, &md, &so, n_jobs, &fl, t_written);
+    pca_fly_report(&st, &env, &so, n_jobs, &fl, t_written);
     cli_info(&st, "Err_0 = %.4g rad", err0);
     for (size_t i = 0; i < count; i++)
         cli_info(&st, "  Sim_%-2ld = %6.3f", ns[i], sim[i]);
@@ -190,6 +190,6 @@ done:
     free(err);
     free(nll);
     free(settled);
-    pca_model_free(&md);
+    pose_env_free(&env);
     return cli_end(&st);
 }

@@ -563,65 +563,92 @@ static void test_spectra(th_state *t)
     free(X);
 }
 
-/* Tracks: exact at the frames, exact for quadratic control signals
- * between interior frames, C1 at the knots, masks. */
-static void test_track(th_state *t)
+/* The Eq. 5 / 8 pose function as a pose program (pca_job_program): exact
+ * at the frames, exact for cubic control signals on an uneven grid, C1 at
+ * the knots and across the ends (the end slope continues one frame), the
+ * mask and the components chosen; a time that does not increase fails. */
+static void test_job_program(th_state *t)
 {
     size_t n = 50;
-    double neutral[M], pc[M * M], *ctl = bf_calloc(M * n, sizeof *ctl);
-    double *time = bf_malloc(n * sizeof *time);
-    unsigned char use[M] = {0}, mask[M];
+    pose_env env;
+    pose_env_init(&env);
+    env.has_pca = 1;
+    env.n_frames = n;
+    env.control = bf_calloc(M * n, sizeof *env.control);
+    env.time = bf_malloc(n * sizeof *env.time);
+    pca_job job;
+    memset(&job, 0, sizeof job);
     for (int k = 0; k < M; k++) {
-        neutral[k] = 0.01 * k;
-        mask[k] = k != 4;
+        env.neutral[k] = 0.01 * k;
+        job.mask[k] = k != 4;
         for (int i = 0; i < M; i++)
-            pc[k * M + i] = (k == i) ? 1.0 : 0.0;
+            env.pc[k * M + i] = (k == i) ? 1.0 : 0.0;
     }
-    pc[4 * M + 1] = 0.6, pc[1 * M + 1] = 0.8; /* component 1: DOFs 1 and 4 */
+    env.pc[4 * M + 1] = 0.6, env.pc[1 * M + 1] = 0.8; /* PC2: DOFs 1 and 4 */
+#define CUBIC(tt) (1.0 + 0.5 * (tt) - 0.3 * (tt) * (tt) + 0.05 * (tt) * (tt) * (tt))
+#define CUBIC_D(tt) (0.5 - 0.6 * (tt) + 0.15 * (tt) * (tt))
     for (size_t j = 0; j < n; j++) {
-        time[j] = 2.0 + 0.1 * (double)j + 0.02 * sin((double)j); /* uneven */
-        double tt = time[j] - 2.0;
-        ctl[0 * n + j] = 1.0 + 0.5 * tt - 0.3 * tt * tt;
-        ctl[1 * n + j] = sin(tt);
-        ctl[2 * n + j] = 5.0; /* not used */
+        env.time[j] = 2.0 + 0.1 * (double)j + 0.02 * sin((double)j); /* uneven */
+        double tt = env.time[j] - env.time[0];
+        env.control[0 * n + j] = CUBIC(tt);
+        env.control[1 * n + j] = sin(tt);
+        env.control[2 * n + j] = 5.0; /* not used */
     }
-    use[0] = use[1] = 1;
-    pca_track tr;
+    job.use[0] = job.use[1] = 1;
+    pose_program *pp = NULL;
     bf_err e;
     bf_err_clear(&e);
-    TH_EQ(t, pca_track_init(&tr, neutral, pc, ctl, time, n, use, mask, &e), 0);
-    double q[M], worst_frame = 0, worst_quad = 0;
+    TH_EQ(t, pca_job_program(&env, &job, &pp, &e), 0);
+    TH_EQ(t, pose_program_terms(pp), 2);
+    double q[M], worst_frame = 0, worst_cubic = 0;
     for (size_t j = 0; j < n; j++) {
-        pca_track_eval(&tr, time[j] - 2.0, q);
-        worst_frame = fmax(worst_frame, fabs(q[0] - neutral[0] - ctl[j]));
-        worst_frame = fmax(worst_frame, fabs(q[1] - neutral[1] - 0.8 * ctl[n + j]));
-        worst_frame = fmax(worst_frame, fabs(q[4] - neutral[4]));
-        worst_frame = fmax(worst_frame, fabs(q[2] - neutral[2]));
+        pose_eval(pp, env.time[j] - env.time[0], q);
+        worst_frame = fmax(worst_frame, fabs(q[0] - env.neutral[0] - env.control[j]));
+        worst_frame = fmax(worst_frame, fabs(q[1] - env.neutral[1] - 0.8 * env.control[n + j]));
+        worst_frame = fmax(worst_frame, fabs(q[4] - env.neutral[4])); /* masked */
+        worst_frame = fmax(worst_frame, fabs(q[2] - env.neutral[2])); /* not used */
     }
-    for (double tt = time[1] - 2.0; tt < time[n - 2] - 2.0; tt += 0.0137) {
-        pca_track_eval(&tr, tt, q);
-        worst_quad = fmax(worst_quad,
-                          fabs(q[0] - neutral[0] - (1.0 + 0.5 * tt - 0.3 * tt * tt)));
+    double T = env.time[n - 1] - env.time[0];
+    for (double tt = 0; tt <= T; tt += 0.0137) {
+        pose_eval(pp, tt, q);
+        worst_cubic = fmax(worst_cubic, fabs(q[0] - env.neutral[0] - CUBIC(tt)));
     }
     TH_CHECK(t, worst_frame < 1e-14);
-    TH_CHECK(t, worst_quad < 1e-12);
+    TH_CHECK(t, worst_cubic < 1e-12);
     /* C1 at a knot: one-sided difference quotients agree */
-    double tk = time[20] - 2.0, h = 1e-6, qa[M], qb[M], qc[M];
-    pca_track_eval(&tr, tk - h, qa);
-    pca_track_eval(&tr, tk, qb);
-    pca_track_eval(&tr, tk + h, qc);
+    double tk = env.time[20] - env.time[0], h = 1e-6, qa[M], qb[M], qc[M];
+    pose_eval(pp, tk - h, qa);
+    pose_eval(pp, tk, qb);
+    pose_eval(pp, tk + h, qc);
     TH_NEAR(t, (qb[1] - qa[1]) / h, (qc[1] - qb[1]) / h, 1e-5);
-    /* extrapolation is bounded */
-    pca_track_eval(&tr, 1e6, q);
-    TH_CHECK(t, isfinite(q[1]) && fabs(q[1]) < 2);
-    pca_track_free(&tr);
+    /* across the ends the rate the simulator takes (central differences,
+     * dyn.h) is the recording's slope, not half of it */
+    for (int end = 0; end < 2; end++) {
+        double te = end ? T : 0;
+        pose_eval(pp, te - h, qa);
+        pose_eval(pp, te + h, qc);
+        TH_NEAR(t, (qc[0] - qa[0]) / (2 * h), CUBIC_D(te), 1e-5);
+    }
+    /* extrapolation is bounded: one mean frame of slope, then held */
+    pose_eval(pp, 1e6, q);
+    TH_NEAR(t, q[0] - env.neutral[0], CUBIC(T) + T / (double)(n - 1) * CUBIC_D(T), 1e-9);
+    pose_program_free(pp);
+    /* all components and DOFs reconstruct the data at the frames (Eq. 3) */
+    memset(job.use, 1, sizeof job.use);
+    memset(job.mask, 1, sizeof job.mask);
+    TH_EQ(t, pca_job_program(&env, &job, &pp, &e), 0);
+    TH_EQ(t, pose_program_terms(pp), M);
+    pose_eval(pp, env.time[7] - env.time[0], q);
+    TH_NEAR(t, q[4] - env.neutral[4], 0.6 * env.control[n + 7], 1e-15);
+    TH_NEAR(t, q[2] - env.neutral[2], 5.0, 1e-15);
+    pose_program_free(pp);
 
-    time[7] = time[6];
-    TH_EQ(t, pca_track_init(&tr, neutral, pc, ctl, time, n, use, mask, &e),
-          BF_EX_DATAERR);
-    TH_CHECK(t, strstr(e.msg, "frame 7") != NULL);
-    free(ctl);
-    free(time);
+    env.time[7] = env.time[6];
+    TH_EQ(t, pca_job_program(&env, &job, &pp, &e), BF_EX_DATAERR);
+    TH_CHECK(t, pp == NULL && strstr(e.msg, "sample 7") != NULL);
+#undef CUBIC
+#undef CUBIC_D
+    pose_env_free(&env);
 }
 
 static void test_err(th_state *t)
@@ -641,7 +668,7 @@ int main(void)
     TH_RUN(&t, test_bad_input);
     TH_RUN(&t, test_fft);
     TH_RUN(&t, test_spectra);
-    TH_RUN(&t, test_track);
+    TH_RUN(&t, test_job_program);
     TH_RUN(&t, test_err);
     return th_done(&t);
 }

@@ -159,7 +159,8 @@ static void test_pca_stage(th_state *t)
           "dofrank:\n  trim: 2\n  runs:\n"
           "    top: {component: 1, top: 3}\n"
           "    head_and_hips: {component: 1, engage: [\"Neck.*\", \"*Hip.*\"]}\n"
-          "    no_head: {component: 1, exclude: [\"Neck.*\"]}\n", f);
+          "    no_head: {component: 1, exclude: [\"Neck.*\"]}\n"
+          "    paper_names: {component: 1, engage: [Head, RightHip, LeftHip]}\n", f);
     fclose(f);
     TH_EQ(t, make_session(ses, FX_TURN, NF, FS), 0);
     snprintf(args, sizeof args, "-v --config %s %s", cfgp, ses);
@@ -257,8 +258,11 @@ static void test_dofrank_stage(th_state *t)
     double *hh = read_ds(ses, "/dofrank/head_and_hips/sim", &r, &c);
     double *nh = read_ds(ses, "/dofrank/no_head/sim", &r, &c);
     double *s1 = read_ds(ses, "/similarity/sim", &r, &c);
-    TH_CHECK(t, m && st && hh && nh && s1);
-    if (m && st && hh && nh && s1) {
+    double *pn = read_ds(ses, "/dofrank/paper_names/sim", &r, &c);
+    TH_CHECK(t, m && st && hh && nh && s1 && pn);
+    if (m && st && hh && nh && s1 && pn) {
+        /* the paper's joint names select the same DOFs as the globs */
+        TH_CHECK(t, pn[0] == hh[0]);
         printf("  dofrank: top 1..3 Sim %.3f %.3f %.3f; head+hips %.4f; "
                "no head %.4f; all DOFs %.4f\n", st[0], st[1], st[2], hh[0],
                nh[0], s1[1]);
@@ -269,7 +273,7 @@ static void test_dofrank_stage(th_state *t)
         TH_NEAR(t, hh[0], s1[1], 0.02);
         TH_CHECK(t, hh[0] > 0.9);
     }
-    free(m), free(st), free(hh), free(nh), free(s1);
+    free(m), free(st), free(hh), free(nh), free(s1), free(pn);
     ss_file *s;
     bf_err e;
     char **names = NULL;
@@ -322,9 +326,42 @@ static void test_bad_input(th_state *t)
     fclose(f);
     snprintf(args, sizeof args, "-q --config %s %s", bad, s2);
     TH_EQ(t, run("pca", args, lg), BF_EX_USAGE);
-    TH_CHECK(t, log_has(lg, "matches no DOF"));
+    TH_CHECK(t, log_has(lg, "pca.exclude: no DOF matches 'Nope.*'"));
     TH_EQ(t, run("dofrank", args, lg), BF_EX_USAGE);
     TH_CHECK(t, log_has(lg, "either 'top'"));
+    /* every DOF-selecting key names itself and the selector that matched
+     * nothing (exit 64) */
+    snprintf(args, sizeof args, "-q --set 'pca.weights={Nope: 0}' %s", s2);
+    TH_EQ(t, run("pca", args, lg), BF_EX_USAGE);
+    TH_CHECK(t, log_has(lg, "pca.weights.Nope: no DOF matches 'Nope'"));
+    snprintf(args, sizeof args, "-q --set 'dofrank.runs={r: {component: 1, "
+             "exclude: [Neck.*, RightHipp]}}' %s", s2);
+    TH_EQ(t, run("dofrank", args, lg), BF_EX_USAGE);
+    TH_CHECK(t, log_has(lg, "dofrank.runs.r.exclude: no DOF matches "
+                            "'RightHipp'; did you mean"));
+    /* the paper's alias in pca.weights: Head = the three Neck DOFs, so
+     * weight 0 on it is the same analysis as excluding Neck.* */
+    char s3[512];
+    th_tmp(s3, sizeof s3, "pca_bad_alias.h5");
+    TH_EQ(t, make_session(s3, FX_TURN, 200, FS), 0);
+    snprintf(args, sizeof args, "-q --set 'pca.weights={Head: 0}' %s", s3);
+    TH_EQ(t, run("pca", args, lg), 0);
+    snprintf(args, sizeof args, "-q --set 'pca.exclude=[\"Neck.*\"]' %s", s2);
+    TH_EQ(t, run("pca", args, lg), 0);
+    {
+        size_t r2, c2, r3, c3;
+        double *p2 = read_ds(s2, "/pca/pc", &r2, &c2);
+        double *p3 = read_ds(s3, "/pca/pc", &r3, &c3);
+        TH_CHECK(t, p2 && p3 && r2 == r3 && c2 == c3 &&
+                        memcmp(p2, p3, r2 * c2 * sizeof *p2) == 0);
+        /* and it excluded something: a Neck DOF moves in its own unit
+         * component */
+        int unit = 0;
+        for (int i = 0; p3 && i < M; i++)
+            unit |= fabs(p3[sk_dof_index("Neck.psi") * M + i]) == 1.0;
+        TH_CHECK(t, unit);
+        free(p2), free(p3);
+    }
     /* exclusion and a window work; excluded neck rows are unit vectors */
     snprintf(args, sizeof args,
              "-q --set 'pca.exclude=[\"Neck.*\"]' --set pca.window.start=0.5 %s", s2);

@@ -499,41 +499,27 @@ static void test_sec43(th_state *t)
 
 /* --- patterns, masks, selection ---------------------------------------- */
 
+/* The grammar itself is skel's (test_skel); here the config-facing
+ * wrapper: matches, and a selector that matches nothing names the file,
+ * the key and the selector. */
 static void test_selection(th_state *t)
 {
+    cfg_doc *d = NULL;
+    bf_err e;
+    bf_err_clear(&e);
     unsigned char sel[SK_NDOF] = {0};
-    TH_EQ(t, pose_dof_select("*Hip.*", sel), 6);
-    for (int k = 0; k < SK_NDOF; k++)
-        TH_EQ(t, sel[k], strstr(sk_dof_name(k), "Hip.") != NULL);
-    memset(sel, 0, sizeof sel);
-    TH_EQ(t, pose_dof_select("*Elbow.phi", sel), 2);
-    TH_CHECK(t, sel[sk_dof_index("RightElbow.phi")] && sel[sk_dof_index("LeftElbow.phi")]);
-    memset(sel, 0, sizeof sel);
-    TH_EQ(t, pose_dof_select("Abdomen.theta", sel), 1); /* paper's name */
-    TH_CHECK(t, sel[sk_dof_index("Lumbar.theta")]);
-    memset(sel, 0, sizeof sel);
-    TH_EQ(t, pose_dof_select("Head", sel), 3);
+    TH_EQ(t, cfg_load_string("sel.yaml", "mask:\n  dofs: [Head, Nope.*]\n",
+                             &d, &e), 0);
+    cfg_sec *m = cfg_sub(cfg_root(d), "mask", NULL);
+    TH_EQ(t, pose_select_dofs(m, "dofs", "Head", sel, &e), 0);
     TH_CHECK(t, sel[sk_dof_index("Neck.phi")] && sel[sk_dof_index("Neck.psi")]);
-    memset(sel, 0, sizeof sel);
-    TH_EQ(t, pose_dof_select("RightKnee", sel), 3);
-    TH_EQ(t, pose_dof_select("RigthHip.phi", sel), 0);
-    TH_CHECK(t, pose_glob_match("*.?hi", "RightHip.phi") && !pose_glob_match("*.?hi", "Neck.psi"));
-    TH_CHECK(t, pose_glob_match("*", "") && !pose_glob_match("a*b", "ac"));
-
-    /* top-m with candidates and ties to the lower index */
-    double v[SK_NDOF] = {0};
-    v[3] = -5, v[10] = 4, v[11] = -4, v[20] = 3, v[30] = 6;
-    unsigned char cand[SK_NDOF];
-    memset(cand, 1, sizeof cand);
-    cand[30] = 0;
-    pose_top_m(v, cand, 3, sel);
-    int n = 0;
-    for (int k = 0; k < SK_NDOF; k++)
-        n += sel[k];
-    TH_EQ(t, n, 3);
-    TH_CHECK(t, sel[3] && sel[10] && sel[11] && !sel[30] && !sel[20]);
-    pose_top_m(v, NULL, 1, sel);
-    TH_CHECK(t, sel[30]);
+    TH_EQ(t, pose_select_dofs(m, "dofs", "Nope.*", sel, &e), BF_EX_USAGE);
+    TH_CHECK(t, strstr(e.msg, "sel.yaml") && strstr(e.msg, "mask.dofs") &&
+                    strstr(e.msg, "'Nope.*'"));
+    bf_err_clear(&e);
+    TH_EQ(t, pose_select_dofs(m, "dofs", "RigthHip.phi", sel, &e), BF_EX_USAGE);
+    TH_CHECK(t, strstr(e.msg, "did you mean 'RightHip.phi'"));
+    cfg_free(d);
 }
 
 static void test_pattern_forms(th_state *t)

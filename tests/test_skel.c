@@ -4,6 +4,8 @@
 #include "quat.h"
 #include "skel.h"
 
+#include <string.h>
+
 /* Deterministic uniform numbers in [-1, 1) (xorshift64*). */
 static double urand(unsigned long long *s)
 {
@@ -188,6 +190,61 @@ static void test_stature_scaling(th_state *t)
     TH_CHECK(t, worst_len < 1e-14);
 }
 
+/* The one DOF-selector grammar: labels, globs, joint names, the paper's
+ * aliases; top-m (Eq. 8) with candidates, ties and the rank order. */
+static void test_dof_selectors(th_state *t)
+{
+    unsigned char sel[SK_NDOF] = {0};
+    TH_EQ(t, sk_dof_select("*Hip.*", sel), 6);
+    for (int k = 0; k < SK_NDOF; k++)
+        TH_EQ(t, sel[k], strstr(sk_dof_name(k), "Hip.") != NULL);
+    memset(sel, 0, sizeof sel);
+    TH_EQ(t, sk_dof_select("*Elbow.phi", sel), 2);
+    TH_CHECK(t, sel[sk_dof_index("RightElbow.phi")] && sel[sk_dof_index("LeftElbow.phi")]);
+    memset(sel, 0, sizeof sel);
+    TH_EQ(t, sk_dof_select("Abdomen.theta", sel), 1); /* paper's name */
+    TH_CHECK(t, sel[sk_dof_index("Lumbar.theta")]);
+    memset(sel, 0, sizeof sel);
+    TH_EQ(t, sk_dof_select("Head", sel), 3);
+    TH_CHECK(t, sel[sk_dof_index("Neck.phi")] && sel[sk_dof_index("Neck.theta")] &&
+                    sel[sk_dof_index("Neck.psi")]);
+    memset(sel, 0, sizeof sel);
+    TH_EQ(t, sk_dof_select("Head.psi", sel), 1);
+    TH_CHECK(t, sel[sk_dof_index("Neck.psi")]);
+    TH_EQ(t, sk_dof_select("Headx", sel), 0); /* an alias is a whole name */
+    memset(sel, 0, sizeof sel);
+    TH_EQ(t, sk_dof_select("RightKnee", sel), 3);
+    TH_EQ(t, sk_dof_select("RightKnee.phi", sel), 1);
+    TH_EQ(t, sk_dof_select("RigthHip.phi", sel), 0);
+    TH_EQ(t, sk_dof_select("*", sel), SK_NDOF);
+    memset(sel, 0, sizeof sel);
+    TH_EQ(t, sk_dof_select("[RL]*Wrist.phi", sel), 2); /* fnmatch sets */
+    TH_CHECK(t, sk_glob_match("*.?hi", "RightHip.phi") && !sk_glob_match("*.?hi", "Neck.psi"));
+    TH_CHECK(t, sk_glob_match("*", "") && !sk_glob_match("a*b", "ac"));
+
+    /* top-m with candidates, ties to the lower index, rank order */
+    double v[SK_NDOF] = {0};
+    v[3] = -5, v[10] = 4, v[11] = -4, v[20] = 3, v[30] = 6;
+    unsigned char cand[SK_NDOF];
+    int order[SK_NDOF];
+    memset(cand, 1, sizeof cand);
+    cand[30] = 0;
+    TH_EQ(t, sk_top_m(v, cand, 3, sel, order), 3);
+    int n = 0;
+    for (int k = 0; k < SK_NDOF; k++)
+        n += sel[k];
+    TH_EQ(t, n, 3);
+    TH_CHECK(t, sel[3] && sel[10] && sel[11] && !sel[30] && !sel[20]);
+    TH_CHECK(t, order[0] == 3 && order[1] == 10 && order[2] == 11);
+    TH_EQ(t, sk_top_m(v, NULL, 1, sel, NULL), 1);
+    TH_CHECK(t, sel[30]);
+    /* more than there are candidates: all of them, the rest by index */
+    memset(cand, 0, sizeof cand);
+    cand[7] = cand[9] = 1;
+    TH_EQ(t, sk_top_m(v, cand, 5, sel, order), 2);
+    TH_CHECK(t, order[0] == 7 && order[1] == 9 && sel[7] && sel[9]);
+}
+
 int main(void)
 {
     th_state t = TH_INIT("test_skel");
@@ -199,5 +256,6 @@ int main(void)
     TH_RUN(&t, test_box_symmetric);
     TH_RUN(&t, test_unwrap);
     TH_RUN(&t, test_stature_scaling);
+    TH_RUN(&t, test_dof_selectors);
     return th_done(&t);
 }
