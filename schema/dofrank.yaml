@@ -40,8 +40,9 @@ config:
       N_pose[k] otherwise):
         top: M           ranked sweep: the m DOFs of largest |PC_i[k]|,
                          m = 1..M (ties: lower DOF index first)
-        engage: [globs]  only these DOFs (absent = all)
-        exclude: [globs] minus these DOFs
+        engage: [DOF selectors]  only these DOFs (absent = all)
+        exclude: [DOF selectors] minus these DOFs (labels, joints,
+                                  globs, Head = Neck, Abdomen = Lumbar)
       Example: {pc1: {component: 1, top: 10},
                 head_and_hips: {component: 1, engage: ["Neck.*", "*Hip.*"]},
                 pc1_no_head: {component: 1, exclude: ["Neck.*"]}}

@@ -28,7 +28,7 @@ config:
     units: s
     meaning: Length of the window; 0 = to the end.  The window must hold >= 45 frames.
   weights:
-    type: map (DOF name or glob -> number >= 0)
+    type: map (DOF selector = label, joint, glob, Head or Abdomen -> number >= 0)
     default: {}
     meaning: >
       DOF weighting, applied in file order.  The SVD is of
@@ -38,7 +38,7 @@ config:
       neutral + PC * control still reproduces the data.  Without weights
       PC is orthogonal and control = PC^T * centred data (Eq. 2).
   exclude:
-    type: list of DOF names or globs
+    type: list of DOF selectors (labels, joints, globs, Head, Abdomen)
     default: []
     meaning: >
       DOFs left out of the analysis (weight 0).  Each excluded DOF keeps

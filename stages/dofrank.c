@@ -6,11 +6,14 @@
  * and compares the yaw rate with Omega_45 (the recorded pose) by Sim
  * (Eq. 6-7).  Two kinds of run under dofrank.runs.<name>:
  *   top: M      engage the m DOFs of largest |PC_i[k]|, m = 1..M
- *               (ties: lower DOF index first)
- *   engage / exclude: names or globs ("Neck.*", "*Hip.*"); engage = only
- *               those (default all), exclude = minus those: e.g. "head and
- *               hips only", "PC1 without the head" (Section 4.1).
- * Reads /pca, writes /dofrank/<name> (schema/dofrank.yaml).
+ *               (sk_top_m: ties to the lower DOF index)
+ *   engage / exclude: DOF selectors (sk_dof_select: labels, joint names,
+ *               globs, the paper's Head and Abdomen: "Head", "*Hip.*");
+ *               engage = only those (default all), exclude = minus those:
+ *               e.g. "head and hips only", "PC1 without the head"
+ *               (Section 4.1).
+ * Each flight is a pose program (pca_job_program).  Reads /pca, writes
+ * /dofrank/<name> (schema/dofrank.yaml).
  */
 #include <math.h>
 #include <stdio.h>
