@@ -6,13 +6,9 @@
  *     45 x N data (Eq. 1), the unit-norm movement components (columns of
  *     PC), singular values, eigenvalues and their fractions, control
  *     signals (Eq. 2), with a fixed sign rule;
- *   - pca_track: a C1 pose function of time built from the PCA arrays
- *     (Eq. 5 and 8: neutral + chosen components, optionally with a DOF
- *     mask, driven by the recorded control signals), usable as a
- *     dyn_pose_fn;
- *   - pca_model_read: the /pca arrays a simulation needs.
- * Spectra of control signals are in spectra.h; simulations of pose
- * tracks and the Err / Sim measures of Eq. 6-7 in pca_sim.h.
+ * Spectra of control signals are in spectra.h; the Eq. 5 / 8 pose
+ * programs flown from these arrays (pose.h) and the Err / Sim measures of
+ * Eq. 6-7 in pca_sim.h.
  *
  * Layout conventions (as in the session file): a data matrix is rows =
  * DOFs, columns = frames, row-major; pc[k * m + i] = DOF k of component i
@@ -34,7 +30,6 @@
 #include <stddef.h>
 
 #include "bf.h"
-#include "session.h"
 #include "skel.h"
 
 /* The sign rule, recorded as an attribute by the pca stage. */
@@ -96,56 +91,5 @@ void pca_free(pca_result *r);
  * -1 if v was negated, else 1. */
 int pca_sign_rule(double *v, size_t m, size_t stride);
 
-/* --- pose tracks (Eq. 5 and 8) ------------------------------------- */
-
-/* pose(t) = neutral + sum_{i : use[i]} alpha_i(t) * (mask .* PC_i), the
- * control signals alpha_i sampled at the frames and interpolated by a C1
- * cubic Hermite spline in time (slopes: three-point differences, one-sided
- * at the ends; linear extrapolation up to one frame beyond the ends, then
- * held).  t is seconds from the first frame. */
-typedef struct pca_track {
-    size_t n;        /* frames */
-    double *t;       /* n: frame times from the first frame (s) */
-    double *q;       /* n x 45, frame-major: pose at each frame (rad) */
-    double *dq;      /* n x 45: slopes (rad/s) */
-    double dt_mean;  /* mean frame interval (s) */
-} pca_track;
-
-/* Build a track from PCA arrays of m = 45 DOFs: neutral (45), pc (45 x 45
- * as in pca_result), control (45 x n), time (n, s, strictly increasing).
- * use: 45 flags (component i engaged); mask: 45 flags (DOF k engaged,
- * Eq. 8) or NULL (all).  Returns 0 or BF_EX_DATAERR (n < 2, time not
- * increasing). */
-int pca_track_init(pca_track *tr, const double *neutral, const double *pc,
-                   const double *control, const double *time, size_t n,
-                   const unsigned char use[SK_NDOF],
-                   const unsigned char *mask, bf_err *e);
-void pca_track_free(pca_track *tr);
-/* Pose at time t (pure, thread-safe). */
-void pca_track_eval(const pca_track *tr, double t, double q[SK_NDOF]);
-/* dyn_pose_fn adapter: ctx = const pca_track *. */
-void pca_track_cb(void *ctx, double t, double q[SK_NDOF]);
-
-/* --- the /pca arrays (lib/pca_sim.c) ------------------------------- */
-
-/* The /pca arrays a simulation needs (45 DOFs). */
-typedef struct pca_model {
-    size_t n;          /* frames */
-    double *neutral;   /* 45 (rad) */
-    double *pc;        /* 45 x 45 */
-    double *control;   /* 45 x n (rad) */
-    double *time;      /* n (s) */
-} pca_model;
-
-/* The datasets pca_model_read reads, for cli_open's input list. */
-#define PCA_MODEL_INPUTS                                                    \
-    "/pca/neutral_pose", "/pca/pc", "/pca/control_signals", "/pca/time"
-enum { PCA_MODEL_N_INPUTS = 4 };
-
-/* Read the model from a session's /pca (arrays malloc'd, free with
- * pca_model_free).  Errors name the file and dataset: missing = 66, wrong
- * shape, non-finite value or fewer than 2 frames = 65. */
-int pca_model_read(ss_file *s, pca_model *md, bf_err *e);
-void pca_model_free(pca_model *md);
 
 #endif

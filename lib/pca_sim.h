@@ -1,7 +1,8 @@
 /*
  * pca_sim.h - flights of PCA pose tracks and what the paper measures on
  * them (prefix pca_, lib/pca_sim.c), paper Sections 2.4.3-2.4.4 (Eq. 5-8):
- * the simulating stages' settings (substeps, trim, threads), many flights
+ * the /pca arrays a flight needs (pca_sim_load), the Eq. 5 / 8 pose
+ * function as a pose program (pose.h), the simulating stages' settings (substeps, trim, threads), many flights
  * in parallel on the worker pool (pool.h), the Err / Sim measures of
  * Eq. 6-7, and the stages' progress and -v report lines.
  */
@@ -16,7 +17,21 @@
 #include "config.h"
 #include "dyn.h"
 #include "pca.h"
+#include "pose.h"
+#include "session.h"
 #include "skel.h"
+
+/* The datasets pca_sim_load reads, for the stage's input list. */
+#define PCA_SIM_INPUTS                                                      \
+    "/pca/neutral_pose", "/pca/pc", "/pca/control_signals", "/pca/time"
+enum { PCA_SIM_N_INPUTS = 4 };
+
+/* Load the session's /pca into env (pose_env_load, the one /pca loader)
+ * and check what flying it needs: pc, neutral pose, control signals and
+ * at least 2 strictly increasing times.  Errors name the file and
+ * dataset: missing = 66, wrong shape, non-finite value, too few frames or
+ * time not increasing = 65.  env is freed on failure. */
+int pca_sim_load(ss_file *s, pose_env *env, bf_err *e);
 
 /* One simulation: the components and DOFs engaged, and its outputs. */
 typedef struct pca_job {
@@ -46,13 +61,21 @@ typedef struct pca_sim_opts {
  * body is set separately. */
 int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
 
-/* Run the jobs (each its own track and dyn_sim, in parallel on
+/* The pose function of a job as a pose program (Eq. 5 / 8):
+ * pose(t) = neutral + sum_{i : use[i]} alpha_i(t) * (mask .* PC_i), alpha_i
+ * the recorded control signal i of env (pose_signal_recorded, unfiltered:
+ * C1 cubic Hermite between the frames, signals.h), t = 0 at the first
+ * frame.  Returns 0 (*out bound, caller frees) or the signal's error. */
+int pca_job_program(const pose_env *env, const pca_job *job,
+                    pose_program **out, bf_err *e);
+
+/* Run the jobs (each its own pose program and dyn_sim, in parallel on
  * o->threads threads, lib/pool.h): simulate from a trim in the t = 0 pose for n
  * frames at dt = mean frame interval / substeps and record the yaw rate
  * at each frame (omega[0] after the trim, omega[k] after k frame
  * intervals).  Returns 0 or the error of the failing job of lowest index
  * (pool.h: the same whatever the thread count). */
-int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,
+int pca_simulate(const pose_env *env, const pca_sim_opts *o, pca_job *jobs,
                  size_t n_jobs, bf_err *e);
 void pca_jobs_free(pca_job *jobs, size_t n_jobs);
 
@@ -60,7 +83,7 @@ void pca_jobs_free(pca_job *jobs, size_t n_jobs);
 typedef struct pca_flights {
     double dt;                /* mean frame interval of the model (s) */
     const double *reference;  /* yaw rate of the reference flight (rad/s),
-                                 md->n values, owned by its job */
+                                 env->n_frames values, owned by its job */
     double err0;              /* Err_0 of the reference (rad, Eq. 6-7) */
     double t_start, t_end;    /* bf_now() around the flights (s) */
 } pca_flights;
@@ -71,14 +94,14 @@ typedef struct pca_flights {
  * (Sim undefined) and a note naming how many flights did not settle in
  * the trim (followed by `note_tail`, e.g. "; see /similarity/trim_settled",
  * or ""). Returns 0 or st->err's code (prefixed with the session path). */
-int pca_fly(cli_stage *st, const pca_model *md, pca_sim_opts *o,
+int pca_fly(cli_stage *st, const pose_env *env, pca_sim_opts *o,
             const body_model *body, pca_job *jobs, size_t n_jobs,
             size_t ref, const char *note_tail, pca_flights *out);
 
 /* The -v line after the commit: flights, frames, substeps, threads, wall
  * and simulated seconds, and the write time t_written - f->t_end (s;
  * t_written = bf_now() when the outputs were written). */
-void pca_fly_report(const cli_stage *st, const pca_model *md,
+void pca_fly_report(const cli_stage *st, const pose_env *env,
                     const pca_sim_opts *o, size_t n_jobs,
                     const pca_flights *f, double t_written);
 

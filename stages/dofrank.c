@@ -6,13 +6,15 @@
  * and compares the yaw rate with Omega_45 (the recorded pose) by Sim
  * (Eq. 6-7).  Two kinds of run under dofrank.runs.<name>:
  *   top: M      engage the m DOFs of largest |PC_i[k]|, m = 1..M
- *               (ties: lower DOF index first)
- *   engage / exclude: names or globs ("Neck.*", "*Hip.*"); engage = only
- *               those (default all), exclude = minus those: e.g. "head and
- *               hips only", "PC1 without the head" (Section 4.1).
- * Reads /pca, writes /dofrank/<name> (schema/dofrank.yaml).
+ *               (sk_top_m: ties to the lower DOF index)
+ *   engage / exclude: DOF selectors (sk_dof_select: labels, joint names,
+ *               globs, the paper's Head and Abdomen: "Head", "*Hip.*");
+ *               engage = only those (default all), exclude = minus those:
+ *               e.g. "head and hips only", "PC1 without the head"
+ *               (Section 4.1).
+ * Each flight is a pose program (pca_job_program).  Reads /pca, writes
+ * /dofrank/<name> (schema/dofrank.yaml).
  */
-#include <fnmatch.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,6 +26,7 @@
 #include "config.h"
 #include "pca.h"
 #include "pca_sim.h"
+#include "pose.h"
 #include "session.h"
 #include "skel.h"
 #include "subject.h"
@@ -45,30 +48,28 @@ typedef struct run {
     long top;                /* > 0: ranked sweep 1..top; 0: subset */
     unsigned char mask[M];   /* subset: DOFs engaged */
     size_t first_job, n_jobs;
-    int order[M];            /* ranked: DOF indices by |PC| (filled later) */
+    int order[M];            /* ranked: DOF indices by |PC| (filled later,
+                                sk_top_m) */
     cfg_sec *sec;
     int aero_setting, aero;  /* enum subj_aero: setting, resolved */
     size_t ref_job;          /* the reference flight with the run's aero */
 } run;
 
-/* Set hit[k] = v for DOFs matching any pattern of list key of s. */
-static int apply_globs(cfg_sec *s, const char *key, const char *doc,
-                       unsigned char *hit, unsigned char v, bf_err *e)
+/* Set hit[k] = v for the DOFs any selector of list key of s names. */
+static int apply_selectors(cfg_sec *s, const char *key, const char *doc,
+                           unsigned char *hit, unsigned char v, bf_err *e)
 {
-    const char *const *pat;
-    size_t np;
-    if (cfg_strings(s, key, NULL, 0, doc, &pat, &np, e))
+    const char *const *sel;
+    size_t ns;
+    if (cfg_strings(s, key, NULL, 0, doc, &sel, &ns, e))
         return e->code;
-    for (size_t i = 0; i < np; i++) {
-        int any = 0;
+    for (size_t i = 0; i < ns; i++) {
+        unsigned char m[M] = {0};
+        if (pose_select_dofs(s, key, sel[i], m, e))
+            return e->code;
         for (int k = 0; k < M; k++)
-            if (fnmatch(pat[i], sk_dof_name(k), 0) == 0)
-                hit[k] = v, any = 1;
-        if (!any)
-            return bf_fail(e, BF_EX_USAGE,
-                           "%s: %s.%s: '%s' matches no DOF (names such as "
-                           "'Neck.psi', globs such as '*Hip.*')",
-                           cfg_where(s, key), cfg_name(s), key, pat[i]);
+            if (m[k])
+                hit[k] = v;
     }
     return 0;
 }
@@ -136,8 +137,8 @@ static int read_runs(cli_stage *st, int def_aero, run **out, size_t *count)
         /* engage: only the listed DOFs (absent or [] = all) */
         unsigned char eng[M];
         memset(eng, 0, sizeof eng);
-        if (apply_globs(s, "engage", "DOFs engaged (names or globs; "
-                        "absent or [] = all)", eng, 1, e))
+        if (apply_selectors(s, "engage", "DOFs engaged (labels, joints or "
+                            "globs; absent or [] = all)", eng, 1, e))
             return e->code;
         int listed = 0;
         for (int k = 0; k < M; k++)
@@ -145,8 +146,8 @@ static int read_runs(cli_stage *st, int def_aero, run **out, size_t *count)
         if (!listed)
             memset(eng, 1, sizeof eng);
         if (
-            apply_globs(s, "exclude", "DOFs left at the neutral pose "
-                        "(names or globs)", eng, 0, e))
+            apply_selectors(s, "exclude", "DOFs left at the neutral pose "
+                            "(labels, joints or globs)", eng, 0, e))
             return e->code;
         int any = 0;
         for (int k = 0; k < M; k++)
@@ -157,21 +158,6 @@ static int read_runs(cli_stage *st, int def_aero, run **out, size_t *count)
         memcpy(r[i].mask, eng, sizeof eng);
     }
     return 0;
-}
-
-/* DOFs of component c (0-based) by decreasing |PC_c[k]|, ties to the
- * lower index (insertion sort: stable). */
-static void rank_dofs(const double *pc, int c, int order[M])
-{
-    for (int k = 0; k < M; k++) {
-        int j = k;
-        double a = fabs(pc[k * M + c]);
-        while (j > 0 && fabs(pc[order[j - 1] * M + c]) < a) {
-            order[j] = order[j - 1];
-            j--;
-        }
-        order[j] = k;
-    }
 }
 
 static int write_run(ss_file *s, const run *r, const pca_job *jobs,
@@ -234,11 +220,11 @@ int main(int argc, char **argv)
     cli_stage st;
     pca_sim_opts so;
     body_model body;
-    pca_model md;
+    pose_env env;
     run *runs = NULL;
     size_t n_runs = 0, n_jobs = 0;
     pca_job *jobs = NULL;
-    memset(&md, 0, sizeof md);
+    pose_env_init(&env);
     if (cli_start(&st, argc, argv, &spec))
         return cli_end(&st);
     bf_err *e = &st.err;
@@ -264,7 +250,7 @@ int main(int argc, char **argv)
             goto done;
         any_fit |= runs[i].aero == SUBJ_AERO_FIT;
     }
-    static const char *const inputs[] = {PCA_MODEL_INPUTS, SUBJ_FIT_INPUTS};
+    static const char *const inputs[] = {PCA_SIM_INPUTS, SUBJ_FIT_INPUTS};
     if (cli_open(&st, inputs, BF_LEN(inputs) - (any_fit ? 0 : 2)) ||
         st.up_to_date)
         goto done;
@@ -278,9 +264,9 @@ int main(int argc, char **argv)
             goto done;
         subj_fit_apply(&fit, &bodies[SUBJ_AERO_FIT]);
     }
-    if (pca_model_read(st.session, &md, e))
+    if (pca_sim_load(st.session, &env, e))
         goto done;
-    size_t N = md.n;
+    size_t N = env.n_frames;
 
     /* jobs: the reference (all components, all DOFs) with the section's
      * coefficients, one with the other coefficients when a run flies
@@ -310,8 +296,13 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < n_runs; i++) {
         run *r = &runs[i];
         int c = (int)r->component - 1;
-        if (r->top)
-            rank_dofs(md.pc, c, r->order);
+        if (r->top) { /* Eq. 8: DOFs by decreasing |PC_c[k]| */
+            double v[M];
+            unsigned char sel[M];
+            for (int k = 0; k < M; k++)
+                v[k] = env.pc[k * M + c];
+            sk_top_m(v, NULL, (int)r->top, sel, r->order);
+        }
         for (size_t j = 0; j < r->n_jobs; j++) {
             pca_job *jb = &jobs[r->first_job + j];
             jb->body = &bodies[r->aero];
@@ -324,11 +315,11 @@ int main(int argc, char **argv)
         }
     }
     pca_flights fl;
-    if (pca_fly(&st, &md, &so, &bodies[aero], jobs, n_jobs, 0, "", &fl))
+    if (pca_fly(&st, &env, &so, &bodies[aero], jobs, n_jobs, 0, "", &fl))
         goto done;
     const double dt = fl.dt, err0 = fl.err0, *o45 = fl.reference;
     ss_file *s = st.session;
-    if (ss_write_vector(s, "/dofrank/time", N, md.time, "s", e) ||
+    if (ss_write_vector(s, "/dofrank/time", N, env.time, "s", e) ||
         ss_write_vector(s, "/dofrank/reference", N, o45, "rad/s", e) ||
         ss_attach_scale(s, "/dofrank/reference", 0, "/dofrank/time", "time", e) ||
         ss_write_attr_double(s, "/dofrank", "err_0", err0, e) ||
@@ -343,7 +334,7 @@ int main(int argc, char **argv)
     double t_written = bf_now();
     if (cli_commit(&st))
         goto done;
-    pca_fly_report(&st, &md, &so, n_jobs, &fl, t_written);
+    pca_fly_report(&st, &env, &so, n_jobs, &fl, t_written);
     for (size_t i = 0; i < n_runs; i++) {
         const run *r = &runs[i];
         const double *ref = jobs[r->ref_job].omega;
@@ -364,6 +355,6 @@ done:
         pca_jobs_free(jobs, n_jobs);
     free(jobs);
     free(runs);
-    pca_model_free(&md);
+    pose_env_free(&env);
     return cli_end(&st);
 }
