@@ -47,9 +47,9 @@ typedef struct pca_sim_opts {
 int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
 
 /* Run the jobs (each its own track and dyn_sim, in parallel on
- * o->threads threads, lib/pool.h): simulate from a trim in the t = 0 pose for n
- * frames at dt = mean frame interval / substeps and record the yaw rate
- * at each frame (omega[0] after the trim, omega[k] after k frame
+ * o->threads threads, lib/pool.h): simulate from a trim in the t = 0 pose
+ * for n frames at dt = mean frame interval / substeps and record the yaw
+ * rate at each frame (omega[0] after the trim, omega[k] after k frame
  * intervals).  Returns 0 or the error of the failing job of lowest index
  * (pool.h: the same whatever the thread count). */
 int pca_simulate(const pca_model *md, const pca_sim_opts *o, pca_job *jobs,

@@ -69,7 +69,6 @@ typedef struct sim_job {
     const subj_fit *fit;            /* /fit, when a run flies it */
     int threads;                    /* `threads` (pool.h) */
     size_t steps_done, steps_total; /* under the pool's lock */
-    size_t steps_add;
 } sim_job;
 
 static void run_free(run *r)
