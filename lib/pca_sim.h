@@ -70,9 +70,9 @@ int pca_job_program(const pose_env *env, const pca_job *job,
                     pose_program **out, bf_err *e);
 
 /* Run the jobs (each its own pose program and dyn_sim, in parallel on
- * o->threads threads, lib/pool.h): simulate from a trim in the t = 0 pose for n
- * frames at dt = mean frame interval / substeps and record the yaw rate
- * at each frame (omega[0] after the trim, omega[k] after k frame
+ * o->threads threads, lib/pool.h): simulate from a trim in the t = 0 pose
+ * for n frames at dt = mean frame interval / substeps and record the yaw
+ * rate at each frame (omega[0] after the trim, omega[k] after k frame
  * intervals).  Returns 0 or the error of the failing job of lowest index
  * (pool.h: the same whatever the thread count). */
 int pca_simulate(const pose_env *env, const pca_sim_opts *o, pca_job *jobs,
