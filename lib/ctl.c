@@ -3,6 +3,11 @@
 
 #include <math.h>
 
+double ctl_law(double kp, double kf, double kd, double ref, double y, double dref)
+{
+    return kp * (ref - y) + kf * ref + kd * dref; /* Eq. 13, 16 */
+}
+
 void ctl_limit_init(ctl_limit *l, double angle, double rate)
 {
     l->angle = angle, l->rate = rate;

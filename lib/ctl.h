@@ -1,12 +1,19 @@
 /*
  * ctl.h - small building blocks of the skydiver's controllers (prefix
- * ctl_): actuation limits on a pattern angle and its rate (paper Eq. 15),
- * and first-order-hold command shaping so that a controller updated once
+ * ctl_): the control law of one channel (paper Eq. 13 and 16), actuation
+ * limits on a pattern angle and its rate (paper Eq. 15), and first-order-hold command shaping so that a controller updated once
  * per integration step drives the pose smoothly within the step (the pose
  * callback of dyn.h must be smooth in t during a step).
  */
 #ifndef BF_CTL_H
 #define BF_CTL_H
+
+/* The command of one channel (Eq. 13 and 16): kp (ref - y) + kf ref +
+ * kd dref, where ref is the yaw-rate reference (rad/s), y the sensed yaw
+ * rate (rad/s) and dref the reference's time derivative (rad/s^2); the
+ * gains are rad of pattern angle per rad/s (kp, kf) and per rad/s^2
+ * (kd).  The same law drives track.h's loop and synth's skydiver. */
+double ctl_law(double kp, double kf, double kd, double ref, double y, double dref);
 
 /* Limits on one channel: |alpha| <= angle (rad), |d alpha/dt| <= rate
  * (rad/s).  INFINITY disables a limit.  Counters say how often each bound

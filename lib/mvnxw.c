@@ -7,6 +7,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "mvnx.h"
+#include "quat.h"
 #include "skel.h"
 
 struct mw_writer {
@@ -160,4 +162,126 @@ void mw_abort(mw_writer *w)
     free(w->tmp);
     free(w->path);
     free(w);
+}
+
+/* --- encoding a pose ---------------------------------------------------- */
+
+/* Native MVN quaternion of a project segment frame R (segment -> global):
+ * R = R(q) C  =>  R(q) = R C^T (model.md 2). */
+static void native_quat(int seg, const double R[9], double q[4])
+{
+    double C[9], N[9];
+    sk_zero_frame(seg, C);
+    qt_mat_mult(R, C, N);
+    qt_from_R(N, q);
+}
+
+/* The normalised mean of two orientations on the same hemisphere. */
+static void quat_mid(const double a[4], const double b[4], double r[4])
+{
+    double s = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]) < 0 ? -1 : 1;
+    for (int i = 0; i < 4; i++)
+        r[i] = a[i] + s * b[i];
+    qt_normalize(r);
+}
+
+void mw_encode_pose(const double *angles, double scale, const double q_IB[4],
+                    const double pB[3], double *xq, double *xp)
+{
+    sk_pose p;
+    double R_IB[9];
+    qt_to_R(q_IB, R_IB);
+    sk_forward(angles, scale, &p);
+    double segq[SK_NSEG][4], segp[SK_NSEG][3];
+    for (int s = 0; s < SK_NSEG; s++) {
+        double R[9];
+        qt_mat_mul(R_IB, p.R[s], R);
+        native_quat(s, R, segq[s]);
+        qt_mat_vec(R_IB, p.joint[s], segp[s]);
+        for (int i = 0; i < 3; i++)
+            segp[s][i] += pB[i];
+    }
+    /* mapped segments, then the merged ones (model.md 1) */
+    for (int s = 0; s < SK_NSEG; s++) {
+        int x = sk_xsens_index(s);
+        memcpy(xq + 4 * x, segq[s], sizeof segq[s]);
+        memcpy(xp + 3 * x, segp[s], sizeof segp[s]);
+    }
+    static const struct { int x, a, b; } merged[] = {
+        {1, SK_PELVIS, SK_ABDOMEN}, {3, SK_ABDOMEN, SK_THORAX}, {5, SK_THORAX, SK_HEAD}};
+    for (size_t i = 0; i < BF_LEN(merged); i++) {
+        quat_mid(segq[merged[i].a], segq[merged[i].b], xq + 4 * merged[i].x);
+        for (int k = 0; k < 3; k++)
+            xp[3 * merged[i].x + k] = 0.5 * (segp[merged[i].a][k] + segp[merged[i].b][k]);
+    }
+    /* shoulders ride on T8 at mid-way to the shoulder joints; toes on feet */
+    static const struct { int x, seg, toward; } rigid[] = {
+        {7, SK_THORAX, SK_R_UPPERARM}, {11, SK_THORAX, SK_L_UPPERARM},
+        {18, SK_R_FOOT, -1}, {22, SK_L_FOOT, -1}};
+    for (size_t i = 0; i < BF_LEN(rigid); i++) {
+        int x = rigid[i].x, s = rigid[i].seg;
+        memcpy(xq + 4 * x, segq[s], sizeof segq[s]);
+        if (rigid[i].toward >= 0) {
+            for (int k = 0; k < 3; k++)
+                xp[3 * x + k] = 0.5 * (segp[SK_HEAD][k] + segp[rigid[i].toward][k]);
+        } else {
+            double off[3] = {0, 0.15 * scale, -0.06 * scale}, g[3], R[9];
+            qt_mat_mul(R_IB, p.R[s], R);
+            qt_mat_vec(R, off, g);
+            for (int k = 0; k < 3; k++)
+                xp[3 * x + k] = segp[s][k] + g[k];
+        }
+    }
+}
+
+int mw_calibrations(mw_writer *w, double scale, bf_err *e)
+{
+    double zero[SK_NDOF] = {0}, xq[4 * SK_NXSENS], xp[3 * SK_NXSENS];
+    double q_id[4] = {1, 0, 0, 0}, C[9], qB[4];
+    double pB[3] = {0, 0, 0.95 * scale};
+    sk_zero_frame(SK_PELVIS, C); /* B in the global frame in the zero pose */
+    qt_from_R(C, qB);
+    mw_encode_pose(zero, scale, qB, pB, xq, xp);
+    for (int x = 0; x < SK_NXSENS; x++) /* exactly identity */
+        memcpy(xq + 4 * x, q_id, sizeof q_id);
+    int rc = mw_calibration(w, "identity", xq, xp, e);
+    if (rc == 0)
+        rc = mw_calibration(w, "tpose", xq, xp, e);
+    /* tpose-isb: the arm chain in ISB axes (xsens.md 1.6 values) */
+    static const struct { int x; double q[4]; } isb[] = {
+        {8, {0.707107, -0.707107, 0, 0}}, {9, {0.5, -0.5, 0.5, 0.5}}, {10, {0.5, -0.5, 0.5, 0.5}},
+        {12, {0.707107, 0.707107, 0, 0}}, {13, {0.5, 0.5, 0.5, -0.5}}, {14, {0.5, 0.5, 0.5, -0.5}}};
+    for (size_t i = 0; i < BF_LEN(isb); i++)
+        memcpy(xq + 4 * isb[i].x, isb[i].q, sizeof isb[i].q);
+    if (rc == 0)
+        rc = mw_calibration(w, "tpose-isb", xq, xp, e);
+    return rc;
+}
+
+/* --- reading the provenance back ---------------------------------------- */
+
+/* Our callback's code: the header is complete (not an error). */
+#define HEADER_READ 1
+
+/* mvnx_frame_cb: stop at the first motion frame. */
+static int stop_at_first_frame(void *ctx, const mvnx_header *h,
+                               const mvnx_frame *f, bf_err *e)
+{
+    (void)ctx, (void)h, (void)f, (void)e;
+    return HEADER_READ;
+}
+
+int mw_read_comment(const char *path, char **comment, bf_err *e)
+{
+    mvnx_header h;
+    *comment = NULL;
+    int rc = mvnx_read(path, NULL, &h, stop_at_first_frame, NULL, e);
+    if (rc == HEADER_READ) { /* stopped by the callback: not an error */
+        bf_err_clear(e);
+        rc = 0;
+    }
+    if (rc == 0 && h.comment)
+        *comment = bf_strdup(h.comment);
+    mvnx_header_free(&h);
+    return rc;
 }

@@ -727,8 +727,7 @@ int trk_run(const trk_plant *p, const trk_ref *ref, const trk_law *laws,
         for (size_t c = 0; c < n_ch; c++) {
             const trk_law *l = &laws[c];
             long before = res->limits[c].n_any_sat;
-            /* Eq. 13 and 16 */
-            double want = l->kp * (r - ys) + l->kf * r + l->kd * rd;
+            double want = ctl_law(l->kp, l->kf, l->kd, r, ys, rd);
             double a = ctl_limit_apply(&res->limits[c], prev[c], want, dt);
             res->alpha[c * n + k] = prev[c];
             res->alpha_rate[c * n + k] = (a - prev[c]) / dt;

@@ -376,74 +376,14 @@ static void turn_ref(double tau, double T, int dir, double *w, double *psi, doub
 
 /* --- Xsens encoding of the simulated body ---------------------------- */
 
-/* Native MVN quaternion of a project segment frame R (segment -> global):
- * R = R(q) C  =>  R(q) = R C^T (model.md 2). */
-static void native_quat(int seg, const double R[9], double q[4])
-{
-    double C[9], N[9];
-    sk_zero_frame(seg, C);
-    qt_mat_mult(R, C, N);
-    qt_from_R(N, q);
-}
-
-static void quat_mid(const double a[4], const double b[4], double r[4])
-{
-    double s = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]) < 0 ? -1 : 1;
-    for (int i = 0; i < 4; i++)
-        r[i] = a[i] + s * b[i];
-    qt_normalize(r);
-}
-
 /* Fill the 23 Xsens orientations (scalar first) and positions of a pose
- * with attitude q_IB and B origin at pB (global). */
+ * with attitude q_IB and B origin at pB (global), with sensor noise from r
+ * (NULL = none). */
 static void xsens_frame(synth *sy, const double angles[SK_NDOF],
                         const double q_IB[4], const double pB[3], rng *r,
                         double *xq, double *xp)
 {
-    sk_pose p;
-    double R_IB[9];
-    qt_to_R(q_IB, R_IB);
-    sk_forward(angles, sy->body.scale, &p);
-    double segq[SK_NSEG][4], segp[SK_NSEG][3];
-    for (int s = 0; s < SK_NSEG; s++) {
-        double R[9];
-        qt_mat_mul(R_IB, p.R[s], R);
-        native_quat(s, R, segq[s]);
-        qt_mat_vec(R_IB, p.joint[s], segp[s]);
-        for (int i = 0; i < 3; i++)
-            segp[s][i] += pB[i];
-    }
-    /* mapped segments, then the merged ones (model.md 1) */
-    for (int s = 0; s < SK_NSEG; s++) {
-        int x = sk_xsens_index(s);
-        memcpy(xq + 4 * x, segq[s], sizeof segq[s]);
-        memcpy(xp + 3 * x, segp[s], sizeof segp[s]);
-    }
-    static const struct { int x, a, b; } merged[] = {
-        {1, SK_PELVIS, SK_ABDOMEN}, {3, SK_ABDOMEN, SK_THORAX}, {5, SK_THORAX, SK_HEAD}};
-    for (size_t i = 0; i < BF_LEN(merged); i++) {
-        quat_mid(segq[merged[i].a], segq[merged[i].b], xq + 4 * merged[i].x);
-        for (int k = 0; k < 3; k++)
-            xp[3 * merged[i].x + k] = 0.5 * (segp[merged[i].a][k] + segp[merged[i].b][k]);
-    }
-    /* shoulders ride on T8 at mid-way to the shoulder joints; toes on feet */
-    static const struct { int x, seg, toward; } rigid[] = {
-        {7, SK_THORAX, SK_R_UPPERARM}, {11, SK_THORAX, SK_L_UPPERARM},
-        {18, SK_R_FOOT, -1}, {22, SK_L_FOOT, -1}};
-    for (size_t i = 0; i < BF_LEN(rigid); i++) {
-        int x = rigid[i].x, s = rigid[i].seg;
-        memcpy(xq + 4 * x, segq[s], sizeof segq[s]);
-        if (rigid[i].toward >= 0) {
-            for (int k = 0; k < 3; k++)
-                xp[3 * x + k] = 0.5 * (segp[SK_HEAD][k] + segp[rigid[i].toward][k]);
-        } else {
-            double off[3] = {0, 0.15 * sy->body.scale, -0.06 * sy->body.scale}, g[3], R[9];
-            qt_mat_mul(R_IB, p.R[s], R);
-            qt_mat_vec(R, off, g);
-            for (int k = 0; k < 3; k++)
-                xp[3 * x + k] = segp[s][k] + g[k];
-        }
-    }
+    mw_encode_pose(angles, sy->body.scale, q_IB, pB, xq, xp);
     /* sensor noise: per segment a small rotation (rotation vector) and a
      * position offset, each an Ornstein-Uhlenbeck process of correlation
      * time noise_tau and the configured RMS (xsens.md: fused MVN output
@@ -470,32 +410,6 @@ static void xsens_frame(synth *sy, const double angles[SK_NDOF],
                 xp[3 * x + k] += ns[3 + k];
         }
     }
-}
-
-/* identity / tpose / tpose-isb calibration frames (xsens.md 1.6): the
- * zero pose upright with the pelvis 0.95 m (scaled) above the floor. */
-static int write_calibration(synth *sy, mw_writer *w, bf_err *e)
-{
-    double zero[SK_NDOF] = {0}, xq[4 * SK_NXSENS], xp[3 * SK_NXSENS];
-    double q_id[4] = {1, 0, 0, 0}, C[9], qB[4];
-    double pB[3] = {0, 0, 0.95 * sy->body.scale};
-    sk_zero_frame(SK_PELVIS, C); /* B in the global frame in the zero pose */
-    qt_from_R(C, qB);
-    xsens_frame(sy, zero, qB, pB, NULL, xq, xp);
-    for (int x = 0; x < SK_NXSENS; x++) /* exactly identity */
-        memcpy(xq + 4 * x, q_id, sizeof q_id);
-    int rc = mw_calibration(w, "identity", xq, xp, e);
-    if (rc == 0)
-        rc = mw_calibration(w, "tpose", xq, xp, e);
-    /* tpose-isb: the arm chain in ISB axes (xsens.md 1.6 values) */
-    static const struct { int x; double q[4]; } isb[] = {
-        {8, {0.707107, -0.707107, 0, 0}}, {9, {0.5, -0.5, 0.5, 0.5}}, {10, {0.5, -0.5, 0.5, 0.5}},
-        {12, {0.707107, 0.707107, 0, 0}}, {13, {0.5, 0.5, 0.5, -0.5}}, {14, {0.5, 0.5, 0.5, -0.5}}};
-    for (size_t i = 0; i < BF_LEN(isb); i++)
-        memcpy(xq + 4 * isb[i].x, isb[i].q, sizeof isb[i].q);
-    if (rc == 0)
-        rc = mw_calibration(w, "tpose-isb", xq, xp, e);
-    return rc;
 }
 
 /* --- the flight ------------------------------------------------------ */
@@ -630,7 +544,7 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
          * identified static map */
         double want_ff = 0, want_fall = 0, want_stop = 0, want_h[2] = {0, 0};
         turning *act = &sy->turn[plan[cur].pattern];
-        double w_des = plan[cur].gain * (act->kff * w_cmd + act->kp * (w_cmd - o.yaw_rate));
+        double w_des = plan[cur].gain * ctl_law(act->kp, act->kff, 0, w_cmd, o.yaw_rate, 0);
         double want_turn = w_des / act->ch.gain_yaw;
         if (sy->hold_ok) {
             /* position hold: PD on the horizontal position in the heading
@@ -684,17 +598,18 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
     return rc;
 }
 
-/* 1 if the file at path was made from the same config hash. */
-static int same_hash(const char *path, const char *tag)
+/* 1 if the recording at path carries exactly this provenance comment
+ * (mw_header.comment, read back by the MVNX reader): same generator
+ * version, seed and hash of the settings and the truth's subject file.  A
+ * missing or unreadable file is not up to date (it is regenerated). */
+static int same_provenance(const char *path, const char *comment)
 {
-    char buf[4096];
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return 0;
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = '\0';
-    return strstr(buf, tag) != NULL;
+    bf_err e = {0};
+    char *have = NULL;
+    int same = mw_read_comment(path, &have, &e) == 0 && have &&
+               strcmp(have, comment) == 0;
+    free(have);
+    return same;
 }
 
 int main(int argc, char **argv)
@@ -706,7 +621,7 @@ int main(int argc, char **argv)
     synth *sy = bf_calloc(1, sizeof *sy);
     pose_env env;
     mw_writer *w = NULL;
-    char tag[64], comment[256];
+    char comment[256];
     memset(&env, 0, sizeof env);
 
     if (cli_start(&st, argc, argv, &spec) || st.done)
@@ -720,9 +635,11 @@ int main(int argc, char **argv)
         read_settings(&st, sy, &env) || cli_settings_done(&st) || st.done)
         goto done;
 
+    /* provenance: the config (with the subject files, cli_hash_text) */
     unsigned long long h = ss_hash_bytes(st.config_yaml, strlen(st.config_yaml));
-    snprintf(tag, sizeof tag, "config-hash=%016llx", h);
-    if (!st.force && same_hash(st.session_path, tag)) {
+    snprintf(comment, sizeof comment, "bodyflight synth %s seed=%ld config-hash=%016llx",
+             BF_VERSION, sy->seed, h);
+    if (!st.force && same_provenance(st.session_path, comment)) {
         cli_info(&st, "%s: up to date", st.session_path);
         goto done;
     }
@@ -736,9 +653,9 @@ int main(int argc, char **argv)
             sy->var_p[k][j] = 2 * BF_PI * rng_uniform(&sy->r);
             sy->var_a[k][j] = sy->var_amp * BF_DEG * sqrt(2.0 / N_SINES) * (0.5 + rng_uniform(&sy->r));
         }
-    snprintf(comment, sizeof comment, "bodyflight synth %s seed=%ld %s", BF_VERSION, sy->seed, tag);
     mw_header hd = {sy->rate, sy->label, comment, "synthetic", "FullBody"};
-    if (mw_open(st.session_path, &hd, &w, &st.err) || write_calibration(sy, w, &st.err) ||
+    if (mw_open(st.session_path, &hd, &w, &st.err) ||
+        mw_calibrations(w, sy->body.scale, &st.err) ||
         fly(&st, sy, w, st.session_path))
         goto done;
     mw_writer *wc = w;

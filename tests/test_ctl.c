@@ -63,6 +63,17 @@ static void test_limits(th_state *t)
     TH_NEAR(t, ctl_limit_apply(&l, 0, -100, dt), -100, 0);
 }
 
+/* Eq. 13 with the paper's PC1 gains (kp 2.5, kf 0.15) and Eq. 16's
+ * feed-forward (kd 0.16): each term alone, then all three. */
+static void test_law(th_state *t)
+{
+    TH_NEAR(t, ctl_law(2.5, 0, 0, 3.5, 3.0, 0), 1.25, 1e-15);   /* kp (ref - y) */
+    TH_NEAR(t, ctl_law(0, 0.15, 0, 3.5, 3.0, 0), 0.525, 1e-15); /* kf ref */
+    TH_NEAR(t, ctl_law(0, 0, 0.16, 3.5, 3.0, -2), -0.32, 1e-15); /* kd dref */
+    TH_NEAR(t, ctl_law(2.5, 0.15, 0.16, 3.5, 3.0, -2), 1.25 + 0.525 - 0.32, 1e-14);
+    TH_NEAR(t, ctl_law(2.5, 0.15, 0.16, 0, 0, 0), 0, 0);         /* at rest: no command */
+}
+
 static void test_hold(th_state *t)
 {
     ctl_hold h;
@@ -80,6 +91,7 @@ int main(void)
 {
     th_state t = TH_INIT("test_ctl");
     TH_RUN(&t, test_limits);
+    TH_RUN(&t, test_law);
     TH_RUN(&t, test_hold);
     return th_done(&t);
 }
