@@ -60,19 +60,6 @@ int subj_aero_setting(cfg_sec *s, int def, int *out, bf_err *e)
                     out, e);
 }
 
-int subj_fit_exists(const char *session_path)
-{
-    ss_file *s = NULL;
-    bf_err e;
-    bf_err_clear(&e);
-    if (ss_open_read(session_path, &s, &e))
-        return 0;
-    int has = ss_exists(s, "/fit/coefficients") &&
-              ss_exists(s, "/fit/coefficient_names");
-    ss_close(s);
-    return has;
-}
-
 int subj_aero_resolve(cfg_sec *s, int setting, int has_fit, int *out,
                       bf_err *e)
 {

@@ -55,11 +55,6 @@ enum { SUBJ_N_COEF = 6 };
  * subj_aero) into *out.  Returns 0 or a located BF_EX_USAGE. */
 int subj_aero_setting(cfg_sec *s, int def, int *out, bf_err *e);
 
-/* 1 if the session file at path holds a calibration (/fit/coefficients),
- * else 0 (also when the file cannot be read: cli_open reports that).
- * Call before cli_open, to choose the inputs. */
-int subj_fit_exists(const char *session_path);
-
 /* The source a setting resolves to (SUBJ_AERO_SUBJECT or SUBJ_AERO_FIT):
  * auto = fit when has_fit.  `fit` without /fit is BF_EX_NOINPUT located at
  * key `aero` of s ("run the fit stage first").  Returns 0 or the code. */
