@@ -2,8 +2,9 @@
  * body.h - the subject model (prefix body_): de Leva segment parameters
  * scaled by stature and mass, segment solids for aerodynamic areas,
  * equipment, the six aerodynamic coefficients and air density
- * (model.md sections 3 and 5).  Loaded from a subject YAML file
- * (configs/subjects/default.yaml documents every key).
+ * (model.md sections 3 and 5).  A model layer: no YAML here; a subject
+ * YAML file (configs/subjects/default.yaml documents every key) is read by
+ * body_config.h.
  *
  * Two layers: body_subject holds what a subject file says (stature, mass,
  * equipment, coefficients); body_build() turns it into a body_model, the
@@ -16,7 +17,6 @@
 #define BF_BODY_H
 
 #include "bf.h"
-#include "config.h"
 #include "skel.h"
 
 /* One rigid piece: a segment, with the equipment fixed to it folded in. */
@@ -109,18 +109,10 @@ void body_subject_default(body_subject *s);
 
 /* Check ranges and build the model.  Returns 0, or BF_EX_USAGE with a
  * message naming the field (callers reading a file report keys through
- * body_from_config, which checks the same ranges with locations). */
+ * body_from_config (body_config.h), which checks the same ranges with
+ * locations). */
 int body_build(const body_subject *s, body_model *out, bf_err *e);
 
-/* Read a subject section (the root of a subject file) and build the
- * model.  Unknown keys and out-of-range values (negative mass, ...) are
- * config errors with file:line:col.  (lib/body_config.c) */
-int body_from_config(cfg_sec *subject, body_model *out, bf_err *e);
-/* A per-run override of the subject's momentum formulation: key
- * `momentum` of s, subject (default) | full | rigid.  *out = enum
- * body_momentum, or -1 for subject (keep the subject file's).  Returns 0
- * or a located config error (BF_EX_USAGE).  (lib/body_config.c) */
-int body_momentum_override(cfg_sec *s, int *out, bf_err *e);
 /* The default subject (model.md 3 defaults, 9 kg container, helmet). */
 void body_default(body_model *out);
 

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "body.h"
+#include "body_config.h"
 
 /* A 3-vector under key (default def); wrong length is a located error. */
 static int vec3(cfg_sec *s, const char *key, const double def[3],

@@ -1,32 +1,27 @@
 /*
- * pose.h - pose programs, the simulator's input language (prefix pose_),
- * design.md "Pose programs", paper Eq. 3:
+ * pose.h - the pose core (prefix pose_): patterns, DOF masks, programs
+ * built in C and their evaluation, design.md "Pose programs", paper
+ * Eq. 3:
  *
  *     pose(t) = neutral + sum_i signal_i(t) * pattern_i
  *
- * Patterns: a principal component, a named vector from a file or inline,
- * linear combinations, sign-switched pairs (Eq. 11, 17, 18), DOF masks
- * (names, globs, top m by |value|, Eq. 8), edits (set / add / scale a
- * DOF), mirror images, renormalisation.  Signals: recorded control signal
- * i of /pca, sine, step, ramp, square, constant, chirp, sums (signals.h).
- * Neutral: /pca neutral pose or the default box pose, with edits.  A
- * program may instead replay the session's own joint angles (/euler), with
- * patterns added on top.  The YAML forms are documented in
- * configs/README.md.
+ * This is the model layer of pose programs.  It depends only on skel,
+ * signals and bf: no YAML, no HDF5.  Layered over it (the way Lua's
+ * auxiliary library sits over its core):
+ *   posecfg.h  YAML -> specs -> bound programs (the one grammar of
+ *              patterns, signals, references and synergies; the forms are
+ *              documented in configs/README.md);
+ *   inputs.h   the one validated reader of the session's /pca and /euler
+ *              groups into a pose_env, and the datasets a program needs.
  *
- * Units: radians inside.  In the YAML, pattern values and pattern edits
- * are degrees per radian of signal (the paper's tables: "1 rad * PC" in
- * degrees), neutral-pose edits are degrees, signal amplitudes rad,
- * frequencies Hz, phases rad, times s.
+ * Units: radians inside (pattern values rad per rad of signal, neutral
+ * pose rad), times s, frequencies Hz.
  *
- * Two phases.  Parsing (pose_*_parse) reads the config only: every
- * accessor is called, DOF names, ranges and files are checked, but the
- * session is not needed, so --print-config and unknown-key checks work
- * before the session is opened.  Binding (pose_*_bind) resolves what the
- * session provides (principal components, control signals, joint angles)
- * from a pose_env; errors then still name the config key and
- * file:line:col.  pose_parse_pattern / pose_parse_signal /
- * pose_parse_neutral do both at once.
+ * Two phases.  A program is built unbound (posecfg's parse, or
+ * pose_program_deferred) and bound once against a pose_env
+ * (pose_program_bind), or built bound in C (pose_program_new +
+ * pose_program_add).  A bound program is immutable: pose_eval is pure and
+ * thread-safe.
  */
 #ifndef BF_POSE_H
 #define BF_POSE_H
@@ -34,15 +29,15 @@
 #include <stddef.h>
 
 #include "bf.h"
-#include "config.h"
-#include "session.h"
 #include "signals.h"
 #include "skel.h"
 
 /* --- what a program may refer to in a session ------------------------- */
 
 /* Arrays are owned by the env.  A zeroed env (pose_env_init) has nothing:
- * programs needing /pca or /euler then fail to bind with a clear message. */
+ * programs needing /pca or /euler then fail to bind with a clear message.
+ * Filled from a session by inputs.h (pose_env_load), or by hand (tests,
+ * stages building programs in C). */
 typedef struct pose_env {
     const char *source;             /* session path for messages (not
                                        owned; may be NULL) */
@@ -60,29 +55,22 @@ typedef struct pose_env {
     double *angle_time;             /* /euler/time (s) */
 } pose_env;
 
+/* Zero env (nothing available). */
 void pose_env_init(pose_env *env);
-/* Fill env from the session's /pca group (has_pca = 0 when /pca/pc is
- * absent; a /pca group with pc but a bad shape or no neutral pose is an
- * error naming the dataset).  Sets env->source to ss_path(s). */
-int pose_env_load(ss_file *s, pose_env *env, bf_err *e);
-/* Also read /euler/angles and /euler/time when present (programs that
- * replay the recorded joint angles). */
-int pose_env_load_angles(ss_file *s, pose_env *env, bf_err *e);
+/* Free the arrays and zero env. */
 void pose_env_free(pose_env *env);
+/* "the session" or env->source, for messages. */
+const char *pose_env_name(const pose_env *env);
 
-/* What a parsed program / pattern / signal needs from the session. */
+/* What a program / pattern / signal needs from the session. */
 enum pose_needs {
     POSE_NEEDS_PCA = 1,        /* /pca/pc, /pca/neutral_pose */
     POSE_NEEDS_CONTROL = 2,    /* /pca/control_signals, /pca/time */
     POSE_NEEDS_ANGLES = 4,     /* /euler/angles, /euler/time */
     POSE_WANTS_PCA = 8         /* neutral `auto`: /pca if present */
 };
-/* Session datasets behind a needs mask (POSE_WANTS_PCA counts as PCA
- * only when has_pca is 1), for provenance hashing.  Returns the count
- * (<= 6) and fills names[0..] with static strings. */
-size_t pose_needs_datasets(unsigned needs, int has_pca, const char *names[6]);
 
-/* --- DOF selection helpers (pure) ------------------------------------- */
+/* --- DOF selection ---------------------------------------------------- */
 
 /* Shell-style match of a DOF label: '*' any run, '?' one character. */
 int pose_glob_match(const char *glob, const char *name);
@@ -92,6 +80,9 @@ int pose_glob_match(const char *glob, const char *name);
  * as aliases.  Sets sel[k] = 1 for matches (others untouched); returns
  * the number of DOFs matched. */
 int pose_dof_select(const char *selector, unsigned char sel[SK_NDOF]);
+/* Index of one exact DOF label (aliases allowed, no globs, no bare joint
+ * names), or -1. */
+int pose_dof_index(const char *label);
 /* Eq. 8: sel[k] = 1 for the m entries of v with the largest |v[k]| among
  * the candidates (cand[k] != 0; NULL = all), ties to the lower index;
  * every other sel[k] = 0. */
@@ -114,91 +105,83 @@ typedef struct pose_pattern {
 void pose_pattern_apply(const pose_pattern *p, double a,
                         double angles[SK_NDOF]);
 
-typedef struct pose_pattern_spec pose_pattern_spec;
-/* Parse the pattern mapping under key of s (forms in configs/README.md).
- * Files named by `file:` are read now.  *out owned by the caller. */
-int pose_pattern_spec_parse(cfg_sec *s, const char *key,
-                            pose_pattern_spec **out, bf_err *e);
-unsigned pose_pattern_spec_needs(const pose_pattern_spec *ps);
-/* Resolve against env: BF_EX_NOINPUT when the pattern needs /pca and env
- * has none, BF_EX_DATAERR when a pattern to be normalised is zero. */
-int pose_pattern_spec_bind(const pose_pattern_spec *ps, const pose_env *env,
-                           pose_pattern *out, bf_err *e);
-/* Files the pattern read ("file:PATH" provenance names); valid while ps
- * lives. */
-size_t pose_pattern_spec_files(const pose_pattern_spec *ps,
-                               const char *const **files);
-void pose_pattern_spec_free(pose_pattern_spec *ps);
-/* Parse and bind in one go. */
-int pose_parse_pattern(cfg_sec *s, const char *key, const pose_env *env,
-                       pose_pattern *out, bf_err *e);
-
-/* --- neutral pose ----------------------------------------------------- */
-
-typedef struct pose_neutral_spec pose_neutral_spec;
-/* `key` absent = {from: auto}: /pca neutral if the session has it, else
- * the box pose.  A scalar (pca | box | auto) or a mapping {from, edits}. */
-int pose_neutral_spec_parse(cfg_sec *s, const char *key,
-                            pose_neutral_spec **out, bf_err *e);
-unsigned pose_neutral_spec_needs(const pose_neutral_spec *ns);
-int pose_neutral_spec_bind(const pose_neutral_spec *ns, const pose_env *env,
-                           double neutral[SK_NDOF], bf_err *e);
-void pose_neutral_spec_free(pose_neutral_spec *ns);
-int pose_parse_neutral(cfg_sec *s, const char *key, const pose_env *env,
-                       double neutral[SK_NDOF], bf_err *e);
-
 /* --- signals ---------------------------------------------------------- */
 
 /* A bound signal is a sig_signal (signals.h). */
 typedef struct sig_signal pose_signal;
-typedef struct pose_signal_spec pose_signal_spec;
-int pose_signal_spec_parse(cfg_sec *s, const char *key,
-                           pose_signal_spec **out, bf_err *e);
-unsigned pose_signal_spec_needs(const pose_signal_spec *ss);
-int pose_signal_spec_bind(const pose_signal_spec *ss, const pose_env *env,
-                          pose_signal **out, bf_err *e);
-void pose_signal_spec_free(pose_signal_spec *ss);
-int pose_parse_signal(cfg_sec *s, const char *key, const pose_env *env,
-                      pose_signal **out, bf_err *e);
 double pose_signal_eval(const pose_signal *sg, double t);
 void pose_signal_free(pose_signal *sg);
 
 /* Recorded control signal `component` (1-based) of env's /pca, starting
  * `start` s into the recording, zero-phase low-passed at `lowpass` Hz
  * (0 = unfiltered) with a Butterworth of `order` (2 or 4) per pass; for
- * stages that build programs in C (similarity, dofrank). */
+ * stages that build programs in C (similarity, dofrank).  Errors name
+ * "(program): recorded". */
 int pose_signal_recorded(const pose_env *env, int component, double start,
                          double lowpass, int order, pose_signal **out,
                          bf_err *e);
+/* The same with a gain, also returning the recording time at signal
+ * t = 0 (*t0) and the seconds of recording left from there (*span).
+ * Errors carry no location (callers add it with bf_context):
+ * BF_EX_NOINPUT without /pca/control_signals, BF_EX_USAGE for a start
+ * beyond the recording, BF_EX_DATAERR / BF_EX_USAGE from the filter. */
+int pose_recorded_control(const pose_env *env, int component, double gain,
+                          double start, double lowpass, int order,
+                          pose_signal **out, double *t0, double *span,
+                          bf_err *e);
+/* env's joint angles /euler/angles as a 45-channel curve (*out, owned by
+ * the caller), low-passed like pose_recorded_control; *t0, *span as
+ * there.  BF_EX_NOINPUT without /euler/angles (fewer than 2 frames). */
+int pose_recorded_angles(const pose_env *env, double start, double lowpass,
+                         int order, sig_curve **out, double *t0,
+                         double *span, bf_err *e);
 
 /* --- programs --------------------------------------------------------- */
 
 typedef struct pose_program pose_program;
 
-/* Parse the program under key of s: an inline mapping, or a string naming
- * a program file (resolved against the config's directory; its unknown
- * keys are rejected here, and it is listed by pose_program_files). */
-int pose_program_parse(cfg_sec *s, const char *key, pose_program **out,
-                       bf_err *e);
-/* Parse a program mapping s itself (e.g. the root of a program file). */
-int pose_program_parse_section(cfg_sec *s, pose_program **out, bf_err *e);
-unsigned pose_program_needs(const pose_program *pp);
-size_t pose_program_files(const pose_program *pp, const char *const **files);
-/* Bind (once) against env; the program keeps its own copies of
- * everything it needs, so env may be freed afterwards. */
-int pose_program_bind(pose_program *pp, const pose_env *env, bf_err *e);
-
-/* An unbound program replaying the session's joint angles (the YAML form
- * `recorded: {lowpass, order, start}`); bind errors are located at key
- * of s (e.g. a run's `recorded: true` flag). */
-pose_program *pose_program_replay(cfg_sec *s, const char *key,
-                                  double lowpass, int order, double start);
-
-/* Build a program in C: neutral + terms added one by one.
+/* Build a bound program in C: neutral + terms added one by one.
  * pose_program_add takes ownership of sg. */
 pose_program *pose_program_new(const double neutral[SK_NDOF]);
 void pose_program_add(pose_program *pp, const pose_pattern *p,
                       pose_signal *sg);
+
+/* An unbound program whose binding is deferred to a spec (posecfg.h):
+ * ops->bind(spec, env, pp, e) fills pp through pose_program_set_neutral,
+ * pose_program_set_base, pose_program_note_recording and
+ * pose_program_add; ops->needs and ops->files answer pose_program_needs
+ * and pose_program_files; ops->free(spec) runs in pose_program_free.
+ * The program owns spec. */
+typedef struct pose_program_ops {
+    int (*bind)(void *spec, const pose_env *env, pose_program *pp,
+                bf_err *e);
+    unsigned (*needs)(const void *spec);
+    size_t (*files)(const void *spec, const char *const **files);
+    void (*free)(void *spec);
+} pose_program_ops;
+pose_program *pose_program_deferred(const pose_program_ops *ops, void *spec);
+
+/* For binders: the neutral pose (rad); the base pose replaced by a curve
+ * of 45 joint angles evaluated at t0 + t (takes ownership of angles);
+ * a recorded source used from recording time t0 for span s (the program
+ * keeps the first t0 and the shortest span); the description (not
+ * copied: it must live as long as the program, e.g. in its spec). */
+void pose_program_set_neutral(pose_program *pp,
+                              const double neutral[SK_NDOF]);
+void pose_program_set_base(pose_program *pp, sig_curve *angles, double t0);
+void pose_program_note_recording(pose_program *pp, double t0, double span);
+void pose_program_set_description(pose_program *pp, const char *text);
+
+/* Bind (once; a bound program returns 0 at once) against env; the
+ * program keeps its own copies of everything it needs, so env may be
+ * freed afterwards.  Errors are the binder's (BF_EX_NOINPUT when the
+ * session lacks an input, naming it and the config key). */
+int pose_program_bind(pose_program *pp, const pose_env *env, bf_err *e);
+/* enum pose_needs mask of an unbound program (0 for one built in C). */
+unsigned pose_program_needs(const pose_program *pp);
+/* Files the program read ("file:PATH" provenance names); valid while pp
+ * lives. */
+size_t pose_program_files(const pose_program *pp, const char *const **files);
 
 /* Recorded data a bound program replays: returns 1 and the recording time
  * at program t = 0 (*t0, s) and the seconds of recording left from there
@@ -210,7 +193,8 @@ const char *pose_program_description(const pose_program *pp);
 /* Number of terms (pattern x signal pairs) after binding. */
 size_t pose_program_terms(const pose_program *pp);
 
-/* pose(t) (rad).  Evaluation is pure and thread-safe; pp must be bound. */
+/* pose(t) (rad), Eq. 3.  Evaluation is pure and thread-safe; pp must be
+ * bound. */
 void pose_eval(const pose_program *pp, double t, double angles[SK_NDOF]);
 /* dyn_pose_fn adapter: ctx = const pose_program *. */
 void pose_eval_cb(void *ctx, double t, double angles[SK_NDOF]);

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "body_config.h"
 #include "config.h"
 
 const char *const subj_aero_names[] = {"auto", "subject", "fit", NULL};

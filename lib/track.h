@@ -51,7 +51,6 @@
 
 #include "bf.h"
 #include "body.h"
-#include "config.h"
 #include "ctl.h"
 #include "dyn.h"
 #include "pose.h"
@@ -83,7 +82,9 @@ trk_ref *trk_ref_step(double amplitude, double at, double rise);
  * NULL when |angle| / rate < rise. */
 trk_ref *trk_ref_turns(double angle, double rate, double rise, double pause,
                        double start, long count, int ccw, int alternate);
-/* gain * a recorded yaw-rate profile (e.g. /euler/yaw_rate), t = 0 being
+/* (The YAML forms of references are parsed by trk_ref_parse, posecfg.h.)
+ *
+ * gain * a recorded yaw-rate profile (e.g. /euler/yaw_rate), t = 0 being
  * `start` s into the recording, optionally zero-phase low-passed at
  * `lowpass` Hz (0 = not filtered; a derivative fed forward usually needs
  * it).  Unbound until trk_ref_bind gives it the samples. */
@@ -92,17 +93,6 @@ trk_ref *trk_ref_recorded(double start, double lowpass, double gain);
  * copied). */
 trk_ref *trk_ref_sum(trk_ref *const *terms, size_t n);
 
-/* Parse a reference under key of s: a mapping with one of
- *   sine: {amplitude, frequency, phase, offset}
- *   constant: VALUE
- *   step: {amplitude, at, rise}
- *   turns: {angle (deg), rate, rise, pause, start, count, alternate}
- *   recorded: {start, lowpass, gain}        (/euler/yaw_rate)
- *   sum: [REF, REF, ...]
- * Units: rad/s, s, Hz, rad (phase); turn angles in degrees (human-facing;
- * the sign of `angle` gives the first turn's direction).  *out owned by
- * the caller. */
-int trk_ref_parse(cfg_sec *s, const char *key, trk_ref **out, bf_err *e);
 /* 1 if the reference contains a recorded term (needs trk_ref_bind). */
 int trk_ref_needs_recording(const trk_ref *r);
 /* Give every recorded term the profile y(t) sampled at strictly

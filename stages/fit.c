@@ -26,10 +26,13 @@
 
 #include "bf.h"
 #include "body.h"
+#include "body_config.h"
 #include "cli.h"
 #include "config.h"
 #include "fit.h"
+#include "inputs.h"
 #include "pose.h"
+#include "posecfg.h"
 #include "session.h"
 #include "skel.h"
 #include "subject.h"

@@ -27,10 +27,13 @@
 
 #include "bf.h"
 #include "body.h"
+#include "body_config.h"
 #include "cli.h"
 #include "config.h"
 #include "dyn.h"
+#include "inputs.h"
 #include "pose.h"
+#include "posecfg.h"
 #include "quat.h"
 #include "session.h"
 #include "signals.h"

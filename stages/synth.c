@@ -34,6 +34,7 @@
 #include "dyn.h"
 #include "mvnxw.h"
 #include "pose.h"
+#include "posecfg.h"
 #include "quat.h"
 #include "session.h"
 #include "skel.h"

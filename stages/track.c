@@ -26,9 +26,12 @@
 
 #include "bf.h"
 #include "body.h"
+#include "body_config.h"
 #include "cli.h"
 #include "config.h"
+#include "inputs.h"
 #include "pose.h"
+#include "posecfg.h"
 #include "session.h"
 #include "subject.h"
 #include "tf.h"

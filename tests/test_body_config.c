@@ -4,6 +4,7 @@
 #include "harness.h"
 #include "bf.h"
 #include "body.h"
+#include "body_config.h"
 #include "config.h"
 
 static int load_text(const char *text, body_model *b, bf_err *e)

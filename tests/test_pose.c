@@ -6,6 +6,7 @@
 #include "bf.h"
 #include "config.h"
 #include "pose.h"
+#include "posecfg.h"
 #include "signals.h"
 #include "skel.h"
 

@@ -1,6 +1,7 @@
 /* test_track.c - closed-loop tracking (track.h): references, metrics, the
  * sampled loop against exact and analytic closed-loop responses of linear
  * plants, actuation limits, divergence, bad input, the skydiver plant. */
+#include "posecfg.h"
 #include "track.h"
 
 #include "harness.h"
