@@ -70,7 +70,26 @@ int pose_env_load_angles(ss_file *s, pose_env *env, bf_err *e)
     return 0;
 }
 
-size_t pose_needs_datasets(unsigned needs, int has_pca, const char *names[6])
+int pose_env_load_yaw_rate(ss_file *s, pose_env *env, bf_err *e)
+{
+    size_t r, c, tr, tc;
+    env->source = ss_path(s);
+    if (!ss_exists(s, "/euler/yaw_rate"))
+        return 0;
+    if (ss_read_matrix_finite(s, "/euler/yaw_rate", 0, 1, &r, &c,
+                              &env->yaw_rate, e) ||
+        ss_read_matrix_finite(s, "/euler/time", r, 1, &tr, &tc,
+                              &env->yaw_time, e)) {
+        free(env->yaw_rate);
+        free(env->yaw_time);
+        env->yaw_rate = env->yaw_time = NULL;
+        return e->code;
+    }
+    env->n_yaw_frames = r;
+    return 0;
+}
+
+size_t pose_needs_datasets(unsigned needs, int has_pca, const char *names[8])
 {
     size_t n = 0;
     if ((needs & POSE_NEEDS_PCA) || ((needs & POSE_WANTS_PCA) && has_pca)) {
@@ -84,6 +103,11 @@ size_t pose_needs_datasets(unsigned needs, int has_pca, const char *names[6])
     if (needs & POSE_NEEDS_ANGLES) {
         names[n++] = "/euler/angles";
         names[n++] = "/euler/time";
+    }
+    if (needs & POSE_NEEDS_YAW_RATE) {
+        names[n++] = "/euler/yaw_rate";
+        if (!(needs & POSE_NEEDS_ANGLES))
+            names[n++] = "/euler/time";
     }
     return n;
 }

@@ -1,7 +1,8 @@
 /*
  * inputs.h - the one validated reader of what pose programs take from a
  * session (prefix pose_env_, and pose_needs_datasets): /pca (principal
- * components, neutral pose, control signals) and /euler (joint angles)
+ * components, neutral pose, control signals) and /euler (joint angles,
+ * yaw rate)
  * into a pose_env (pose.h), and the datasets behind a needs mask, for
  * provenance.  This is the session side of the pose core; pose.h itself
  * knows no HDF5.
@@ -25,9 +26,14 @@ int pose_env_load(ss_file *s, pose_env *env, bf_err *e);
  * replay the recorded joint angles). */
 int pose_env_load_angles(ss_file *s, pose_env *env, bf_err *e);
 
+/* Also read /euler/yaw_rate and /euler/time when present (a recorded
+ * yaw-rate reference): a yaw rate that is not one row of finite values,
+ * or a time of another length, is an error naming the dataset. */
+int pose_env_load_yaw_rate(ss_file *s, pose_env *env, bf_err *e);
+
 /* Session datasets behind a needs mask (enum pose_needs; POSE_WANTS_PCA
  * counts as PCA only when has_pca is 1), for provenance hashing.  Returns
- * the count (<= 6) and fills names[0..] with static strings. */
-size_t pose_needs_datasets(unsigned needs, int has_pca, const char *names[6]);
+ * the count (<= 7) and fills names[0..] with static strings. */
+size_t pose_needs_datasets(unsigned needs, int has_pca, const char *names[8]);
 
 #endif

@@ -17,6 +17,8 @@ void pose_env_free(pose_env *env)
     free(env->time);
     free(env->angles);
     free(env->angle_time);
+    free(env->yaw_rate);
+    free(env->yaw_time);
     pose_env_init(env);
 }
 
@@ -165,12 +167,32 @@ done:
 }
 
 
+/* gain * the samples x[0..n-1] at times t, from `start` s into them. */
+static int recorded_signal(const double *t, const double *x, size_t n,
+                           double gain, double start, double lowpass,
+                           int order, pose_signal **out, double *t0,
+                           double *span, bf_err *e)
+{
+    sig_curve *c = NULL;
+    double a = n ? t[0] + start : 0;
+    double s = n ? t[n - 1] - a : 0;
+    if (n < 2 || !(s > 0))
+        return bf_fail(e, BF_EX_USAGE,
+                       "start %g s is beyond the recording (%g s long)",
+                       start, n ? t[n - 1] - t[0] : 0.0);
+    if (recorded_curve(t, n, x, 1, lowpass, order, &c, e))
+        return e->code;
+    *t0 = a;
+    *span = s;
+    *out = sig_recorded(c, 0, a, gain);
+    return 0;
+}
+
 int pose_recorded_control(const pose_env *env, int component, double gain,
                           double start, double lowpass, int order,
                           pose_signal **out, double *t0, double *span,
                           bf_err *e)
 {
-    sig_curve *c = NULL;
     *out = NULL;
     if (!env || !env->has_pca || !env->control || !env->time)
         return bf_fail(e, BF_EX_NOINPUT,
@@ -179,19 +201,23 @@ int pose_recorded_control(const pose_env *env, int component, double gain,
                        "none; run the pca stage first", component,
                        pose_env_name(env));
     size_t n = env->n_frames;
-    double a = n ? env->time[0] + start : 0;
-    double s = n ? env->time[n - 1] - a : 0;
-    if (n < 2 || !(s > 0))
-        return bf_fail(e, BF_EX_USAGE,
-                       "start %g s is beyond the recording (%g s long)",
-                       start, n ? env->time[n - 1] - env->time[0] : 0.0);
-    if (recorded_curve(env->time, n, env->control + (size_t)(component - 1) * n,
-                       1, lowpass, order, &c, e))
-        return e->code;
-    *t0 = a;
-    *span = s;
-    *out = sig_recorded(c, 0, a, gain);
-    return 0;
+    return recorded_signal(env->time,
+                           env->control + (size_t)(component - 1) * n, n,
+                           gain, start, lowpass, order, out, t0, span, e);
+}
+
+int pose_recorded_yaw_rate(const pose_env *env, double gain, double start,
+                           double lowpass, int order, pose_signal **out,
+                           double *t0, double *span, bf_err *e)
+{
+    *out = NULL;
+    if (!env || !env->yaw_rate || !env->yaw_time)
+        return bf_fail(e, BF_EX_NOINPUT,
+                       "the recorded yaw rate needs /euler/yaw_rate and "
+                       "/euler/time, but %s has none; run the euler stage "
+                       "first", pose_env_name(env));
+    return recorded_signal(env->yaw_time, env->yaw_rate, env->n_yaw_frames,
+                           gain, start, lowpass, order, out, t0, span, e);
 }
 
 int pose_signal_recorded(const pose_env *env, int component, double start,

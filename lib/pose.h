@@ -53,6 +53,10 @@ typedef struct pose_env {
     double *angles;                 /* /euler/angles, 45 x n (rad), NULL
                                        unless pose_env_load_angles ran */
     double *angle_time;             /* /euler/time (s) */
+    size_t n_yaw_frames;            /* samples of the yaw rate */
+    double *yaw_rate;               /* /euler/yaw_rate (rad/s), NULL unless
+                                       pose_env_load_yaw_rate ran */
+    double *yaw_time;               /* /euler/time (s) */
 } pose_env;
 
 /* Zero env (nothing available). */
@@ -67,7 +71,8 @@ enum pose_needs {
     POSE_NEEDS_PCA = 1,        /* /pca/pc, /pca/neutral_pose */
     POSE_NEEDS_CONTROL = 2,    /* /pca/control_signals, /pca/time */
     POSE_NEEDS_ANGLES = 4,     /* /euler/angles, /euler/time */
-    POSE_WANTS_PCA = 8         /* neutral `auto`: /pca if present */
+    POSE_WANTS_PCA = 8,        /* neutral `auto`: /pca if present */
+    POSE_NEEDS_YAW_RATE = 16   /* /euler/yaw_rate, /euler/time */
 };
 
 /* --- DOF selection ---------------------------------------------------- */
@@ -129,6 +134,11 @@ int pose_recorded_control(const pose_env *env, int component, double gain,
                           double start, double lowpass, int order,
                           pose_signal **out, double *t0, double *span,
                           bf_err *e);
+/* env's yaw rate /euler/yaw_rate (a yaw-rate reference, track.h) times
+ * gain, as pose_recorded_control; BF_EX_NOINPUT without it. */
+int pose_recorded_yaw_rate(const pose_env *env, double gain, double start,
+                           double lowpass, int order, pose_signal **out,
+                           double *t0, double *span, bf_err *e);
 /* env's joint angles /euler/angles as a 45-channel curve (*out, owned by
  * the caller), low-passed like pose_recorded_control; *t0, *span as
  * there.  BF_EX_NOINPUT without /euler/angles (fewer than 2 frames). */

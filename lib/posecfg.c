@@ -9,8 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "track.h"
-
 /* ---------------------------------------------------------------------- */
 /* Locations and messages                                                 */
 
@@ -335,7 +333,7 @@ static void files_free(file_list *f)
 /* ---------------------------------------------------------------------- */
 /* Patterns                                                               */
 
-enum pat_base { PB_PC, PB_FILE, PB_DOFS, PB_COMBO, PB_SWITCH };
+enum pat_base { PB_PC, PB_FILE, PB_DOFS, PB_COMBO, PB_SWITCH, PB_SYNERGY };
 
 struct pose_pattern_spec {
     enum pat_base base;
@@ -344,6 +342,9 @@ struct pose_pattern_spec {
     pose_pattern_spec **items;    /* PB_COMBO */
     size_t n_items;
     pose_pattern_spec *neg, *pos; /* PB_SWITCH */
+    pose_pattern_spec *syn[4];    /* PB_SYNERGY: negative base, extra,
+                                     positive base, extra */
+    double k;                     /* PB_SYNERGY (Eq. 18) */
     int mirror;
     pose_edit *edits;
     size_t n_edits;
@@ -357,7 +358,7 @@ struct pose_pattern_spec {
 };
 
 static const char *const pat_forms[] = {"pc", "file", "dofs", "combo",
-                                        "switch", NULL};
+                                        "switch", "synergy", NULL};
 static const char *const pat_mods[] = {"name", "mirror", "edits", "mask",
                                        "normalize", "weight", NULL};
 
@@ -370,6 +371,8 @@ void pose_pattern_spec_free(pose_pattern_spec *ps)
     free(ps->items);
     pose_pattern_spec_free(ps->neg);
     pose_pattern_spec_free(ps->pos);
+    for (int i = 0; i < 4; i++)
+        pose_pattern_spec_free(ps->syn[i]);
     free(ps->edits);
     files_free(&ps->files);
     free(ps);
@@ -464,6 +467,43 @@ static int parse_mask(cfg_sec *node, pose_pattern_spec *ps, bf_err *e)
                         "or top");
     ps->has_mask = 1;
     ps->top = (int)top;
+    return 0;
+}
+
+static int parse_pattern_node(cfg_sec *node, int allow_switch,
+                              pose_pattern_spec **out, bf_err *e);
+
+/* The Eq. 18 synergy mapping under key of s into ps (base PB_SYNERGY). */
+static int parse_synergy(cfg_sec *s, const char *key, pose_pattern_spec *ps,
+                         bf_err *e)
+{
+    static const char *const side[2] = {"negative", "positive"};
+    where_set(&ps->where, s, key);
+    if (cfg_kind(s, key) != CFG_MAP)
+        return fail_key(e, s, key, "expected {k: 0.8, negative: {base: "
+                        "PATTERN, extra: PATTERN}, positive: {...}}");
+    cfg_sec *sy = cfg_sub(s, key,
+                          "Eq. 18: |alpha| (neg.base - k neg.extra) when "
+                          "alpha < 0, alpha (pos.base - k pos.extra) "
+                          "otherwise");
+    if (cfg_double(sy, "k", 0.8, -100, 100,
+                   "weight of the extra patterns", &ps->k, e))
+        return e->code;
+    for (int i = 0; i < 2; i++) {
+        cfg_sec *ss = cfg_sub(sy, side[i], i ? "used when alpha >= 0 "
+                                               "(e.g. base PC3, extra PC6)"
+                                             : "used with |alpha| when alpha "
+                                               "< 0 (e.g. base PC2, extra "
+                                               "PC4)");
+        if (cfg_kind(sy, side[i]) != CFG_MAP)
+            return fail_key(e, sy, side[i], "expected {base: PATTERN, extra: "
+                            "PATTERN}");
+        if (pose_pattern_spec_parse(ss, "base", &ps->syn[2 * i], e) ||
+            pose_pattern_spec_parse(ss, "extra", &ps->syn[2 * i + 1], e))
+            return e->code;
+    }
+    for (int i = 0; i < 4; i++)
+        files_merge(&ps->files, &ps->syn[i]->files);
     return 0;
 }
 
@@ -572,6 +612,15 @@ static int parse_pattern_node(cfg_sec *node, int allow_switch,
         }
         break;
     }
+    case PB_SYNERGY:
+        if (!allow_switch) {
+            fail_key(e, node, "synergy", "a synergy (a switched pair) cannot "
+                     "be part of a switch or of a combination");
+            goto fail;
+        }
+        if (parse_synergy(node, "synergy", ps, e))
+            goto fail;
+        break;
     }
     if (cfg_bool(node, "mirror", 0,
                  "left-right mirror image (model.md 6) before editing",
@@ -618,6 +667,9 @@ unsigned pose_pattern_spec_needs(const pose_pattern_spec *ps)
         n |= pose_pattern_spec_needs(ps->neg);
     if (ps->pos)
         n |= pose_pattern_spec_needs(ps->pos);
+    for (int i = 0; i < 4; i++)
+        if (ps->syn[i])
+            n |= pose_pattern_spec_needs(ps->syn[i]);
     return n;
 }
 
@@ -692,6 +744,7 @@ static int bind_vector(const pose_pattern_spec *ps, const pose_env *env,
         }
         break;
     case PB_SWITCH:
+    case PB_SYNERGY:
         return bf_fail(e, BF_EX_SOFTWARE, "pose: switch bound as a vector");
     }
     return apply_modifiers(ps, v, e);
@@ -701,6 +754,27 @@ int pose_pattern_spec_bind(const pose_pattern_spec *ps, const pose_env *env,
                            pose_pattern *out, bf_err *e)
 {
     memset(out, 0, sizeof *out);
+    if (ps->base == PB_SYNERGY) {
+        pose_pattern p[4];
+        for (int j = 0; j < 4; j++) {
+            if (pose_pattern_spec_bind(ps->syn[j], env, &p[j], e))
+                return e->code;
+            if (p[j].switched)
+                return fail_at(e, BF_EX_USAGE, &ps->where,
+                               "base and extra patterns must be single "
+                               "patterns, not switch pairs");
+        }
+        /* Eq. 18: neg = base - k extra (used with |alpha|), pos likewise */
+        out->switched = 1;
+        for (int k = 0; k < SK_NDOF; k++) {
+            out->neg[k] = p[0].v[k] - ps->k * p[1].v[k];
+            out->v[k] = p[2].v[k] - ps->k * p[3].v[k];
+        }
+        /* synergy-level modifiers act on each half, as for a switch */
+        if (apply_modifiers(ps, out->neg, e) || apply_modifiers(ps, out->v, e))
+            return e->code;
+        return 0;
+    }
     if (ps->base != PB_SWITCH)
         return bind_vector(ps, env, out->v, e);
     out->switched = 1;
@@ -710,6 +784,21 @@ int pose_pattern_spec_bind(const pose_pattern_spec *ps, const pose_env *env,
     /* switch-level modifiers act on each half */
     if (apply_modifiers(ps, out->neg, e) || apply_modifiers(ps, out->v, e))
         return e->code;
+    return 0;
+}
+
+int pose_synergy_spec_parse(cfg_sec *s, const char *key,
+                            pose_pattern_spec **out, bf_err *e)
+{
+    pose_pattern_spec *ps = bf_calloc(1, sizeof *ps);
+    *out = NULL;
+    ps->base = PB_SYNERGY;
+    ps->weight = 1;
+    if (parse_synergy(s, key, ps, e)) {
+        pose_pattern_spec_free(ps);
+        return e->code;
+    }
+    *out = ps;
     return 0;
 }
 
@@ -856,15 +945,29 @@ static int bind_recorded_pc(const pose_env *env, const where_t *w,
 /* Signals                                                                */
 
 enum sig_form { SF_SINE, SF_STEP, SF_RAMP, SF_SQUARE, SF_CONSTANT, SF_CHIRP,
-                SF_RECORDED, SF_SUM };
+                SF_RECORDED, SF_SUM, SF_TURNS };
 static const char *const sig_forms[] = {"sine", "step", "ramp", "square",
                                         "constant", "chirp", "recorded",
-                                        "sum", NULL};
+                                        "sum", "turns", NULL};
+
+/* What `recorded` reads: a control signal of /pca, or the yaw rate. */
+enum rec_source { RS_CONTROL, RS_YAW_RATE };
+static const char *const rec_sources[] = {"control", "yaw_rate", NULL};
+
+/* The recorded-signal low-pass default (Hz), for every recorded source:
+ * control signals, joint-angle replays, reconstructions and yaw-rate
+ * references (configs/README.md "Recorded signals"). */
+#define POSE_RECORDED_LOWPASS 10.0
 
 struct pose_signal_spec {
     enum sig_form form;
     double A, f, f1, phase, at, dur, duty, rise, gain, start, lowpass;
-    int order, log, component;
+    double offset;                /* sine */
+    double angle, pause;          /* turns (angle in rad; A = rate, at =
+                                     start) */
+    long count;
+    int alternate;
+    int order, log, component, source;
     pose_signal_spec **items;
     size_t n_items;
     where_t where;
@@ -886,7 +989,7 @@ static int parse_recorded_opts(cfg_sec *m, double *lowpass, int *order,
                                double *start, bf_err *e)
 {
     long o;
-    if (cfg_double(m, "lowpass", 10, 0, POSE_FREQ_MAX,
+    if (cfg_double(m, "lowpass", POSE_RECORDED_LOWPASS, 0, POSE_FREQ_MAX,
                    "zero-phase Butterworth cutoff (Hz) applied to the "
                    "recording before interpolation; 0 = no filter",
                    lowpass, e))
@@ -907,16 +1010,22 @@ static int parse_recorded_opts(cfg_sec *m, double *lowpass, int *order,
     return 0;
 }
 
-static int parse_signal_node(cfg_sec *node, pose_signal_spec **out,
+/* ref: parsing a reference (yaw rate, rad/s; `recorded` defaults to the
+ * yaw rate) rather than a pattern's signal (rad; `recorded` defaults to a
+ * control signal). */
+static int parse_signal_node(cfg_sec *node, int ref, pose_signal_spec **out,
                              bf_err *e);
 
-static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
+static int parse_signal_form(cfg_sec *node, int ref, pose_signal_spec *ss,
+                             bf_err *e)
 {
+    const char *unit = ref ? "rad/s" : "rad";
     const char *key = sig_forms[ss->form];
     enum cfg_kind k = cfg_kind(node, key);
     if (ss->form == SF_CONSTANT && k == CFG_SCALAR)
         return cfg_double(node, key, 0, -POSE_ANGLE_MAX, POSE_ANGLE_MAX,
-                          "constant value (rad)", &ss->A, e);
+                          ref ? "constant value (rad/s)"
+                              : "constant value (rad)", &ss->A, e);
     if (ss->form == SF_RECORDED && k == CFG_SCALAR) {
         long c;
         if (cfg_int(node, key, 1, 1, SK_NDOF,
@@ -924,8 +1033,9 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
                     e))
             return e->code;
         ss->component = (int)c;
+        ss->source = RS_CONTROL;
         ss->gain = 1;
-        ss->lowpass = 10;
+        ss->lowpass = POSE_RECORDED_LOWPASS;
         ss->order = 2;
         return 0;
     }
@@ -941,7 +1051,7 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
         for (int i = 0; i < n; i++) {
             cfg_sec *it;
             if (cfg_seq_entry(node, key, (size_t)i, &it, e) ||
-                parse_signal_node(it, &ss->items[i], e))
+                parse_signal_node(it, ref, &ss->items[i], e))
                 return e->code;
             ss->n_items++;
         }
@@ -951,6 +1061,7 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
         return fail_key(e, node, key, "expected a mapping, e.g. %s",
                         ss->form == SF_SINE ? "{amplitude: 1, frequency: 1}"
                         : ss->form == SF_RECORDED ? "{component: 1} or 1"
+                        : ss->form == SF_TURNS ? "{angle: 360, rate: 3.5}"
                         : ss->form == SF_CONSTANT ? "0.3 or {amplitude: 0.3}"
                         : "{amplitude: 1, ...}");
     cfg_sec *m = cfg_sub(node, key, NULL);
@@ -958,13 +1069,15 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
                  PH = POSE_PHASE_MAX, G = POSE_GAIN_MAX;
     switch (ss->form) {
     case SF_SINE: /* Eq. 4 */
-        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e) ||
+        if (req_double(m, "amplitude", -A, A, unit, &ss->A, e) ||
             req_double_gt(m, "frequency", 0, F, "Hz", &ss->f, e) ||
-            cfg_double(m, "phase", 0, -PH, PH, "rad", &ss->phase, e))
+            cfg_double(m, "phase", 0, -PH, PH, "rad", &ss->phase, e) ||
+            cfg_double(m, "offset", 0, -A, A, "added constant", &ss->offset,
+                       e))
             return e->code;
         break;
     case SF_STEP:
-        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e) ||
+        if (req_double(m, "amplitude", -A, A, unit, &ss->A, e) ||
             cfg_double(m, "at", 0, -T, T, "time of the step (s)",
                        &ss->at, e) ||
             cfg_double(m, "rise", 0, 0, T,
@@ -982,7 +1095,7 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
             return e->code;
         break;
     case SF_SQUARE:
-        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e) ||
+        if (req_double(m, "amplitude", -A, A, unit, &ss->A, e) ||
             req_double_gt(m, "frequency", 0, F, "Hz", &ss->f, e) ||
             cfg_double(m, "phase", 0, -PH, PH, "rad", &ss->phase, e) ||
             cfg_double(m, "duty", 0.5, 0, 1,
@@ -1001,12 +1114,12 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
                             fmin(ss->duty, 1 - ss->duty) / ss->f);
         break;
     case SF_CONSTANT:
-        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e))
+        if (req_double(m, "amplitude", -A, A, unit, &ss->A, e))
             return e->code;
         break;
     case SF_CHIRP: {
         static const char *const sweeps[] = {"linear", "log", NULL};
-        if (req_double(m, "amplitude", -A, A, "rad", &ss->A, e) ||
+        if (req_double(m, "amplitude", -A, A, unit, &ss->A, e) ||
             req_double(m, "f0", 0, F, "start frequency (Hz)", &ss->f, e) ||
             req_double(m, "f1", 0, F, "end frequency (Hz)", &ss->f1, e) ||
             req_double_gt(m, "duration", 0, T, "sweep time (s)", &ss->dur,
@@ -1022,18 +1135,58 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
         break;
     }
     case SF_RECORDED: {
-        long c;
-        if (cfg_kind(m, "component") == CFG_ABSENT)
-            return fail_key(e, m, NULL, "missing key 'component' (control "
-                            "signal number of /pca, 1..45)");
-        if (cfg_int(m, "component", 1, 1, SK_NDOF,
-                    "control signal number of /pca (pairs with pc: i)", &c,
-                    e) ||
-            cfg_double(m, "gain", 1, -G, G, "multiplies the signal",
+        long c = 0;
+        if (cfg_enum(m, "of", rec_sources, ref ? RS_YAW_RATE : RS_CONTROL,
+                     "what is replayed: control (signal `component` of "
+                     "/pca) or yaw_rate (/euler/yaw_rate)", &ss->source, e))
+            return e->code;
+        if (ss->source == RS_CONTROL) {
+            if (cfg_kind(m, "component") == CFG_ABSENT)
+                return fail_key(e, m, NULL, "missing key 'component' "
+                                "(control signal number of /pca, 1..45)");
+            if (cfg_int(m, "component", 1, 1, SK_NDOF,
+                        "control signal number of /pca (pairs with pc: i)",
+                        &c, e))
+                return e->code;
+        } else if (cfg_kind(m, "component") != CFG_ABSENT) {
+            return fail_key(e, m, "component", "the recorded yaw rate has "
+                            "no component (remove it, or use of: control)");
+        }
+        if (cfg_double(m, "gain", 1, -G, G, "multiplies the signal",
                        &ss->gain, e) ||
             parse_recorded_opts(m, &ss->lowpass, &ss->order, &ss->start, e))
             return e->code;
         ss->component = (int)c;
+        break;
+    }
+    case SF_TURNS: {
+        double deg;
+        int alt;
+        if (req_double(m, "angle", -1e6, 1e6, "turn angle (deg); the sign "
+                       "gives the first turn's direction (+ = "
+                       "counter-clockwise from above)", &deg, e) ||
+            req_double_gt(m, "rate", 0, A, "height of each pulse (rad/s)",
+                          &ss->A, e) ||
+            cfg_double(m, "rise", 0.2, 0, T, "C1 smoothstep edge duration "
+                       "(s)", &ss->rise, e) ||
+            cfg_double(m, "pause", 1, 0, T, "pause between turns (s)",
+                       &ss->pause, e) ||
+            cfg_double(m, "start", 0.5, 0, T, "first turn starts (s)",
+                       &ss->at, e) ||
+            cfg_int(m, "count", 0, 0, 1000000, "number of turns, 0 = no end",
+                    &ss->count, e) ||
+            cfg_bool(m, "alternate", 1, "alternate the turn direction", &alt,
+                     e))
+            return e->code;
+        if (deg == 0)
+            return fail_key(e, m, "angle", "a turn needs a nonzero angle");
+        ss->angle = deg * BF_DEG;
+        ss->alternate = alt;
+        if (fabs(ss->angle) / ss->A < ss->rise)
+            return fail_key(e, m, NULL, "a turn of %g deg at %g rad/s lasts "
+                            "%g s, shorter than its rise time %g s; lower "
+                            "rise or rate", deg, ss->A,
+                            fabs(ss->angle) / ss->A, ss->rise);
         break;
     }
     case SF_SUM:
@@ -1042,18 +1195,19 @@ static int parse_signal_form(cfg_sec *node, pose_signal_spec *ss, bf_err *e)
     return 0;
 }
 
-static int parse_signal_node(cfg_sec *node, pose_signal_spec **out,
+static int parse_signal_node(cfg_sec *node, int ref, pose_signal_spec **out,
                              bf_err *e)
 {
     pose_signal_spec *ss = bf_calloc(1, sizeof *ss);
     int form;
     *out = NULL;
     where_set(&ss->where, node, NULL);
-    if (one_form(node, "signal", sig_forms, NULL, &form, e))
+    if (one_form(node, ref ? "reference" : "signal", sig_forms, NULL, &form,
+                 e))
         goto fail;
     ss->form = (enum sig_form)form;
     where_set(&ss->where, node, sig_forms[form]);
-    if (parse_signal_form(node, ss, e))
+    if (parse_signal_form(node, ref, ss, e))
         goto fail;
     *out = ss;
     return 0;
@@ -1070,13 +1224,14 @@ int pose_signal_spec_parse(cfg_sec *s, const char *key,
     if (req_map(s, key, "signal", "{sine: {amplitude: 1, frequency: 1}}", "",
                 "control signal (rad)", &node, e))
         return e->code;
-    return parse_signal_node(node, out, e);
+    return parse_signal_node(node, 0, out, e);
 }
 
 unsigned pose_signal_spec_needs(const pose_signal_spec *ss)
 {
-    unsigned n = ss->form == SF_RECORDED ? POSE_NEEDS_PCA | POSE_NEEDS_CONTROL
-                                         : 0;
+    unsigned n = ss->form != SF_RECORDED ? 0
+               : ss->source == RS_YAW_RATE ? POSE_NEEDS_YAW_RATE
+               : POSE_NEEDS_PCA | POSE_NEEDS_CONTROL;
     for (size_t i = 0; i < ss->n_items; i++)
         n |= pose_signal_spec_needs(ss->items[i]);
     return n;
@@ -1089,6 +1244,14 @@ static int bind_signal(const pose_signal_spec *ss, const pose_env *env,
     switch (ss->form) {
     case SF_SINE:
         *out = sig_sine(ss->A, ss->f, ss->phase);
+        if (ss->offset != 0) {
+            sig_signal *t[2] = {*out, sig_constant(ss->offset)};
+            *out = sig_sum(t, 2);
+        }
+        break;
+    case SF_TURNS: /* checked at parse time: never NULL */
+        *out = sig_turns(ss->angle, ss->A, ss->rise, ss->pause, ss->at,
+                         ss->count, ss->angle > 0, ss->alternate);
         break;
     case SF_STEP:
         *out = sig_step(ss->A, ss->at, ss->rise);
@@ -1106,6 +1269,15 @@ static int bind_signal(const pose_signal_spec *ss, const pose_env *env,
         *out = sig_chirp(ss->A, ss->f, ss->f1, ss->dur, ss->phase, ss->log);
         break;
     case SF_RECORDED:
+        if (ss->source == RS_YAW_RATE) {
+            double t0, span;
+            if (pose_recorded_yaw_rate(env, ss->gain, ss->start, ss->lowpass,
+                                       ss->order, out, &t0, &span, e))
+                return bf_context(e, "%s: %s: ", ss->where.loc,
+                                  ss->where.key);
+            rec_note(ri, t0, span);
+            return 0;
+        }
         return bind_recorded_pc(env, &ss->where, ss->component, ss->gain,
                                 ss->start, ss->lowpass, ss->order, ri, out,
                                 e);
@@ -1343,7 +1515,7 @@ static int parse_spec(cfg_sec *s, program_spec **out, bf_err *e)
                          "replay the session's joint angles (/euler)",
                          &dummy, e))
                 goto fail;
-            pp->rp_lowpass = 10;
+            pp->rp_lowpass = POSE_RECORDED_LOWPASS;
             pp->rp_order = 2;
         } else if (rk == CFG_MAP) {
             if (parse_recorded_opts(cfg_sub(s, "recorded",
@@ -1457,163 +1629,26 @@ pose_program *pose_program_replay(cfg_sec *s, const char *key,
 }
 
 /* ---------------------------------------------------------------------- */
-/* References (track.h)                                                   */
+/* References                                                             */
 
-static const char *const ref_forms[] = {"sine", "constant", "step", "turns",
-                                        "recorded", "sum"};
-
-static int parse_ref_sec(cfg_sec *rs, trk_ref **out, bf_err *e);
-
-static int parse_sum(cfg_sec *rs, trk_ref **out, bf_err *e)
-{
-    int n = cfg_seq_size(rs, "sum", e);
-    trk_ref **terms = NULL;
-    if (n < 0)
-        return e->code;
-    if (n == 0)
-        return bf_fail(e, BF_EX_USAGE, "%s: %s.sum: expected a non-empty "
-                       "list of references", cfg_where(rs, "sum"),
-                       cfg_name(rs));
-    terms = bf_calloc((size_t)n, sizeof *terms);
-    for (int i = 0; i < n; i++) {
-        cfg_sec *ts;
-        if (cfg_seq_entry(rs, "sum", (size_t)i, &ts, e) ||
-            parse_ref_sec(ts, &terms[i], e)) {
-            for (int j = 0; j < i; j++)
-                trk_ref_free(terms[j]);
-            free(terms);
-            return e->code;
-        }
-    }
-    *out = trk_ref_sum(terms, (size_t)n);
-    free(terms);
-    return 0;
-}
-
-static int parse_ref_sec(cfg_sec *rs, trk_ref **out, bf_err *e)
-{
-    int form = -1, nform = 0;
-    *out = NULL;
-    for (size_t i = 0; i < BF_LEN(ref_forms); i++)
-        if (cfg_kind(rs, ref_forms[i]) != CFG_ABSENT)
-            form = (int)i, nform++;
-    if (nform > 1)
-        return bf_fail(e, BF_EX_USAGE,
-                       "%s: %s: a reference has exactly one of sine, "
-                       "constant, step, turns, recorded, sum (use sum: [...] "
-                       "to add several)", cfg_where(rs, NULL), cfg_name(rs));
-    if (form < 0) {
-        /* absent = Eq. 12; an unknown form is caught by cfg_finish with a
-         * did-you-mean against the forms asked for below */
-        form = 0;
-    }
-    switch (form) {
-    case 0: {
-        double a, f, ph, off;
-        cfg_sec *s = cfg_sub(rs, "sine", "A sin(2 pi f t + phase) + offset "
-                                         "(Eq. 12)");
-        if (cfg_double(s, "amplitude", 3.5, -1000, 1000,
-                       "amplitude (rad/s)", &a, e) ||
-            cfg_double(s, "frequency", 0.2, 0, 1000, "frequency (Hz)", &f,
-                       e) ||
-            cfg_double(s, "phase", 0, -1e6, 1e6, "phase (rad)", &ph, e) ||
-            cfg_double(s, "offset", 0, -1000, 1000, "offset (rad/s)", &off,
-                       e))
-            return e->code;
-        *out = trk_ref_sine(a, f, ph, off);
-        return 0;
-    }
-    case 1: {
-        double v;
-        if (cfg_double(rs, "constant", 0, -1000, 1000,
-                       "constant yaw rate (rad/s)", &v, e))
-            return e->code;
-        *out = trk_ref_constant(v);
-        return 0;
-    }
-    case 2: {
-        double a, at, rise;
-        cfg_sec *s = cfg_sub(rs, "step", "0 until `at`, then amplitude");
-        if (cfg_double(s, "amplitude", 1, -1000, 1000,
-                       "yaw rate after the step (rad/s)", &a, e) ||
-            cfg_double(s, "at", 0, 0, 7200, "step time (s)", &at, e) ||
-            cfg_double(s, "rise", 0, 0, 7200,
-                       "C1 smoothstep rise time (s); 0 = a jump", &rise, e))
-            return e->code;
-        *out = trk_ref_step(a, at, rise);
-        return 0;
-    }
-    case 3: {
-        double ang, rate, rise, pause, start;
-        long count;
-        int alt;
-        cfg_sec *s = cfg_sub(rs, "turns", "square turns of a given angle");
-        if (cfg_double(s, "angle", 360, -1e6, 1e6,
-                       "turn angle (deg); the sign gives the first turn's "
-                       "direction (+ = counter-clockwise from above)", &ang,
-                       e) ||
-            cfg_double_gt(s, "rate", 3.5, 0, 1e3,
-                          "yaw rate on the plateau (rad/s)", &rate, e) ||
-            cfg_double(s, "rise", 0.2, 0, 1e3,
-                       "C1 smoothstep edge duration (s)", &rise, e) ||
-            cfg_double(s, "pause", 1, 0, 7200, "pause between turns (s)",
-                       &pause, e) ||
-            cfg_double(s, "start", 0.5, 0, 7200, "first turn starts (s)",
-                       &start, e) ||
-            cfg_int(s, "count", 0, 0, 1000000, "number of turns, 0 = no end",
-                    &count, e) ||
-            cfg_bool(s, "alternate", 1, "alternate the turn direction",
-                     &alt, e))
-            return e->code;
-        if (ang == 0)
-            return bf_fail(e, BF_EX_USAGE, "%s: %s.angle: a turn needs a "
-                           "nonzero angle", cfg_where(s, "angle"),
-                           cfg_name(s));
-        *out = trk_ref_turns(ang * BF_DEG, rate, rise, pause, start, count,
-                             ang > 0, alt);
-        if (!*out)
-            return bf_fail(e, BF_EX_USAGE,
-                           "%s: %s: a turn of %g deg at %g rad/s lasts %g s, "
-                           "shorter than its rise time %g s; lower rise or "
-                           "rate", cfg_where(s, NULL), cfg_name(s), ang, rate,
-                           fabs(ang) * BF_DEG / rate, rise);
-        return 0;
-    }
-    case 4: {
-        double start, lp, gain;
-        cfg_sec *s = cfg_sub(rs, "recorded",
-                             "the session's yaw rate (/euler/yaw_rate)");
-        if (cfg_kind(rs, "recorded") == CFG_SCALAR)
-            return bf_fail(e, BF_EX_USAGE, "%s: %s.recorded: expected a "
-                           "mapping {start, lowpass, gain} ({} for the "
-                           "defaults)", cfg_where(rs, "recorded"),
-                           cfg_name(rs));
-        if (cfg_double(s, "start", 0, 0, 86400,
-                       "seconds into the recording at t = 0", &start, e) ||
-            cfg_double(s, "lowpass", 2, 0, 1000,
-                       "zero-phase low-pass cutoff (Hz), 0 = none", &lp,
-                       e) ||
-            cfg_double(s, "gain", 1, -100, 100,
-                       "scale of the recorded profile", &gain, e))
-            return e->code;
-        *out = trk_ref_recorded(start, lp, gain);
-        return 0;
-    }
-    default:
-        return parse_sum(rs, out, e);
-    }
-}
-
-int trk_ref_parse(cfg_sec *s, const char *key, trk_ref **out, bf_err *e)
+int pose_reference_parse(cfg_sec *s, const char *key, pose_signal_spec **out,
+                         bf_err *e)
 {
     enum cfg_kind k = cfg_kind(s, key);
+    cfg_sec *node = NULL;
     *out = NULL;
-    if (k != CFG_ABSENT && k != CFG_NULL && k != CFG_MAP)
-        return bf_fail(e, BF_EX_USAGE,
-                       "%s: %s.%s: expected a reference mapping such as "
-                       "{sine: {amplitude: 3.5, frequency: 0.2}}",
-                       cfg_where(s, key), cfg_name(s), key);
-    cfg_sec *rs = cfg_sub(s, key, "yaw-rate reference (rad/s): one of sine, "
-                                  "constant, step, turns, recorded, sum");
-    return parse_ref_sec(rs, out, e);
+    if (k == CFG_ABSENT || k == CFG_NULL) { /* Eq. 12 */
+        pose_signal_spec *ss = bf_calloc(1, sizeof *ss);
+        ss->form = SF_SINE;
+        ss->A = 3.5;
+        ss->f = 0.2;
+        where_set(&ss->where, s, key);
+        *out = ss;
+        return 0;
+    }
+    if (req_map(s, key, "reference", "{sine: {amplitude: 3.5, frequency: "
+                "0.2}}", "", "yaw-rate reference (rad/s): a signal, e.g. "
+                "sine, step, turns, recorded, sum", &node, e))
+        return e->code;
+    return parse_signal_node(node, 1, out, e);
 }

@@ -46,6 +46,13 @@ int pose_pattern_spec_bind(const pose_pattern_spec *ps, const pose_env *env,
 size_t pose_pattern_spec_files(const pose_pattern_spec *ps,
                                const char *const **files);
 void pose_pattern_spec_free(pose_pattern_spec *ps);
+/* An Eq. 18 synergy under key of s, {k, negative: {base, extra},
+ * positive: {base, extra}}, as a sign-switched pattern spec: negative =
+ * base - k extra (used with |alpha| when alpha < 0), positive likewise;
+ * binding fails (BF_EX_USAGE, naming key) when a base or extra is itself
+ * a switched pair. */
+int pose_synergy_spec_parse(cfg_sec *s, const char *key,
+                            pose_pattern_spec **out, bf_err *e);
 /* Parse and bind in one go. */
 int pose_parse_pattern(cfg_sec *s, const char *key, const pose_env *env,
                        pose_pattern *out, bf_err *e);
@@ -69,14 +76,16 @@ int pose_parse_neutral(cfg_sec *s, const char *key, const pose_env *env,
 /* --- signals ---------------------------------------------------------- */
 
 typedef struct pose_signal_spec pose_signal_spec;
-/* Parse the signal under key of s (a number = constant, or one of sine,
- * step, ramp, square, constant, chirp, recorded, sum).  *out owned by the
- * caller. */
+/* Parse the signal mapping under key of s: one of sine, step, ramp,
+ * square, constant, chirp, turns, recorded, sum (configs/README.md
+ * "Signals"; the one grammar of signals and references).  *out owned by
+ * the caller. */
 int pose_signal_spec_parse(cfg_sec *s, const char *key,
                            pose_signal_spec **out, bf_err *e);
 unsigned pose_signal_spec_needs(const pose_signal_spec *ss);
 /* Build the signal (*out owned by the caller, pose_signal_free);
- * BF_EX_NOINPUT for a recorded signal without /pca control signals. */
+ * BF_EX_NOINPUT for a recorded signal whose source (/pca control signals,
+ * /euler/yaw_rate) env lacks, the message naming the key. */
 int pose_signal_spec_bind(const pose_signal_spec *ss, const pose_env *env,
                           pose_signal **out, bf_err *e);
 void pose_signal_spec_free(pose_signal_spec *ss);
@@ -100,19 +109,14 @@ int pose_program_parse_section(cfg_sec *s, pose_program **out, bf_err *e);
 pose_program *pose_program_replay(cfg_sec *s, const char *key,
                                   double lowpass, int order, double start);
 
-/* --- references (track.h) -------------------------------------------- */
+/* --- references ------------------------------------------------------ */
 
-typedef struct trk_ref trk_ref;
-/* Parse a reference under key of s: a mapping with one of
- *   sine: {amplitude, frequency, phase, offset}
- *   constant: VALUE
- *   step: {amplitude, at, rise}
- *   turns: {angle (deg), rate, rise, pause, start, count, alternate}
- *   recorded: {start, lowpass, gain}        (/euler/yaw_rate)
- *   sum: [REF, REF, ...]
- * Units: rad/s, s, Hz, rad (phase); turn angles in degrees (human-facing;
- * the sign of `angle` gives the first turn's direction).  *out owned by
- * the caller. */
-int trk_ref_parse(cfg_sec *s, const char *key, trk_ref **out, bf_err *e);
+/* A yaw-rate reference Omega_ref (rad/s, track.h) under key of s: the
+ * same grammar as a signal, read in rad/s, where `recorded` defaults to
+ * of: yaw_rate (/euler/yaw_rate, bound by pose_signal_spec_bind from a
+ * pose_env with the yaw rate, inputs.h).  Absent or null = Eq. 12,
+ * {sine: {amplitude: 3.5, frequency: 0.2}}.  *out owned by the caller. */
+int pose_reference_parse(cfg_sec *s, const char *key, pose_signal_spec **out,
+                         bf_err *e);
 
 #endif

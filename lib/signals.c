@@ -163,6 +163,20 @@ double sig_curve_eval1(const sig_curve *c, size_t ch, double t)
     return where ? c->x[ch * c->n + i] : hermite(c, ch, i, s, h);
 }
 
+double sig_curve_deriv1(const sig_curve *c, size_t ch, double t)
+{
+    size_t i;
+    double s = 0, h = 0;
+    if (locate(c, t, &i, &s, &h))
+        return 0; /* the end values are held */
+    /* d/dt of the cubic Hermite basis (d/ds divided by h) */
+    const double *x = c->x + ch * c->n, *m = c->m + ch * c->n;
+    double s2 = s * s;
+    double d00 = 6 * s2 - 6 * s, d10 = 3 * s2 - 4 * s + 1;
+    double d01 = -6 * s2 + 6 * s, d11 = 3 * s2 - 2 * s;
+    return (d00 * x[i] + d01 * x[i + 1]) / h + d10 * m[i] + d11 * m[i + 1];
+}
+
 /* ---------------------------------------------------------------------- */
 /* Butterworth                                                            */
 
@@ -307,13 +321,17 @@ int sig_filtfilt(const double *x, size_t n, double fs, double fc, int order,
 
 enum sig_kind {
     SIG_CONSTANT, SIG_SINE, SIG_STEP, SIG_RAMP, SIG_SQUARE, SIG_CHIRP,
-    SIG_RECORDED, SIG_SUM
+    SIG_RECORDED, SIG_SUM, SIG_TURNS
 };
 
 struct sig_signal {
     enum sig_kind kind;
     double A, f, f1, phase, at, dur, duty, rise, t0;
     int log;
+    double pause;                 /* turns: A = rate, at = start, dur = one
+                                     pulse, rise, pause */
+    long count;
+    int ccw, alternate;
     sig_curve *curve;
     size_t ch;
     sig_signal **terms;
@@ -395,6 +413,21 @@ sig_signal *sig_sum(sig_signal *const *terms, size_t n)
     return s;
 }
 
+sig_signal *sig_turns(double angle, double rate, double rise, double pause,
+                      double start, long count, int ccw, int alternate)
+{
+    double a = fabs(angle);
+    if (!(rate > 0) || !(a > 0) || !(rise >= 0) || a / rate < rise)
+        return NULL;
+    sig_signal *s = sig_new(SIG_TURNS, rate);
+    s->rise = rise, s->pause = pause, s->at = start, s->count = count;
+    s->ccw = ccw, s->alternate = alternate;
+    s->dur = a / rate + rise; /* rise to end of fall: area rate * (dur -
+                                 rise) = |angle| (smoothstep edges each
+                                 contribute rate * rise / 2) */
+    return s;
+}
+
 /* C1 smoothstep from 0 (u <= 0) to 1 (u >= 1). */
 static double smoothstep(double u)
 {
@@ -421,6 +454,61 @@ static double chirp_theta(const sig_signal *s, double t)
     if (t > T)
         th += 2 * BF_PI * f1 * (t - T);
     return th;
+}
+
+/* Derivative of smoothstep(u) with respect to u. */
+static double smoothstep_d(double u)
+{
+    return u <= 0 || u >= 1 ? 0 : 6 * u * (1 - u);
+}
+
+/* Instantaneous frequency of the chirp (Hz): d theta / dt / (2 pi). */
+static double chirp_freq(const sig_signal *s, double t)
+{
+    double f0 = s->f, f1 = s->f1, T = s->dur;
+    if (t <= 0)
+        return f0;
+    if (t >= T)
+        return f1;
+    return s->log ? f0 * pow(f1 / f0, t / T) : f0 + (f1 - f0) * t / T;
+}
+
+/* One turn pulse (unit height, duration dur, C1 edges of rise) at local
+ * time u, and its derivative *d. */
+static double pulse(const sig_signal *s, double u, double *d)
+{
+    *d = 0;
+    if (u < 0 || u > s->dur)
+        return 0;
+    if (s->rise <= 0)
+        return u < s->dur ? 1 : 0;
+    if (u < s->rise) {
+        *d = smoothstep_d(u / s->rise) / s->rise;
+        return smoothstep(u / s->rise);
+    }
+    if (u > s->dur - s->rise) {
+        *d = -smoothstep_d((s->dur - u) / s->rise) / s->rise;
+        return smoothstep((s->dur - u) / s->rise);
+    }
+    return 1;
+}
+
+/* Square turns (sig_turns) at t: value, derivative *d. */
+static double turns_eval(const sig_signal *s, double t, double *d)
+{
+    double period = s->dur + s->pause, u = t - s->at;
+    *d = 0;
+    if (u < 0)
+        return 0;
+    long j = (long)floor(u / period);
+    if (s->count > 0 && j >= s->count)
+        return 0;
+    double sign = s->ccw ? 1 : -1;
+    if (s->alternate && (j & 1))
+        sign = -sign;
+    double v = sign * s->A * pulse(s, u - (double)j * period, d);
+    *d *= sign * s->A;
+    return v;
 }
 
 static double square_eval(const sig_signal *s, double t)
@@ -464,8 +552,103 @@ double sig_eval(const sig_signal *s, double t)
             v += sig_eval(s->terms[i], t);
         return v;
     }
+    case SIG_TURNS: {
+        double d;
+        return turns_eval(s, t, &d);
+    }
     }
     return 0;
+}
+
+/* Derivative of the square wave: the smooth edges' slopes (0 on the
+ * plateaus and for ideal edges, whose jumps are not differentiated). */
+static double square_deriv(const sig_signal *s, double t)
+{
+    double T = 1 / s->f, cyc = s->f * t + s->phase / (2 * BF_PI);
+    double u = (cyc - floor(cyc)) * T;
+    double hi = s->duty * T, r = s->rise;
+    if (!(r > 0))
+        return 0;
+    if (u < r)
+        return 2 * s->A * smoothstep_d(u / r) / r;
+    if (u >= hi && u < hi + r)
+        return -2 * s->A * smoothstep_d((u - hi) / r) / r;
+    return 0;
+}
+
+double sig_eval_deriv(const sig_signal *s, double t, double *deriv)
+{
+    double d = 0, v;
+    switch (s->kind) {
+    case SIG_SINE: { /* Eq. 4 and 12 */
+        double w = 2 * BF_PI * s->f;
+        v = s->A * sin(w * t + s->phase);
+        d = s->A * w * cos(w * t + s->phase);
+        break;
+    }
+    case SIG_STEP:
+        v = sig_eval(s, t);
+        if (s->rise > 0)
+            d = s->A * smoothstep_d((t - s->at) / s->rise) / s->rise;
+        break;
+    case SIG_RAMP:
+        v = sig_eval(s, t);
+        if (t > s->at && t < s->at + s->dur)
+            d = s->A / s->dur;
+        break;
+    case SIG_SQUARE:
+        v = sig_eval(s, t);
+        d = square_deriv(s, t);
+        break;
+    case SIG_CHIRP: {
+        double th = s->phase + chirp_theta(s, t);
+        v = s->A * sin(th);
+        d = s->A * cos(th) * 2 * BF_PI * chirp_freq(s, t);
+        break;
+    }
+    case SIG_RECORDED:
+        v = s->A * sig_curve_eval1(s->curve, s->ch, s->t0 + t);
+        d = s->A * sig_curve_deriv1(s->curve, s->ch, s->t0 + t);
+        break;
+    case SIG_SUM:
+        v = 0;
+        for (size_t i = 0; i < s->n_terms; i++) {
+            double di;
+            v += sig_eval_deriv(s->terms[i], t, &di);
+            d += di;
+        }
+        break;
+    case SIG_TURNS:
+        v = turns_eval(s, t, &d);
+        break;
+    default: /* SIG_CONSTANT */
+        v = sig_eval(s, t);
+        break;
+    }
+    if (deriv)
+        *deriv = d;
+    return v;
+}
+
+double sig_span(const sig_signal *s)
+{
+    double sp = INFINITY;
+    switch (s->kind) {
+    case SIG_TURNS:
+        if (s->count > 0)
+            sp = s->at + (double)s->count * (s->dur + s->pause) - s->pause;
+        break;
+    case SIG_RECORDED:
+        sp = sig_curve_t1(s->curve) - s->t0;
+        break;
+    case SIG_SUM:
+        for (size_t i = 0; i < s->n_terms; i++)
+            sp = fmin(sp, sig_span(s->terms[i]));
+        break;
+    default:
+        break;
+    }
+    return sp;
 }
 
 void sig_free(sig_signal *s)

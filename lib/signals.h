@@ -1,6 +1,7 @@
 /*
  * signals.h - control signals (prefix sig_): the synthetic test inputs of
- * the paper (sine Eq. 4 and 10, step, ramp, square, constant, chirp, sums)
+ * the paper (sine Eq. 4 and 10, step, ramp, square, constant, chirp, sums,
+ * and the square turns of a yaw-rate reference)
  * and recorded signals (model.md 4: interpolated C1-smoothly by cubic
  * Hermite, optionally low-pass filtered by a zero-phase Butterworth).
  *
@@ -38,6 +39,10 @@ double sig_curve_t1(const sig_curve *c);
 void sig_curve_eval(const sig_curve *c, double t, double *out);
 /* One channel at time t. */
 double sig_curve_eval1(const sig_curve *c, size_t ch, double t);
+/* Its time derivative at t: the exact slope of the cubic Hermite piece
+ * (0 outside [t0, t_{n-1}], where the end values are held; at a knot, the
+ * slope of the piece starting there, which is the knot slope: C1). */
+double sig_curve_deriv1(const sig_curve *c, size_t ch, double t);
 
 /* --- zero-phase Butterworth low-pass ----------------------------------- */
 
@@ -104,8 +109,26 @@ sig_signal *sig_recorded(sig_curve *c, size_t ch, double t0, double gain);
 /* Sum of n signals; takes ownership of terms[0..n-1] (the array itself
  * is copied). */
 sig_signal *sig_sum(sig_signal *const *terms, size_t n);
+/* Square turns (paper Sec. 4.4, a yaw-rate reference): `count` turns
+ * (0 = no end), the first starting at `start`, each a pulse of height
+ * `rate` (> 0) whose integral is |angle| (rad, > 0), with C1 smoothstep
+ * edges of `rise` s (the plateau lasts |angle| / rate - rise >= 0),
+ * `pause` s between turns; the first turn is positive when `ccw`, and
+ * successive turns alternate sign when `alternate`.  Returns NULL when
+ * |angle| / rate < rise (or rate, angle not > 0). */
+sig_signal *sig_turns(double angle, double rate, double rise, double pause,
+                      double start, long count, int ccw, int alternate);
 
 double sig_eval(const sig_signal *s, double t);
+/* Value at t (as sig_eval) and time derivative *deriv (may be NULL),
+ * analytic for every form (the feed-forward of d ref/dt, Eq. 16): ideal
+ * jumps (step and square without rise, turns without rise) count 0, a
+ * recorded signal has its Hermite curve's exact slope. */
+double sig_eval_deriv(const sig_signal *s, double t, double *deriv);
+/* Duration the signal is defined for (s): the recording left after the
+ * start for recorded terms (the shortest), the end of a finite number of
+ * turns, else INFINITY. */
+double sig_span(const sig_signal *s);
 void sig_free(sig_signal *s);
 
 #endif

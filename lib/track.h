@@ -54,61 +54,16 @@
 #include "ctl.h"
 #include "dyn.h"
 #include "pose.h"
+#include "signals.h"
 #include "trim.h"
 #include "tf.h"
 
-/* --- reference signals (yaw-rate profiles) ------------------------------ */
+/* --- references --------------------------------------------------------- */
 
-/* A reference is a function of time with its time derivative (the
- * feed-forward of Eq. 16 needs d ref/dt).  Immutable once bound; eval is
- * pure and thread-safe. */
-typedef struct trk_ref trk_ref;
-
-/* amplitude sin(2 pi freq t + phase) + offset (Eq. 12: 3.5, 0.2 Hz). */
-trk_ref *trk_ref_sine(double amplitude, double freq, double phase,
-                      double offset);
-/* value */
-trk_ref *trk_ref_constant(double value);
-/* 0 up to `at`, `amplitude` after; rise > 0 makes the transition a C1
- * smoothstep (3 s^2 - 2 s^3) over [at, at + rise].  With rise = 0 the
- * derivative is 0 everywhere (the jump's impulse is not fed forward). */
-trk_ref *trk_ref_step(double amplitude, double at, double rise);
-/* Square turns: `count` turns (0 = no end), the first starting at
- * `start`, each a yaw-rate pulse of height `rate` (rad/s, > 0) whose
- * integral is |angle| (rad, > 0), with C1 smoothstep edges of `rise` s
- * (the plateau lasts |angle| / rate - rise >= 0), `pause` s between turns;
- * the first turn is counter-clockwise (positive yaw rate) when `ccw`,
- * and successive turns alternate direction when `alternate`.  Returns
- * NULL when |angle| / rate < rise. */
-trk_ref *trk_ref_turns(double angle, double rate, double rise, double pause,
-                       double start, long count, int ccw, int alternate);
-/* (The YAML forms of references are parsed by trk_ref_parse, posecfg.h.)
- *
- * gain * a recorded yaw-rate profile (e.g. /euler/yaw_rate), t = 0 being
- * `start` s into the recording, optionally zero-phase low-passed at
- * `lowpass` Hz (0 = not filtered; a derivative fed forward usually needs
- * it).  Unbound until trk_ref_bind gives it the samples. */
-trk_ref *trk_ref_recorded(double start, double lowpass, double gain);
-/* Sum of n references; takes ownership of terms[0..n-1] (the array is
- * copied). */
-trk_ref *trk_ref_sum(trk_ref *const *terms, size_t n);
-
-/* 1 if the reference contains a recorded term (needs trk_ref_bind). */
-int trk_ref_needs_recording(const trk_ref *r);
-/* Give every recorded term the profile y(t) sampled at strictly
- * increasing times t[0..n-1] (n >= 2; copied, filtered and interpolated
- * by cubic Hermite).  `what` names the source in messages.  Errors
- * (BF_EX_DATAERR): times not increasing, non-finite samples, a start
- * beyond the recording, a lowpass at or above the Nyquist frequency. */
-int trk_ref_bind(trk_ref *r, const double *t, const double *y, size_t n,
-                 const char *what, bf_err *e);
-/* Value and time derivative at t (rad/s, rad/s^2); deriv may be NULL. */
-double trk_ref_eval(const trk_ref *r, double t, double *deriv);
-/* Duration the reference is defined for (s): the recorded span after
- * `start` for recorded terms (the shortest), the turns' end for a finite
- * number of turns, else INFINITY. */
-double trk_ref_span(const trk_ref *r);
-void trk_ref_free(trk_ref *r);
+/* The reference Omega_ref(t) is a signal (signals.h: sine Eq. 12, step,
+ * turns, recorded yaw rate, sums, ...); the loop reads its value and its
+ * derivative (the feed-forward of Eq. 16) with sig_eval_deriv.  Its YAML
+ * forms are the one signal grammar of posecfg.h (pose_reference_parse). */
 
 /* --- metrics ------------------------------------------------------------ */
 
@@ -262,7 +217,7 @@ typedef struct trk_result {
  * max_tilt), the message giving the time and value.  A delay that cannot
  * be estimated (e.g. a zero reference) is not an error: metrics_ok = 0,
  * delay = NaN and metrics_note says why. */
-int trk_run(const trk_plant *p, const trk_ref *ref, const trk_law *laws,
+int trk_run(const trk_plant *p, const sig_signal *ref, const trk_law *laws,
             size_t n_ch, const trk_opts *o, trk_result *res, bf_err *e);
 void trk_result_free(trk_result *res);
 

@@ -573,7 +573,7 @@ static size_t collect_inputs(const settings *S, const char *path,
         const plant *p = &S->pl[i];
         if (p->is_tf || !p->selected)
             continue;
-        const char *names[6];
+        const char *names[8];
         const char *const *files;
         unsigned needs = pose_pattern_spec_needs(p->pattern) |
                          pose_neutral_spec_needs(p->neutral);

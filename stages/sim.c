@@ -231,7 +231,7 @@ static size_t collect_inputs(const run *r, size_t n_runs, const probe *p,
     const char **v = NULL;
     size_t n = 0;
     for (size_t i = 0; i < n_runs; i++) {
-        const char *names[6];
+        const char *names[8];
         const char *const *files;
         unsigned needs = pose_program_needs(r[i].prog);
         size_t k = pose_needs_datasets(needs, p->pca, names);

@@ -42,10 +42,7 @@
 typedef struct channel {
     const char *name;
     cfg_sec *sec;
-    pose_pattern_spec *pat;          /* pattern: (or NULL) */
-    pose_pattern_spec *syn[4];       /* synergy: neg base, neg extra, pos
-                                        base, pos extra */
-    double k;                        /* synergy parameter (Eq. 18) */
+    pose_pattern_spec *pat;          /* pattern: or synergy: (Eq. 18) */
     trk_law law;
     pose_pattern bound;
 } channel;
@@ -58,7 +55,8 @@ typedef struct tcase {
     tf_model tf;
     pose_neutral_spec *neutral;
     double neutral_q[SK_NDOF];
-    trk_ref *ref;
+    pose_signal_spec *ref_spec;
+    sig_signal *ref;
     trk_opts o;
     double trim, rho, trim_offset_max;
     int momentum;        /* enum body_momentum; -1 = the subject's */
@@ -76,12 +74,11 @@ static void case_free(tcase *c)
 {
     for (size_t i = 0; i < c->n_ch; i++) {
         pose_pattern_spec_free(c->ch[i].pat);
-        for (int j = 0; j < 4; j++)
-            pose_pattern_spec_free(c->ch[i].syn[j]);
     }
     free(c->ch);
     pose_neutral_spec_free(c->neutral);
-    trk_ref_free(c->ref);
+    pose_signal_spec_free(c->ref_spec);
+    sig_free(c->ref);
     trk_result_free(&c->res);
 }
 
@@ -159,29 +156,7 @@ static int read_channel(cfg_sec *s, channel *ch, int is_tf, bf_err *e)
                        cfg_name(s));
     if (has_pat)
         return pose_pattern_spec_parse(s, "pattern", &ch->pat, e);
-    cfg_sec *sy = cfg_sub(s, "synergy",
-                          "Eq. 18: |alpha| (neg.base - k neg.extra) when "
-                          "alpha < 0, alpha (pos.base - k pos.extra) "
-                          "otherwise");
-    if (cfg_double(sy, "k", 0.8, -100, 100,
-                   "weight of the extra patterns", &ch->k, e))
-        return e->code;
-    const char *side[2] = {"negative", "positive"};
-    for (int i = 0; i < 2; i++) {
-        cfg_sec *ss = cfg_sub(sy, side[i], i ? "used when alpha >= 0 "
-                                               "(e.g. base PC3, extra PC6)"
-                                             : "used with |alpha| when alpha "
-                                               "< 0 (e.g. base PC2, extra "
-                                               "PC4)");
-        if (cfg_kind(sy, side[i]) != CFG_MAP)
-            return bf_fail(e, BF_EX_USAGE, "%s: %s.%s: expected {base: "
-                           "PATTERN, extra: PATTERN}", cfg_where(sy, side[i]),
-                           cfg_name(sy), side[i]);
-        if (pose_pattern_spec_parse(ss, "base", &ch->syn[2 * i], e) ||
-            pose_pattern_spec_parse(ss, "extra", &ch->syn[2 * i + 1], e))
-            return e->code;
-    }
-    return 0;
+    return pose_synergy_spec_parse(s, "synergy", &ch->pat, e);
 }
 
 /* The case's steps, memory and delay search against the work limits of
@@ -228,7 +203,7 @@ static int read_case(cfg_sec *cs, int def_aero, tcase *c, bf_err *e)
         pose_neutral_spec_parse(cs, "neutral", &c->neutral, e))
         return e->code;
     double tilt_deg;
-    if (trk_ref_parse(cs, "reference", &c->ref, e) ||
+    if (pose_reference_parse(cs, "reference", &c->ref_spec, e) ||
         cfg_double(cs, "dt", 1.0 / 240, 1e-5, 0.1,
                    "integration and controller step (s)", &c->o.dt, e) ||
         cfg_double(cs, "duration", 0, 0, 7200,
@@ -339,22 +314,18 @@ static void add_spec(const char ***v, size_t *n, unsigned *needs,
 static size_t collect_inputs(const char *path, const tcase *c, size_t nc,
                              int *has_pca, const char ***out)
 {
-    const char **v = NULL, *names[6];
+    const char **v = NULL, *names[8];
     size_t n = 0;
     unsigned needs = 0;
-    int yaw = 0;
     ss_file *s = NULL;
     bf_err e;
     bf_err_clear(&e);
     for (size_t i = 0; i < nc; i++) {
         if (c[i].neutral)
             needs |= pose_neutral_spec_needs(c[i].neutral);
-        yaw |= trk_ref_needs_recording(c[i].ref);
-        for (size_t j = 0; j < c[i].n_ch; j++) {
+        needs |= pose_signal_spec_needs(c[i].ref_spec);
+        for (size_t j = 0; j < c[i].n_ch; j++)
             add_spec(&v, &n, &needs, c[i].ch[j].pat);
-            for (int k = 0; k < 4; k++)
-                add_spec(&v, &n, &needs, c[i].ch[j].syn[k]);
-        }
     }
     *has_pca = 0;
     if (ss_open_read(path, &s, &e) == 0) {
@@ -363,11 +334,6 @@ static size_t collect_inputs(const char *path, const tcase *c, size_t nc,
         for (size_t j = 0; j < k; j++)
             if (ss_exists(s, names[j]))
                 cli_add_input(&v, &n, names[j]);
-        if (yaw && ss_exists(s, "/euler/yaw_rate") &&
-            ss_exists(s, "/euler/time")) {
-            cli_add_input(&v, &n, "/euler/yaw_rate");
-            cli_add_input(&v, &n, "/euler/time");
-        }
         ss_close(s);
     }
     *out = v;
@@ -376,71 +342,24 @@ static size_t collect_inputs(const char *path, const tcase *c, size_t nc,
 
 /* --- binding and flying ------------------------------------------------------ */
 
-static int bind_channel(channel *ch, const pose_env *env, bf_err *e)
-{
-    if (ch->pat)
-        return pose_pattern_spec_bind(ch->pat, env, &ch->bound, e);
-    pose_pattern p[4];
-    for (int j = 0; j < 4; j++) {
-        if (pose_pattern_spec_bind(ch->syn[j], env, &p[j], e))
-            return e->code;
-        if (p[j].switched)
-            return bf_fail(e, BF_EX_USAGE,
-                           "%s: %s.synergy: base and extra patterns must be "
-                           "single patterns, not switch pairs",
-                           cfg_where(ch->sec, "synergy"), cfg_name(ch->sec));
-    }
-    /* Eq. 18: neg = base - k extra (used with |alpha|), pos likewise */
-    memset(&ch->bound, 0, sizeof ch->bound);
-    ch->bound.switched = 1;
-    for (int k = 0; k < SK_NDOF; k++) {
-        ch->bound.neg[k] = p[0].v[k] - ch->k * p[1].v[k];
-        ch->bound.v[k] = p[2].v[k] - ch->k * p[3].v[k];
-    }
-    return 0;
-}
-
 static int prepare(cli_stage *st, tcase *c, size_t nc)
 {
     bf_err *e = &st->err;
     pose_env env;
-    double *yr = NULL, *yt = NULL;
-    int need_yaw = 0;
+    unsigned needs = 0;
     pose_env_init(&env);
     for (size_t i = 0; i < nc; i++)
-        need_yaw |= trk_ref_needs_recording(c[i].ref);
-    if (pose_env_load(st->session, &env, e))
+        needs |= pose_signal_spec_needs(c[i].ref_spec);
+    if (pose_env_load(st->session, &env, e) ||
+        ((needs & POSE_NEEDS_YAW_RATE) &&
+         pose_env_load_yaw_rate(st->session, &env, e)))
         goto done;
-    size_t rows = 0, cols, tr, tc;
-    if (need_yaw) {
-        if (!ss_exists(st->session, "/euler/yaw_rate")) {
-            for (size_t i = 0; i < nc; i++)
-                if (trk_ref_needs_recording(c[i].ref)) {
-                    bf_fail(e, BF_EX_NOINPUT,
-                            "%s: %s.reference: a recorded reference needs "
-                            "/euler/yaw_rate, but %s has none; run the euler "
-                            "stage first", cfg_where(c[i].sec, "reference"),
-                            cfg_name(c[i].sec), ss_path(st->session));
-                    goto done;
-                }
-        }
-        if (ss_read_matrix_finite(st->session, "/euler/yaw_rate", 0, 1,
-                                  &rows, &cols, &yr, e) ||
-            ss_read_matrix_finite(st->session, "/euler/time", rows, 1, &tr,
-                                  &tc, &yt, e))
-            goto done;
-    }
     for (size_t i = 0; i < nc; i++) {
         tcase *cs = &c[i];
-        if (trk_ref_needs_recording(cs->ref)) {
-            char what[700];
-            snprintf(what, sizeof what, "%s: %s.reference (/euler/yaw_rate)",
-                     cfg_where(cs->sec, "reference"), cfg_name(cs->sec));
-            if (trk_ref_bind(cs->ref, yt, yr, rows, what, e))
-                goto done;
-        }
+        if (pose_signal_spec_bind(cs->ref_spec, &env, &cs->ref, e))
+            goto done;
         if (cs->o.duration == 0) {
-            double span = trk_ref_span(cs->ref);
+            double span = sig_span(cs->ref);
             cs->o.duration = isfinite(span) ? span : 20;
         }
         if (cs->o.metrics_start >= cs->o.duration) {
@@ -457,12 +376,11 @@ static int prepare(cli_stage *st, tcase *c, size_t nc)
         if (pose_neutral_spec_bind(cs->neutral, &env, cs->neutral_q, e))
             goto done;
         for (size_t j = 0; j < cs->n_ch; j++)
-            if (bind_channel(&cs->ch[j], &env, e))
+            if (pose_pattern_spec_bind(cs->ch[j].pat, &env, &cs->ch[j].bound,
+                                       e))
                 goto done;
     }
 done:
-    free(yr);
-    free(yt);
     pose_env_free(&env);
     return e->code;
 }

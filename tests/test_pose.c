@@ -1,10 +1,12 @@
 /* test_pose.c - the pose-program language (lib/pose.h): the paper's
  * Eq. 4, 5, 8, 10, 11, 17, 18 and the Section 4.3 edits, as written in
  * configs/programs/, checked against the arithmetic; DOF selection; file
- * patterns; bad input with located messages. */
+ * patterns; bad input with located messages (posecfg.h over pose.h; the
+ * pose core alone is test_posecore). */
 #include "harness.h"
 #include "bf.h"
 #include "config.h"
+#include "inputs.h"
 #include "pose.h"
 #include "posecfg.h"
 #include "signals.h"
@@ -424,7 +426,62 @@ static void test_eq18(th_state *t)
     }
     pose_program_free(pp);
     cfg_free(d);
+    /* the same with the synergy form (track's `synergy:` key): k extra
+     * subtracted on each half, and a base that is itself a switched pair
+     * refused at bind time, naming the key */
+    bf_err e;
+    TH_EQ(t, text_program("neutral: pca\nterms:\n  - pattern:\n"
+                          "      synergy:\n        k: 0.8\n"
+                          "        negative: {base: {pc: 2}, extra: {pc: 4}}\n"
+                          "        positive: {base: {pc: 3}, extra: {pc: 6}}\n"
+                          "    signal: {sine: {amplitude: 0.5, frequency: 0.2}}\n",
+                          &env, &pp, &d, &e), 0);
+    if (pp) {
+        double pc[7][SK_NDOF], worst = 0;
+        for (int i = 1; i <= 6; i++)
+            pc_col(&env, i - 1, pc[i]);
+        for (double tt = 0.01; tt < 5; tt += 0.1) {
+            double q[SK_NDOF], want[SK_NDOF], a = 0.5 * sin(2 * BF_PI * 0.2 * tt);
+            pose_eval(pp, tt, q);
+            for (int k = 0; k < SK_NDOF; k++)
+                want[k] = env.neutral[k] + (a < 0 ? -a * (pc[2][k] - 0.8 * pc[4][k])
+                                                  : a * (pc[3][k] - 0.8 * pc[6][k]));
+            worst = wmax(worst, max_diff(q, want));
+        }
+        TH_CHECK(t, worst < 1e-15);
+    }
+    pose_program_free(pp);
+    cfg_free(d);
+    TH_EQ(t, text_program("neutral: pca\nterms:\n  - pattern:\n"
+                          "      synergy:\n"
+                          "        negative: {base: {switch: {negative: {pc: 1}, "
+                          "positive: {pc: 2}}}, extra: {pc: 4}}\n"
+                          "        positive: {base: {pc: 3}, extra: {pc: 6}}\n"
+                          "    signal: {constant: 1}\n", &env, &pp, &d, &e),
+          BF_EX_USAGE);
+    TH_CHECK(t, strstr(e.msg, "prog.yaml:5:") && strstr(e.msg, "pattern.synergy:") &&
+                    strstr(e.msg, "not switch pairs"));
+    pose_program_free(pp);
+    cfg_free(d);
     pose_env_free(&env);
+}
+
+/* The datasets behind a needs mask (inputs.h), for provenance. */
+static void test_needs_datasets(th_state *t)
+{
+    const char *n[8];
+    TH_EQ(t, pose_needs_datasets(POSE_WANTS_PCA, 0, n), 0);
+    TH_EQ(t, pose_needs_datasets(POSE_WANTS_PCA, 1, n), 2);
+    TH_CHECK(t, !strcmp(n[0], "/pca/pc") && !strcmp(n[1], "/pca/neutral_pose"));
+    TH_EQ(t, pose_needs_datasets(POSE_NEEDS_CONTROL | POSE_NEEDS_YAW_RATE, 0, n),
+          4);
+    TH_CHECK(t, !strcmp(n[0], "/pca/control_signals") &&
+                    !strcmp(n[2], "/euler/yaw_rate") && !strcmp(n[3], "/euler/time"));
+    /* /euler/time once when both the angles and the yaw rate are needed */
+    TH_EQ(t, pose_needs_datasets(POSE_NEEDS_PCA | POSE_NEEDS_CONTROL |
+                                 POSE_NEEDS_ANGLES | POSE_NEEDS_YAW_RATE, 0, n), 7);
+    TH_CHECK(t, !strcmp(n[4], "/euler/angles") && !strcmp(n[5], "/euler/time") &&
+                    !strcmp(n[6], "/euler/yaw_rate"));
 }
 
 /* Section 4.3: the edits of the Student's PC6, renormalised. */
@@ -833,6 +890,7 @@ int main(void)
     TH_RUN(&t, test_eq10);
     TH_RUN(&t, test_eq11_eq17);
     TH_RUN(&t, test_eq18);
+    TH_RUN(&t, test_needs_datasets);
     TH_RUN(&t, test_sec43);
     TH_RUN(&t, test_selection);
     TH_RUN(&t, test_pattern_forms);

@@ -3,50 +3,58 @@
  * plants, actuation limits, divergence, bad input, the skydiver plant. */
 #include "posecfg.h"
 #include "track.h"
+#include "signals.h"
 
 #include "harness.h"
 
 /* --- references ------------------------------------------------------------ */
 
+/* A sin(2 pi f t + phase) + offset, as the reference grammar builds it. */
+static sig_signal *sine_off(double a, double f, double ph, double off)
+{
+    sig_signal *t[2] = {sig_sine(a, f, ph), sig_constant(off)};
+    return off != 0 ? sig_sum(t, 2) : (sig_free(t[1]), t[0]);
+}
+
 /* Central difference of the reference's value, for its derivative. */
-static double fd(const trk_ref *r, double t)
+static double fd(const sig_signal *r, double t)
 {
     double h = 1e-6;
-    return (trk_ref_eval(r, t + h, NULL) - trk_ref_eval(r, t - h, NULL)) /
+    return (sig_eval(r, t + h) - sig_eval(r, t - h)) /
            (2 * h);
 }
 
 static void test_ref_sine(th_state *t)
 {
-    trk_ref *r = trk_ref_sine(3.5, 0.2, 0.3, 0.1);
+    sig_signal *r = sine_off(3.5, 0.2, 0.3, 0.1);
     double d, w = 2 * BF_PI * 0.2;
     for (double tt = 0; tt < 10; tt += 0.37) {
-        TH_NEAR(t, trk_ref_eval(r, tt, &d), 3.5 * sin(w * tt + 0.3) + 0.1,
+        TH_NEAR(t, sig_eval_deriv(r, tt, &d), 3.5 * sin(w * tt + 0.3) + 0.1,
                 1e-14);
         TH_NEAR(t, d, 3.5 * w * cos(w * tt + 0.3), 1e-13);
     }
-    TH_CHECK(t, isinf(trk_ref_span(r)));
-    trk_ref_free(r);
+    TH_CHECK(t, isinf(sig_span(r)));
+    sig_free(r);
 }
 
 static void test_ref_step(th_state *t)
 {
-    trk_ref *r = trk_ref_step(2, 1, 0.5), *j = trk_ref_step(2, 1, 0);
+    sig_signal *r = sig_step(2, 1, 0.5), *j = sig_step(2, 1, 0);
     double d;
-    TH_NEAR(t, trk_ref_eval(r, 1, &d), 0, 0);
-    TH_NEAR(t, trk_ref_eval(r, 1.25, &d), 1, 1e-15); /* midpoint */
+    TH_NEAR(t, sig_eval_deriv(r, 1, &d), 0, 0);
+    TH_NEAR(t, sig_eval_deriv(r, 1.25, &d), 1, 1e-15); /* midpoint */
     TH_NEAR(t, d, 2 * 1.5 / 0.5, 1e-12);              /* 6u(1-u)/rise */
-    TH_NEAR(t, trk_ref_eval(r, 1.5, &d), 2, 0);
+    TH_NEAR(t, sig_eval_deriv(r, 1.5, &d), 2, 0);
     TH_NEAR(t, d, 0, 0);
     for (double tt = 1.01; tt < 1.5; tt += 0.047) {
-        trk_ref_eval(r, tt, &d);
+        sig_eval_deriv(r, tt, &d);
         TH_NEAR(t, d, fd(r, tt), 1e-6);
     }
-    TH_NEAR(t, trk_ref_eval(j, 1, NULL), 0, 0);
-    TH_NEAR(t, trk_ref_eval(j, 1 + 1e-9, &d), 2, 0);
+    TH_NEAR(t, sig_eval_deriv(j, 1, NULL), 0, 0);
+    TH_NEAR(t, sig_eval_deriv(j, 1 + 1e-9, &d), 2, 0);
     TH_NEAR(t, d, 0, 0);
-    trk_ref_free(r);
-    trk_ref_free(j);
+    sig_free(r);
+    sig_free(j);
 }
 
 /* Square turns: each pulse integrates to the turn angle, plateaus at the
@@ -54,37 +62,49 @@ static void test_ref_step(th_state *t)
 static void test_ref_turns(th_state *t)
 {
     double ang = 2 * BF_PI, rate = 3, rise = 0.3, pause = 0.7, start = 0.5;
-    trk_ref *r = trk_ref_turns(ang, rate, rise, pause, start, 3, 1, 1);
+    sig_signal *r = sig_turns(ang, rate, rise, pause, start, 3, 1, 1);
     TH_CHECK(t, r != NULL);
     double dur = ang / rate + rise, period = dur + pause;
-    TH_NEAR(t, trk_ref_span(r), start + 3 * period - pause, 1e-12);
+    TH_NEAR(t, sig_span(r), start + 3 * period - pause, 1e-12);
     /* integral of each turn by the midpoint rule */
     for (int j = 0; j < 4; j++) {
         double a = start + j * period, s = 0, h = 1e-4;
         for (double tt = a + h / 2; tt < a + period; tt += h)
-            s += trk_ref_eval(r, tt, NULL) * h;
+            s += sig_eval_deriv(r, tt, NULL) * h;
         double want = j < 3 ? (j % 2 ? -ang : ang) : 0;
         TH_NEAR(t, s, want, 1e-6);
     }
     double d;
-    TH_NEAR(t, trk_ref_eval(r, start + dur / 2, &d), rate, 0);
+    TH_NEAR(t, sig_eval_deriv(r, start + dur / 2, &d), rate, 0);
     TH_NEAR(t, d, 0, 0);
-    TH_NEAR(t, trk_ref_eval(r, start + period + dur / 2, NULL), -rate, 0);
-    TH_NEAR(t, trk_ref_eval(r, 0.2, NULL), 0, 0);
+    TH_NEAR(t, sig_eval_deriv(r, start + period + dur / 2, NULL), -rate, 0);
+    TH_NEAR(t, sig_eval_deriv(r, 0.2, NULL), 0, 0);
     for (double tt = start + 0.01; tt < start + 2 * period; tt += 0.0731) {
-        trk_ref_eval(r, tt, &d);
+        sig_eval_deriv(r, tt, &d);
         TH_NEAR(t, d, fd(r, tt), 1e-5);
     }
-    trk_ref_free(r);
+    sig_free(r);
     /* clockwise first, not alternating, no end */
-    r = trk_ref_turns(BF_PI / 2, 2, 0, 0.5, 0, 0, 0, 0);
-    TH_NEAR(t, trk_ref_eval(r, 0.1, NULL), -2, 0);
-    TH_NEAR(t, trk_ref_eval(r, 0.1 + 50 * (BF_PI / 4 + 0.5), NULL), -2,
+    r = sig_turns(BF_PI / 2, 2, 0, 0.5, 0, 0, 0, 0);
+    TH_NEAR(t, sig_eval_deriv(r, 0.1, NULL), -2, 0);
+    TH_NEAR(t, sig_eval_deriv(r, 0.1 + 50 * (BF_PI / 4 + 0.5), NULL), -2,
             0);
-    TH_CHECK(t, isinf(trk_ref_span(r)));
-    trk_ref_free(r);
+    TH_CHECK(t, isinf(sig_span(r)));
+    sig_free(r);
     /* a turn shorter than its rise time is refused */
-    TH_CHECK(t, trk_ref_turns(0.1, 3.5, 0.2, 0, 0, 0, 1, 1) == NULL);
+    TH_CHECK(t, sig_turns(0.1, 3.5, 0.2, 0, 0, 0, 1, 1) == NULL);
+}
+
+/* A pose_env holding only a recorded yaw rate (arrays not owned). */
+static pose_env yaw_env(double *tt, double *y, size_t n)
+{
+    pose_env env;
+    pose_env_init(&env);
+    env.source = "test.h5";
+    env.yaw_time = tt;
+    env.yaw_rate = y;
+    env.n_yaw_frames = n;
+    return env;
 }
 
 static void test_ref_recorded_sum(th_state *t)
@@ -93,6 +113,7 @@ static void test_ref_recorded_sum(th_state *t)
      * slope) exactly */
     size_t n = 501;
     double *tt = bf_malloc(n * sizeof *tt), *y = bf_malloc(n * sizeof *y);
+    double t0, span;
     bf_err e;
     bf_err_clear(&e);
     for (size_t k = 0; k < n; k++) {
@@ -100,117 +121,155 @@ static void test_ref_recorded_sum(th_state *t)
         double s = tt[k] - 10;
         y[k] = 0.5 + s - 0.3 * s * s + 0.02 * s * s * s;
     }
-    trk_ref *parts[2] = {trk_ref_recorded(1.0, 0, 2.0),
-                         trk_ref_sine(1, 0.5, 0, 0)};
-    trk_ref *r = trk_ref_sum(parts, 2);
-    TH_CHECK(t, trk_ref_needs_recording(r));
-    TH_EQ(t, trk_ref_bind(r, tt, y, n, "/euler/yaw_rate", &e), 0);
+    pose_env env = yaw_env(tt, y, n);
+    sig_signal *parts[2] = {NULL, sig_sine(1, 0.5, 0)};
+    TH_EQ(t, pose_recorded_yaw_rate(&env, 2.0, 1.0, 0, 2, &parts[0], &t0,
+                                    &span, &e), 0);
+    TH_NEAR(t, t0, 11, 1e-12);
+    TH_NEAR(t, span, 4, 1e-9);
+    sig_signal *r = sig_sum(parts, 2);
     for (double s = 0; s < 3.9; s += 0.123) {
         double d, u = s + 1;
         double want = 2 * (0.5 + u - 0.3 * u * u + 0.02 * u * u * u) +
                       sin(BF_PI * s);
         double dwant = 2 * (1 - 0.6 * u + 0.06 * u * u) +
                        BF_PI * cos(BF_PI * s);
-        TH_NEAR(t, trk_ref_eval(r, s, &d), want, 1e-9);
-        TH_NEAR(t, d, dwant, 1e-6);
+        TH_NEAR(t, sig_eval_deriv(r, s, &d), want, 1e-9);
+        TH_NEAR(t, d, dwant, 1e-9); /* the Hermite slope, exact on a cubic */
+        TH_NEAR(t, d, fd(r, s), 1e-6);
     }
-    TH_NEAR(t, trk_ref_span(r), 4.0, 1e-9);
+    TH_NEAR(t, sig_span(r), 4.0, 1e-9);
     /* low-pass: a 1 Hz sine survives a 10 Hz cutoff, 40 Hz noise does not */
     for (size_t k = 0; k < n; k++)
         y[k] = sin(2 * BF_PI * tt[k]) + 0.3 * sin(2 * BF_PI * 40 * tt[k]);
-    trk_ref *lp = trk_ref_recorded(1.0, 10, 1);
-    TH_EQ(t, trk_ref_bind(lp, tt, y, n, "/euler/yaw_rate", &e), 0);
+    sig_signal *lp;
+    TH_EQ(t, pose_recorded_yaw_rate(&env, 1, 1.0, 10, 2, &lp, &t0, &span, &e),
+          0);
     double emax = 0;
     for (double s = 0; s < 3; s += 0.01)
-        emax = fmax(emax, fabs(trk_ref_eval(lp, s, NULL) -
+        emax = fmax(emax, fabs(sig_eval(lp, s) -
                                sin(2 * BF_PI * (10 + 1 + s))));
     TH_CHECK(t, emax < 0.03);
-    /* bad data */
-    trk_ref *bad = trk_ref_recorded(10, 0, 1);
-    TH_EQ(t, trk_ref_bind(bad, tt, y, n, "/euler/yaw_rate", &e),
-          BF_EX_DATAERR);
-    TH_CHECK(t, strstr(e.msg, "/euler/yaw_rate") && strstr(e.msg, "starts"));
+    /* bad data: a start beyond the recording, a cutoff above Nyquist, a
+     * non-finite sample, no yaw rate at all */
+    sig_signal *bad = NULL;
+    TH_EQ(t, pose_recorded_yaw_rate(&env, 1, 10, 0, 2, &bad, &t0, &span, &e),
+          BF_EX_USAGE);
+    TH_CHECK(t, bad == NULL && strstr(e.msg, "beyond the recording"));
     bf_err_clear(&e);
-    trk_ref *nyq = trk_ref_recorded(0, 60, 1);
-    TH_EQ(t, trk_ref_bind(nyq, tt, y, n, "/euler/yaw_rate", &e),
-          BF_EX_DATAERR);
-    TH_CHECK(t, strstr(e.msg, "Nyquist") != NULL);
+    TH_EQ(t, pose_recorded_yaw_rate(&env, 1, 0, 60, 2, &bad, &t0, &span, &e),
+          BF_EX_USAGE);
+    TH_CHECK(t, strstr(e.msg, "half the sampling rate") != NULL);
     bf_err_clear(&e);
     y[7] = NAN;
-    trk_ref *nan = trk_ref_recorded(0, 0, 1);
-    TH_EQ(t, trk_ref_bind(nan, tt, y, n, "/euler/yaw_rate", &e),
+    TH_EQ(t, pose_recorded_yaw_rate(&env, 1, 0, 0, 2, &bad, &t0, &span, &e),
           BF_EX_DATAERR);
     TH_CHECK(t, strstr(e.msg, "sample 7") != NULL);
-    trk_ref_free(r);
-    trk_ref_free(lp);
-    trk_ref_free(bad);
-    trk_ref_free(nyq);
-    trk_ref_free(nan);
+    bf_err_clear(&e);
+    pose_env none;
+    pose_env_init(&none);
+    TH_EQ(t, pose_recorded_yaw_rate(&none, 1, 0, 0, 2, &bad, &t0, &span, &e),
+          BF_EX_NOINPUT);
+    TH_CHECK(t, strstr(e.msg, "/euler/yaw_rate") && strstr(e.msg, "euler "
+                                                          "stage"));
+    sig_free(r);
+    sig_free(lp);
     free(tt);
     free(y);
 }
 
-/* Parse `text` (the value of key `ref` in a mapping) into a reference. */
-static int parse_text(const char *text, trk_ref **r, bf_err *e)
+/* Parse `text` (the value of key `ref` in a mapping) into a reference and
+ * bind it against env. */
+static int parse_text(const char *text, const pose_env *env, sig_signal **r,
+                      bf_err *e)
 {
     cfg_doc *d = NULL;
+    pose_signal_spec *ss = NULL;
+    *r = NULL;
     int rc = cfg_load_string("test.yaml", text, &d, e);
     if (rc == 0) {
-        rc = trk_ref_parse(cfg_root(d), "ref", r, e);
+        rc = pose_reference_parse(cfg_root(d), "ref", &ss, e);
         if (rc == 0)
             rc = cfg_finish(cfg_root(d), e);
+        if (rc == 0)
+            rc = pose_signal_spec_bind(ss, env, r, e);
     }
+    pose_signal_spec_free(ss);
     cfg_free(d);
     return rc;
 }
 
 static void test_ref_parse(th_state *t)
 {
-    trk_ref *r = NULL;
+    sig_signal *r = NULL;
+    double tt[3] = {0, 0.5, 1}, y[3] = {1, 1, 1};
+    pose_env env = yaw_env(tt, y, 3), none;
+    pose_env_init(&none);
     bf_err e;
     bf_err_clear(&e);
     /* absent = Eq. 12 */
-    TH_EQ(t, parse_text("other: 1\n", &r, &e), BF_EX_USAGE); /* unknown key */
-    trk_ref_free(r);
+    TH_EQ(t, parse_text("other: 1\n", &none, &r, &e), BF_EX_USAGE);
+    sig_free(r);
     bf_err_clear(&e);
-    TH_EQ(t, parse_text("{}\n", &r, &e), 0);
-    TH_NEAR(t, trk_ref_eval(r, 1.25, NULL), 3.5, 1e-12);
-    trk_ref_free(r);
+    TH_EQ(t, parse_text("{}\n", &none, &r, &e), 0);
+    TH_NEAR(t, sig_eval(r, 1.25), 3.5, 1e-12);
+    sig_free(r);
     TH_EQ(t, parse_text("ref: {turns: {angle: -180, rate: 2, rise: 0.1, "
-                        "start: 0}}\n", &r, &e), 0);
-    TH_NEAR(t, trk_ref_eval(r, 0.5, NULL), -2, 0);
-    trk_ref_free(r);
+                        "start: 0}}\n", &none, &r, &e), 0);
+    TH_NEAR(t, sig_eval(r, 0.5), -2, 0);
+    sig_free(r);
     TH_EQ(t, parse_text("ref:\n  sum:\n    - {constant: 1}\n"
-                        "    - {step: {amplitude: 2, at: 1}}\n", &r, &e), 0);
-    TH_NEAR(t, trk_ref_eval(r, 0.5, NULL), 1, 0);
-    TH_NEAR(t, trk_ref_eval(r, 1.5, NULL), 3, 0);
-    TH_CHECK(t, !trk_ref_needs_recording(r));
-    trk_ref_free(r);
-    TH_EQ(t, parse_text("ref: {recorded: {lowpass: 3}}\n", &r, &e), 0);
-    TH_CHECK(t, trk_ref_needs_recording(r));
-    trk_ref_free(r);
+                        "    - {step: {amplitude: 2, at: 1}}\n", &none, &r,
+                        &e), 0);
+    TH_NEAR(t, sig_eval(r, 0.5), 1, 0);
+    TH_NEAR(t, sig_eval(r, 1.5), 3, 0);
+    sig_free(r);
+    /* the one grammar: a sine offset, and the pose-signal forms */
+    TH_EQ(t, parse_text("ref: {sine: {amplitude: 2, frequency: 0.25, offset: "
+                        "0.5}}\n", &none, &r, &e), 0);
+    TH_NEAR(t, sig_eval(r, 1), 2.5, 1e-15);
+    sig_free(r);
+    TH_EQ(t, parse_text("ref: {ramp: {amplitude: 2, at: 1, duration: 4}}\n",
+                        &none, &r, &e), 0);
+    double d;
+    TH_NEAR(t, sig_eval_deriv(r, 2, &d), 0.5, 1e-15);
+    TH_NEAR(t, d, 0.5, 1e-15);
+    sig_free(r);
+    /* recorded = the yaw rate in a reference, low-passed at 10 Hz by
+     * default (lowpass 0 here: 3 samples) */
+    TH_EQ(t, parse_text("ref: {recorded: {lowpass: 0, gain: 2}}\n", &env, &r,
+                        &e), 0);
+    TH_NEAR(t, sig_eval(r, 0.3), 2, 1e-15);
+    sig_free(r);
+    TH_EQ(t, parse_text("ref: {recorded: {gain: 2}}\n", &none, &r, &e),
+          BF_EX_NOINPUT);
+    TH_CHECK(t, strstr(e.msg, "test.yaml:1:") && strstr(e.msg, "ref.recorded")
+                && strstr(e.msg, "euler stage"));
+    bf_err_clear(&e);
     /* errors name the key */
     const char *bad[] = {
-        "ref: {sine: {amplitude: 1}, constant: 2}\n",
+        "ref: {sine: {amplitude: 1, frequency: 1}, constant: 2}\n",
         "ref: {turns: {angle: 10, rate: 3.5, rise: 0.2}}\n",
-        "ref: {turns: {angle: 0}}\n",
+        "ref: {turns: {angle: 0, rate: 1}}\n",
         "ref: {sinus: {amplitude: 1}}\n",
         "ref: 3\n",
         "ref: {sum: []}\n",
-        "ref: {sine: {frequency: -1}}\n",
+        "ref: {sine: {amplitude: 1, frequency: -1}}\n",
+        "ref: {recorded: {component: 2}}\n",
+        "ref: {recorded: {of: control}}\n",
     };
-    const char *want[] = {"exactly one", "rise time", "nonzero",
+    const char *want[] = {"give only one", "rise time", "nonzero",
                           "did you mean", "expected a reference",
-                          "non-empty", "ref.sine.frequency"};
+                          "at least one", "ref.sine.frequency",
+                          "no component", "missing key 'component'"};
     for (size_t i = 0; i < BF_LEN(bad); i++) {
         bf_err_clear(&e);
-        r = NULL;
-        int rc = parse_text(bad[i], &r, &e);
+        int rc = parse_text(bad[i], &none, &r, &e);
         TH_EQ(t, rc, BF_EX_USAGE);
         if (!th_report(t, strstr(e.msg, want[i]) != NULL, __FILE__, __LINE__,
                        want[i]))
             fprintf(stderr, "     message: %s\n", e.msg);
-        trk_ref_free(r);
+        sig_free(r);
     }
 }
 
@@ -240,15 +299,15 @@ static void test_metrics(th_state *t)
         TH_CHECK(t, pk > 0.999);
     }
     /* a pulse train (not zero-mean) delayed by 0.123 s */
-    trk_ref *tr = trk_ref_turns(BF_PI, 2, 0.3, 0.5, 0.2, 0, 1, 0);
+    sig_signal *tr = sig_turns(BF_PI, 2, 0.3, 0.5, 0.2, 0, 1, 0);
     for (size_t k = 0; k < n; k++) {
-        r[k] = trk_ref_eval(tr, (double)k * dt, NULL);
-        y[k] = trk_ref_eval(tr, (double)k * dt - 0.123, NULL);
+        r[k] = sig_eval_deriv(tr, (double)k * dt, NULL);
+        y[k] = sig_eval_deriv(tr, (double)k * dt - 0.123, NULL);
     }
     double d;
     TH_EQ(t, trk_xcorr_delay(r, y, n, dt, 0.5, &d, NULL, &e), 0);
     TH_NEAR(t, d, 0.123, 2e-3);
-    trk_ref_free(tr);
+    sig_free(tr);
     /* errors: zero response; maximum on the edge; too few samples */
     memset(y, 0, n * sizeof *y);
     TH_EQ(t, trk_xcorr_delay(r, y, n, dt, 1, &d, NULL, &e), BF_EX_DATAERR);
@@ -288,13 +347,13 @@ static trk_opts opts(double dt, double duration)
  *     x+ = E x + a0 (1 - E) + (a1 - a0) (1 - (1 - E)/h),  E = e^-h,
  * so the loop (one channel, law kp, kf, kd, delay of di whole steps) is a
  * recurrence; RK4 must follow it to its local error O(h^5). */
-static void exact_loop(const trk_ref *r, double kp, double kf, double kd,
+static void exact_loop(const sig_signal *r, double kp, double kf, double kd,
                        size_t di, double h, size_t N, double *y)
 {
     double E = exp(-h), x = 0, prev = 0;
     for (size_t k = 0; k <= N; k++) {
         y[k] = x;
-        double rd, rv = trk_ref_eval(r, (double)k * h, &rd);
+        double rd, rv = sig_eval_deriv(r, (double)k * h, &rd);
         double ys = y[k >= di ? k - di : 0];
         double a = kp * (rv - ys) + kf * rv + kd * rd;
         x = E * x + prev * (1 - E) + (a - prev) * (1 - (1 - E) / h);
@@ -312,7 +371,7 @@ static void test_loop_exact(th_state *t)
     bf_err_clear(&e);
     first_order(&m);
     trk_plant_tf(&p, &tp, &m);
-    trk_ref *r = trk_ref_sine(1.5, 0.4, 0.2, 0.3);
+    sig_signal *r = sine_off(1.5, 0.4, 0.2, 0.3);
     const double h = 0.01;
     const size_t delays[] = {0, 7};
     for (size_t i = 0; i < BF_LEN(delays); i++) {
@@ -348,7 +407,7 @@ static void test_loop_exact(th_state *t)
     trk_result_free(&r3);
     trk_result_free(&r4);
     trk_result_free(&rf);
-    trk_ref_free(r);
+    sig_free(r);
 }
 
 /* P control of G = 1/(s+1): closed loop K/(s+1+K).  The sampled loop
@@ -364,7 +423,7 @@ static void test_loop_analytic(th_state *t)
     first_order(&m);
     trk_plant_tf(&p, &tp, &m);
     const double K = 2;
-    trk_ref *one = trk_ref_constant(1);
+    sig_signal *one = sig_constant(1);
     double err_prev = 0;
     for (int i = 0; i < 3; i++) {
         double h = 0.004 / (1 << i), emax = 0;
@@ -387,10 +446,10 @@ static void test_loop_analytic(th_state *t)
         TH_NEAR(t, res.y[res.n - 1], K / (1 + K), 1e-5);
         trk_result_free(&res);
     }
-    trk_ref_free(one);
+    sig_free(one);
     /* sine with feed-forward: (kp + kf)/(s + 1 + kp), from rest */
     const double kp = 2.5, kf = 0.15, A = 3.5, w = 2 * BF_PI * 0.2, h = 1e-3;
-    trk_ref *sn = trk_ref_sine(A, 0.2, 0, 0);
+    sig_signal *sn = sine_off(A, 0.2, 0, 0);
     trk_law law = {kp, kf, 0, INFINITY, INFINITY};
     trk_opts o = opts(h, 12);
     o.metrics_start = 2; /* after the transient (time constant 0.29 s) */
@@ -413,7 +472,7 @@ static void test_loop_analytic(th_state *t)
     double e_amp = A * sqrt(1 + g * g - 2 * g * cos(ph)); /* |1 - H| A */
     TH_NEAR(t, res.m.rms_error, e_amp / sqrt(2), 0.02 * e_amp);
     trk_result_free(&res);
-    trk_ref_free(sn);
+    sig_free(sn);
 }
 
 /* Superposition on the linear plant: channel 1 = kp (ref - y) + ref,
@@ -429,7 +488,7 @@ static void test_loop_superposition(th_state *t)
     bf_err_clear(&e);
     first_order(&m);
     trk_plant_tf(&p, &tp, &m);
-    trk_ref *sn = trk_ref_sine(3.5, 0.2, 0, 0);
+    sig_signal *sn = sine_off(3.5, 0.2, 0, 0);
     const double h = 1e-3;
     trk_law laws[2] = {{2.5, 1, 0, INFINITY, INFINITY},
                        {0, 0, 1, INFINITY, INFINITY}};
@@ -445,7 +504,7 @@ static void test_loop_superposition(th_state *t)
             3.5 * 2 * BF_PI * 0.2 * cos(2 * BF_PI * 0.2 * 5.0), 1e-12);
     trk_result_free(&r1);
     trk_result_free(&r2);
-    trk_ref_free(sn);
+    sig_free(sn);
 }
 
 /* A reference too fast for the limits: both bounds active and respected,
@@ -460,7 +519,7 @@ static void test_loop_limits(th_state *t)
     bf_err_clear(&e);
     first_order(&m);
     trk_plant_tf(&p, &tp, &m);
-    trk_ref *fast = trk_ref_sine(3.5, 1.0, 0, 0);
+    sig_signal *fast = sine_off(3.5, 1.0, 0, 0);
     const double h = 1.0 / 240;
     trk_law law = {2.5, 0.15, 0, 1.5, 3.5};
     trk_opts o = opts(h, 10);
@@ -483,7 +542,7 @@ static void test_loop_limits(th_state *t)
     trk_result_free(&free_run);
     trk_result_free(&res);
     /* an angle bound alone, on a slow large reference */
-    trk_ref *big = trk_ref_constant(5);
+    sig_signal *big = sig_constant(5);
     trk_law al = {2.5, 0, 0, 1.0, INFINITY};
     TH_EQ(t, trk_run(&p, big, &al, 1, &o, &res, &e), 0);
     TH_NEAR(t, res.ch[0].max_abs_alpha, 1.0, 0);
@@ -491,8 +550,8 @@ static void test_loop_limits(th_state *t)
     TH_NEAR(t, res.ch[0].angle_saturation, 1.0, 0);
     TH_NEAR(t, res.ch[0].rate_saturation, 0, 0);
     trk_result_free(&res);
-    trk_ref_free(big);
-    trk_ref_free(fast);
+    sig_free(big);
+    sig_free(fast);
 }
 
 static void test_loop_bad(th_state *t)
@@ -505,7 +564,7 @@ static void test_loop_bad(th_state *t)
     bf_err_clear(&e);
     first_order(&m);
     trk_plant_tf(&p, &tp, &m);
-    trk_ref *one = trk_ref_constant(1);
+    sig_signal *one = sig_constant(1);
     /* positive feedback: closed-loop pole at +2, detected */
     trk_law law = {-3, 0, 0, INFINITY, INFINITY};
     trk_opts o = opts(0.01, 30);
@@ -531,15 +590,15 @@ static void test_loop_bad(th_state *t)
     trk_result_free(&res);
     bf_err_clear(&e);
     /* a zero reference: run fine, delay not estimated and said why */
-    trk_ref *zero = trk_ref_constant(0);
+    sig_signal *zero = sig_constant(0);
     trk_law ok = {1, 0, 0, INFINITY, INFINITY};
     o = opts(0.01, 5);
     TH_EQ(t, trk_run(&p, zero, &ok, 1, &o, &res, &e), 0);
     TH_CHECK(t, !res.metrics_ok && isnan(res.m.delay) &&
                     strstr(res.metrics_note, "zero"));
     trk_result_free(&res);
-    trk_ref_free(zero);
-    trk_ref_free(one);
+    sig_free(zero);
+    sig_free(one);
 }
 
 /* --- the skydiver -------------------------------------------------------------- */
@@ -579,7 +638,7 @@ static void test_skydiver(th_state *t)
     sd.trim = 5;
     trk_plant p;
     trk_plant_skydiver(&p, &sd);
-    trk_ref *r = trk_ref_constant(1.0);
+    sig_signal *r = sig_constant(1.0);
     trk_law law = {2.5, 0.15, 0, 1.5, 3.5};
     trk_opts o = opts(1.0 / 120, 3);
     trk_result res;
@@ -600,7 +659,7 @@ static void test_skydiver(th_state *t)
     TH_CHECK(t, res.ch[0].max_abs_alpha <= 1.5 + 1e-12);
     TH_CHECK(t, res.ch[0].max_abs_alpha_rate <= 3.5 + 1e-9);
     trk_result_free(&res);
-    trk_ref_free(r);
+    sig_free(r);
 }
 
 int main(void)
