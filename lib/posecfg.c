@@ -954,10 +954,6 @@ static const char *const sig_forms[] = {"sine", "step", "ramp", "square",
 enum rec_source { RS_CONTROL, RS_YAW_RATE };
 static const char *const rec_sources[] = {"control", "yaw_rate", NULL};
 
-/* The recorded-signal low-pass default (Hz), for every recorded source:
- * control signals, joint-angle replays, reconstructions and yaw-rate
- * references (configs/README.md "Recorded signals"). */
-#define POSE_RECORDED_LOWPASS 10.0
 
 struct pose_signal_spec {
     enum sig_form form;
@@ -985,11 +981,12 @@ void pose_signal_spec_free(pose_signal_spec *ss)
 
 /* lowpass / order / start of a recorded source, shared by the recorded
  * signal, `reconstruct` terms and the recorded-angles program. */
-static int parse_recorded_opts(cfg_sec *m, double *lowpass, int *order,
+static int parse_recorded_opts(cfg_sec *m, double def_lowpass,
+                               double *lowpass, int *order,
                                double *start, bf_err *e)
 {
     long o;
-    if (cfg_double(m, "lowpass", POSE_RECORDED_LOWPASS, 0, POSE_FREQ_MAX,
+    if (cfg_double(m, "lowpass", def_lowpass, 0, POSE_FREQ_MAX,
                    "zero-phase Butterworth cutoff (Hz) applied to the "
                    "recording before interpolation; 0 = no filter",
                    lowpass, e))
@@ -1035,7 +1032,7 @@ static int parse_signal_form(cfg_sec *node, int ref, pose_signal_spec *ss,
         ss->component = (int)c;
         ss->source = RS_CONTROL;
         ss->gain = 1;
-        ss->lowpass = POSE_RECORDED_LOWPASS;
+        ss->lowpass = POSE_LOWPASS_MOTION;
         ss->order = 2;
         return 0;
     }
@@ -1154,7 +1151,10 @@ static int parse_signal_form(cfg_sec *node, int ref, pose_signal_spec *ss,
         }
         if (cfg_double(m, "gain", 1, -G, G, "multiplies the signal",
                        &ss->gain, e) ||
-            parse_recorded_opts(m, &ss->lowpass, &ss->order, &ss->start, e))
+            parse_recorded_opts(m, ss->source == RS_YAW_RATE
+                                       ? POSE_LOWPASS_YAW_RATE
+                                       : POSE_LOWPASS_MOTION,
+                                &ss->lowpass, &ss->order, &ss->start, e))
             return e->code;
         ss->component = (int)c;
         break;
@@ -1470,8 +1470,8 @@ static int parse_term(cfg_sec *t, pose_term_spec *ts, bf_err *e)
                             last, first);
         ts->rec_first = (int)first;
         ts->rec_last = (int)last;
-        return parse_recorded_opts(r, &ts->rec_lowpass, &ts->rec_order,
-                                   &ts->rec_start, e);
+        return parse_recorded_opts(r, POSE_LOWPASS_MOTION, &ts->rec_lowpass,
+                                   &ts->rec_order, &ts->rec_start, e);
     }
     if (cfg_kind(t, "pattern") == CFG_ABSENT) {
         int n = cfg_map_size(t, e);
@@ -1515,13 +1515,14 @@ static int parse_spec(cfg_sec *s, program_spec **out, bf_err *e)
                          "replay the session's joint angles (/euler)",
                          &dummy, e))
                 goto fail;
-            pp->rp_lowpass = POSE_RECORDED_LOWPASS;
+            pp->rp_lowpass = POSE_LOWPASS_MOTION;
             pp->rp_order = 2;
         } else if (rk == CFG_MAP) {
             if (parse_recorded_opts(cfg_sub(s, "recorded",
                                             "replay the session's joint "
                                             "angles (/euler)"),
-                                    &pp->rp_lowpass, &pp->rp_order,
+                                    POSE_LOWPASS_MOTION, &pp->rp_lowpass,
+                                    &pp->rp_order,
                                     &pp->rp_start, e))
                 goto fail;
         } else {

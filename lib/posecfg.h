@@ -28,6 +28,14 @@
 #include "config.h"
 #include "pose.h"
 
+/* The low-pass defaults (Hz) of recorded data, one per recorded source
+ * (configs/README.md "Recorded signals"): the motion (control signals,
+ * joint-angle replays, reconstructions, the sim and fit replays) 10 Hz;
+ * a recorded yaw rate, a reference whose derivative is fed forward
+ * (Eq. 16), 2 Hz. */
+#define POSE_LOWPASS_MOTION 10.0
+#define POSE_LOWPASS_YAW_RATE 2.0
+
 /* --- patterns --------------------------------------------------------- */
 
 typedef struct pose_pattern_spec pose_pattern_spec;
@@ -114,7 +122,8 @@ pose_program *pose_program_replay(cfg_sec *s, const char *key,
 /* A yaw-rate reference Omega_ref (rad/s, track.h) under key of s: the
  * same grammar as a signal, read in rad/s, where `recorded` defaults to
  * of: yaw_rate (/euler/yaw_rate, bound by pose_signal_spec_bind from a
- * pose_env with the yaw rate, inputs.h).  Absent or null = Eq. 12,
+ * pose_env with the yaw rate, inputs.h; low-passed at POSE_LOWPASS_YAW_RATE
+ * by default).  Absent or null = Eq. 12,
  * {sine: {amplitude: 3.5, frequency: 0.2}}.  *out owned by the caller. */
 int pose_reference_parse(cfg_sec *s, const char *key, pose_signal_spec **out,
                          bf_err *e);

@@ -253,7 +253,7 @@ static int read_settings(cli_stage *st, const body_model *body, settings *S)
                    "span (s) of the measured rates' average and of the CG "
                    "velocity's local slope (the start states)",
                    &S->smoothing, e) ||
-        cfg_double(s, "lowpass", 10, 0, 1000,
+        cfg_double(s, "lowpass", POSE_LOWPASS_MOTION, 0, 1000,
                    "zero-phase low-pass of the replayed joint angles (Hz, "
                    "model.md 4); 0 = none", &S->lowpass, e) ||
         cfg_int(s, "max_iterations", 50, 1, 10000,

@@ -158,7 +158,8 @@ static int read_run(cfg_sec *rs, int def_recorded, int def_aero, run *r,
                            "replays the session's joint angles; remove "
                            "either the program or the flag",
                            cfg_where(rs, "program"), cfg_name(rs));
-        r->prog = pose_program_replay(rs, "recorded", 10, 2, 0);
+        r->prog = pose_program_replay(rs, "recorded", POSE_LOWPASS_MOTION,
+                                      2, 0);
         return 0;
     }
     return pose_program_parse(rs, "program", &r->prog, e);

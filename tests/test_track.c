@@ -235,8 +235,7 @@ static void test_ref_parse(th_state *t)
     TH_NEAR(t, sig_eval_deriv(r, 2, &d), 0.5, 1e-15);
     TH_NEAR(t, d, 0.5, 1e-15);
     sig_free(r);
-    /* recorded = the yaw rate in a reference, low-passed at 10 Hz by
-     * default (lowpass 0 here: 3 samples) */
+    /* recorded = the yaw rate in a reference (lowpass 0 here: 3 samples) */
     TH_EQ(t, parse_text("ref: {recorded: {lowpass: 0, gain: 2}}\n", &env, &r,
                         &e), 0);
     TH_NEAR(t, sig_eval(r, 0.3), 2, 1e-15);
@@ -246,6 +245,30 @@ static void test_ref_parse(th_state *t)
     TH_CHECK(t, strstr(e.msg, "test.yaml:1:") && strstr(e.msg, "ref.recorded")
                 && strstr(e.msg, "euler stage"));
     bf_err_clear(&e);
+    /* the yaw rate's default low-pass is 2 Hz (the motion's is 10 Hz): a
+     * 5 Hz yaw oscillation sampled at 240 Hz is removed by default, kept
+     * with lowpass: 10 */
+    {
+        enum { N5 = 1201 };
+        static double t5[N5], y5[N5];
+        for (int k = 0; k < N5; k++) {
+            t5[k] = k / 240.0;
+            y5[k] = sin(2 * BF_PI * 5 * t5[k]);
+        }
+        pose_env env5 = yaw_env(t5, y5, N5);
+        const char *txt[2] = {"ref: {recorded: {}}\n",
+                              "ref: {recorded: {lowpass: 10}}\n"};
+        double amp[2] = {0, 0};
+        for (int i = 0; i < 2; i++) {
+            TH_EQ(t, parse_text(txt[i], &env5, &r, &e), 0);
+            for (double s5 = 2; s5 < 3; s5 += 0.01)
+                amp[i] = fmax(amp[i], fabs(sig_eval(r, s5)));
+            sig_free(r);
+        }
+        /* the zero-phase pair: |H| = 1 / (1 + (sqrt 2 - 1) (f/fc)^4) */
+        TH_NEAR(t, amp[0], 1 / (1 + (sqrt(2) - 1) * pow(5 / 2.0, 4)), 0.005);
+        TH_NEAR(t, amp[1], 1 / (1 + (sqrt(2) - 1) * pow(5 / 10.0, 4)), 0.005);
+    }
     /* errors name the key */
     const char *bad[] = {
         "ref: {sine: {amplitude: 1, frequency: 1}, constant: 2}\n",
