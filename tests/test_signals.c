@@ -245,6 +245,72 @@ static void test_signals(th_state *t)
     sig_free(s);
 }
 
+/* sig_eval_deriv: the value is sig_eval's, the derivative the central
+ * difference of it (away from kinks), for every form; the derivative of a
+ * recorded cubic is exact on a jittered grid; turns and spans. */
+static void test_derivatives(th_state *t)
+{
+    enum { N = 40 };
+    double tt[N], x[N];
+    for (int i = 0; i < N; i++) {
+        tt[i] = 0.1 * i + 0.03 * sin(1.7 * i);
+        x[i] = cubic(tt[i]);
+    }
+    sig_curve *c;
+    bf_err e;
+    bf_err_clear(&e);
+    TH_EQ(t, sig_curve_new(tt, N, x, 1, &c, &e), 0);
+    sig_signal *parts[2] = {sig_recorded(c, 0, tt[0] + 0.5, 2.0),
+                            sig_constant(0.25)};
+    sig_signal *sg[] = {
+        sig_sine(1.3, 0.7, 0.2),
+        sig_step(2, 1, 0.5),
+        sig_ramp(-1, 0.5, 2),
+        sig_square(1, 0.5, 0.3, 0.4, 0.2),
+        sig_chirp(0.8, 0.2, 3, 4, 0.1, 0),
+        sig_chirp(0.8, 0.2, 3, 4, 0.1, 1),
+        sig_turns(BF_PI, 2, 0.3, 0.5, 0.2, 3, 1, 1),
+        sig_sum(parts, 2),
+    };
+    double worst_v = 0, worst_d = 0;
+    for (size_t i = 0; i < BF_LEN(sg); i++)
+        for (double s = 0.013; s < 3.2; s += 0.0517) {
+            double d, h = 1e-6;
+            double v = sig_eval_deriv(sg[i], s, &d);
+            double fd = (sig_eval(sg[i], s + h) - sig_eval(sg[i], s - h)) /
+                        (2 * h);
+            worst_v = fmax(worst_v, fabs(v - sig_eval(sg[i], s)));
+            worst_d = fmax(worst_d, fabs(d - fd));
+        }
+    TH_NEAR(t, worst_v, 0, 0);
+    TH_CHECK(t, worst_d < 1e-5);
+    /* the recorded cubic's slope, exactly: 2 * cubic'(t0 + 0.5 + s) */
+    double d;
+    sig_eval_deriv(sg[7], 1.1, &d);
+    double u = tt[0] + 0.5 + 1.1;
+    TH_NEAR(t, d, 2 * (-1.2 + 1.4 * u - 0.75 * u * u), 1e-12);
+    /* ideal jumps are not differentiated; the held ends have slope 0 */
+    sig_signal *jump = sig_step(1, 1, 0);
+    sig_eval_deriv(jump, 1, &d);
+    TH_NEAR(t, d, 0, 0);
+    TH_NEAR(t, sig_curve_deriv1(c, 0, tt[0] - 1), 0, 0);
+    TH_NEAR(t, sig_curve_deriv1(c, 0, tt[N - 1] + 1), 0, 0);
+    /* turns: area |angle| per pulse, alternating; span of 3 turns */
+    double area = 0, h = 1e-4;
+    for (double s = 0.2; s < 0.2 + BF_PI / 2 + 0.3; s += h)
+        area += sig_eval(sg[6], s) * h;
+    TH_NEAR(t, area, BF_PI, 1e-3);
+    double dur = BF_PI / 2 + 0.3;
+    TH_NEAR(t, sig_eval(sg[6], 0.2 + dur + 0.5 + dur / 2), -2, 0);
+    TH_NEAR(t, sig_span(sg[6]), 0.2 + 3 * (dur + 0.5) - 0.5, 1e-12);
+    TH_CHECK(t, isinf(sig_span(sg[0])));
+    TH_NEAR(t, sig_span(sg[7]), tt[N - 1] - (tt[0] + 0.5), 1e-12);
+    TH_CHECK(t, sig_turns(0.1, 3.5, 0.2, 0, 0, 0, 1, 1) == NULL);
+    for (size_t i = 0; i < BF_LEN(sg); i++)
+        sig_free(sg[i]);
+    sig_free(jump);
+}
+
 int main(void)
 {
     th_state t = TH_INIT("test_signals");
@@ -254,5 +320,6 @@ int main(void)
     TH_RUN(&t, test_butter_design);
     TH_RUN(&t, test_filtfilt);
     TH_RUN(&t, test_signals);
+    TH_RUN(&t, test_derivatives);
     return th_done(&t);
 }
