@@ -2,6 +2,7 @@
  * (see pca_sim.h).
  * Kept apart from pca.c so the PCA itself links without the dynamics. */
 #include "pca_sim.h"
+#include "inputs.h"
 #include "pool.h"
 
 #include <math.h>

@@ -27,6 +27,7 @@
 #include "pca.h"
 #include "pca_sim.h"
 #include "pose.h"
+#include "posecfg.h"
 #include "session.h"
 #include "skel.h"
 #include "subject.h"

@@ -23,13 +23,16 @@
 
 #include "bf.h"
 #include "body.h"
+#include "body_config.h"
 #include "cli.h"
 #include "config.h"
 #include "fit.h"
 #include "freq.h"
 #include "margin.h"
+#include "inputs.h"
 #include "pool.h"
 #include "pose.h"
+#include "posecfg.h"
 #include "session.h"
 #include "skel.h"
 #include "skyplant.h"
@@ -562,7 +565,7 @@ static void declare_inputs(cli_stage *st, const settings *S)
         const plant *p = &S->pl[i];
         if (p->is_tf || !p->selected)
             continue;
-        const char *names[6];
+        const char *names[8];
         const char *const *files;
         unsigned needs = pose_pattern_spec_needs(p->pattern) |
                          pose_neutral_spec_needs(p->neutral);

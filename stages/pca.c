@@ -15,6 +15,7 @@
 #include "config.h"
 #include "pca.h"
 #include "pose.h"
+#include "posecfg.h"
 #include "spectra.h"
 #include "session.h"
 #include "skel.h"

@@ -26,11 +26,14 @@
 
 #include "bf.h"
 #include "body.h"
+#include "body_config.h"
 #include "cli.h"
 #include "config.h"
 #include "dyn.h"
+#include "inputs.h"
 #include "pool.h"
 #include "pose.h"
+#include "posecfg.h"
 #include "quat.h"
 #include "session.h"
 #include "signals.h"
@@ -153,7 +156,8 @@ static int read_run(cfg_sec *rs, int def_recorded, int def_aero, run *r,
                            "replays the session's joint angles; remove "
                            "either the program or the flag",
                            cfg_where(rs, "program"), cfg_name(rs));
-        r->prog = pose_program_replay(rs, "recorded", 10, 2, 0);
+        r->prog = pose_program_replay(rs, "recorded", POSE_LOWPASS_MOTION,
+                                      2, 0);
         return 0;
     }
     return pose_program_parse(rs, "program", &r->prog, e);
@@ -212,13 +216,15 @@ static void declare_inputs(cli_stage *st, const run *r, size_t n_runs)
     int angles = cli_has(st, "/euler/angles") && cli_has(st, "/euler/time");
     static const char *const yaw[] = {"/euler/yaw_rate", "/euler/time"};
     for (size_t i = 0; i < n_runs; i++) {
-        const char *names[6];
+        const char *names[8];
         const char *const *files;
         unsigned needs = pose_program_needs(r[i].prog);
         size_t k = pose_needs_datasets(needs, has_pca, names);
         for (size_t j = 0; j < k; j++) {
             const char *d = names[j];
-            int exists = strncmp(d, "/euler/", 7) == 0 ? angles
+            int exists = strcmp(d, "/euler/yaw_rate") == 0
+                             ? cli_has(st, d) && cli_has(st, "/euler/time")
+                         : strncmp(d, "/euler/", 7) == 0 ? angles
                          : strcmp(d, "/pca/control_signals") == 0 ||
                                    strcmp(d, "/pca/time") == 0
                              ? control
