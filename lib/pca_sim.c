@@ -18,24 +18,44 @@ typedef struct runner {
 int pca_job_program(const pose_env *env, const pca_job *job,
                     pose_program **out, bf_err *e)
 {
-    pose_program *pp = pose_program_new(env->neutral);
-    for (int i = 0; i < SK_NDOF; i++) {
-        if (!job->use[i])
-            continue;
-        pose_pattern p; /* Eq. 8: mask .* PC_i */
-        pose_signal *sg;
-        memset(&p, 0, sizeof p);
-        for (int k = 0; k < SK_NDOF; k++)
-            p.v[k] = job->mask[k] ? env->pc[k * SK_NDOF + i] : 0.0;
-        if (pose_signal_recorded(env, i + 1, 0, 0, 2, &sg, e)) {
-            pose_program_free(pp);
-            *out = NULL;
-            return e->code;
+    enum { M = SK_NDOF };
+    size_t n = env->n_frames;
+    double pat[M * M]; /* pat[u*M + k] = DOF k of engaged component u */
+    int used[M], nu = 0;
+    *out = NULL;
+    for (int i = 0; i < M; i++)
+        if (job->use[i]) {
+            for (int k = 0; k < M; k++) /* Eq. 8: mask .* PC_i */
+                pat[nu * M + k] = job->mask[k] ? env->pc[k * M + i] : 0.0;
+            used[nu++] = i;
         }
-        pose_program_add(pp, &p, sg);
+    /* Eq. 5 at the frames, then one 45-channel curve through them: the
+     * curve's interpolation is linear in its samples, so this is the sum
+     * of the interpolated control signals times their patterns, for one
+     * interval search per pose instead of one per component. */
+    double *q = bf_malloc((size_t)M * n * sizeof *q); /* M rows x n */
+    for (int k = 0; k < M; k++) {
+        double *row = q + (size_t)k * n;
+        for (size_t j = 0; j < n; j++)
+            row[j] = env->neutral[k];
+        for (int u = 0; u < nu; u++) {
+            double w = pat[u * M + k];
+            const double *a = env->control + (size_t)used[u] * n;
+            if (w != 0.0)
+                for (size_t j = 0; j < n; j++)
+                    row[j] += a[j] * w;
+        }
     }
-    *out = pp;
-    return 0;
+    sig_curve *c = NULL;
+    int rc = sig_curve_new(env->time, n, q, M, &c, e);
+    if (rc == 0) {
+        *out = pose_program_new(env->neutral);
+        pose_program_set_base(*out, c, env->time[0]);
+        pose_program_note_recording(*out, env->time[0],
+                                    env->time[n - 1] - env->time[0]);
+    }
+    free(q);
+    return rc;
 }
 
 /* Mean frame interval of env's control signals (s). */

@@ -63,9 +63,11 @@ int pca_sim_settings(cfg_sec *sec, pca_sim_opts *o, bf_err *e);
 
 /* The pose function of a job as a pose program (Eq. 5 / 8):
  * pose(t) = neutral + sum_{i : use[i]} alpha_i(t) * (mask .* PC_i), alpha_i
- * the recorded control signal i of env (pose_signal_recorded, unfiltered:
- * C1 cubic Hermite between the frames, signals.h), t = 0 at the first
- * frame.  Returns 0 (*out bound, caller frees) or the signal's error. */
+ * the recorded control signal i of env, unfiltered, t = 0 at the first
+ * frame: the poses at the frames, interpolated by one 45-channel C1 cubic
+ * Hermite curve (sig_curve, signals.h; the same as interpolating each
+ * alpha_i, the interpolation being linear).  Returns 0 (*out bound, caller
+ * frees) or BF_EX_DATAERR naming a bad time or sample. */
 int pca_job_program(const pose_env *env, const pca_job *job,
                     pose_program **out, bf_err *e);
 

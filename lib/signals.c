@@ -18,14 +18,15 @@ struct sig_curve {
     double *m;  /* nch x n knot slopes */
 };
 
-/* Derivative at node i of the Lagrange polynomial through nodes
- * lo..hi (inclusive) of t, applied to the samples y. */
-static double lagrange_slope(const double *t, const double *y, size_t lo,
-                             size_t hi, size_t i)
+/* Weights of the derivative at node i of the Lagrange polynomial through
+ * nodes lo..hi (inclusive, at most 5) of t: the slope there is
+ * sum_j w[j - lo] * y[j], the same weights for every channel. */
+static void lagrange_slope_weights(const double *t, size_t lo, size_t hi,
+                                   size_t i, double w[5])
 {
-    double d = 0;
     /* l_i'(t_i) = sum_{m != i} 1 / (t_i - t_m);
      * l_j'(t_i) = prod_{m != i, j} (t_i - t_m) / prod_{m != j} (t_j - t_m). */
+    assert(hi - lo < 5);
     for (size_t j = lo; j <= hi; j++) {
         double c;
         if (j == i) {
@@ -43,9 +44,8 @@ static double lagrange_slope(const double *t, const double *y, size_t lo,
             }
             c = num / den;
         }
-        d += c * y[j];
+        w[j - lo] = c;
     }
-    return d;
 }
 
 int sig_curve_new(const double *t, size_t n, const double *x, size_t nch,
@@ -82,9 +82,15 @@ int sig_curve_new(const double *t, size_t n, const double *x, size_t nch,
         size_t lo = i >= w / 2 ? i - w / 2 : 0;
         if (lo + w > n)
             lo = n - w;
-        for (size_t ch = 0; ch < nch; ch++)
-            c->m[ch * n + i] =
-                lagrange_slope(c->t, c->x + ch * n, lo, lo + w - 1, i);
+        double wt[5];
+        lagrange_slope_weights(c->t, lo, lo + w - 1, i, wt);
+        for (size_t ch = 0; ch < nch; ch++) {
+            const double *y = c->x + ch * n;
+            double d = 0;
+            for (size_t j = lo; j < lo + w; j++)
+                d += wt[j - lo] * y[j];
+            c->m[ch * n + i] = d;
+        }
     }
     *out = c;
     return 0;
@@ -156,14 +162,30 @@ static int locate(const sig_curve *c, double tt, size_t *i, double *s,
     return 0;
 }
 
-static double hermite(const sig_curve *c, size_t ch, size_t i, double s,
-                      double h)
+/* The cubic Hermite basis h00, h10, h01, h11 at s in [0, 1]. */
+static void hermite_basis(double s, double b[4])
 {
-    const double *x = c->x + ch * c->n, *m = c->m + ch * c->n;
     double s2 = s * s, s3 = s2 * s;
     double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
     double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-    return h00 * x[i] + h10 * h * m[i] + h01 * x[i + 1] + h11 * h * m[i + 1];
+    b[0] = h00, b[1] = h10, b[2] = h01, b[3] = h11;
+}
+
+/* Channel ch of c in interval i at s (0..1) of its length h. */
+static double hermite_at(const sig_curve *c, size_t ch, size_t i,
+                         const double b[4], double h)
+{
+    const double *x = c->x + ch * c->n, *m = c->m + ch * c->n;
+    return b[0] * x[i] + b[1] * h * m[i] + b[2] * x[i + 1] +
+           b[3] * h * m[i + 1];
+}
+
+static double hermite(const sig_curve *c, size_t ch, size_t i, double s,
+                      double h)
+{
+    double b[4];
+    hermite_basis(s, b);
+    return hermite_at(c, ch, i, b, h);
 }
 
 /* Channel ch at the place locate found. */
@@ -180,8 +202,15 @@ void sig_curve_eval(const sig_curve *c, double t, double *out)
     size_t i;
     double s = 0, h = 0;
     int where = locate(c, t, &i, &s, &h);
+    if (where) {
+        for (size_t ch = 0; ch < c->nch; ch++)
+            out[ch] = curve_at(c, ch, where, i, s, h);
+        return;
+    }
+    double b[4]; /* hermite() for every channel, the basis once */
+    hermite_basis(s, b);
     for (size_t ch = 0; ch < c->nch; ch++)
-        out[ch] = curve_at(c, ch, where, i, s, h);
+        out[ch] = hermite_at(c, ch, i, b, h);
 }
 
 double sig_curve_eval1(const sig_curve *c, size_t ch, double t)

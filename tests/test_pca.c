@@ -601,7 +601,10 @@ static void test_job_program(th_state *t)
     bf_err e;
     bf_err_clear(&e);
     TH_EQ(t, pca_job_program(&env, &job, &pp, &e), 0);
-    TH_EQ(t, pose_program_terms(pp), 2);
+    double t0 = -1, span = -1; /* it replays the whole recording */
+    TH_EQ(t, pose_program_recorded(pp, &t0, &span), 1);
+    TH_NEAR(t, t0, env.time[0], 0);
+    TH_NEAR(t, span, env.time[n - 1] - env.time[0], 1e-12);
     double q[M], worst_frame = 0, worst_cubic = 0;
     for (size_t j = 0; j < n; j++) {
         pose_eval(pp, env.time[j] - env.time[0], q);
@@ -639,7 +642,6 @@ static void test_job_program(th_state *t)
     memset(job.use, 1, sizeof job.use);
     memset(job.mask, 1, sizeof job.mask);
     TH_EQ(t, pca_job_program(&env, &job, &pp, &e), 0);
-    TH_EQ(t, pose_program_terms(pp), M);
     pose_eval(pp, env.time[7] - env.time[0], q);
     TH_NEAR(t, q[4] - env.neutral[4], 0.6 * env.control[n + 7], 1e-15);
     TH_NEAR(t, q[2] - env.neutral[2], 5.0, 1e-15);
