@@ -97,16 +97,6 @@ int bf_work_limit(bf_err *e, int code, double need, double limit,
                   const char *unit, const char *hint, const char *fmt, ...)
     __attribute__((format(printf, 7, 8)));
 
-/* *out = a * b; 1 (and *out = SIZE_MAX) if that overflows size_t. */
-static inline int bf_mul_overflow(size_t a, size_t b, size_t *out)
-{
-    if (__builtin_mul_overflow(a, b, out)) {
-        *out = (size_t)-1;
-        return 1;
-    }
-    return 0;
-}
-
 /* Names that a config gives to a session, a sim run, a dofrank run, a
  * freqresp plant, a track case or channel become file names, HDF5 group
  * names and figure labels, and reach the shell and gnuplot (only ever as

@@ -446,15 +446,6 @@ static ss_prov make_prov(const cli_stage *st)
     return p;
 }
 
-void cli_add_input(const char ***names, size_t *n, const char *name)
-{
-    for (size_t i = 0; i < *n; i++)
-        if (strcmp((*names)[i], name) == 0)
-            return;
-    *names = bf_realloc(*names, (*n + 1) * sizeof **names);
-    (*names)[(*n)++] = name;
-}
-
 /* Begin the transaction (cli_begin without the state checks). */
 static int open_transaction(cli_stage *st)
 {

@@ -145,11 +145,6 @@ int cli_settings_done(cli_stage *st);
 int cli_session_name(cfg_doc *d, const char *config_path, char **out,
                      bf_err *e);
 
-/* Append name to the input list *names (n entries, grown with
- * bf_realloc; the caller frees the array) unless it is already listed.
- * The list holds the pointer: name must outlive the list. */
-void cli_add_input(const char ***names, size_t *n, const char *name);
-
 /* Begin the session transaction (lock wait 30 s; the session is created
  * when spec->creates_session) and hash the named inputs (datasets such
  * as "/euler/angles", or "file:PATH" for files outside the session); sets

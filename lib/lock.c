@@ -28,16 +28,6 @@ int lk_forced(void)
     return LK_AUTO; /* unknown values: automatic (documented values only) */
 }
 
-const char *lk_name(int method)
-{
-    switch (method) {
-    case LK_FLOCK: return "flock";
-    case LK_FCNTL: return "fcntl";
-    case LK_FILE: return "lock file";
-    default: return "automatic";
-    }
-}
-
 int lk_unsupported(int err)
 {
     return err == ENOLCK || err == EOPNOTSUPP || err == ENOTSUP ||

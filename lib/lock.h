@@ -37,9 +37,6 @@ enum lk_method { LK_AUTO = 0, LK_FLOCK = 1, LK_FCNTL = 2, LK_FILE = 3 };
 /* The method BF_LOCK forces, or LK_AUTO. */
 int lk_forced(void);
 
-/* Name of a method ("flock", "fcntl", "lock file", "automatic"). */
-const char *lk_name(int method);
-
 /* 1 if errno value err from flock/fcntl means "this filesystem does not
  * do that kind of lock" (ENOLCK, EOPNOTSUPP, ENOSYS, EINVAL). */
 int lk_unsupported(int err);

@@ -393,24 +393,6 @@ static void test_progress(th_state *t)
     TH_EQ(t, cli_end(&st), 0);
 }
 
-/* cli_add_input keeps the first of each name, in order. */
-static void test_add_input(th_state *t)
-{
-    const char **v = NULL;
-    size_t n = 0;
-    char dup[] = "/euler/time"; /* equal text, other pointer */
-    cli_add_input(&v, &n, "/euler/yaw_rate");
-    cli_add_input(&v, &n, "/euler/time");
-    cli_add_input(&v, &n, "file:a.yaml");
-    cli_add_input(&v, &n, dup);
-    cli_add_input(&v, &n, "/euler/yaw_rate");
-    TH_EQ(t, n, 3);
-    TH_CHECK(t, n == 3 && !strcmp(v[0], "/euler/yaw_rate") &&
-                    !strcmp(v[1], "/euler/time") && v[1] != dup &&
-                    !strcmp(v[2], "file:a.yaml"));
-    free(v);
-}
-
 /* Inputs declared inside the transaction (cli_begin / cli_has / cli_need
  * / cli_check): the stage looks at the session under the lock, so a
  * writer cannot slip in between looking and hashing.  A writer holds the
@@ -564,7 +546,6 @@ int main(void)
     TH_RUN(&t, test_settings);
     TH_RUN(&t, test_session_flow);
     TH_RUN(&t, test_progress);
-    TH_RUN(&t, test_add_input);
     TH_RUN(&t, test_declared_inputs);
     TH_RUN(&t, test_command_line);
     return th_done(&t);
