@@ -233,15 +233,22 @@ void pca_fly_report(const cli_stage *st, const pose_env *env,
                 simulated, simulated / wall, t_written - f->t_end);
 }
 
+static const char *const sim_inputs[] = {PCA_SIM_INPUTS};
+
+void pca_sim_need(cli_stage *st)
+{
+    for (size_t i = 0; i < BF_LEN(sim_inputs); i++)
+        cli_need(st, sim_inputs[i]);
+}
+
 int pca_sim_load(ss_file *s, pose_env *env, bf_err *e)
 {
-    static const char *const need[] = {PCA_SIM_INPUTS};
     int rc;
     pose_env_init(env);
-    for (size_t i = 0; i < BF_LEN(need); i++)
-        if (!ss_exists(s, need[i])) {
+    for (size_t i = 0; i < BF_LEN(sim_inputs); i++)
+        if (!ss_exists(s, sim_inputs[i])) {
             rc = bf_fail(e, BF_EX_NOINPUT, "%s: %s is missing: run the pca "
-                         "stage first", ss_path(s), need[i]);
+                         "stage first", ss_path(s), sim_inputs[i]);
             goto done;
         }
     if ((rc = pose_env_load(s, env, e)))

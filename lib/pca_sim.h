@@ -21,10 +21,13 @@
 #include "session.h"
 #include "skel.h"
 
-/* The datasets pca_sim_load reads, for the stage's input list. */
+/* The datasets pca_sim_load reads. */
 #define PCA_SIM_INPUTS                                                      \
     "/pca/neutral_pose", "/pca/pc", "/pca/control_signals", "/pca/time"
-enum { PCA_SIM_N_INPUTS = 4 };
+
+/* Declare PCA_SIM_INPUTS as inputs of st, inside its open transaction
+ * (cli_begin). */
+void pca_sim_need(cli_stage *st);
 
 /* Load the session's /pca into env (pose_env_load, the one /pca loader)
  * and check what flying it needs: pc, neutral pose, control signals and

@@ -61,6 +61,19 @@ int subj_aero_setting(cfg_sec *s, int def, int *out, bf_err *e)
                     out, e);
 }
 
+static const char *const fit_inputs[] = {SUBJ_FIT_INPUTS};
+
+int subj_fit_present(const cli_stage *st)
+{
+    return cli_has_all(st, fit_inputs, BF_LEN(fit_inputs));
+}
+
+void subj_fit_need(cli_stage *st)
+{
+    for (size_t i = 0; i < BF_LEN(fit_inputs); i++)
+        cli_need(st, fit_inputs[i]);
+}
+
 int subj_aero_resolve(cfg_sec *s, int setting, int has_fit, int *out,
                       bf_err *e)
 {

@@ -51,6 +51,12 @@ enum { SUBJ_N_COEF = 6 };
 /* The datasets a run flying /fit reads (for cli_open's input list). */
 #define SUBJ_FIT_INPUTS "/fit/coefficients", "/fit/coefficient_names"
 
+/* Inside a stage's open transaction (cli_begin): 1 if the session holds a
+ * calibration (every SUBJ_FIT_INPUTS dataset), else 0. */
+int subj_fit_present(const cli_stage *st);
+/* Declare SUBJ_FIT_INPUTS as inputs of st (a stage that flies /fit). */
+void subj_fit_need(cli_stage *st);
+
 /* Read key `aero` of s (auto | subject | fit, default def, an enum
  * subj_aero) into *out.  Returns 0 or a located BF_EX_USAGE. */
 int subj_aero_setting(cfg_sec *s, int def, int *out, bf_err *e);

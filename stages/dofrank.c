@@ -241,13 +241,10 @@ int main(int argc, char **argv)
                  "to do, the session is left as it was");
         goto done;
     }
-    static const char *const pca_in[] = {PCA_SIM_INPUTS};
-    static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
     if (cli_begin(&st)) /* one open, under the lock */
         goto done;
-    for (size_t i = 0; i < BF_LEN(pca_in); i++)
-        cli_need(&st, pca_in[i]);
-    int has_fit = cli_has_all(&st, fit_in, BF_LEN(fit_in)), any_fit;
+    pca_sim_need(&st);
+    int has_fit = subj_fit_present(&st), any_fit;
     if (subj_aero_resolve(sec, aero_set, has_fit, &aero, e))
         goto done;
     any_fit = aero == SUBJ_AERO_FIT;
@@ -257,8 +254,8 @@ int main(int argc, char **argv)
             goto done;
         any_fit |= runs[i].aero == SUBJ_AERO_FIT;
     }
-    for (size_t i = 0; any_fit && i < BF_LEN(fit_in); i++)
-        cli_need(&st, fit_in[i]);
+    if (any_fit)
+        subj_fit_need(&st);
     if (cli_check(&st) || st.up_to_date)
         goto done;
     /* the two bodies: the subject file's and the calibrated one */

@@ -1309,9 +1309,7 @@ int main(int argc, char **argv)
     if (cli_begin(&st))
         goto done;
     declare_inputs(&st, &S);
-    static const char *const fit_in[] = {SUBJ_FIT_INPUTS, "/fit/covariance",
-                                         "/fit/free"};
-    int has_fit = cli_has_all(&st, fit_in, 2), any_fit = 0, any_unc = 0;
+    int has_fit = subj_fit_present(&st), any_fit = 0, any_unc = 0;
     for (size_t i = 0; i < S.n_pl; i++) {
         plant *p = &S.pl[i];
         if (!p->selected || p->is_tf)
@@ -1322,9 +1320,12 @@ int main(int argc, char **argv)
         any_fit |= p->aero == SUBJ_AERO_FIT;
         any_unc |= p->aero == SUBJ_AERO_FIT && p->unc_dirs > 0;
     }
-    for (size_t i = 0; any_fit && i < BF_LEN(fit_in) - (any_unc ? 0 : 2);
-         i++)
-        cli_need(&st, fit_in[i]);
+    if (any_fit)
+        subj_fit_need(&st);
+    if (any_fit && any_unc) { /* the uncertainty bands (fit.h) */
+        cli_need(&st, "/fit/covariance");
+        cli_need(&st, "/fit/free");
+    }
     if (cli_check(&st) || st.up_to_date)
         goto done;
     subj_fit fit;

@@ -209,29 +209,14 @@ static int read_settings(cli_stage *st, run **out, size_t *n_out,
  * config key that needs it) and the files they read. */
 static void declare_inputs(cli_stage *st, const run *r, size_t n_runs)
 {
-    /* which of the session's datasets exist, in pairs */
-    int has_pca = cli_has(st, "/pca/pc") && cli_has(st, "/pca/neutral_pose");
-    int control = cli_has(st, "/pca/control_signals") &&
-                  cli_has(st, "/pca/time");
-    int angles = cli_has(st, "/euler/angles") && cli_has(st, "/euler/time");
+    static const char *const pca[] = {"/pca/pc", "/pca/neutral_pose"};
     static const char *const yaw[] = {"/euler/yaw_rate", "/euler/time"};
+    int has_pca = cli_has_all(st, pca, BF_LEN(pca));
     for (size_t i = 0; i < n_runs; i++) {
         const char *names[8];
         const char *const *files;
         unsigned needs = pose_program_needs(r[i].prog);
-        size_t k = pose_needs_datasets(needs, has_pca, names);
-        for (size_t j = 0; j < k; j++) {
-            const char *d = names[j];
-            int exists = strcmp(d, "/euler/yaw_rate") == 0
-                             ? cli_has(st, d) && cli_has(st, "/euler/time")
-                         : strncmp(d, "/euler/", 7) == 0 ? angles
-                         : strcmp(d, "/pca/control_signals") == 0 ||
-                                   strcmp(d, "/pca/time") == 0
-                             ? control
-                             : has_pca;
-            if (exists)
-                cli_need(st, d);
-        }
+        cli_want_each(st, names, pose_needs_datasets(needs, has_pca, names));
         if (r[i].validate)
             cli_want(st, yaw, BF_LEN(yaw));
         size_t nf = pose_program_files(r[i].prog, &files);
@@ -608,8 +593,7 @@ int main(int argc, char **argv)
     if (cli_begin(&st))
         goto done;
     declare_inputs(&st, runs, n_runs);
-    static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
-    int has_fit = cli_has_all(&st, fit_in, BF_LEN(fit_in));
+    int has_fit = subj_fit_present(&st);
     int any_fit = 0;
     for (size_t i = 0; i < n_runs; i++) {
         if (subj_aero_resolve(runs[i].sec, runs[i].aero_setting, has_fit,
@@ -617,8 +601,8 @@ int main(int argc, char **argv)
             goto done;
         any_fit |= runs[i].aero == SUBJ_AERO_FIT;
     }
-    for (size_t i = 0; any_fit && i < BF_LEN(fit_in); i++)
-        cli_need(&st, fit_in[i]);
+    if (any_fit)
+        subj_fit_need(&st);
     if (cli_check(&st) || st.up_to_date)
         goto done;
     if (any_fit && subj_fit_read(st.session, &fit, &st.err))

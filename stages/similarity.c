@@ -95,17 +95,13 @@ int main(int argc, char **argv)
         subj_aero_setting(sec, SUBJ_AERO_AUTO, &aero_set, e) ||
         subj_load(&st, &body) || cli_settings_done(&st) || st.done)
         goto done;
-    static const char *const pca_in[] = {PCA_SIM_INPUTS};
-    static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
     if (cli_begin(&st)) /* one open, under the lock */
         goto done;
-    for (size_t i = 0; i < BF_LEN(pca_in); i++)
-        cli_need(&st, pca_in[i]);
-    if (subj_aero_resolve(sec, aero_set,
-                          cli_has_all(&st, fit_in, BF_LEN(fit_in)), &aero, e))
+    pca_sim_need(&st);
+    if (subj_aero_resolve(sec, aero_set, subj_fit_present(&st), &aero, e))
         goto done;
-    for (size_t i = 0; aero == SUBJ_AERO_FIT && i < BF_LEN(fit_in); i++)
-        cli_need(&st, fit_in[i]);
+    if (aero == SUBJ_AERO_FIT)
+        subj_fit_need(&st);
     if (cli_check(&st) || st.up_to_date)
         goto done;
     if (aero == SUBJ_AERO_FIT) {

@@ -583,8 +583,7 @@ int main(int argc, char **argv)
     if (cli_begin(&st))
         goto done;
     declare_inputs(&st, cases, nc);
-    static const char *const fit_in[] = {SUBJ_FIT_INPUTS};
-    int has_fit = cli_has_all(&st, fit_in, BF_LEN(fit_in)), any_fit = 0;
+    int has_fit = subj_fit_present(&st), any_fit = 0;
     for (size_t i = 0; i < nc; i++) {
         if (cases[i].is_tf)
             continue;
@@ -593,8 +592,8 @@ int main(int argc, char **argv)
             goto done;
         any_fit |= cases[i].aero == SUBJ_AERO_FIT;
     }
-    for (size_t i = 0; any_fit && i < BF_LEN(fit_in); i++)
-        cli_need(&st, fit_in[i]);
+    if (any_fit)
+        subj_fit_need(&st);
     if (cli_check(&st) || st.up_to_date)
         goto done;
     if (any_fit && subj_fit_read(st.session, &fit, &st.err))

@@ -19,6 +19,8 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "quat.h"
+
 typedef struct th_state {
     const char *name;
     int passed, failed;
@@ -90,6 +92,24 @@ static inline const char *th_tmp(char *buf, size_t n, const char *name)
     mkdir(d, 0777);
     snprintf(buf, n, "%s/%s", d, name);
     return buf;
+}
+
+/* Deterministic uniform numbers in [-1, 1) (xorshift64*; *s != 0). */
+static inline double th_urand(unsigned long long *s)
+{
+    *s ^= *s >> 12, *s ^= *s << 25, *s ^= *s >> 27;
+    return (double)((*s * 2685821657736338717ULL) >> 11) / 4503599627370496.0 -
+           1.0;
+}
+
+/* A random unit quaternion from th_urand (rejecting near-zero draws). */
+static inline void th_random_quat(unsigned long long *s, double q[4])
+{
+    do {
+        for (int c = 0; c < 4; c++)
+            q[c] = th_urand(s);
+    } while (qt_norm(q) < 0.1);
+    qt_normalize(q);
 }
 
 #endif

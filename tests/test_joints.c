@@ -11,27 +11,11 @@
 #include "quat.h"
 #include "skel.h"
 
-/* Deterministic uniform numbers in [-1, 1) (xorshift64*). */
-static double urand(unsigned long long *s)
-{
-    *s ^= *s >> 12, *s ^= *s << 25, *s ^= *s >> 27;
-    return (double)((*s * 2685821657736338717ULL) >> 11) / 4503599627370496.0 - 1.0;
-}
-
-static void random_quat(unsigned long long *s, double q[4])
-{
-    do {
-        for (int c = 0; c < 4; c++)
-            q[c] = urand(s);
-    } while (qt_norm(q) < 0.1);
-    qt_normalize(q);
-}
-
 /* Random pose: |theta| < 80 deg, phi and psi < 170 deg. */
 static void random_pose(unsigned long long *s, double a[SK_NDOF])
 {
     for (int k = 0; k < SK_NDOF; k++)
-        a[k] = urand(s) * ((k % 3 == 1) ? 1.4 : 2.95);
+        a[k] = th_urand(s) * ((k % 3 == 1) ? 1.4 : 2.95);
 }
 
 /* The v3 `npose` arm-chain quaternions (xsens.md 1.6): exact values of the
@@ -80,7 +64,7 @@ static void encode(int v, double np[SK_NXSENS][4], double q[SK_NXSENS][4],
             qt_mul(q[i], np[i], r);
             memcpy(q[i], r, sizeof r);
         }
-        double f = (urand(s) < 0 ? -1 : 1) * (1 + 1e-4 * urand(s));
+        double f = (th_urand(s) < 0 ? -1 : 1) * (1 + 1e-4 * th_urand(s));
         for (int c = 0; c < 4; c++)
             q[i][c] *= f;
     }
@@ -119,14 +103,14 @@ static void test_roundtrip(th_state *t)
         double a[SK_NDOF], m[SK_NDOF], b[SK_NDOF], qa[4], RIB[9];
         random_pose(&seed, a);
         sk_mirror(a, m);
-        random_quat(&seed, qa);
+        th_random_quat(&seed, qa);
         qt_to_R(qa, RIB);
         for (int v = 3; v <= 4; v++) {
             const jt_xsens *x = v == 3 ? &x3 : &x4;
             double q[SK_NXSENS][4], qm[SK_NXSENS][4], qg[SK_NXSENS][4];
             for (int i = 0; i < SK_NXSENS; i++) { /* unmapped: random */
-                random_quat(&seed, q[i]);
-                random_quat(&seed, qm[i]);
+                th_random_quat(&seed, q[i]);
+                th_random_quat(&seed, qm[i]);
             }
             pose_to_native(a, RIB, q);
             pose_to_native(m, RIB, qm);
@@ -166,7 +150,7 @@ static void test_v3_arms_differ(th_state *t)
     qt_identity(I);
     random_pose(&seed, a);
     for (int i = 0; i < SK_NXSENS; i++)
-        random_quat(&seed, q[i]);
+        th_random_quat(&seed, q[i]);
     pose_to_native(a, I, q);
     encode(3, np, q, &seed);
     jt_xsens x4;
@@ -210,7 +194,7 @@ static void test_unwrap_sequence(th_state *t)
         a[3 * SK_L_ELBOW] = 2.0 - 0.025 * f;         /* phi: 2 .. -8 */
         double (*qf)[4] = (double (*)[4])(q + (size_t)f * SK_NXSENS * 4);
         for (int i = 0; i < SK_NXSENS; i++)
-            random_quat(&seed, qf[i]);
+            th_random_quat(&seed, qf[i]);
         pose_to_native(a, I, qf);
         encode(3, np, qf, &seed);
     }
@@ -280,7 +264,7 @@ static void spin_case(th_state *t, const double axis_in[3], double W,
     qt_to_R(q0, R0);
     qt_mat_tvec(R0, a, wb);
     for (int f = 0; f < N; f++) {
-        tt[f] = f / 240.0 + 0.0015 * urand(&seed);
+        tt[f] = f / 240.0 + 0.0015 * th_urand(&seed);
         double s[4];
         qt_from_axis_angle(a, W * tt[f], s);
         qt_mul(s, q0, qib + 4 * f);

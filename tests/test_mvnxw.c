@@ -15,26 +15,11 @@
 #include "quat.h"
 #include "skel.h"
 
-static double urand(unsigned long long *s)
-{
-    *s ^= *s >> 12, *s ^= *s << 25, *s ^= *s >> 27;
-    return ((*s * 2685821657736338717ULL) >> 11) * (2.0 / 9007199254740992.0) - 1;
-}
-
 /* |theta| < 80 deg, phi and psi < 170 deg (sk_inverse's unique range) */
 static void random_pose(unsigned long long *s, double a[SK_NDOF])
 {
     for (int k = 0; k < SK_NDOF; k++)
-        a[k] = urand(s) * ((k % 3 == 1) ? 1.4 : 2.95);
-}
-
-static void random_quat(unsigned long long *s, double q[4])
-{
-    do {
-        for (int c = 0; c < 4; c++)
-            q[c] = urand(s);
-    } while (qt_norm(q) < 0.1);
-    qt_normalize(q);
+        a[k] = th_urand(s) * ((k % 3 == 1) ? 1.4 : 2.95);
 }
 
 /* rotation angle between two unit quaternions (rad) */
@@ -59,9 +44,9 @@ static void test_encode_roundtrip(th_state *t)
         double a[SK_NDOF], b[SK_NDOF], qIB[4], att[4], pB[3];
         double xq[4 * SK_NXSENS], xp[3 * SK_NXSENS];
         random_pose(&seed, a);
-        random_quat(&seed, qIB);
+        th_random_quat(&seed, qIB);
         for (int k = 0; k < 3; k++)
-            pB[k] = 3 * urand(&seed);
+            pB[k] = 3 * th_urand(&seed);
         mw_encode_pose(a, 1.1, qIB, pB, xq, xp);
         jt_angles(&x4, xq, 1, b);
         for (int k = 0; k < SK_NDOF; k++)

@@ -403,6 +403,25 @@ static void test_eq11_eq17(th_state *t)
     pose_env_free(&env);
 }
 
+/* Largest deviation of pp from Eq. 18 with k = 0.8, the negative half
+ * PC2 - k PC4 and the positive half PC3 - k PC6, driven by
+ * 0.5 sin(2 pi 0.2 t), over 5 s. */
+static double eq18_worst(const pose_program *pp, const pose_env *env)
+{
+    double pc[7][SK_NDOF], worst = 0;
+    for (int i = 1; i <= 6; i++)
+        pc_col(env, i - 1, pc[i]);
+    for (double tt = 0.01; tt < 5; tt += 0.1) {
+        double q[SK_NDOF], want[SK_NDOF], a = 0.5 * sin(2 * BF_PI * 0.2 * tt);
+        pose_eval(pp, tt, q);
+        for (int k = 0; k < SK_NDOF; k++)
+            want[k] = env->neutral[k] + (a < 0 ? -a * (pc[2][k] - 0.8 * pc[4][k])
+                                               : a * (pc[3][k] - 0.8 * pc[6][k]));
+        worst = wmax(worst, max_diff(q, want));
+    }
+    return worst;
+}
+
 static void test_eq18(th_state *t)
 {
     pose_env env;
@@ -410,20 +429,8 @@ static void test_eq18(th_state *t)
     make_env(&env);
     pose_program *pp = load_program(PROG("eq18_synergy.yaml"), &env, &d);
     TH_CHECK(t, pp != NULL);
-    if (pp) {
-        double pc[7][SK_NDOF], worst = 0;
-        for (int i = 1; i <= 6; i++)
-            pc_col(&env, i - 1, pc[i]);
-        for (double tt = 0.01; tt < 5; tt += 0.1) {
-            double q[SK_NDOF], want[SK_NDOF], a = 0.5 * sin(2 * BF_PI * 0.2 * tt);
-            pose_eval(pp, tt, q);
-            for (int k = 0; k < SK_NDOF; k++)
-                want[k] = env.neutral[k] + (a < 0 ? -a * (pc[2][k] - 0.8 * pc[4][k])
-                                                  : a * (pc[3][k] - 0.8 * pc[6][k]));
-            worst = wmax(worst, max_diff(q, want));
-        }
-        TH_CHECK(t, worst < 1e-15);
-    }
+    if (pp)
+        TH_CHECK(t, eq18_worst(pp, &env) < 1e-15);
     pose_program_free(pp);
     cfg_free(d);
     /* the same with the synergy form (track's `synergy:` key): k extra
@@ -436,20 +443,8 @@ static void test_eq18(th_state *t)
                           "        positive: {base: {pc: 3}, extra: {pc: 6}}\n"
                           "    signal: {sine: {amplitude: 0.5, frequency: 0.2}}\n",
                           &env, &pp, &d, &e), 0);
-    if (pp) {
-        double pc[7][SK_NDOF], worst = 0;
-        for (int i = 1; i <= 6; i++)
-            pc_col(&env, i - 1, pc[i]);
-        for (double tt = 0.01; tt < 5; tt += 0.1) {
-            double q[SK_NDOF], want[SK_NDOF], a = 0.5 * sin(2 * BF_PI * 0.2 * tt);
-            pose_eval(pp, tt, q);
-            for (int k = 0; k < SK_NDOF; k++)
-                want[k] = env.neutral[k] + (a < 0 ? -a * (pc[2][k] - 0.8 * pc[4][k])
-                                                  : a * (pc[3][k] - 0.8 * pc[6][k]));
-            worst = wmax(worst, max_diff(q, want));
-        }
-        TH_CHECK(t, worst < 1e-15);
-    }
+    if (pp)
+        TH_CHECK(t, eq18_worst(pp, &env) < 1e-15);
     pose_program_free(pp);
     cfg_free(d);
     TH_EQ(t, text_program("neutral: pca\nterms:\n  - pattern:\n"

@@ -7,23 +7,6 @@
 #include "bf.h"
 #include "quat.h"
 
-/* Deterministic uniform numbers in [-1, 1) (xorshift64*). */
-static double urand(unsigned long long *s)
-{
-    *s ^= *s >> 12, *s ^= *s << 25, *s ^= *s >> 27;
-    return (double)((*s * 2685821657736338717ULL) >> 11) / 4503599627370496.0 -
-           1.0;
-}
-
-static void rand_quat(unsigned long long *s, double q[4])
-{
-    do {
-        for (int i = 0; i < 4; i++)
-            q[i] = urand(s);
-    } while (qt_norm(q) < 0.1);
-    qt_normalize(q);
-}
-
 static double qdist(const double a[4], const double b[4])
 {
     double d = 0;
@@ -108,7 +91,7 @@ static void test_algebra(th_state *t)
     for (int n = 0; n < 500; n++) {
         double a[4], b[4], c[4], ab[4], bc[4], l[4], r[4], ca[4], p[4];
         for (int i = 0; i < 4; i++)
-            a[i] = 2 * urand(&s), b[i] = 2 * urand(&s), c[i] = urand(&s);
+            a[i] = 2 * th_urand(&s), b[i] = 2 * th_urand(&s), c[i] = th_urand(&s);
         qt_mul(a, b, ab);
         qt_mul(ab, c, l);
         qt_mul(b, c, bc);
@@ -166,10 +149,10 @@ static void test_matrix_of_quaternion(th_state *t)
            worst_rot = 0;
     for (int n = 0; n < 500; n++) {
         double q[4], b[4], R[9], Rt[9], RRt[9], I[9];
-        rand_quat(&s, q);
-        rand_quat(&s, b);
+        th_random_quat(&s, q);
+        th_random_quat(&s, b);
         qt_to_R(q, R);
-        double v[3] = {urand(&s), urand(&s), urand(&s)};
+        double v[3] = {th_urand(&s), th_urand(&s), th_urand(&s)};
         double pv[4] = {0, v[0], v[1], v[2]}, cq[4], tmp[4], sw[4], Rv[3];
         qt_conj(q, cq);
         qt_mul(q, pv, tmp);
@@ -232,7 +215,7 @@ static void test_elementary_rotations(th_state *t)
     unsigned long long s = 3;
     double worst = 0;
     for (int n = 0; n < 200; n++) {
-        double a = 3 * urand(&s), q[4], Rq[9];
+        double a = 3 * th_urand(&s), q[4], Rq[9];
         for (int k = 0; k < 3; k++) {
             rot[k](a, R);
             qt_from_axis_angle(axes[k], a, q);
@@ -269,7 +252,7 @@ static void test_from_matrix(th_state *t)
     int branch[4] = {0, 0, 0, 0};
     for (int n = 0; n < 2000; n++) {
         double q[4], R[9], p[4];
-        rand_quat(&s, q);
+        th_random_quat(&s, q);
         if (n < 8) { /* 180 deg turns about the axes and near them */
             memset(q, 0, sizeof q);
             q[1 + n % 3] = 1;
@@ -311,9 +294,9 @@ static void test_matrix_helpers(th_state *t)
     for (int n = 0; n < 200; n++) {
         double A[9], B[9], C[9], D[9], At[9], Bt[9], v[3], r[3], w[3];
         for (int i = 0; i < 9; i++)
-            A[i] = urand(&s), B[i] = urand(&s);
+            A[i] = th_urand(&s), B[i] = th_urand(&s);
         for (int i = 0; i < 3; i++)
-            v[i] = urand(&s);
+            v[i] = th_urand(&s);
         transpose(A, At);
         transpose(B, Bt);
         qt_mat_mul(A, B, C);
