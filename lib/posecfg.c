@@ -341,6 +341,7 @@ struct pose_pattern_spec {
                                      positive base, extra */
     double k;                     /* PB_SYNERGY (Eq. 18) */
     int mirror;
+    int part;                     /* 0 whole, +1 symmetric, -1 antisymmetric */
     pose_edit *edits;
     size_t n_edits;
     int has_mask, top;
@@ -354,8 +355,8 @@ struct pose_pattern_spec {
 
 static const char *const pat_forms[] = {"pc", "file", "dofs", "combo",
                                         "switch", "synergy", NULL};
-static const char *const pat_mods[] = {"name", "mirror", "edits", "mask",
-                                       "normalize", "weight", NULL};
+static const char *const pat_mods[] = {"name", "mirror", "part", "edits",
+                                       "mask", "normalize", "weight", NULL};
 
 void pose_pattern_spec_free(pose_pattern_spec *ps)
 {
@@ -621,6 +622,18 @@ static int parse_pattern_node(cfg_sec *node, int allow_switch,
                  "left-right mirror image (model.md 6) before editing",
                  &ps->mirror, e))
         goto fail;
+    {
+        static const char *const parts[] = {"whole", "symmetric", "antisymmetric", NULL};
+        int part;
+        if (cfg_enum(node, "part", parts, 0,
+                     "keep the part of the pattern that the mirror rule "
+                     "(model.md 6) keeps (symmetric: (P + mirror P) / 2, "
+                     "which cannot turn a symmetric body) or reverses "
+                     "(antisymmetric: (P - mirror P) / 2, the turning part), "
+                     "or the whole pattern", &part, e))
+            goto fail;
+        ps->part = part == 1 ? 1 : part == 2 ? -1 : 0;
+    }
     if (parse_edits(node, "edits", "degrees per rad of signal", &ps->edits,
                     &ps->n_edits, e))
         goto fail;
@@ -675,13 +688,19 @@ size_t pose_pattern_spec_files(const pose_pattern_spec *ps,
     return ps->files.n;
 }
 
-/* Modifiers in their documented order: mirror, edits, mask, normalize,
- * weight. */
+/* Modifiers in their documented order: mirror, part, edits, mask,
+ * normalize, weight. */
 static int apply_modifiers(const pose_pattern_spec *ps, double v[SK_NDOF],
                            bf_err *e)
 {
     if (ps->mirror)
         sk_mirror(v, v);
+    if (ps->part) { /* model.md 6: P = sym + anti, mirror(P) = sym - anti */
+        double m[SK_NDOF];
+        sk_mirror(v, m);
+        for (int k = 0; k < SK_NDOF; k++)
+            v[k] = 0.5 * (v[k] + ps->part * m[k]);
+    }
     apply_edits(ps->edits, ps->n_edits, v);
     if (ps->has_mask) { /* Eq. 8: unengaged DOFs stay at neutral */
         unsigned char sel[SK_NDOF];

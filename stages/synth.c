@@ -63,7 +63,7 @@ static double rng_normal(rng *r)
 /* A pattern driven by a controller command with limits (Eq. 15). */
 typedef struct channel {
     int used;
-    double sum_a2;     /* sum of alpha^2 over the recording (for -v) */
+    double sum_a, sum_a2; /* sums of alpha and alpha^2 over the recording (for -v) */
     pose_pattern pat;
     ctl_limit lim;
     ctl_hold hold;
@@ -91,6 +91,9 @@ typedef struct synth {
     double fall_gain, stop_gain, hold_kp, hold_kd;
     double var_amp, var_lo, var_hi, gain_spread;
     double noise_q, noise_p, noise_tau;
+    double gust_h, gust_v, gust_tau; /* tunnel turbulence: RMS horizontal
+                                        and vertical air velocity (m/s),
+                                        correlation time (s) */
     double act_bw;           /* actuation bandwidth (Hz) */
     double lag;              /* s: the flown pose lags the recorded joint
                                 angles (a model mismatch, issue 12) */
@@ -107,6 +110,9 @@ typedef struct synth {
     double var_a[SK_NDOF][N_SINES], var_w[SK_NDOF][N_SINES], var_p[SK_NDOF][N_SINES];
     int variability_on;
     rng r;
+    rng r_gust;              /* the turbulence's own stream, so that turning
+                                it on leaves the rest of the file as it was */
+    double gust[3];          /* current air velocity fluctuation (m/s) */
     double fall_ref;
     int hold_ok;             /* position holding is on */
     double H_inv[4];         /* inverse of the 2x2 map (hold.forward,
@@ -249,6 +255,13 @@ static int read_settings(cli_stage *st, synth *sy, const pose_env *env)
         (rc = cfg_double_gt(v, "low", 0.05, 0, 50, "lowest frequency (Hz)", &sy->var_lo, e)) ||
         (rc = cfg_double_gt(v, "high", 1.0, 0, 50, "highest frequency (Hz)", &sy->var_hi, e)) ||
         (rc = cfg_double(v, "gain_spread", 0.15, 0, 1, "turn-to-turn spread of the command gain (fraction)", &sy->gain_spread, e)))
+        return rc;
+    cfg_sec *tb = cfg_sub(s, "turbulence", "the tunnel air's turbulence: the air velocity "
+                          "fluctuates about the mean flow, pushing the skydiver sideways and "
+                          "changing his fall rate (the position and fall-rate loops react)");
+    if ((rc = cfg_double(tb, "horizontal", 0, 0, 5, "RMS horizontal air velocity per axis (m/s); 0 = none", &sy->gust_h, e)) ||
+        (rc = cfg_double(tb, "vertical", 0, 0, 5, "RMS vertical air velocity (m/s); 0 = none", &sy->gust_v, e)) ||
+        (rc = cfg_double_gt(tb, "correlation", 1.0, 0, 60, "correlation time of the fluctuation (s)", &sy->gust_tau, e)))
         return rc;
     cfg_sec *ns = cfg_sub(s, "noise", "sensor noise");
     if ((rc = cfg_double(ns, "orientation", 0.2, 0, 10, "RMS orientation noise per segment (deg)", &sy->noise_q, e)) ||
@@ -414,6 +427,22 @@ static void xsens_frame(synth *sy, const double angles[SK_NDOF],
 }
 
 /* --- the flight ------------------------------------------------------ */
+
+/* Advance the tunnel turbulence over dt: each axis of the air velocity
+ * fluctuation an Ornstein-Uhlenbeck process (exact discretisation) of RMS
+ * gust_h (horizontal) or gust_v (vertical) and correlation time gust_tau;
+ * it is the wind the next step flies in (dyn_sim.wind, inertial, m/s). */
+static void turbulence_step(synth *sy, double dt)
+{
+    if (sy->gust_h <= 0 && sy->gust_v <= 0)
+        return;
+    double a = exp(-dt / sy->gust_tau), b = sqrt(1 - a * a);
+    for (int i = 0; i < 3; i++) {
+        double sd = i < 2 ? sy->gust_h : sy->gust_v;
+        sy->gust[i] = a * sy->gust[i] + b * sd * rng_normal(&sy->r_gust);
+        sy->sim.wind[i] = sy->gust[i];
+    }
+}
 
 static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
 {
@@ -581,7 +610,8 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
             channel_command(ch, cmd[i].want, t, dt, 2 * BF_PI * sy->act_bw);
         }
         for (int i = 0; (c = all_channels(sy, i)) != NULL; i++)
-            c->sum_a2 += c->alpha * c->alpha;
+            c->sum_a += c->alpha, c->sum_a2 += c->alpha * c->alpha;
+        turbulence_step(sy, dt);
         dyn_step(&sy->sim);
         if (!isfinite(sy->sim.s.H[0]) || !isfinite(sy->sim.s.v[2]))
             rc = bf_fail(e, BF_EX_SOFTWARE, "synth: the simulation diverged at t = %.2f s", t);
@@ -591,8 +621,8 @@ static int fly(cli_stage *st, synth *sy, mw_writer *w, const char *out_path)
     free(lagbuf);
     for (int i = 0; (c = all_channels(sy, i)) != NULL; i++)
         if (c->used)
-            cli_verbose(st, "channel %d: RMS pattern angle %.3f rad", i,
-                        sqrt(c->sum_a2 / (double)n));
+            cli_verbose(st, "channel %d: pattern angle mean %+.3f rad, RMS %.3f rad", i,
+                        c->sum_a / (double)(n + m_lag), sqrt(c->sum_a2 / (double)(n + m_lag)));
     if (rc == 0)
         cli_info(st, "flew %zu turns in %.0f s; final horizontal offset %.2f m",
                  cur + 1, sy->duration, hypot(o.p[0], o.p[1]));
@@ -645,6 +675,7 @@ int main(int argc, char **argv)
         goto done;
     }
     sy->r.s = 0x9E3779B97F4A7C15ULL ^ (unsigned long long)(sy->seed + 1) * 0xD1B54A32D192ED03ULL;
+    sy->r_gust.s = 0xC2B2AE3D27D4EB4FULL ^ (unsigned long long)(sy->seed + 1) * 0x9E3779B97F4A7C15ULL;
     /* physiological variability: N_SINES random sinusoids per DOF */
     sy->variability_on = sy->var_amp > 0;
     for (int k = 0; k < SK_NDOF; k++)

@@ -71,7 +71,8 @@ s1=$(simn "$I" 1)
 fpc=$(val "$I" /pca/dominant_frequency 1); fyaw=$(val "$I" /pca/yaw_rate_frequency)
 need 1a "$s1" "$fpc" "$fyaw"
 if ok s="$s1" f="$fpc" y="$fyaw" -- 's >= 0.8 && f > 0.8 * y && f < 1.25 * y'; then v=reproduced
-elif ok s="$s1" -- 's >= 0.5'; then v="direction: PC1's frequency $(fmt "$fpc" 3) Hz is not the yaw rate's $(fmt "$fyaw" 3) Hz"
+elif ok s="$s1" f="$fpc" y="$fyaw" -- 's >= 0.8'; then v="direction: PC1's frequency $(fmt "$fpc" 3) Hz is not the yaw rate's $(fmt "$fyaw" 3) Hz"
+elif ok s="$s1" -- 's >= 0.5'; then v="direction: Sim_1 $(fmt "$s1") is below 0.8"
 else v="not reproduced"; fi
 row 1a "Instructor: one component turns" "Sim_1 = 0.85; PC1 at the yaw rate's fundamental (0.25 Hz)" \
     "Sim_1 = $(fmt "$s1"); PC1 $(fmt "$fpc" 3) Hz, yaw rate $(fmt "$fyaw" 3) Hz" \
@@ -184,7 +185,11 @@ prop=$(awk -v p="$kp" -v f="$kf" -v d="$kd" 'BEGIN { c = p / 2.5; e1 = f / (0.15
     print (e1 < 0.01 && e1 > -0.01 && e2 < 0.01 && e2 > -0.01) ? 1 : 0 }')
 if ok a="$d1" b="$d2" p="$prop" -- 'p == 1 && b > 0 && a >= 3 * b'; then v=reproduced
 elif ok a="$d1" b="$d2" p="$prop" -- 'p == 1 && a > b'; then v="direction: $(awk -v a="$d1" -v b="$d2" 'BEGIN { printf "%.2f", a / b }') x, not 3 x: PC1 alone hardly saturates here (the paper's 0.5 s comes from its limits), and PC2 and PC3 turn the same way around this neutral (row 4c), so the switched pair helps one turn direction only"
-else v="not reproduced"; fi
+else
+    f1=$(val "$E" /freqresp/pc1/step/final_value); sa=$(val "$E" /freqresp/pc1/step/amplitude)
+    k1=$(awk -v f="$f1" -v a="${sa:-0.1}" 'BEGIN { printf "%.2f", (f < 0 ? -f : f) / a }')
+    k23=$(awk -v f="$f2" -v g="$f3" -v a="${sa:-0.1}" 'BEGIN { if (f < 0) f = -f; if (g < 0) g = -g; printf "%.2f", (f + g) / 2 / a }')
+    v="not reproduced: the Superposition is not faster ($(fmt "$d2" 3) s against $(fmt "$d1" 3) s): PC2 and PC3 turn $k23 rad/s per rad around the trimmed neutral against PC1's $k1 (0.1 rad steps, row 4c), so with kd in the paper's proportion to kf their feed-forward of the reference's rate is too weak to lead PC1, and it saturates Eq. 15's limits $(fmt "$s2t") of the time"; fi
 row 5 "Tracking: the Superposition (Fig. 13, 14)" "delay 0.5 s (PC1 only) against 0.05 s; gains 2.5, 0.15, 0.16" \
     "delay $(fmt "$d1" 3) s against $(fmt "$d2" 3) s; saturated $(fmt "$s1t") / $(fmt "$s2t") of the time; gains $(fmt "$kp" 2), $(fmt "$kf" 2), $(fmt "$kd" 2)" \
     "reproduced: gains in the paper's proportions (1 %) and the delay cut at least 3 x" "$v"
@@ -193,7 +198,7 @@ row 5 "Tracking: the Superposition (Fig. 13, 14)" "delay 0.5 s (PC1 only) agains
 o1=$(val "$I" /sim/pc1_sine/horizontal_drift); o2=$(val "$I" /sim/eq10_anti_orbit/horizontal_drift)
 need 6 "$o1" "$o2"
 if ok a="$o1" b="$o2" -- 'a >= 3 * b'; then v=reproduced
-elif ok a="$o1" b="$o2" -- 'a > b'; then v="direction: the demo instructor's PC4 is not a planted anti-orbit pattern (PC1 carries $(fmt "$ex1") of his variance)"
+elif ok a="$o1" b="$o2" -- 'a > b'; then v="direction: cut $(awk -v a="$o1" -v b="$o2" 'BEGIN { printf "%.2f", a / b }') x, not 3 x: the demo instructor's PC4 is whatever his fourth largest loop is (PC1 carries $(fmt "$ex1") of his variance), not a pattern he learnt against orbiting"
 else v="not reproduced: the demo instructor's PC4 is not a planted anti-orbit pattern (PC1 carries $(fmt "$ex1") of his variance)"; fi
 row 6 "Instructor: Eq. 10, PC4 against orbiting (Fig. 5)" "PC1 + 0.8 PC4 in anti-phase cancels the orbit of PC1 alone" \
     "largest horizontal drift in 30 s: PC1 alone $(fmt "$o1" 1) m, with PC4 $(fmt "$o2" 1) m" \

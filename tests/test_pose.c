@@ -593,8 +593,11 @@ static void test_pattern_forms(th_state *t)
         "hips: {pattern: {pc: 1, mask: {glob: \"*Hip.*\"}, normalize: true}}\n"
         "excl: {pattern: {pc: 1, mask: {top: 6, exclude: [Neck]}}}\n"
         "mirror: {pattern: {file: PUB, name: elite.PC2, mirror: true}}\n"
+        "anti: {pattern: {file: PUB, name: elite.PC1, part: antisymmetric}}\n"
+        "sym: {pattern: {file: PUB, name: elite.PC1, part: symmetric}}\n"
+        "anti23: {pattern: {file: PUB, name: elite.PC2, part: antisymmetric}}\n"
         "sw: {pattern: {switch: {negative: {pc: 2}, positive: {pc: 3}}, weight: 2}}\n";
-    char pub[256], buf[2048];
+    char pub[256], buf[4096];
     th_data(pub, sizeof pub, "published_patterns.yaml");
     /* substitute the data path */
     size_t o = 0;
@@ -660,6 +663,32 @@ static void test_pattern_forms(th_state *t)
     for (int k = 0; k < SK_NDOF; k++)
         dot += p.v[k] * pe3[k];
     TH_NEAR(t, dot / (norm(p.v) * norm(pe3)), 1.0, 1e-3);
+    /* part (model.md 6): the antisymmetric part reverses under the mirror
+     * rule, the symmetric part is kept, and the two sum to the whole; the
+     * antisymmetric part of PC2 is half of PC2 - PC3 (mirror images) */
+    double anti[SK_NDOF], sym[SK_NDOF], mir[SK_NDOF], pe1[SK_NDOF], pe2[SK_NDOF];
+    TH_EQ(t, pose_parse_pattern(cfg_sub(r, "anti", NULL), "pattern", NULL, &p, &e), 0);
+    memcpy(anti, p.v, sizeof anti);
+    TH_EQ(t, pose_parse_pattern(cfg_sub(r, "sym", NULL), "pattern", NULL, &p, &e), 0);
+    memcpy(sym, p.v, sizeof sym);
+    published("elite", "PC1", pe1);
+    sk_mirror(anti, mir);
+    double dmax = 0, smax = 0, amax = 0;
+    for (int k = 0; k < SK_NDOF; k++) {
+        dmax = fmax(dmax, fabs(anti[k] + sym[k] - pe1[k]));
+        amax = fmax(amax, fabs(mir[k] + anti[k]));
+    }
+    sk_mirror(sym, mir);
+    for (int k = 0; k < SK_NDOF; k++)
+        smax = fmax(smax, fabs(mir[k] - sym[k]));
+    TH_CHECK(t, dmax < 1e-15 && amax < 1e-15 && smax < 1e-15);
+    TH_CHECK(t, norm(anti) > 0.9 * norm(pe1)); /* PC1 turns: mostly antisymmetric */
+    TH_EQ(t, pose_parse_pattern(cfg_sub(r, "anti23", NULL), "pattern", NULL, &p, &e), 0);
+    published("elite", "PC2", pe2);
+    dmax = 0;
+    for (int k = 0; k < SK_NDOF; k++)
+        dmax = fmax(dmax, fabs(p.v[k] - 0.5 * (pe2[k] - pe3[k])));
+    TH_CHECK(t, dmax < 1e-15);
     /* switch with a switch-level weight applies to both halves */
     TH_EQ(t, pose_parse_pattern(cfg_sub(r, "sw", NULL), "pattern", &env, &p, &e), 0);
     TH_CHECK(t, p.switched);
@@ -817,6 +846,7 @@ static void test_bad_input(th_state *t)
     } cases[] = {
         {"terms:\n  - {pattern: {pcc: 1}, signal: {constant: 1}}\n", "did you mean 'pc'", "pattern", BF_EX_USAGE, &env},
         {"terms:\n  - {pattern: {pc: 46}, signal: {constant: 1}}\n", "pc", "46", BF_EX_USAGE, &env},
+        {"terms:\n  - {pattern: {pc: 1, part: antisymetric}, signal: {constant: 1}}\n", "part", "antisymmetric", BF_EX_USAGE, &env},
         {"terms:\n  - {pattern: {pc: 0}, signal: {constant: 1}}\n", "pc", NULL, BF_EX_USAGE, &env},
         {"terms:\n  - {pattern: {pc: 1}, signal: {sine: {frequency: 1}}}\n", "amplitude", "sine", BF_EX_USAGE, &env},
         {"terms:\n  - {pattern: {pc: 1}, signal: {sinus: {amplitude: 1}}}\n", "did you mean 'sine'", NULL, BF_EX_USAGE, &env},

@@ -18,8 +18,15 @@ synth:
     edits:
       - {dof: "*Knee.phi", add: 25}
   turns: {time: 5.0, pause: 0.5, directions: [left, right]}
+  # the turning part of the published PC1 (part: antisymmetric; cosine
+  # 0.972 with the table).  The table's small symmetric part makes left
+  # and right turns unequal (0.90 against -1.02 rad/s per rad at 0.2 rad
+  # in the truth); with the superposition it shifted the recording's mean
+  # pose by 0.24 rad of PC1, and the mean pose, the neutral of every
+  # plant, turned at 0.20 rad/s (no trim within 0.3 rad; PC2 and PC3 then
+  # turned the same way).  With the turning part it turns at 0.016 rad/s.
   turning:
-    - pattern: {file: ../patterns/published.yaml, name: elite.PC1, normalize: true}
+    - pattern: {file: ../patterns/published.yaml, name: elite.PC1, part: antisymmetric, normalize: true}
       kp: 1.5
       kff: 1.0
   superposition:
@@ -42,8 +49,15 @@ synth:
   hold:
     forward:
       pattern: {dofs: {RightHip.phi: 15, LeftHip.phi: 15, Lumbar.phi: -10}, normalize: true}
+    # a side slide that does not turn: the legs swing to one side (hip
+    # abduction on one side, adduction on the other) with the hip flexion
+    # that cancels its yaw.  Identified on the truth (synth -v): yaw -0.25
+    # rad/s, side 0.88 m/s^2 per rad.  The arms' side hold used before
+    # (shoulders theta) turned the body at -3.7 rad/s per rad, so the
+    # turning pattern spent most of its travel cancelling it and PC1 alone
+    # no longer reproduced the turns (Sim_1 0.02).
     side:
-      pattern: {dofs: {RightShoulder.theta: 15, LeftShoulder.theta: 15}, normalize: true}
+      pattern: {dofs: {RightHip.theta: 10, LeftHip.theta: 10, RightHip.phi: 13.7, LeftHip.phi: -13.7}, normalize: true}
     kp: 0.05
     kd: 0.4
 

@@ -30,7 +30,12 @@ synth:
     pattern:
       dofs: {RightShoulder.theta: 20, LeftShoulder.theta: -20, RightElbow.phi: 25, LeftElbow.phi: 25}
       normalize: true
-    gain: 0.05
+    gain: 0.8
+  # the tunnel air is not still: gusts push him off the centre and change
+  # his fall rate, so the position and fall-rate loops work all the time
+  # (the paper's other objectives: "keeping distance from all tunnel
+  # walls, keeping constant altitude")
+  turbulence: {horizontal: 0.2, vertical: 0.5, correlation: 1.0}
   hold:
     forward:
       pattern: {dofs: {RightHip.phi: 15, LeftHip.phi: 15, Lumbar.phi: -10}, normalize: true}
