@@ -120,13 +120,13 @@ freqresp:
 track:                                  # Fig. 13, 14 around the elite's own (trimmed) neutral pose
   # The paper's gains (Eq. 13, 16: kp 2.5, kf 0.15, kd 0.16 for a 3.5 rad/s
   # reference) in their proportions, scaled for our plant: our elite PC1
-  # turns about 10 times less per rad than the paper's feed-forward 0.15
-  # implies (-3.4 dB = 0.67 rad/s per rad at 0.1 rad/s; 1 / (0.15 x 0.67)
-  # = 10), so the reference is 3.5 / 10 rad/s, which keeps the paper's
-  # feed-forward angles (0.53 rad on PC1, 0.70 rad on PC2/PC3), and the
-  # gains are 4 x the paper's: the largest of 2, 4, 6, 8 x with which
-  # neither case saturates Eq. 15's limits more than 20 % of the time
-  # (6 x: the Superposition 99.9 %; measured on this demo, issue 13).
+  # turns about 9 times less per rad than the paper's feed-forward 0.15
+  # implies (-2.4 dB = 0.76 rad/s per rad at 0.1 rad/s; 1 / (0.15 x 0.76)
+  # = 8.8), so the reference is 3.5 / 10 rad/s, which keeps about the
+  # paper's feed-forward angles, and the gains are 4 x the paper's: the
+  # largest of 2, 4, 6, 8 x with which neither case saturates Eq. 15's
+  # limits more than 20 % of the time (4 x: 1.4 % and 15.3 %; 6 x: the
+  # Superposition 75.8 %; measured on this demo with `track`, issue 13).
   cases:
     eq14_pc1_only:
       reference: {sine: {amplitude: 0.35, frequency: 0.2}}

@@ -1,6 +1,8 @@
 # Demo session "instructor": a synthetic recording of an experienced
 # skydiver turning 360 degrees left and right with one turning pattern,
-# the instructor's published PC1 (paper Table 1).
+# the instructor's published PC1 (paper Table 1), in turbulent air, with
+# his fall-rate, stopping and position-holding loops at work (his PCA
+# has four components above 1 % of the variance, the paper 4-8).
 name: instructor
 subject: ../subjects/default.yaml
 
