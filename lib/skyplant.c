@@ -99,8 +99,8 @@ static const fr_plant_ops skp_ops = {skp_start, skp_advance, skp_cost,
 
 int skp_init(skp_plant *p, const body_model *body,
              const double neutral[SK_NDOF], const pose_pattern *pattern,
-             int output, double trim_s, double trim_dt, double max_offset,
-             double dt_max, bf_err *e)
+             const pose_pattern *trim_pattern, int output, double trim_s,
+             double trim_dt, double max_offset, double dt_max, bf_err *e)
 {
     int rc;
     memset(p, 0, sizeof *p);
@@ -112,9 +112,10 @@ int skp_init(skp_plant *p, const body_model *body,
     p->body = *body;
     memcpy(p->neutral, neutral, sizeof p->neutral);
     p->pattern = *pattern;
+    p->trim_pattern = trim_pattern ? *trim_pattern : *pattern;
     p->output = output;
     p->trim_seconds = trim_s;
-    if ((rc = trim_operating_point(&p->body, neutral, pattern, trim_s, trim_dt,
+    if ((rc = trim_operating_point(&p->body, neutral, &p->trim_pattern, trim_s, trim_dt,
                                   max_offset, p->pose0, &p->trimmed,
                                   &p->trim, &p->op, e)))
         return rc; /* p->trimmed holds p->pose0 (trim.h) */

@@ -48,6 +48,9 @@ typedef struct skp_plant {
                                     neutral + pattern(op.offset) */
     trim_point op;
     pose_pattern pattern;
+    pose_pattern trim_pattern;   /* the pattern the operating point moves
+                                    along: pose0 = neutral +
+                                    trim_pattern(op.offset) */
     int output;                  /* enum skp_output */
     dyn_sim trimmed;             /* the neutral pose after the trim */
     dyn_trim_report trim;
@@ -56,15 +59,16 @@ typedef struct skp_plant {
 } skp_plant;
 
 /* Build the plant and trim its operating point (trim_operating_point with
- * max_offset; 0 = linearise around the neutral as it is) for trim_s
- * seconds at step trim_dt; body is copied (a caller overriding its
+ * max_offset along trim_pattern, NULL = the plant's own pattern; 0 =
+ * linearise around the neutral as it is) for trim_s seconds at step
+ * trim_dt; runs fly pose0 + alpha(t) pattern; body is copied (a caller overriding its
  * momentum formulation passes an edited copy, as sim and track do).
  * dt_max: the coarsest integration step sweeps try (s).  A trim that does
  * not settle is not an error: p->trim.settled says so.  Do not copy the
  * plant after init (fr.ctx points into it). */
 int skp_init(skp_plant *p, const body_model *body,
              const double neutral[SK_NDOF], const pose_pattern *pattern,
-             int output, double trim_s, double trim_dt, double max_offset,
-             double dt_max, bf_err *e);
+             const pose_pattern *trim_pattern, int output, double trim_s,
+             double trim_dt, double max_offset, double dt_max, bf_err *e);
 
 #endif

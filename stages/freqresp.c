@@ -48,6 +48,7 @@ typedef struct plant {
     int is_tf;
     tf_model tf;
     pose_pattern_spec *pattern;
+    pose_pattern_spec *trim_pattern; /* NULL = the plant's own pattern */
     pose_neutral_spec *neutral;
     int output;
     int momentum;          /* enum body_momentum; -1 = the subject's */
@@ -107,6 +108,7 @@ static void settings_free(settings *S)
     for (size_t i = 0; i < S->n_pl; i++) {
         plant *p = &S->pl[i];
         pose_pattern_spec_free(p->pattern);
+        pose_pattern_spec_free(p->trim_pattern);
         pose_neutral_spec_free(p->neutral);
         free(p->sky);
         fr_sweep_free(&p->sweep);
@@ -256,6 +258,8 @@ static int read_plant(cfg_sec *ps, const char *name, const settings *S,
         return 0;
     }
     if (pose_pattern_spec_parse(ps, "pattern", &p->pattern, e) ||
+        (cfg_kind(ps, "trim_pattern") != CFG_ABSENT &&
+         pose_pattern_spec_parse(ps, "trim_pattern", &p->trim_pattern, e)) ||
         pose_neutral_spec_parse(ps, "neutral", &p->neutral, e) ||
         cfg_enum(ps, "output", skp_output_names, SKP_YAW_RATE,
                  "output: yaw_rate, roll_rate, pitch_rate, fall_rate, or "
@@ -512,7 +516,8 @@ static int read_settings(cli_stage *st, settings *S)
                     &n_sel, e))
         return e->code;
     cfg_sec *plants = cfg_sub(sec, "plants", "plants by name: {pattern, "
-                              "neutral, output, kp, delay, dt_max} or {tf: "
+                              "trim_pattern, neutral, output, kp, delay, "
+                              "dt_max} or {tf: "
                               "{num, den}, kp, delay}");
     int n = cfg_map_size(plants, e);
     if (n < 0)
@@ -568,11 +573,15 @@ static void declare_inputs(cli_stage *st, const settings *S)
         const char *names[8];
         const char *const *files;
         unsigned needs = pose_pattern_spec_needs(p->pattern) |
-                         pose_neutral_spec_needs(p->neutral);
+                         pose_neutral_spec_needs(p->neutral) |
+                         (p->trim_pattern ? pose_pattern_spec_needs(p->trim_pattern) : 0);
         cli_want_each(st, names, pose_needs_datasets(needs, has_pca, names));
-        size_t nf = pose_pattern_spec_files(p->pattern, &files);
-        for (size_t j = 0; j < nf; j++)
-            cli_need(st, files[j]);
+        for (int t = 0; t < 2; t++) {
+            const pose_pattern_spec *sp = t ? p->trim_pattern : p->pattern;
+            size_t nf = sp ? pose_pattern_spec_files(sp, &files) : 0;
+            for (size_t j = 0; j < nf; j++)
+                cli_need(st, files[j]);
+        }
     }
 }
 
@@ -600,9 +609,11 @@ static int build_plant(cli_stage *st, const settings *S, plant *p,
             p->fr.dt_max = p->dt_max;
         return 0;
     }
-    pose_pattern pat;
+    pose_pattern pat, trim_pat;
     double neutral[SK_NDOF];
     if (pose_pattern_spec_bind(p->pattern, env, &pat, e) ||
+        (p->trim_pattern &&
+         pose_pattern_spec_bind(p->trim_pattern, env, &trim_pat, e)) ||
         pose_neutral_spec_bind(p->neutral, env, neutral, e))
         return e->code;
     body_model b = *body;
@@ -612,20 +623,25 @@ static int build_plant(cli_stage *st, const settings *S, plant *p,
         subj_fit_apply(fit, &b);
     p->flown = b;
     p->sky = bf_calloc(1, sizeof *p->sky);
-    if (skp_init(p->sky, &b, neutral, &pat, p->output, S->trim, S->trim_dt,
+    if (skp_init(p->sky, &b, neutral, &pat, p->trim_pattern ? &trim_pat : NULL,
+                 p->output, S->trim, S->trim_dt,
                  S->trim_offset_max, p->dt_max, e))
         return bf_context(e, "plant %s: ", p->name);
     const trim_point *op = &p->sky->op;
     if (op->searched && op->converged)
         cli_info(st, "plant %s: operating point: the neutral pose turns at "
                  "%.3g rad/s after the trim; trimmed to %.2g rad/s with the "
-                 "pattern at %+.4f rad (%d trims)", p->name,
-                 op->yaw_rate_neutral, op->yaw_rate, op->offset, op->trims);
+                 "%s at %+.4f rad (%d trims)", p->name,
+                 op->yaw_rate_neutral, op->yaw_rate,
+                 p->trim_pattern ? "trim pattern" : "pattern", op->offset, op->trims);
     else if (op->searched)
-        cli_info(st, "plant %s: operating point: no angle of the pattern "
+        cli_info(st, "plant %s: operating point: no angle of the %s "
                  "within +-%g rad trims the neutral's %.3g rad/s turn; "
-                 "linearised around the neutral pose", p->name,
-                 S->trim_offset_max, op->yaw_rate_neutral);
+                 "linearised around the neutral pose%s", p->name,
+                 p->trim_pattern ? "trim pattern" : "pattern",
+                 S->trim_offset_max, op->yaw_rate_neutral,
+                 p->trim_pattern ? "" : " (a weak pattern: trim it with the "
+                 "turning one, trim_pattern: {pc: 1})");
     if (!p->sky->trim.settled)
         cli_info(st, "plant %s: warning: the neutral pose did not settle in "
                  "the %g s trim (|w| = %.3g rad/s, |dv/dt| = %.3g m/s^2); "
@@ -892,7 +908,7 @@ static int run_uncertainty(cli_stage *st, const settings *S, plant *p,
                      p->name, j + 1, p->n_unc);
             double *g = bf_malloc(nw * sizeof *g);
             if (!skp_init(sp, &b, p->sky->neutral, &p->sky->pattern,
-                          p->output, S->trim, S->trim_dt, S->trim_offset_max,
+                          &p->sky->trim_pattern, p->output, S->trim, S->trim_dt, S->trim_offset_max,
                           p->dt_max, e) &&
                 !fr_sweep_run(&sp->fr, S->omega, nw, S->amps, 1, &S->o,
                               (int)S->threads, on_progress, &pc, &sw, e)) {
@@ -1203,6 +1219,14 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
         scale(&w, "operating_pose", 0, "dof_names", "dof");
         wv(&w, "pattern", SK_NDOF, k->pattern.v, "rad/rad");
         scale(&w, "pattern", 0, "dof_names", "dof");
+        if (p->trim_pattern) { /* the operating point's direction */
+            wv(&w, "trim_pattern", SK_NDOF, k->trim_pattern.v, "rad/rad");
+            scale(&w, "trim_pattern", 0, "dof_names", "dof");
+            if (k->trim_pattern.switched) {
+                wv(&w, "trim_pattern_negative", SK_NDOF, k->trim_pattern.neg, "rad/rad");
+                scale(&w, "trim_pattern_negative", 0, "dof_names", "dof");
+            }
+        }
         if (k->pattern.switched) {
             wv(&w, "pattern_negative", SK_NDOF, k->pattern.neg, "rad/rad");
             scale(&w, "pattern_negative", 0, "dof_names", "dof");

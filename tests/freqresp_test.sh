@@ -138,6 +138,39 @@ t_true "stored pattern: LeftHip.phi / RightHip.phi = 20 / -25 as in Table 1" \
 t_true "stored neutral: knees at -70 + 25 = -45 deg" \
     sh -c "paste -d' ' '$T/dofs.txt' '$T/neu.txt' | awk '\$1 ~ /Knee.phi/ { d = \$2 + 45 * 3.14159265358979 / 180; if (d < 0) d = -d; if (d > m) m = d; n++ } END { exit !(n == 2 && m < 1e-8) }'"
 t_true "the formulation is recorded" [ "$(h5dump -a /freqresp/pc1_rigid/momentum "$K" | grep -c '"rigid"')" = 1 ]
+
+# trim_pattern: a neutral that turns (the right shoulder 3 deg off the
+# hovering pose), a plant pattern that cannot trim it (both knees:
+# symmetric), trimmed along the Instructor's PC1 instead
+cat > "$T/trimwith.yaml" <<YAML
+freqresp:
+  omega: [1]
+  amplitudes: [0.1]
+  step: {enabled: false}
+  plants:
+    knees:
+      pattern: {dofs: {RightKnee.phi: 20, LeftKnee.phi: 20}}
+      trim_pattern: {file: $D/published_patterns.yaml, name: instructor.PC1, normalize: true}
+      neutral: {from: box, edits: [{dof: "*Knee.phi", add: 25}, {dof: RightShoulder.psi, add: 3}]}
+    knees_own:
+      pattern: {dofs: {RightKnee.phi: 20, LeftKnee.phi: 20}}
+      neutral: {from: box, edits: [{dof: "*Knee.phi", add: 25}, {dof: RightShoulder.psi, add: 3}]}
+YAML
+W=$T/trimwith.h5
+t_ok "a plant trimmed along another pattern (trim_pattern)" $F --config "$T/trimwith.yaml" "$W"
+t_grep "trimmed with the trim pattern" "plant knees: operating point: the neutral pose turns at .* trimmed to .* with the trim pattern at" "$T_LOG"
+t_grep "its own symmetric pattern cannot trim it" "plant knees_own: operating point: no angle of the pattern" "$T_LOG"
+t_true "trimmed: residual yaw rate below 1e-3 rad/s" \
+    awk -v w="$($Q attr "$W" /freqresp/knees trim_yaw_rate)" 'BEGIN { if (w < 0) w = -w; exit !(w < 1e-3) }'
+t_true "the neutral turned: more than 0.01 rad/s" \
+    awk -v w="$($Q attr "$W" /freqresp/knees trim_yaw_rate_neutral)" 'BEGIN { if (w < 0) w = -w; exit !(w > 0.01) }'
+$Q dump "$W" /freqresp/knees/neutral_pose > "$T/tw_n.txt"
+$Q dump "$W" /freqresp/knees/trim_pattern > "$T/tw_t.txt"
+$Q dump "$W" /freqresp/knees/operating_pose > "$T/tw_o.txt"
+t_true "operating pose = neutral + trim_offset x trim_pattern (1e-7, as printed)" \
+    sh -c "paste -d' ' '$T/tw_n.txt' '$T/tw_t.txt' '$T/tw_o.txt' | awk -v a='$($Q attr "$W" /freqresp/knees trim_offset)' '{ d = \$1 + a * \$2 - \$3; if (d < 0) d = -d; if (d > m) m = d } END { exit !(NR == 45 && m < 1e-7 && a != 0) }'"
+t_true "no trim_pattern dataset for a plant trimmed along its own" [ "$($Q has "$W" /freqresp/knees_own/trim_pattern; echo $?)" != 0 ]
+bad 64 "trim_pattern" "a bad trim_pattern names its key" --set 'freqresp.plants.L={pattern: {pc: 1}, trim_pattern: {pcc: 1}}'
 t_true "every run reached periodic steady state" [ "$($Q dump "$K" /freqresp/pc1/steady:T /freqresp/pc1_rigid/steady:T | tr -s ' \n' '\n' | sort -u | tr -d '\n')" = 1 ]
 t_true "step response recorded" [ "$($Q dump "$K" /freqresp/pc1/step/time | wc -l)" = 1001 ]
 cp "$K" "$T/sky0.h5"

@@ -956,7 +956,7 @@ static void test_operating_point(th_state *t)
     box[3 * SK_L_KNEE] += 25 * BF_DEG;
     memcpy(neutral, box, sizeof box);
     pose_pattern_apply(&pat, 0.1, neutral);
-    TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_YAW_RATE, 20.0, 1.0 / 240,
+    TH_EQ(t, skp_init(&p, &b, neutral, &pat, NULL, SKP_YAW_RATE, 20.0, 1.0 / 240,
                       0.3, 0.2, &e), 0);
     TH_CHECK(t, p.op.searched && p.op.converged);
     TH_CHECK(t, fabs(p.op.yaw_rate_neutral) > 10 * TRIM_YAW_TOL);
@@ -971,12 +971,12 @@ static void test_operating_point(th_state *t)
         d = fmax(d, fabs(p.pose0[k] - box[k]));
     TH_CHECK(t, d < 0.05 * 0.1 + 1e-6); /* back near the symmetric box */
     /* a bound the root lies beyond: the neutral, not a made-up point */
-    TH_EQ(t, skp_init(&q, &b, neutral, &pat, SKP_YAW_RATE, 20.0, 1.0 / 240,
+    TH_EQ(t, skp_init(&q, &b, neutral, &pat, NULL, SKP_YAW_RATE, 20.0, 1.0 / 240,
                       0.05, 0.2, &e), 0);
     TH_CHECK(t, q.op.searched && !q.op.converged && q.op.offset == 0);
     TH_CHECK(t, memcmp(q.pose0, neutral, sizeof neutral) == 0);
     /* no search asked for */
-    TH_EQ(t, skp_init(&q, &b, neutral, &pat, SKP_YAW_RATE, 20.0, 1.0 / 240,
+    TH_EQ(t, skp_init(&q, &b, neutral, &pat, NULL, SKP_YAW_RATE, 20.0, 1.0 / 240,
                       0, 0.2, &e), 0);
     TH_CHECK(t, !q.op.searched && q.op.offset == 0);
 }
@@ -1013,9 +1013,9 @@ static void test_counter_rotation_response(th_state *t)
     neutral[3 * SK_L_KNEE] += 25 * BF_DEG;
     br = b;
     br.momentum = BODY_MOMENTUM_RIGID;
-    TH_EQ(t, skp_init(&full, &b, neutral, &pat, SKP_YAW_RATE, 20.0,
+    TH_EQ(t, skp_init(&full, &b, neutral, &pat, NULL, SKP_YAW_RATE, 20.0,
                       1.0 / 240, 0, 0.2, &e), 0);
-    TH_EQ(t, skp_init(&rigid, &br, neutral, &pat, SKP_YAW_RATE, 20.0,
+    TH_EQ(t, skp_init(&rigid, &br, neutral, &pat, NULL, SKP_YAW_RATE, 20.0,
                       1.0 / 240, 0, 0.2, &e), 0);
     TH_EQ(t, full.body.momentum, BODY_MOMENTUM_FULL);
     TH_EQ(t, rigid.body.momentum, BODY_MOMENTUM_RIGID);

@@ -59,7 +59,7 @@ static void test_outputs(th_state *t)
      * spread: it banks and turns */
     pat.v[3 * SK_R_SHOULDER + 2] = 0.6;
     pat.v[3 * SK_L_HIP + 1] = 0.8;
-    TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_YAW_RATE, 5.0, 1.0 / 240,
+    TH_EQ(t, skp_init(&p, &b, neutral, &pat, NULL, SKP_YAW_RATE, 5.0, 1.0 / 240,
                       0, 0.05, &e), 0);
     enum { N = 2400 }; /* 10 s at 1/240 */
     static double y[SKP_N_OUTPUTS][N];
@@ -128,12 +128,49 @@ static void test_names_units(th_state *t)
     memset(&pat, 0, sizeof pat);
     body_default(&b);
     bf_err_clear(&e);
-    TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_N_OUTPUTS, 1, 0.01, 0, 0.1, &e),
+    TH_EQ(t, skp_init(&p, &b, neutral, &pat, NULL, SKP_N_OUTPUTS, 1, 0.01, 0, 0.1, &e),
           BF_EX_SOFTWARE);
     bf_err_clear(&e);
-    TH_EQ(t, skp_init(&p, &b, neutral, &pat, SKP_YAW_RATE, 1, 0, 0, 0.1, &e),
+    TH_EQ(t, skp_init(&p, &b, neutral, &pat, NULL, SKP_YAW_RATE, 1, 0, 0, 0.1, &e),
           BF_EX_USAGE);
     TH_CHECK(t, strstr(e.msg, "trim step") != NULL);
+}
+
+/* trim_pattern (trim.h): a neutral that keeps turning, a plant pattern
+ * that cannot turn the body (both knees: symmetric), and a turning trim
+ * pattern: the operating point moves along the trim pattern only, to a
+ * zero yaw rate; along the plant's own pattern the search fails. */
+static void test_trim_pattern(th_state *t)
+{
+    static skp_plant p, q;
+    static body_model b;
+    double neutral[SK_NDOF];
+    pose_pattern knees, turn;
+    bf_err e;
+    bf_err_clear(&e);
+    body_default(&b);
+    b.momentum = BODY_MOMENTUM_RIGID;
+    sk_box_pose(neutral);
+    neutral[3 * SK_R_SHOULDER + 2] += 0.05; /* a slow turn */
+    memset(&knees, 0, sizeof knees);
+    knees.v[3 * SK_R_KNEE] = knees.v[3 * SK_L_KNEE] = 0.5;
+    turn = knees;
+    memset(turn.v, 0, sizeof turn.v);
+    turn.v[3 * SK_R_SHOULDER + 2] = 1.0;
+    TH_EQ(t, skp_init(&p, &b, neutral, &knees, &turn, SKP_YAW_RATE, 20.0,
+                      1.0 / 120, 0.3, 0.05, &e), 0);
+    TH_CHECK(t, p.op.searched && p.op.converged);
+    TH_CHECK(t, fabs(p.op.yaw_rate_neutral) > 10 * TRIM_YAW_TOL);
+    TH_CHECK(t, fabs(p.op.yaw_rate) < TRIM_YAW_TOL);
+    TH_NEAR(t, p.op.offset, -0.05, 0.01); /* undoes the planted turn */
+    double worst = 0;
+    for (int k = 0; k < SK_NDOF; k++)
+        worst = fmax(worst, fabs(p.pose0[k] - (neutral[k] + p.op.offset * turn.v[k])));
+    TH_CHECK(t, worst < 1e-15);
+    TH_CHECK(t, memcmp(p.pattern.v, knees.v, sizeof knees.v) == 0);
+    TH_EQ(t, skp_init(&q, &b, neutral, &knees, NULL, SKP_YAW_RATE, 20.0,
+                      1.0 / 120, 0.3, 0.05, &e), 0);
+    TH_CHECK(t, q.op.searched && !q.op.converged && q.op.offset == 0);
 }
 
 int main(void)
@@ -141,5 +178,6 @@ int main(void)
     th_state t = TH_INIT("test_skyplant");
     TH_RUN(&t, test_names_units);
     TH_RUN(&t, test_outputs);
+    TH_RUN(&t, test_trim_pattern);
     return th_done(&t);
 }

@@ -82,8 +82,9 @@ dofrank:
 freqresp:
   # the published PC6 is weak around the student's mean pose (which turns
   # at 0.23 rad/s): its edits trim only with offsets up to 0.5 rad, within
-  # Eq. 15's angle limit; PC6 itself does not trim within it (the legend
-  # says "trim not settled")
+  # Eq. 15's angle limit; PC6 itself does not trim within it, so its
+  # operating point is trimmed with his turning component, PC1
+  # (trim_pattern)
   trim_offset_max: 1.5
   plants:                               # Fig. 6, 7, 9: the student's plants and the Sec. 4.3 edits
     pc1: {pattern: {pc: 1}}             # the session's own PC1
@@ -91,7 +92,7 @@ freqresp:
     # as published: its norm is 0.76, the edits' "normalised" makes the
     # edited ones unit vectors), which the demo student turns with
     # (synth.turning); the session's PCA does not return it as a component
-    pc6: {pattern: {file: ../patterns/published.yaml, name: student.PC6}}
+    pc6: {pattern: {file: ../patterns/published.yaml, name: student.PC6}, trim_pattern: {pc: 1}}
     pc6a:                               # modified torso: tilt instead of axial rotation
       pattern:
         file: ../patterns/published.yaml
