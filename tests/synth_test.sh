@@ -55,4 +55,37 @@ b=$(sum "$R")
 t_code 64 "a bad setting" "$S" --config "$T/s.yaml" --set synth.rate=5 "$R"
 t_grep "a bad setting names the key" "rate" "$T_LOG"
 t_true "a bad setting: the recording is kept" [ "$(sum "$R")" = "$b" ]
+# turbulence (synth.turbulence): vertical gusts make the fall-rate loop
+# work; the same seed gives the same gusts
+cat > "$T/g.yaml" <<EOF2
+subject: $C/subjects/default.yaml
+synth:
+  seed: 5
+  duration: 6
+  rate: 60
+  trim: 10
+  turns: {time: 60.0}     # one slow turn: the turning hardly changes the fall rate
+  neutral: {from: box, edits: [{dof: "*Knee.phi", add: 25}]}
+  turning:
+    - pattern: {file: $C/patterns/published.yaml, name: instructor.PC1, normalize: true}
+  fall_rate:
+    pattern: {dofs: {RightKnee.phi: 20, LeftKnee.phi: 20}, normalize: true}
+    gain: 1.0
+  variability: {amplitude: 0}
+EOF2
+G=$T/g.mvnx
+# the fall-rate channel (the second) RMS angle, from synth -v
+fall_rms() { awk '/channel 2: pattern angle/ { print $NF == "rad" ? $(NF - 1) : $NF }' "$T_LOG"; }
+t_ok "still air" "$S" -v --force --config "$T/g.yaml" "$G"
+still=$(fall_rms)
+t_ok "vertical gusts" "$S" -v --force --config "$T/g.yaml" --set 'synth.turbulence={vertical: 1.0}' "$G"
+gusty=$(fall_rms); g1=$(sum "$G")
+t_true "gusts: the fall-rate loop works harder (RMS $gusty against $still rad)" \
+    awk -v a="$gusty" -v b="$still" 'BEGIN { exit !(b > 0 && a > 2 * b) }'
+t_ok "the same gusts again" "$S" -q --force --config "$T/g.yaml" --set 'synth.turbulence={vertical: 1.0}' "$G"
+t_true "the same seed, the same gusts (same bytes)" [ "$(sum "$G")" = "$g1" ]
+t_code 64 "a zero correlation time" "$S" --force --config "$T/g.yaml" --set 'synth.turbulence={vertical: 1, correlation: 0}' "$G"
+t_grep "a zero correlation time names the key" "correlation" "$T_LOG"
+t_code 64 "negative gusts" "$S" --force --config "$T/g.yaml" --set 'synth.turbulence={horizontal: -1}' "$G"
+t_grep "negative gusts name the key" "horizontal" "$T_LOG"
 t_done
