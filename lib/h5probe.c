@@ -101,8 +101,31 @@ static herr_t obj_name(hid_t o, const char *name, const H5O_info_t *info,
     return 0;
 }
 
-/* Read every attribute of obj completely. */
-static int probe_attrs(hid_t obj, char why[400])
+/* Copy attribute a (its file type ft and space sp, read into buf as
+ * memory type mt) to the scratch group as session.c's copy_attrs does: a
+ * datatype or global-heap string damaged past HDF5's checks can read
+ * "fine" and crash only when written (H5Awrite -> H5T_path_find).
+ * Returns 0 or -1.  References and dimension-scale lists are not copied
+ * by copy_attrs either. */
+static int copy_to_scratch(hid_t scratch, const char *name, hid_t ft,
+                           hid_t sp, hid_t mt, const void *buf)
+{
+    if (scratch < 0 || !strcmp(name, "DIMENSION_LIST") ||
+        !strcmp(name, "REFERENCE_LIST") ||
+        H5Tdetect_class(ft, H5T_REFERENCE) > 0)
+        return 0;
+    hid_t da = H5Acreate2(scratch, "probe", ft, sp, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = da >= 0 && H5Awrite(da, mt, buf) >= 0 ? 0 : -1;
+    if (da >= 0)
+        H5Aclose(da);
+    if (da >= 0 && H5Adelete(scratch, "probe") < 0)
+        rc = -1;
+    return rc;
+}
+
+/* Read every attribute of obj completely, and copy it to the scratch
+ * group (< 0: none). */
+static int probe_attrs(hid_t obj, hid_t scratch, char why[400])
 {
     H5O_info_t info;
     int rc = 0;
@@ -125,7 +148,7 @@ static int probe_attrs(hid_t obj, char why[400])
             void *buf = bf_calloc((size_t)np ? (size_t)np : 1, es);
             if (H5Aget_name(a, (size_t)nl + 1, name) >= 0 &&
                 H5Aread(a, mt, buf) >= 0) {
-                rc = 0;
+                rc = copy_to_scratch(scratch, name, t, sp, mt, buf);
                 if (H5Tdetect_class(mt, H5T_VLEN) > 0 ||
                     H5Tis_variable_str(mt) > 0)
                     H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, buf);
@@ -252,7 +275,8 @@ static herr_t link_visit(hid_t g, const char *name, const H5L_info_t *info,
 }
 
 /* One object (path absolute): header, attributes, and what its kind has. */
-static int probe_object(hid_t fid, const char *path, char why[400])
+static int probe_object(hid_t fid, hid_t scratch, const char *path,
+                        char why[400])
 {
     H5O_info_t info;
     int rc = -1;
@@ -261,7 +285,7 @@ static int probe_object(hid_t fid, const char *path, char why[400])
         fail(why, "object header");
         goto done;
     }
-    if (probe_attrs(o, why) < 0)
+    if (probe_attrs(o, scratch, why) < 0)
         goto done;
     if (info.type == H5O_TYPE_DATASET) {
         rc = probe_dataset(o, why);
@@ -286,7 +310,8 @@ done:
 }
 
 /* The tree under top-level link `name`: every object H5Ovisit reaches. */
-static int probe_tree(hid_t fid, const char *name, char why[400])
+static int probe_tree(hid_t fid, hid_t scratch, const char *name,
+                      char why[400])
 {
     names objs = {0};
     size_t n = strlen(name) + 2;
@@ -318,7 +343,7 @@ static int probe_tree(hid_t fid, const char *name, char why[400])
             snprintf(path, k, "%s", top);
         else
             snprintf(path, k, "%s/%s", top, objs.v[i]);
-        rc = probe_object(fid, path, w);
+        rc = probe_object(fid, scratch, path, w);
         if (rc)
             snprintf(why, 400, "%.96s: %.300s", path,
                      w[0] ? w : "unreadable"); /* bounded */
@@ -340,12 +365,18 @@ static void child(const char *path, hid_t fapl, size_t start,
     char why[400];
     names top = {0};
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    /* the scratch file the attributes are copied to: in memory only (the
+     * child exits without closing it) */
+    hid_t core = H5Pcreate(H5P_FILE_ACCESS);
+    hid_t scratch = H5I_INVALID_HID;
+    if (core >= 0 && H5Pset_fapl_core(core, 1 << 16, 0) >= 0)
+        scratch = H5Fcreate("h5probe-scratch", H5F_ACC_TRUNC, H5P_DEFAULT, core);
     hid_t fid = H5Fopen(path, H5F_ACC_RDONLY, fapl);
     hid_t root = fid >= 0 ? H5Gopen2(fid, "/", H5P_DEFAULT) : H5I_INVALID_HID;
     why[0] = '\0';
     if (root < 0)
         fail(why, "superblock or root group");
-    else if (probe_attrs(root, why) == 0 &&
+    else if (probe_attrs(root, scratch, why) == 0 &&
              H5Literate(root, H5_INDEX_NAME, H5_ITER_INC, NULL, link_name,
                         &top) < 0)
         fail(why, "root group links");
@@ -362,7 +393,7 @@ static void child(const char *path, hid_t fapl, size_t start,
         send_rec(fd, 'I', idx); /* where to restart after a crash */
         send_rec(fd, 'G', top.v[i]);
         why[0] = '\0';
-        if (probe_tree(fid, top.v[i], why))
+        if (probe_tree(fid, scratch, top.v[i], why))
             send_rec(fd, 'D', why);
         else
             send_rec(fd, 'O', NULL);
