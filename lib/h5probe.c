@@ -101,18 +101,22 @@ static herr_t obj_name(hid_t o, const char *name, const H5O_info_t *info,
     return 0;
 }
 
+int hp_attr_copied(const char *name, hid_t ft)
+{
+    if (!strcmp(name, "DIMENSION_LIST") || !strcmp(name, "REFERENCE_LIST"))
+        return 0;
+    return !(ft >= 0 && H5Tdetect_class(ft, H5T_REFERENCE) > 0);
+}
+
 /* Copy attribute a (its file type ft and space sp, read into buf as
- * memory type mt) to the scratch group as session.c's copy_attrs does: a
- * datatype or global-heap string damaged past HDF5's checks can read
- * "fine" and crash only when written (H5Awrite -> H5T_path_find).
- * Returns 0 or -1.  References and dimension-scale lists are not copied
- * by copy_attrs either. */
+ * memory type mt) to the scratch group as session.c's copy_attrs does
+ * (hp_attr_copied): a datatype or global-heap string damaged past HDF5's
+ * checks can read "fine" and crash only when written (H5Awrite ->
+ * H5T_path_find).  Returns 0 or -1. */
 static int copy_to_scratch(hid_t scratch, const char *name, hid_t ft,
                            hid_t sp, hid_t mt, const void *buf)
 {
-    if (scratch < 0 || !strcmp(name, "DIMENSION_LIST") ||
-        !strcmp(name, "REFERENCE_LIST") ||
-        H5Tdetect_class(ft, H5T_REFERENCE) > 0)
+    if (scratch < 0 || !hp_attr_copied(name, ft))
         return 0;
     hid_t da = H5Acreate2(scratch, "probe", ft, sp, H5P_DEFAULT, H5P_DEFAULT);
     int rc = da >= 0 && H5Awrite(da, mt, buf) >= 0 ? 0 : -1;

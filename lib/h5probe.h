@@ -42,6 +42,13 @@ typedef struct hp_report {
 int hp_probe(const char *path, hid_t fapl, double timeout_s,
              const char *only, hp_report *r);
 
+/* 1 if a session's copy of an object (session.c) copies its attribute
+ * `name` of file type ft (ft < 0: judged by the name alone): not the
+ * dimension-scale bookkeeping DIMENSION_LIST and REFERENCE_LIST (re-made
+ * when the scales are reattached), not references (they cannot point into
+ * another file).  The probe copies exactly these. */
+int hp_attr_copied(const char *name, hid_t ft);
+
 /* NULL if top-level object `name` is intact, else what is wrong. */
 const char *hp_damage(const hp_report *r, const char *name);
 

@@ -914,8 +914,8 @@ static int copy_attrs(hid_t src, hid_t dst, const char *skip)
             bad = 1;
             goto next;
         }
-        if (!strcmp(name, "DIMENSION_LIST") ||
-            !strcmp(name, "REFERENCE_LIST") || (skip && !strcmp(name, skip)))
+        if (!hp_attr_copied(name, H5I_INVALID_HID) ||
+            (skip && !strcmp(name, skip)))
             goto next;
         ft = H5Aget_type(a);
         sp = H5Aget_space(a);
@@ -923,7 +923,7 @@ static int copy_attrs(hid_t src, hid_t dst, const char *skip)
             bad = 1;
             goto next;
         }
-        if (H5Tdetect_class(ft, H5T_REFERENCE) > 0)
+        if (!hp_attr_copied(name, ft))
             goto next;
         mt = H5Tget_native_type(ft, H5T_DIR_ASCEND);
         hssize_t np = H5Sget_simple_extent_npoints(sp);

@@ -1009,6 +1009,21 @@ static void w1(writer *w, const char *name, double x, const char *units)
     wv(w, name, 1, &x, units);
 }
 
+/* A pattern per DOF (rad/rad) as `name`, and its negative half as
+ * name_negative when it is a switched pair (Eq. 11), on the dof_names
+ * scale. */
+static void wpattern(writer *w, const char *name, const pose_pattern *pat)
+{
+    char neg[64];
+    wv(w, name, SK_NDOF, pat->v, "rad/rad");
+    scale(w, name, 0, "dof_names", "dof");
+    if (pat->switched) {
+        snprintf(neg, sizeof neg, "%s_negative", name);
+        wv(w, neg, SK_NDOF, pat->neg, "rad/rad");
+        scale(w, neg, 0, "dof_names", "dof");
+    }
+}
+
 static void write_margins(writer *w, const char *dir, const plant *p)
 {
     size_t n = p->n_mg, ng = 0, np = 0;
@@ -1217,20 +1232,9 @@ static int write_plant(cli_stage *st, const settings *S, const plant *p)
         scale(&w, "neutral_pose", 0, "dof_names", "dof");
         wv(&w, "operating_pose", SK_NDOF, k->pose0, "rad");
         scale(&w, "operating_pose", 0, "dof_names", "dof");
-        wv(&w, "pattern", SK_NDOF, k->pattern.v, "rad/rad");
-        scale(&w, "pattern", 0, "dof_names", "dof");
-        if (p->trim_pattern) { /* the operating point's direction */
-            wv(&w, "trim_pattern", SK_NDOF, k->trim_pattern.v, "rad/rad");
-            scale(&w, "trim_pattern", 0, "dof_names", "dof");
-            if (k->trim_pattern.switched) {
-                wv(&w, "trim_pattern_negative", SK_NDOF, k->trim_pattern.neg, "rad/rad");
-                scale(&w, "trim_pattern_negative", 0, "dof_names", "dof");
-            }
-        }
-        if (k->pattern.switched) {
-            wv(&w, "pattern_negative", SK_NDOF, k->pattern.neg, "rad/rad");
-            scale(&w, "pattern_negative", 0, "dof_names", "dof");
-        }
+        wpattern(&w, "pattern", &k->pattern);
+        if (p->trim_pattern) /* the operating point's direction */
+            wpattern(&w, "trim_pattern", &k->trim_pattern);
     }
     if (p->n_unc) {
         size_t nd = p->n_unc / 2;

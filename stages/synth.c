@@ -60,6 +60,14 @@ static double rng_normal(rng *r)
     return sqrt(-2 * log(u + 1e-300)) * cos(2 * BF_PI * v);
 }
 
+/* One step of an Ornstein-Uhlenbeck process of RMS sd (exact
+ * discretisation): a = exp(-step / correlation time), b = sqrt(1 - a^2).
+ * The sensor noise and the turbulence both drift this way. */
+static double ou_next(double x, double a, double b, double sd, rng *r)
+{
+    return a * x + b * sd * rng_normal(r);
+}
+
 /* A pattern driven by a controller command with limits (Eq. 15). */
 typedef struct channel {
     int used;
@@ -408,7 +416,7 @@ static void xsens_frame(synth *sy, const double angles[SK_NDOF],
             double *ns = sy->noise_state[x], rv[3], dq[4], t[4];
             for (int k = 0; k < 6; k++) {
                 double sd = k < 3 ? sy->noise_q * BF_DEG / sqrt(3.0) : sy->noise_p / sqrt(3.0);
-                ns[k] = a * ns[k] + b * sd * rng_normal(r);
+                ns[k] = ou_next(ns[k], a, b, sd, r);
             }
             memcpy(rv, ns, sizeof rv);
             double ang = sqrt(qt_dot(rv, rv));
@@ -439,7 +447,7 @@ static void turbulence_step(synth *sy, double dt)
     double a = exp(-dt / sy->gust_tau), b = sqrt(1 - a * a);
     for (int i = 0; i < 3; i++) {
         double sd = i < 2 ? sy->gust_h : sy->gust_v;
-        sy->gust[i] = a * sy->gust[i] + b * sd * rng_normal(&sy->r_gust);
+        sy->gust[i] = ou_next(sy->gust[i], a, b, sd, &sy->r_gust);
         sy->sim.wind[i] = sy->gust[i];
     }
 }
